@@ -1,0 +1,107 @@
+//! Attractor classification from section points and λ1 (issue "core engine", MODEL.md §3–4):
+//! `period-p` when the section repeats after p points (β taken modulo 2π, so rotating orbits
+//! are recognised, with their rotation number), otherwise `chaotic` when λ1 > 0 beyond its
+//! error bar, otherwise `quasi-periodic`.
+
+use std::f64::consts::TAU;
+
+use crate::model::wrap_angle;
+
+/// Largest period looked for.
+pub const MAX_PERIOD: usize = 64;
+
+/// Default closeness of P^p(x) to x on the section (β mod 2π and v).
+pub const PERIOD_TOL: f64 = 1e-5;
+
+/// What the motion settles on.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Attractor {
+    /// A period-p orbit on the section; `rotation` is the mean number of turns of β per section
+    /// period (0 for oscillations, ±w/p for an orbit gaining w turns in p periods).
+    Periodic {
+        period: usize,
+        rotation: f64,
+    },
+    QuasiPeriodic,
+    Chaotic,
+}
+
+impl Attractor {
+    /// `period-4`, `chaotic`, `quasi-periodic`.
+    pub fn label(&self) -> String {
+        match self {
+            Attractor::Periodic { period, .. } => format!("period-{period}"),
+            Attractor::QuasiPeriodic => "quasi-periodic".into(),
+            Attractor::Chaotic => "chaotic".into(),
+        }
+    }
+
+    /// The period, if periodic.
+    pub fn period(&self) -> Option<usize> {
+        match self {
+            Attractor::Periodic { period, .. } => Some(*period),
+            _ => None,
+        }
+    }
+}
+
+/// Distance of two section points with β compared modulo 2π.
+pub fn section_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    wrap_angle(a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The smallest p ≤ `max_p` such that the last points repeat with period p (each of the last
+/// max(2p, 16) points within `tol` of the one p later), with the rotation number.
+pub fn detect_period(points: &[[f64; 2]], max_p: usize, tol: f64) -> Option<(usize, f64)> {
+    let n = points.len();
+    for p in 1..=max_p {
+        let pairs = (2 * p).max(16);
+        if n < p + pairs {
+            break;
+        }
+        let ok = (n - p - pairs..n - p).all(|i| section_distance(points[i], points[i + p]) < tol);
+        if ok {
+            let turns = ((points[n - 1][0] - points[n - 1 - p][0]) / TAU).round();
+            return Some((p, turns / p as f64));
+        }
+    }
+    None
+}
+
+/// Classify from section points and λ1 with its error bar.
+pub fn classify(points: &[[f64; 2]], lambda1: f64, lambda1_error: f64, tol: f64) -> Attractor {
+    if let Some((period, rotation)) = detect_period(points, MAX_PERIOD, tol) {
+        return Attractor::Periodic { period, rotation };
+    }
+    if is_chaotic(lambda1, lambda1_error) {
+        Attractor::Chaotic
+    } else {
+        Attractor::QuasiPeriodic
+    }
+}
+
+/// λ1 > 0 beyond its error bar (and above a floor of 1e-3 per unit τ).
+pub fn is_chaotic(lambda1: f64, lambda1_error: f64) -> bool {
+    lambda1 > 1e-3 && lambda1 > 2.0 * lambda1_error
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detects_period_and_rotation() {
+        let pts: Vec<[f64; 2]> = (0..200)
+            .map(|k| {
+                let phase = [0.1, -1.0, 2.0][k % 3];
+                [phase + TAU * k as f64, 0.5 * phase]
+            })
+            .collect();
+        let (p, rot) = detect_period(&pts, 64, 1e-9).unwrap();
+        assert_eq!(p, 3);
+        assert!((rot - 1.0).abs() < 1e-12);
+        let chaotic: Vec<[f64; 2]> = (0..200).map(|k| [(k as f64 * 1.7).sin(), 0.0]).collect();
+        assert_eq!(detect_period(&chaotic, 64, 1e-6), None);
+    }
+}

@@ -1,0 +1,285 @@
+//! Lyapunov exponents (MODEL.md §4): the full spectrum (λ1, λ2) by Benettin's method — the
+//! variational equation integrated with the state and re-orthonormalised by QR once per section
+//! period (Benettin, Galgani, Giorgilli & Strelcyn 1980) — and the largest exponent from two
+//! nearby trajectories with renormalisation (Wolf, Swift, Swinney & Vastano 1985), in natural-log
+//! units per unit τ. Kaplan–Yorke dimensions of the flow and of the section map.
+
+use nalgebra::Matrix2;
+
+use crate::analysis::poincare::dopri_advance;
+use crate::error::Result;
+use crate::integrate::{check_finite, dopri5, tangent_rhs, DopriOptions, Rk4, Trajectory};
+use crate::model::Model;
+
+/// A converging estimate: the current values, their error bars and the running history.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LyapunovEstimate {
+    /// (λ1, λ2) per unit τ (for the two-trajectory method λ2 is NaN).
+    pub exponents: [f64; 2],
+    /// Error bar of each exponent: the largest deviation of the running value from the final one
+    /// over the last quarter of the run.
+    pub error: [f64; 2],
+    /// Section periods over which the exponents were averaged.
+    pub periods: usize,
+}
+
+impl LyapunovEstimate {
+    /// Kaplan–Yorke dimension of the flow with exponents (λ1, 0, λ2): 2 + λ1/|λ2| when λ1 ≥ 0,
+    /// 1 for a limit cycle (λ1 < 0).
+    pub fn kaplan_yorke_flow(&self) -> f64 {
+        kaplan_yorke_flow(self.exponents)
+    }
+
+    /// Kaplan–Yorke dimension of the section map: 1 + λ1/|λ2| when λ1 ≥ 0, 0 otherwise.
+    pub fn kaplan_yorke_map(&self) -> f64 {
+        kaplan_yorke_map(self.exponents)
+    }
+}
+
+/// D_KY of the flow (λ1, 0, λ2) (MODEL.md §4).
+pub fn kaplan_yorke_flow(l: [f64; 2]) -> f64 {
+    if l[0] >= 0.0 {
+        2.0 + l[0] / l[1].abs()
+    } else {
+        1.0
+    }
+}
+
+/// D_KY of the section map (λ1, λ2) (MODEL.md §4).
+pub fn kaplan_yorke_map(l: [f64; 2]) -> f64 {
+    if l[0] >= 0.0 {
+        1.0 + l[0] / l[1].abs()
+    } else {
+        0.0
+    }
+}
+
+/// The running history of an estimate, with the error bar rule shared by both methods.
+#[derive(Debug, Clone, Default)]
+pub struct RunningMean {
+    /// Running value after each period.
+    pub running: Vec<[f64; 2]>,
+}
+
+impl RunningMean {
+    fn error(&self) -> [f64; 2] {
+        let n = self.running.len();
+        let Some(last) = self.running.last() else {
+            return [f64::NAN; 2];
+        };
+        let from = n - (n / 4).max(1);
+        let mut e = [0.0f64; 2];
+        for r in &self.running[from..] {
+            for i in 0..2 {
+                e[i] = e[i].max((r[i] - last[i]).abs());
+            }
+        }
+        e
+    }
+}
+
+/// Benettin's method on the RK4 grid, one QR per section period; read the running estimate
+/// at any time (the TUI plots it while it converges).
+#[derive(Debug, Clone)]
+pub struct Benettin {
+    pub traj: Trajectory,
+    /// Orthonormal tangent frame (columns).
+    w: [[f64; 2]; 2],
+    log_sums: [f64; 2],
+    pub history: RunningMean,
+}
+
+impl Benettin {
+    /// Start from the trajectory's current state with the identity frame.
+    pub fn new(traj: Trajectory) -> Self {
+        Benettin {
+            traj,
+            w: [[1.0, 0.0], [0.0, 1.0]],
+            log_sums: [0.0; 2],
+            history: RunningMean::default(),
+        }
+    }
+
+    /// Forget the accumulated sums (e.g. after a parameter change), keeping state and frame.
+    pub fn clear(&mut self) {
+        self.log_sums = [0.0; 2];
+        self.history.running.clear();
+    }
+
+    /// Integrate one section period with the tangent frame, re-orthonormalise, and return the
+    /// section point.
+    pub fn advance_period(&mut self) -> Result<[f64; 2]> {
+        let rk = &self.traj.rk;
+        let mut x = self.traj.x;
+        let mut w = self.w;
+        for _ in 0..rk.steps_per_period {
+            (x, w) = rk.step_tangent(self.traj.k, x, w);
+            self.traj.k += 1;
+        }
+        check_finite(self.traj.tau(), x)?;
+        self.traj.x = x;
+        let (q, r) = qr(w);
+        self.w = q;
+        self.log_sums[0] += r[0].abs().ln();
+        self.log_sums[1] += r[1].abs().ln();
+        let t = (self.history.running.len() + 1) as f64 * rk.period;
+        self.history
+            .running
+            .push([self.log_sums[0] / t, self.log_sums[1] / t]);
+        Ok(x)
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> LyapunovEstimate {
+        LyapunovEstimate {
+            exponents: self
+                .history
+                .running
+                .last()
+                .copied()
+                .unwrap_or([f64::NAN; 2]),
+            error: self.history.error(),
+            periods: self.history.running.len(),
+        }
+    }
+}
+
+/// QR of a 2×2 matrix by nalgebra: (Q columns, the diagonal of R).
+fn qr(w: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [f64; 2]) {
+    let m = Matrix2::new(w[0][0], w[0][1], w[1][0], w[1][1]);
+    let qr = m.qr();
+    let (q, r) = (qr.q(), qr.r());
+    (
+        [[q[(0, 0)], q[(0, 1)]], [q[(1, 0)], q[(1, 1)]]],
+        [r[(0, 0)], r[(1, 1)]],
+    )
+}
+
+/// The full spectrum by Benettin on RK4: `transient` periods discarded, then `periods` averaged.
+/// Returns the estimate and the section points of the averaged periods.
+pub fn lyapunov_spectrum(
+    rk: Rk4,
+    x0: [f64; 2],
+    transient: usize,
+    periods: usize,
+) -> Result<(LyapunovEstimate, Vec<[f64; 2]>)> {
+    let mut traj = Trajectory::new(rk, x0);
+    traj.skip_periods(transient)?;
+    let mut b = Benettin::new(traj);
+    let pts = (0..periods)
+        .map(|_| b.advance_period())
+        .collect::<Result<Vec<_>>>()?;
+    Ok((b.estimate(), pts))
+}
+
+/// The full spectrum by Benettin with the adaptive reference integrator (state + tangent,
+/// integrated to each section time exactly), with the section points of the averaged periods.
+pub fn lyapunov_spectrum_dopri(
+    model: &Model,
+    x0: [f64; 2],
+    tau0: f64,
+    period: f64,
+    transient: usize,
+    periods: usize,
+    opts: &DopriOptions,
+) -> Result<(LyapunovEstimate, Vec<[f64; 2]>)> {
+    let xs = dopri_advance(model, x0, tau0, period, transient, opts)?;
+    let rhs = tangent_rhs(model);
+    let mut w = [[1.0, 0.0], [0.0, 1.0]];
+    let mut y = xs;
+    let mut sums = [0.0; 2];
+    let mut hist = RunningMean::default();
+    let mut pts = Vec::with_capacity(periods);
+    for k in 0..periods {
+        let t0 = tau0 + (transient + k) as f64 * period;
+        let z = [y[0], y[1], w[0][0], w[0][1], w[1][0], w[1][1]];
+        let z = dopri5(&rhs, t0, z, t0 + period, opts, |_| {})?;
+        y = [z[0], z[1]];
+        check_finite(t0 + period, y)?;
+        pts.push(y);
+        let (q, r) = qr([[z[2], z[3]], [z[4], z[5]]]);
+        w = q;
+        sums[0] += r[0].abs().ln();
+        sums[1] += r[1].abs().ln();
+        let t = (k + 1) as f64 * period;
+        hist.running.push([sums[0] / t, sums[1] / t]);
+    }
+    let est = LyapunovEstimate {
+        exponents: hist.running.last().copied().unwrap_or([f64::NAN; 2]),
+        error: hist.error(),
+        periods,
+    };
+    Ok((est, pts))
+}
+
+/// The largest exponent from two trajectories `d0` apart, renormalised every section period
+/// (Wolf's method in natural-log units; the paper's (7.1) is the same in bits).
+#[derive(Debug, Clone)]
+pub struct TwoTrajectory {
+    pub fiducial: Trajectory,
+    pub other: Trajectory,
+    pub d0: f64,
+    log_sum: f64,
+    pub history: RunningMean,
+}
+
+impl TwoTrajectory {
+    /// Start with the second trajectory displaced by `d0` along (1, 1)/√2.
+    pub fn new(traj: Trajectory, d0: f64) -> Self {
+        let mut other = traj.clone();
+        let s = d0 / std::f64::consts::SQRT_2;
+        other.x = [traj.x[0] + s, traj.x[1] + s];
+        TwoTrajectory {
+            fiducial: traj,
+            other,
+            d0,
+            log_sum: 0.0,
+            history: RunningMean::default(),
+        }
+    }
+
+    /// Advance both one section period, accumulate ln(d/d0), renormalise the separation.
+    pub fn advance_period(&mut self) -> Result<[f64; 2]> {
+        let a = self.fiducial.advance_period()?;
+        let b = self.other.advance_period()?;
+        let (db, dv) = (b[0] - a[0], b[1] - a[1]);
+        let d = db.hypot(dv).max(1e-300);
+        self.log_sum += (d / self.d0).ln();
+        let s = self.d0 / d;
+        self.other.x = [a[0] + db * s, a[1] + dv * s];
+        let t = (self.history.running.len() + 1) as f64 * self.fiducial.rk.period;
+        self.history.running.push([self.log_sum / t, f64::NAN]);
+        Ok(a)
+    }
+
+    /// The current estimate of λ1 (λ2 is NaN).
+    pub fn estimate(&self) -> LyapunovEstimate {
+        let e = self.history.error();
+        LyapunovEstimate {
+            exponents: self
+                .history
+                .running
+                .last()
+                .copied()
+                .unwrap_or([f64::NAN; 2]),
+            error: [e[0], f64::NAN],
+            periods: self.history.running.len(),
+        }
+    }
+}
+
+/// λ1 by two nearby trajectories (d0 = 1e-8) after a transient.
+pub fn largest_lyapunov_two_trajectory(
+    rk: Rk4,
+    x0: [f64; 2],
+    transient: usize,
+    periods: usize,
+) -> Result<LyapunovEstimate> {
+    let mut traj = Trajectory::new(rk, x0);
+    traj.skip_periods(transient)?;
+    let mut t = TwoTrajectory::new(traj, 1e-8);
+    for _ in 0..periods {
+        t.advance_period()?;
+    }
+    Ok(t.estimate())
+}

@@ -1,0 +1,14 @@
+//! Analyses of trajectories: section points, spectra, Lyapunov exponents, classification.
+
+pub mod classify;
+pub mod lyapunov;
+pub mod poincare;
+pub mod spectrum;
+
+pub use classify::{classify, detect_period, Attractor};
+pub use lyapunov::{
+    kaplan_yorke_flow, kaplan_yorke_map, largest_lyapunov_two_trajectory, lyapunov_spectrum,
+    lyapunov_spectrum_dopri, Benettin, LyapunovEstimate, TwoTrajectory,
+};
+pub use poincare::{poincare_points, poincare_points_dopri};
+pub use spectrum::{power_spectrum, Spectrum};

@@ -1,0 +1,47 @@
+//! Where results go: a CSV file (`--out`) or standard output; JSON on standard output.
+
+use std::io::Write;
+
+use crate::error::{Error, Result};
+
+/// Write CSV `header` and `rows` (already formatted lines) to `out` or stdout.
+pub fn write_csv(
+    out: Option<&str>,
+    header: &str,
+    rows: impl Iterator<Item = String>,
+) -> Result<()> {
+    let mut w: Box<dyn Write> = match out {
+        Some(path) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .map_err(|e| Error::Io(format!("cannot create {path}: {e}")))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    writeln!(w, "{header}")?;
+    for r in rows {
+        writeln!(w, "{r}")?;
+    }
+    w.flush()?;
+    if let Some(path) = out {
+        eprintln!("wrote {path}");
+    }
+    Ok(())
+}
+
+/// Print one JSON value on stdout.
+pub fn print_json(v: &serde_json::Value) -> Result<()> {
+    println!(
+        "{}",
+        serde_json::to_string(v).map_err(|e| Error::Io(e.to_string()))?
+    );
+    Ok(())
+}
+
+/// A JSON number, or null for a non-finite value.
+pub fn num(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}

@@ -1,0 +1,100 @@
+//! `pendulab spectrum`: power spectrum of β (or v for rotating motion), frequency over η.
+
+use clap::{Args, ValueEnum};
+
+use crate::analysis::{power_spectrum, Spectrum};
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::CommonArgs;
+use crate::error::Result;
+use crate::preset::Preset;
+
+#[derive(Debug, Args)]
+pub struct SpectrumArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Samples per section period (must divide steps per period; the nearest divisor is used).
+    #[arg(long, default_value_t = 20)]
+    pub samples_per_period: usize,
+    /// Signal: β, v, or auto (v when β rotates by more than a turn over the window).
+    #[arg(long, value_enum, default_value_t = Observable::Auto)]
+    pub observable: Observable,
+    /// Write CSV here instead of standard output.
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Print {"observable":…,"peak":…,"freq_over_eta":[…],"power_db":[…]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Which signal the spectrum is taken of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Observable {
+    Beta,
+    V,
+    Auto,
+}
+
+/// β for oscillations, v when β spans more than 2π (rotation) over the samples.
+pub fn choose_observable(beta: &[f64]) -> Observable {
+    let (lo, hi) = beta
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), &b| (l.min(b), h.max(b)));
+    if hi - lo > std::f64::consts::TAU {
+        Observable::V
+    } else {
+        Observable::Beta
+    }
+}
+
+/// The spectrum of a preset after its transient, over `periods` section periods.
+pub fn preset_spectrum(
+    p: &Preset,
+    samples_per_period: usize,
+    observable: Observable,
+) -> Result<(Observable, Spectrum)> {
+    let n = p.run.steps_per_period;
+    let want = samples_per_period.clamp(1, n);
+    let stride = (1..=n)
+        .filter(|s| n % s == 0)
+        .min_by_key(|s| (n / s).abs_diff(want))
+        .unwrap_or(1);
+    let mut traj = p.trajectory()?;
+    traj.skip_periods(p.run.transient)?;
+    let count = p.run.periods * (n / stride);
+    let mut beta = Vec::with_capacity(count);
+    let mut v = Vec::with_capacity(count);
+    for _ in 0..count {
+        traj.advance(stride)?;
+        beta.push(traj.x[0]);
+        v.push(traj.x[1]);
+    }
+    let obs = match observable {
+        Observable::Auto => choose_observable(&beta),
+        o => o,
+    };
+    let signal = if obs == Observable::V { &v } else { &beta };
+    let dt = traj.rk.h * stride as f64;
+    Ok((obs, power_spectrum(signal, dt, p.params.eta)))
+}
+
+pub fn run(a: &SpectrumArgs) -> Result<()> {
+    let p = a.common.preset()?;
+    let (obs, sp) = preset_spectrum(&p, a.samples_per_period, a.observable)?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "observable": obs,
+            "peak_freq_over_eta": sp.peak().map(num),
+            "freq_over_eta": sp.freq_over_eta,
+            "power_db": sp.power_db,
+        }));
+    }
+    write_csv(
+        a.out.as_deref(),
+        "frequency_over_eta,power_db",
+        sp.freq_over_eta
+            .iter()
+            .zip(&sp.power_db)
+            .map(|(f, d)| format!("{f},{d}")),
+    )
+}
