@@ -63,7 +63,7 @@ pub fn detect_period(points: &[[f64; 2]], max_p: usize, tol: f64) -> Option<(usi
         let ok = (n - p - pairs..n - p).all(|i| section_distance(points[i], points[i + p]) < tol);
         if ok {
             let turns = ((points[n - 1][0] - points[n - 1 - p][0]) / TAU).round();
-            return Some((p, turns / p as f64));
+            return Some((p, turns / p as f64 + 0.0));
         }
     }
     None

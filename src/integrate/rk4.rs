@@ -57,9 +57,15 @@ impl Rk4 {
     pub fn new(model: Model, section: Section, steps_per_period: usize, tau0: f64) -> Self {
         let p = model.params;
         let n = steps_per_period.max(1);
+        // The drive is periodic on the section grid when the other frequency is a whole
+        // multiple of the section's (or its term is switched off).
+        let multiple = |other: f64, omega: f64| {
+            let r = other / omega;
+            r >= 0.5 && (r - r.round()).abs() <= 1e-12 * r
+        };
         let (omega, periodic) = match section {
-            Section::Eta => (p.eta, p.eta_s == p.eta || p.d == 0.0),
-            Section::EtaS => (p.eta_s, p.eta_s == p.eta || p.gamma == 0.0),
+            Section::Eta => (p.eta, p.d == 0.0 || multiple(p.eta_s, p.eta)),
+            Section::EtaS => (p.eta_s, p.gamma == 0.0 || multiple(p.eta, p.eta_s)),
         };
         let period = std::f64::consts::TAU / omega;
         let h = period / n as f64;
