@@ -56,7 +56,7 @@ pub fn preset_spectrum(
     let n = p.run.steps_per_period;
     let want = samples_per_period.clamp(1, n);
     let stride = (1..=n)
-        .filter(|s| n % s == 0)
+        .filter(|s| n.is_multiple_of(*s))
         .min_by_key(|s| (n / s).abs_diff(want))
         .unwrap_or(1);
     let mut traj = p.trajectory()?;

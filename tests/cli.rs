@@ -1,0 +1,133 @@
+//! The command line as a user meets it: help with examples, JSON output, clear errors.
+
+use std::process::Command;
+
+fn pendulab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pendulab"))
+        .args(args)
+        .output()
+        .expect("run pendulab")
+}
+
+#[test]
+fn every_subcommand_has_help_with_an_example() {
+    for sub in ["presets", "simulate", "poincare", "spectrum", "lyapunov"] {
+        let out = pendulab(&[sub, "--help"]);
+        assert!(out.status.success(), "{sub} --help failed");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            text.contains("Example"),
+            "{sub} --help has no example:\n{text}"
+        );
+        assert!(text.contains("pendulab"), "{sub}");
+    }
+}
+
+#[test]
+fn lyapunov_json_is_one_object_with_the_documented_fields() {
+    let out = pendulab(&[
+        "lyapunov",
+        "--preset",
+        "period-doubling",
+        "--periods",
+        "600",
+        "--transient",
+        "300",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1);
+    let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    for key in [
+        "exponents",
+        "sum",
+        "expected_sum",
+        "error",
+        "kaplan_yorke_flow",
+        "kaplan_yorke_map",
+        "classification",
+        "period",
+        "periods_integrated",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    assert_eq!(v["periods_integrated"], 600);
+    assert_eq!(v["expected_sum"], -0.2);
+    let sum = v["sum"].as_f64().unwrap();
+    assert!((sum + 0.2).abs() < 1e-5);
+    assert_eq!(v["classification"], "period-8");
+    assert_eq!(v["period"], 8);
+}
+
+#[test]
+fn csv_outputs_have_their_headers_and_rows() {
+    let out = pendulab(&["poincare", "--periods", "5", "--transient", "10"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "k,tau,beta,v");
+    assert_eq!(lines.len(), 6);
+    let out = pendulab(&["spectrum", "--periods", "64", "--transient", "10"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("frequency_over_eta,power_db\n"));
+    let out = pendulab(&[
+        "simulate",
+        "--periods",
+        "1",
+        "--transient",
+        "0",
+        "--every",
+        "50",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 1 + 200 / 50 + 1);
+}
+
+#[test]
+fn dopri_and_rk4_sections_agree_on_a_periodic_preset() {
+    let get = |integrator: &str| -> Vec<f64> {
+        let out = pendulab(&[
+            "poincare",
+            "--preset",
+            "period-one",
+            "--periods",
+            "3",
+            "--transient",
+            "50",
+            "--integrator",
+            integrator,
+        ]);
+        assert!(out.status.success());
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(2)
+                    .map(|x| x.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let (a, b) = (get("rk4"), get("dopri"));
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-7, "rk4 {x} vs dopri {y}");
+    }
+}
+
+#[test]
+fn bad_input_exits_with_a_message() {
+    let out = pendulab(&["lyapunov", "--set", "d=1.5"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("d must be in [0, 1), got 1.5"), "{err}");
+    let out = pendulab(&["lyapunov", "--set", "gamma=1e6", "--steps-per-period", "4"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("diverged at tau"), "{err}");
+}
