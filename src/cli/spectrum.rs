@@ -4,7 +4,8 @@ use clap::{Args, ValueEnum};
 
 use crate::analysis::{power_spectrum, Spectrum};
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::CommonArgs;
+use crate::cli::simulate::time_history;
+use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::preset::Preset;
 
@@ -47,9 +48,12 @@ pub fn choose_observable(beta: &[f64]) -> Observable {
     }
 }
 
-/// The spectrum of a preset after its transient, over `periods` section periods.
+/// The spectrum of a preset after its transient, over `periods` section periods, sampled
+/// `samples_per_period` times a period (the nearest divisor of the steps per period) by the
+/// chosen integrator.
 pub fn preset_spectrum(
     p: &Preset,
+    integrator: IntegratorArg,
     samples_per_period: usize,
     observable: Observable,
 ) -> Result<(Observable, Spectrum)> {
@@ -59,28 +63,23 @@ pub fn preset_spectrum(
         .filter(|s| n.is_multiple_of(*s))
         .min_by_key(|s| (n / s).abs_diff(want))
         .unwrap_or(1);
-    let mut traj = p.trajectory()?;
-    traj.skip_periods(p.run.transient)?;
-    let count = p.run.periods * (n / stride);
-    let mut beta = Vec::with_capacity(count);
-    let mut v = Vec::with_capacity(count);
-    for _ in 0..count {
-        traj.advance(stride)?;
-        beta.push(traj.x[0]);
-        v.push(traj.x[1]);
-    }
+    let rows = time_history(p, integrator, stride)?;
+    let beta: Vec<f64> = rows.iter().map(|r| r[1]).collect();
     let obs = match observable {
         Observable::Auto => choose_observable(&beta),
         o => o,
     };
-    let signal = if obs == Observable::V { &v } else { &beta };
-    let dt = traj.rk.h * stride as f64;
-    Ok((obs, power_spectrum(signal, dt, p.params.eta)))
+    let signal: Vec<f64> = match obs {
+        Observable::V => rows.iter().map(|r| r[2]).collect(),
+        _ => beta,
+    };
+    let dt = p.rk4()?.h * stride as f64;
+    Ok((obs, power_spectrum(&signal, dt, p.params.eta)))
 }
 
 pub fn run(a: &SpectrumArgs) -> Result<()> {
     let p = a.common.preset()?;
-    let (obs, sp) = preset_spectrum(&p, a.samples_per_period, a.observable)?;
+    let (obs, sp) = preset_spectrum(&p, a.common.integrator, a.samples_per_period, a.observable)?;
     if a.json {
         return print_json(&serde_json::json!({
             "observable": obs,
