@@ -1,11 +1,9 @@
 //! Lyapunov exponents and classification of every bundled preset, checked against invariants
 //! and against independent computations.
 
-use pendulab::analysis::classify::{classify, PERIOD_TOL};
-use pendulab::analysis::{
-    largest_lyapunov_two_trajectory, lyapunov_spectrum, lyapunov_spectrum_dopri, Attractor,
-};
-use pendulab::integrate::DopriOptions;
+use pendulab::analysis::{largest_lyapunov_two_trajectory, lyapunov_spectrum, Attractor};
+use pendulab::cli::lyapunov::lyapunov_report;
+use pendulab::cli::IntegratorArg;
 use pendulab::preset::{bundled_presets, Preset};
 
 #[test]
@@ -48,30 +46,14 @@ fn expected(name: &str, a: &Attractor, lambda1: f64, err: f64) {
 #[test]
 fn every_preset_classified_and_confirmed_by_the_adaptive_reference() {
     for p in bundled_presets().unwrap() {
-        let rk = p.rk4().unwrap();
-        let (est, pts) =
-            lyapunov_spectrum(rk.clone(), p.x0, p.run.transient, p.run.periods).unwrap();
-        let a = classify(&pts, est.exponents[0], est.error[0], PERIOD_TOL);
-        expected(&p.name, &a, est.exponents[0], est.error[0]);
+        let rk4 = lyapunov_report(&p, IntegratorArg::Rk4, false).unwrap();
+        let (est, a) = (&rk4.benettin, &rk4.attractor);
+        expected(&p.name, a, est.exponents[0], est.error[0]);
         // independent long run with Dormand–Prince (a different trajectory on a chaotic
         // attractor, the same exponents within the error bars)
-        let (reference, ref_pts) = lyapunov_spectrum_dopri(
-            &rk.model,
-            p.x0,
-            p.run.tau0,
-            rk.period,
-            p.run.transient,
-            p.run.periods,
-            &DopriOptions::default(),
-        )
-        .unwrap();
-        let ref_class = classify(
-            &ref_pts,
-            reference.exponents[0],
-            reference.error[0],
-            PERIOD_TOL,
-        );
-        assert_eq!(ref_class.label(), a.label(), "{}", p.name);
+        let dopri = lyapunov_report(&p, IntegratorArg::Dopri, false).unwrap();
+        let reference = &dopri.benettin;
+        assert_eq!(dopri.attractor.label(), a.label(), "{}", p.name);
         for i in 0..2 {
             let tol = 2.0 * (est.error[i] + reference.error[i]) + 2e-3;
             assert!(
