@@ -1,11 +1,13 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
 pub mod lyapunov;
+pub mod melnikov;
 pub mod output;
 pub mod poincare;
 pub mod presets;
 pub mod simulate;
 pub mod spectrum;
+pub mod stability;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -48,6 +50,20 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Relative equilibria (d = 0, γ = 0), stability by Lyapunov's direct method, the upright
+    /// criterion −aρ² > 1, and a two-parameter stability chart (CSV/PNG).
+    #[command(
+        after_help = "Example:\n  pendulab stability --set j22=0.2 --set j33=1.0 --set rho=1.5\n  \
+                      pendulab stability --chart rho:0:3:121,a:-1:0.9:80 --png chart.png --csv chart.csv"
+    )]
+    Stability(stability::StabilityArgs),
+    /// Melnikov thresholds (γ/c)_crit(η) for every homoclinic/heteroclinic orbit (d = 0), and
+    /// with --compare the simulated onset of chaos.
+    #[command(
+        after_help = "Example:\n  pendulab melnikov --set d=0 --eta 0.25:5:80 --png melnikov.png\n  \
+                      pendulab melnikov --set d=0 --set c=0.05 --compare --png compare.png"
+    )]
+    Melnikov(melnikov::MelnikovArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -121,5 +137,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::Stability(a)) => stability::run(&a),
+        Some(Command::Melnikov(a)) => melnikov::run(&a),
     }
 }

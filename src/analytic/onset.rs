@@ -1,0 +1,117 @@
+//! The onset of chaos by simulation, to compare with the Melnikov threshold (paper §5, Figure 3;
+//! MODEL.md §4): for each η, a scan of γ upwards; at each γ the largest Lyapunov exponent λ1 by
+//! Benettin's method on RK4 (`analysis::lyapunov_spectrum`) from a few initial conditions near
+//! the separatrix; the onset is the smallest scanned γ at which some λ1 is clearly positive
+//! (a chaotic attractor or a long chaotic transient, both evidence of transverse intersection).
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::lyapunov_spectrum;
+use crate::error::{Error, Result};
+use crate::integrate::{Rk4, Section};
+use crate::model::{Model, Params};
+
+/// How the γ scan is run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OnsetOptions {
+    /// The γ values scanned (ascending).
+    pub gammas: Vec<f64>,
+    /// Initial states (β, v) tried at every (η, γ); λ1 is the largest over them.
+    pub initial_states: Vec<[f64; 2]>,
+    pub steps_per_period: usize,
+    /// Drive periods discarded, then averaged.
+    pub transient: usize,
+    pub periods: usize,
+    /// λ1 must exceed this and three times its error bar to count as chaos.
+    pub lambda_min: f64,
+}
+
+/// The scan at one η.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OnsetScan {
+    pub eta: f64,
+    pub gammas: Vec<f64>,
+    /// Largest λ1 over the initial states at each γ (natural log per unit τ).
+    pub lambda1: Vec<f64>,
+    /// Its error bar.
+    pub error: Vec<f64>,
+    /// The smallest scanned γ with λ1 > max(lambda_min, 3 error); None if none up to the last γ.
+    pub onset: Option<f64>,
+}
+
+/// λ1 (largest over the initial states) and its error bar at one (η, γ).
+fn largest_exponent(params: &Params, opts: &OnsetOptions) -> Result<(f64, f64)> {
+    let model = Model::new(*params)?;
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for &x0 in &opts.initial_states {
+        let rk = Rk4::new(model, Section::Eta, opts.steps_per_period, 0.0);
+        let (est, _) = lyapunov_spectrum(rk, x0, opts.transient, opts.periods)?;
+        if est.exponents[0] > best.0 {
+            best = (est.exponents[0], est.error[0]);
+        }
+    }
+    Ok(best)
+}
+
+/// Scan γ at every η (rayon over all (η, γ) pairs); `params` gives everything else (d = 0).
+pub fn chaos_onset(params: &Params, etas: &[f64], opts: &OnsetOptions) -> Result<Vec<OnsetScan>> {
+    if opts.gammas.is_empty() || opts.initial_states.is_empty() || opts.periods == 0 {
+        return Err(Error::Input(
+            "the onset scan needs at least one γ, one initial state and one period".into(),
+        ));
+    }
+    let jobs: Vec<(usize, usize)> = (0..etas.len())
+        .flat_map(|i| (0..opts.gammas.len()).map(move |j| (i, j)))
+        .collect();
+    let results: Vec<Result<(f64, f64)>> = jobs
+        .par_iter()
+        .map(|&(i, j)| {
+            let p = Params {
+                eta: etas[i],
+                eta_s: etas[i],
+                gamma: opts.gammas[j],
+                ..*params
+            };
+            largest_exponent(&p, opts)
+        })
+        .collect();
+    let mut scans: Vec<OnsetScan> = etas
+        .iter()
+        .map(|&eta| OnsetScan {
+            eta,
+            gammas: opts.gammas.clone(),
+            lambda1: vec![f64::NAN; opts.gammas.len()],
+            error: vec![f64::NAN; opts.gammas.len()],
+            onset: None,
+        })
+        .collect();
+    for (&(i, j), r) in jobs.iter().zip(results) {
+        let (l, e) = r?;
+        scans[i].lambda1[j] = l;
+        scans[i].error[j] = e;
+    }
+    for s in &mut scans {
+        s.onset = s
+            .gammas
+            .iter()
+            .zip(s.lambda1.iter().zip(&s.error))
+            .find(|(_, (&l, &e))| l > opts.lambda_min.max(3.0 * e))
+            .map(|(&g, _)| g);
+    }
+    Ok(scans)
+}
+
+/// Initial states for the scan around an orbit's middle (τ = 0) point (β_m, v_m): just inside
+/// and just outside the separatrix, (β_m, 0.9 v_m) and (β_m, 1.1 v_m), and a state at rest
+/// 0.05 from the saddle, where transverse intersections show first.
+pub fn separatrix_initial_states(orbit: &super::melnikov::Orbit) -> Vec<[f64; 2]> {
+    let k = ((0.0 - orbit.tau0) / orbit.dtau).round() as usize;
+    let k = k.min(orbit.v.len() - 1);
+    let (bm, vm) = (orbit.beta[k], orbit.v[k]);
+    vec![
+        [bm, 0.9 * vm],
+        [bm, 1.1 * vm],
+        [orbit.from + 0.05 * orbit.direction, 0.0],
+    ]
+}

@@ -1,0 +1,266 @@
+//! `pendulab melnikov`: Melnikov thresholds (γ/c)_crit(η) = A/sqrt(Bs² + Bc²) for every
+//! homoclinic / heteroclinic orbit (paper §5), and with `--compare` the simulated onset of chaos
+//! on a coarser η grid (paper Figure 3).
+
+use clap::Args;
+
+use crate::analytic::chart::{linspace, parse_range};
+use crate::analytic::melnikov::{
+    default_dtau, homoclinic_orbits, threshold_curves, ThresholdCurves,
+};
+use crate::analytic::onset::{chaos_onset, separatrix_initial_states, OnsetOptions, OnsetScan};
+use crate::analytic::plot::melnikov_png;
+use crate::analytic::Unperturbed;
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::CommonArgs;
+use crate::error::{Error, Result};
+
+#[derive(Debug, Args)]
+pub struct MelnikovArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The η grid of the threshold curve, FROM:TO:N.
+    #[arg(long, default_value = "0.25:5:80", value_name = "FROM:TO:N")]
+    pub eta: String,
+    /// Print one JSON object (orbits, their integrals over η, the minimum, the comparison).
+    #[arg(long)]
+    pub json: bool,
+    /// Write the curve as CSV (one row per η and orbit).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<String>,
+    /// Write a PNG of the curves (and of the simulated onset with --compare).
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<String>,
+    /// Also find the simulated onset of chaos (λ1 > 0 on a γ scan) at the preset's c.
+    #[arg(long)]
+    pub compare: bool,
+    /// The coarser η grid of the comparison, FROM:TO:N.
+    #[arg(long, default_value = "0.5:4:8", value_name = "FROM:TO:N")]
+    pub compare_eta: String,
+    /// The γ scan of the comparison, FROM:TO:N.
+    #[arg(long, default_value = "0.02:1.5:38", value_name = "FROM:TO:N")]
+    pub compare_gamma: String,
+    /// Write the comparison scan as CSV (one row per η and γ).
+    #[arg(long, value_name = "FILE")]
+    pub compare_csv: Option<String>,
+    /// λ1 must exceed this (and 3× its error bar) to count as chaos.
+    #[arg(long, default_value_t = 0.01)]
+    pub lambda_min: f64,
+}
+
+/// One comparison row: the Melnikov γ_crit and the simulated onset at one η.
+struct CompareRow<'a> {
+    scan: &'a OnsetScan,
+    gamma_crit: f64,
+}
+
+impl CompareRow<'_> {
+    fn bound_holds(&self) -> Option<bool> {
+        self.scan.onset.map(|g| self.gamma_crit <= g)
+    }
+}
+
+fn grid(spec: &str, what: &str) -> Result<Vec<f64>> {
+    let (a, b, n) = parse_range(spec, what)?;
+    Ok(linspace(a, b, n))
+}
+
+fn compare(
+    a: &MelnikovArgs,
+    params: &crate::model::Params,
+    preset: &crate::preset::Preset,
+) -> Result<(ThresholdCurves, Vec<OnsetScan>)> {
+    let etas = grid(&a.compare_eta, "--compare-eta")?;
+    let gammas = grid(&a.compare_gamma, "--compare-gamma")?;
+    if gammas.iter().any(|&g| g < 0.0) {
+        return Err(Error::InvalidParameter {
+            field: "--compare-gamma".into(),
+            rule: ">= 0".into(),
+            value: gammas.iter().copied().fold(f64::INFINITY, f64::min),
+        });
+    }
+    let curves = threshold_curves(params, &etas)?;
+    // initial states around the orbit with the smallest threshold in the middle of the grid
+    let u = Unperturbed::from_params(params)?;
+    let orbits = homoclinic_orbits(&u, default_dtau(&u, 1.0))?;
+    let mid = etas.len() / 2;
+    let best = (0..curves.orbits.len())
+        .min_by(|&i, &j| {
+            curves.orbits[i].points[mid]
+                .ratio
+                .total_cmp(&curves.orbits[j].points[mid].ratio)
+        })
+        .unwrap_or(0);
+    let opts = OnsetOptions {
+        gammas,
+        initial_states: separatrix_initial_states(&orbits[best]),
+        steps_per_period: preset.run.steps_per_period,
+        transient: a.common.transient.unwrap_or(200),
+        periods: a.common.periods.unwrap_or(400),
+        lambda_min: a.lambda_min,
+    };
+    let scans = chaos_onset(params, &etas, &opts)?;
+    Ok((curves, scans))
+}
+
+pub fn run(a: &MelnikovArgs) -> Result<()> {
+    let preset = a.common.preset()?;
+    let params = preset.params;
+    let etas = grid(&a.eta, "--eta")?;
+    let curves = threshold_curves(&params, &etas)?;
+    let cmp = if a.compare {
+        Some(compare(a, &params, &preset)?)
+    } else {
+        None
+    };
+    let c = params.c;
+    let rows: Vec<CompareRow> = cmp.as_ref().map_or(vec![], |(cc, scans)| {
+        scans
+            .iter()
+            .enumerate()
+            .map(|(i, s)| CompareRow {
+                scan: s,
+                gamma_crit: c * cc.min_ratio[i],
+            })
+            .collect()
+    });
+    if let Some(path) = &a.csv {
+        let lines = etas.iter().enumerate().flat_map(|(i, &eta)| {
+            curves.orbits.iter().enumerate().map(move |(j, o)| {
+                let p = &o.points[i];
+                format!(
+                    "{eta},{j},\"{}\",{},{},{},{},{},{}",
+                    o.label,
+                    p.a,
+                    p.bs,
+                    p.bc,
+                    p.b,
+                    p.ratio,
+                    c * p.ratio
+                )
+            })
+        });
+        let lines: Vec<String> = lines.collect();
+        write_csv(
+            Some(path),
+            "eta,orbit,label,a,bs,bc,b,gamma_over_c_crit,gamma_crit",
+            lines.into_iter(),
+        )?;
+    }
+    if let (Some(path), Some((_, scans))) = (&a.compare_csv, &cmp) {
+        let lines: Vec<String> = rows
+            .iter()
+            .flat_map(|r| {
+                (0..r.scan.gammas.len()).map(move |j| {
+                    format!(
+                        "{},{},{},{},{},{}",
+                        r.scan.eta,
+                        r.scan.gammas[j],
+                        r.scan.lambda1[j],
+                        r.scan.error[j],
+                        r.scan.onset.is_some_and(|g| r.scan.gammas[j] >= g),
+                        r.gamma_crit
+                    )
+                })
+            })
+            .collect();
+        let _ = scans;
+        write_csv(
+            Some(path),
+            "eta,gamma,lambda1,lambda1_error,at_or_above_onset,melnikov_gamma_crit",
+            lines.into_iter(),
+        )?;
+    }
+    if let Some(path) = &a.png {
+        melnikov_png(&curves, cmp.as_ref().map(|(_, s)| s.as_slice()), path)?;
+        eprintln!("wrote {path}");
+    }
+    if a.json {
+        let v = serde_json::json!({
+            "c": num(c),
+            "etas": etas,
+            "orbits": curves.orbits.iter().map(|o| serde_json::json!({
+                "label": o.label, "kind": o.kind, "from": num(o.from), "to": num(o.to),
+                "energy": num(o.energy), "a": num(o.a), "a_quadrature": num(o.a_quadrature),
+                "junction_mismatch": num(o.junction_mismatch), "energy_error": num(o.energy_error),
+                "has_mirror": o.has_mirror,
+                "points": o.points.iter().map(|p| serde_json::json!({
+                    "eta": num(p.eta), "bs": num(p.bs), "bc": num(p.bc), "b": num(p.b),
+                    "gamma_over_c_crit": num(p.ratio),
+                })).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "min_gamma_over_c_crit": curves.min_ratio.iter().map(|&r| num(r)).collect::<Vec<_>>(),
+            "gamma_crit": curves.min_ratio.iter().map(|&r| num(c * r)).collect::<Vec<_>>(),
+            "compare": cmp.as_ref().map(|_| rows.iter().map(|r| serde_json::json!({
+                "eta": num(r.scan.eta), "melnikov_gamma_crit": num(r.gamma_crit),
+                "simulated_onset": r.scan.onset.map(num), "bound_holds": r.bound_holds(),
+                "gammas": r.scan.gammas, "lambda1": r.scan.lambda1.iter().map(|&l| num(l)).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>()),
+        });
+        return print_json(&v);
+    }
+    println!("orbits of the unperturbed system (d = 0, γ = 0, c = 0):");
+    for (j, o) in curves.orbits.iter().enumerate() {
+        println!(
+            "  [{j}] {}{}: H = {:+.6}, A = {:.10} (∫|v|dβ = {:.10}), junction {:.1e}, |ΔH| ≤ {:.1e}",
+            o.label,
+            if o.has_mirror {
+                " and its mirror"
+            } else {
+                ""
+            },
+            o.energy,
+            o.a,
+            o.a_quadrature,
+            o.junction_mismatch,
+            o.energy_error
+        );
+    }
+    print!("{:>8}", "η");
+    for j in 0..curves.orbits.len() {
+        print!("  {:>13}", format!("A/|B| [{j}]"));
+    }
+    println!("  {:>13}  {:>13}", "(γ/c)_crit", format!("γ_crit(c={c})"));
+    for (i, &eta) in etas.iter().enumerate() {
+        print!("{eta:8.4}");
+        for o in &curves.orbits {
+            print!("  {:13.6}", o.points[i].ratio);
+        }
+        println!(
+            "  {:13.6}  {:13.6}",
+            curves.min_ratio[i],
+            c * curves.min_ratio[i]
+        );
+    }
+    if !rows.is_empty() {
+        println!(
+            "comparison with simulation (c = {c}, λ1 > {} on the γ scan {}):",
+            a.lambda_min, a.compare_gamma
+        );
+        println!(
+            "{:>8}  {:>14}  {:>16}  bound",
+            "η", "Melnikov γ_crit", "simulated onset"
+        );
+        for r in &rows {
+            let onset = r
+                .scan
+                .onset
+                .map_or("none found".to_string(), |g| format!("{g:.4}"));
+            let verdict = match r.bound_holds() {
+                Some(true) => "holds",
+                Some(false) => "VIOLATED (γ, c not small: outside the theory)",
+                None => "holds (no chaos found in the scan)",
+            };
+            println!(
+                "{:8.4}  {:14.6}  {:>16}  {verdict}",
+                r.scan.eta, r.gamma_crit, onset
+            );
+        }
+        if c > 0.1 {
+            println!(
+                "note: c = {c} is not small; Melnikov's first-order theory may not bound the onset"
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,163 @@
+//! `pendulab stability`: relative equilibria, their stability by Lyapunov's direct method, the
+//! upright criterion (3.9) and an optional two-parameter stability chart (CSV / PNG).
+
+use clap::Args;
+
+use crate::analytic::chart::{chart_csv_rows, stability_chart, Axis, StabilityChart};
+use crate::analytic::equilibria::{relative_equilibria, upright_criterion};
+use crate::analytic::plot::stability_chart_png;
+use crate::analytic::Unperturbed;
+use crate::cli::output::{num, print_json, write_csv};
+use crate::error::{Error, Result};
+use crate::preset::Preset;
+
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    /// A bundled preset name or a path to a preset TOML file.
+    #[arg(long, default_value = "chaos")]
+    pub preset: String,
+    /// Override a parameter by its MODEL.md name, e.g. --set rho=1.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Print one JSON object (equilibria, upright criterion, chart categories).
+    #[arg(long)]
+    pub json: bool,
+    /// Stability chart over two parameters: X:FROM:TO:N,Y:FROM:TO:N with X, Y among a (varies
+    /// j33 = j22 − a j11), rho, j23 or any parameter name.
+    #[arg(long, value_name = "X:A:B:N,Y:A:B:N")]
+    pub chart: Option<String>,
+    /// Write the chart as PNG.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<String>,
+    /// Write the chart as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<String>,
+}
+
+fn parse_chart(spec: &str) -> Result<(Axis, Axis)> {
+    let (x, y) = spec.split_once(',').ok_or_else(|| {
+        Error::Input(format!(
+            "--chart '{spec}': expected two axes X:FROM:TO:N,Y:FROM:TO:N, e.g. rho:0:3:121,a:-1:1:81"
+        ))
+    })?;
+    Ok((Axis::parse(x)?, Axis::parse(y)?))
+}
+
+fn eig_text(e: [[f64; 2]; 2]) -> String {
+    let one = |z: [f64; 2]| {
+        if z[1] == 0.0 {
+            format!("{:+.6}", z[0])
+        } else {
+            format!("{:+.6}{:+.6}i", z[0], z[1])
+        }
+    };
+    format!("{}, {}", one(e[0]), one(e[1]))
+}
+
+pub fn run(a: &StabilityArgs) -> Result<()> {
+    let mut preset = Preset::load(&a.preset)?;
+    preset.apply_overrides(&a.sets)?;
+    preset.validate()?;
+    let params = preset.params;
+    if a.chart.is_none() && (a.png.is_some() || a.csv.is_some()) {
+        return Err(Error::Input(
+            "--png and --csv write the stability chart: give its axes with --chart X:A:B:N,Y:A:B:N"
+                .into(),
+        ));
+    }
+    let u = Unperturbed::from_params(&params)?;
+    let eqs = relative_equilibria(&u);
+    let crit = upright_criterion(&params);
+    let chart: Option<StabilityChart> = match &a.chart {
+        Some(spec) => {
+            let (x, y) = parse_chart(spec)?;
+            Some(stability_chart(&params, &x, &y)?)
+        }
+        None => None,
+    };
+    if let Some(ch) = &chart {
+        if let Some(path) = &a.csv {
+            let (header, rows) = chart_csv_rows(ch);
+            write_csv(Some(path), &header, rows.into_iter())?;
+        }
+        if let Some(path) = &a.png {
+            stability_chart_png(ch, path)?;
+            eprintln!("wrote {path}");
+        }
+    }
+    let note = (params.d != 0.0 || params.gamma != 0.0).then(|| {
+        format!(
+            "d = {} and γ = {} are set to 0: relative equilibria are those of the autonomous system (paper §3)",
+            params.d, params.gamma
+        )
+    });
+    let categories: Vec<(String, usize)> = chart.as_ref().map_or(vec![], |ch| {
+        ch.categories()
+            .into_iter()
+            .map(|k| {
+                let n = ch.cells.iter().filter(|c| c.category() == k).count();
+                (k, n)
+            })
+            .collect()
+    });
+    if a.json {
+        let v = serde_json::json!({
+            "a": num(u.a), "j23": num(u.j23), "rho": num(u.rho), "c": num(u.c), "k": num(u.k()),
+            "note": note,
+            "equilibria": eqs.iter().map(|e| serde_json::json!({
+                "beta": num(e.beta), "name": e.name, "potential": num(e.potential),
+                "curvature": num(e.curvature),
+                "derivatives": e.derivatives.iter().map(|&d| num(d)).collect::<Vec<_>>(),
+                "stability": e.stability, "verdict": e.stability.label(),
+                "eigenvalues": e.eigenvalues.iter().map(|z| [num(z[0]), num(z[1])]).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "upright": {
+                "applies": crit.applies, "minus_a_rho2": num(-crit.k),
+                "upright_stable": crit.upright_stable,
+                "rho_star": crit.rho_star.map(num), "verdict": crit.verdict,
+            },
+            "chart": chart.as_ref().map(|ch| serde_json::json!({
+                "x": ch.x, "y": ch.y,
+                "categories": categories.iter().map(|(k, n)| serde_json::json!({"category": k, "cells": n})).collect::<Vec<_>>(),
+            })),
+        });
+        return print_json(&v);
+    }
+    println!(
+        "parameters  a = {:.6}  j23/j11 = {:.6}  ρ = {}  c = {}  (k = aρ² = {:.6})",
+        u.a,
+        u.j23,
+        u.rho,
+        u.c,
+        u.k()
+    );
+    if let Some(n) = &note {
+        println!("note        {n}");
+    }
+    println!("equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0");
+    for e in &eqs {
+        println!(
+            "  β = {:+.8} ({:+8.3}°) {:8} U = {:+.6}  U'' = {:+.6}  λ = {}  → {}",
+            e.beta,
+            e.beta.to_degrees(),
+            e.name,
+            e.potential,
+            e.curvature,
+            eig_text(e.eigenvalues),
+            e.stability.label()
+        );
+    }
+    println!("upright     {}", crit.verdict);
+    if let Some(ch) = &chart {
+        println!(
+            "chart       {} × {} ({} cells):",
+            ch.x.name,
+            ch.y.name,
+            ch.cells.len()
+        );
+        for (k, n) in &categories {
+            println!("  {n:6} cells  {k}");
+        }
+    }
+    Ok(())
+}
