@@ -242,10 +242,16 @@ pub fn equilibrium_angles(u: &Unperturbed) -> Vec<f64> {
         .into_iter()
         .map(|r| {
             let w = wrap_angle(r);
-            if (w + PI).abs() < 1e-12 {
-                PI
-            } else {
-                w
+            // multiple roots are found only to ~eps^(1/m): snap to 0 or π when those are roots to
+            // rounding (always so for j23 = 0)
+            let snap = [0.0, PI, -PI]
+                .into_iter()
+                .find(|&s| (w - s).abs() < 1e-6 && u.force(s).abs() <= 1e-15 * u.scale());
+            match snap {
+                Some(s) if s < 0.0 => PI,
+                Some(s) => s,
+                None if (w + PI).abs() < 1e-12 => PI,
+                None => w,
             }
         })
         .collect();

@@ -133,6 +133,15 @@ impl Orbit {
         }
     }
 
+    /// The unwrapped angle of the saddle it ends at (for a loop, the one it leaves).
+    pub fn beta_end_saddle_unwrapped(&self) -> f64 {
+        if self.kind == OrbitKind::HomoclinicLoop {
+            self.from
+        } else {
+            self.to
+        }
+    }
+
     /// True for orbits whose mirror (β, −v, −τ) is a different orbit with the same threshold.
     pub fn has_mirror(&self) -> bool {
         self.kind != OrbitKind::HomoclinicLoop
