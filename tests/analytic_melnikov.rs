@@ -269,3 +269,30 @@ fn bad_input_is_explained() {
         other => panic!("expected 'no saddle', got {other:?}"),
     }
 }
+
+#[test]
+fn the_tui_summary_reports_equilibria_and_gamma_crit_at_the_current_eta() {
+    let p = Params {
+        c: 0.1,
+        eta: 1.5,
+        eta_s: 1.5,
+        gamma: 0.3,
+        ..with_k(0.2)
+    };
+    let s = pendulab::analytic::summary(&p).unwrap();
+    assert_eq!(s.equilibria.len(), 2);
+    let ratio = threshold_curves(&p, &[1.5]).unwrap().min_ratio[0];
+    assert_eq!(s.gamma_over_c_crit, Some(ratio));
+    assert_eq!(s.gamma_crit, Some(0.1 * ratio));
+    assert!(s.critical_orbit.unwrap().contains("homoclinic"));
+    assert_eq!(s.rho_star, None);
+    // with d ≠ 0 the equilibria are still those of the autonomous part, the threshold is absent
+    let s = pendulab::analytic::summary(&Params { d: 0.2, ..p }).unwrap();
+    assert_eq!(s.equilibria.len(), 2);
+    assert_eq!(s.gamma_crit, None);
+    assert!(
+        s.notes.iter().any(|n| n.contains("d must be 0")),
+        "{:?}",
+        s.notes
+    );
+}

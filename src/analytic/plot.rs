@@ -69,8 +69,8 @@ pub fn stability_chart_png(chart: &StabilityChart, path: &str) -> Result<()> {
         .build_cartesian_2d(xr.clone(), yr.clone())
         .map_err(|e| draw_err(path, e))?;
     ch.configure_mesh()
-        .x_desc(x.name.as_str())
-        .y_desc(y.name.as_str())
+        .x_desc(axis_title(&x.name))
+        .y_desc(axis_title(&y.name))
         .label_style(("sans-serif", 15))
         .disable_mesh()
         .draw()
@@ -135,15 +135,36 @@ pub fn stability_chart_png(chart: &StabilityChart, path: &str) -> Result<()> {
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(SeriesLabelPosition::MiddleLeft)
         .draw()
         .map_err(|e| draw_err(path, e))?;
     root.present().map_err(|e| draw_err(path, e))?;
     Ok(())
 }
 
+/// A number with about three significant digits, for log-axis labels.
+fn three_digits(v: f64) -> String {
+    if v >= 100.0 {
+        format!("{v:.0}")
+    } else if v >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+/// A descriptive axis title for a chart coordinate.
+fn axis_title(name: &str) -> String {
+    match name {
+        "rho" => "ρ = ω0/ωn (spin rate)".into(),
+        "a" => "a = (j22 − j33)/j11 (j33 varied)".into(),
+        "j23" => "j23 (product of inertia)".into(),
+        other => other.into(),
+    }
+}
+
 /// The Melnikov thresholds (γ/c)_crit(η) of every orbit on a log axis; with a comparison, the
-/// simulated onset γ/c (filled dots) and "no chaos up to the scanned γ" (open triangles).
+/// simulated onset γ/c (dots) and "no chaos up to the largest scanned γ" (triangles at that γ).
 pub fn melnikov_png(
     curves: &ThresholdCurves,
     compare: Option<&[OnsetScan]>,
@@ -191,11 +212,13 @@ pub fn melnikov_png(
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(xlo - pad..xhi + pad, (ylo..yhi).log_scale())
+        .build_cartesian_2d(xlo - pad..xhi + pad, ylo.log10()..yhi.log10())
         .map_err(|e| draw_err(path, e))?;
     ch.configure_mesh()
         .x_desc("η (vibration frequency ω/ωn)")
-        .y_desc("γ / c")
+        .y_desc("γ / c (log scale)")
+        .y_labels(15)
+        .y_label_formatter(&|y| three_digits(10f64.powf(*y)))
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| draw_err(path, e))?;
@@ -205,7 +228,7 @@ pub fn melnikov_png(
             .points
             .iter()
             .filter(|p| p.ratio.is_finite() && p.ratio > 0.0)
-            .map(|p| (p.eta, p.ratio))
+            .map(|p| (p.eta, p.ratio.log10()))
             .collect();
         ch.draw_series(LineSeries::new(pts, colour.stroke_width(2)))
             .map_err(|e| draw_err(path, e))?
@@ -217,12 +240,12 @@ pub fn melnikov_png(
     if let (Some(scans), true) = (compare, c > 0.0) {
         let found: Vec<(f64, f64)> = scans
             .iter()
-            .filter_map(|s| s.onset.map(|g| (s.eta, g / c)))
+            .filter_map(|s| s.onset.map(|g| (s.eta, (g / c).log10())))
             .collect();
         let missing: Vec<(f64, f64)> = scans
             .iter()
             .filter(|s| s.onset.is_none())
-            .filter_map(|s| s.gammas.last().map(|g| (s.eta, g / c)))
+            .filter_map(|s| s.gammas.last().map(|g| (s.eta, (g / c).log10())))
             .collect();
         ch.draw_series(found.iter().map(|&p| Circle::new(p, 6, BLACK.filled())))
             .map_err(|e| draw_err(path, e))?
