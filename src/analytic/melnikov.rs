@@ -124,7 +124,7 @@ impl Orbit {
             }
             OrbitKind::Heteroclinic => format!(
                 "heteroclinic β = {:.4} → {:.4} ({sign})",
-                self.from, self.beta_end_saddle
+                self.from, self.to
             ),
             OrbitKind::HomoclinicLoop => format!(
                 "homoclinic loop of β = {:.4} to {:.4} ({sign})",
