@@ -240,3 +240,41 @@ fn chart_regions_follow_the_closed_form_boundaries() {
     assert!(Axis::parse("bogus:0:1:3").is_err());
     assert!(Axis::parse("rho:0:1").is_err());
 }
+
+#[test]
+fn a_saddle_node_double_root_is_found_and_reported_degenerate() {
+    // with j23 = 0.2 a pair of equilibria is born in a saddle-node as ρ grows past ≈ 1.3:
+    // locate it by bisection on the count, then look at the equilibria right there
+    let count = |rho: f64| {
+        let u = Unperturbed::from_params(&params(1.0, 0.2, 0.2, rho, 0.0)).unwrap();
+        relative_equilibria(&u).len()
+    };
+    let (mut lo, mut hi) = (1.0, 1.6);
+    assert_eq!((count(lo), count(hi)), (2, 4));
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if count(mid) >= 3 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo < 1e-15 {
+            break;
+        }
+    }
+    let u = Unperturbed::from_params(&params(1.0, 0.2, 0.2, hi, 0.0)).unwrap();
+    let eqs = relative_equilibria(&u);
+    let degenerate: Vec<_> = eqs.iter().filter(|e| e.stability.is_degenerate()).collect();
+    assert!(!degenerate.is_empty(), "ρ = {hi}: {eqs:?}");
+    for e in degenerate {
+        assert!(u.force(e.beta).abs() < 1e-9, "{e:?}");
+        assert!(e.stability.label().contains("degenerate"), "{e:?}");
+        assert!(
+            e.stability.is_unstable(),
+            "a saddle-node is unstable: {e:?}"
+        );
+    }
+    // and away from it the pair is either absent or two ordinary roots of opposite stability
+    assert_eq!(count(hi + 1e-3), 4);
+    assert_eq!(count(lo - 1e-3), 2);
+}

@@ -157,22 +157,19 @@ fn orbit_end(
 ) -> (f64, OrbitKind, Option<Saddle>) {
     use std::f64::consts::TAU;
     let tol_e = 1e-10 * u.scale();
-    // the nearest saddle of equal energy ahead (itself one turn later)
-    let mut best: Option<(f64, Saddle)> = None;
+    // the nearest saddle of equal energy ahead; at the latest itself, one turn later
+    let mut best = (TAU, *s);
     for q in all {
-        if (q.energy - s.energy).abs() > tol_e {
+        if (q.energy - s.energy).abs() > tol_e || (q.beta - s.beta).abs() < 1e-12 {
             continue;
         }
-        let mut t = (sigma * (q.beta - s.beta)).rem_euclid(TAU);
-        if t < 1e-9 {
-            t = TAU;
-        }
-        if best.is_none_or(|(tb, _)| t < tb) {
-            best = Some((t, *q));
+        let t = (sigma * (q.beta - s.beta)).rem_euclid(TAU);
+        if t > 1e-9 && t < best.0 {
+            best = (t, *q);
         }
     }
     // the first turning point E − U = 0 crossed downward before it
-    let limit = best.map_or(TAU, |(t, _)| t);
+    let limit = best.0;
     let n = 8192;
     let gap = |t: f64| s.energy - u.potential(s.beta + sigma * t);
     let h = limit / n as f64;
@@ -191,12 +188,11 @@ fn orbit_end(
             return (0.5 * (lo + hi), OrbitKind::HomoclinicLoop, None);
         }
     }
-    match best {
-        Some((t, q)) if (t - TAU).abs() < 1e-9 && (q.beta - s.beta).abs() < 1e-9 => {
-            (t, OrbitKind::Homoclinic, Some(q))
-        }
-        Some((t, q)) => (t, OrbitKind::Heteroclinic, Some(q)),
-        None => (TAU, OrbitKind::HomoclinicLoop, None),
+    let (t, q) = best;
+    if (q.beta - s.beta).abs() < 1e-12 {
+        (t, OrbitKind::Homoclinic, Some(q))
+    } else {
+        (t, OrbitKind::Heteroclinic, Some(q))
     }
 }
 
@@ -349,6 +345,13 @@ fn orbit(
     let yb0 = dense_at(&b_steps, b_cross);
     let (bm, vm) = (beta[nf], v[nf]);
     let junction_mismatch = (bm - (beta_e + yb0[0])).abs() + (vm - yb0[1]).abs();
+    if junction_mismatch > 1e-6 {
+        return Err(Error::NoConvergence(format!(
+            "the branches of the orbit from β = {:.6} do not meet at its middle (mismatch {junction_mismatch:.1e}): \
+             the saddles' energies agree only to within the tolerance, so this is no exact connection",
+            s.beta
+        )));
+    }
     for k in 1..=nb {
         let y = dense_at(&b_steps, b_cross - k as f64 * dtau);
         beta.push(beta_e + y[0]);

@@ -147,7 +147,7 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             lines.into_iter(),
         )?;
     }
-    if let (Some(path), Some((_, scans))) = (&a.compare_csv, &cmp) {
+    if let (Some(path), true) = (&a.compare_csv, cmp.is_some()) {
         let lines: Vec<String> = rows
             .iter()
             .flat_map(|r| {
@@ -164,7 +164,6 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                 })
             })
             .collect();
-        let _ = scans;
         write_csv(
             Some(path),
             "eta,gamma,lambda1,lambda1_error,at_or_above_onset,melnikov_gamma_crit",
