@@ -278,3 +278,28 @@ fn a_saddle_node_double_root_is_found_and_reported_degenerate() {
     assert_eq!(count(hi + 1e-3), 4);
     assert_eq!(count(lo - 1e-3), 2);
 }
+
+#[test]
+fn chart_png_and_csv_are_written() {
+    use pendulab::analytic::chart::chart_csv_rows;
+    use pendulab::analytic::plot::stability_chart_png;
+    let base = params(1.0, 0.2, 0.0, 0.5, 0.0);
+    let chart = stability_chart(
+        &base,
+        &Axis::parse("rho:0:3:12").unwrap(),
+        &Axis::parse("a:-1:0.9:10").unwrap(),
+    )
+    .unwrap();
+    let path = std::env::temp_dir().join(format!("pendulab-chart-{}.png", std::process::id()));
+    let path = path.to_str().unwrap();
+    stability_chart_png(&chart, path).unwrap();
+    let bytes = std::fs::read(path).unwrap();
+    std::fs::remove_file(path).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let (header, rows) = chart_csv_rows(&chart);
+    assert!(header.starts_with("rho,a,valid,n_equilibria"));
+    assert_eq!(rows.len(), 120);
+    // an unwritable path is an error naming it, not a panic
+    let bad = stability_chart_png(&chart, "/nonexistent-dir/x.png");
+    assert!(bad.is_err_and(|e| e.to_string().contains("/nonexistent-dir/x.png")));
+}
