@@ -45,3 +45,14 @@ pub fn num(x: f64) -> serde_json::Value {
         serde_json::Value::Null
     }
 }
+
+/// A CSV number: shortest round-trip form, in scientific notation when very small or large
+/// (so 5.5e-20 is not printed as twenty zeros).
+pub fn csv_num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

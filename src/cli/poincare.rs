@@ -3,7 +3,7 @@
 use clap::Args;
 
 use crate::analysis::{poincare_points, poincare_points_dopri};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{csv_num, num, print_json, write_csv};
 use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::integrate::DopriOptions;
@@ -62,8 +62,13 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
     write_csv(
         a.out.as_deref(),
         "k,tau,beta,v",
-        pts.iter()
-            .enumerate()
-            .map(|(k, x)| format!("{k},{},{},{}", tau(k), beta(x[0]), x[1])),
+        pts.iter().enumerate().map(|(k, x)| {
+            format!(
+                "{k},{},{},{}",
+                csv_num(tau(k)),
+                csv_num(beta(x[0])),
+                csv_num(x[1])
+            )
+        }),
     )
 }

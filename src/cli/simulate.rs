@@ -2,7 +2,7 @@
 
 use clap::Args;
 
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{csv_num, num, print_json, write_csv};
 use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
@@ -74,6 +74,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     write_csv(
         a.out.as_deref(),
         "tau,beta,v",
-        rows.iter().map(|r| format!("{},{},{}", r[0], r[1], r[2])),
+        rows.iter()
+            .map(|r| format!("{},{},{}", csv_num(r[0]), csv_num(r[1]), csv_num(r[2]))),
     )
 }

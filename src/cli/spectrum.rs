@@ -3,7 +3,7 @@
 use clap::{Args, ValueEnum};
 
 use crate::analysis::{power_spectrum, Spectrum};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{csv_num, num, print_json, write_csv};
 use crate::cli::simulate::time_history;
 use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
@@ -94,6 +94,6 @@ pub fn run(a: &SpectrumArgs) -> Result<()> {
         sp.freq_over_eta
             .iter()
             .zip(&sp.power_db)
-            .map(|(f, d)| format!("{f},{d}")),
+            .map(|(f, d)| format!("{},{}", csv_num(*f), csv_num(*d))),
     )
 }
