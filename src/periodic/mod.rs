@@ -1,0 +1,16 @@
+//! Periodic solutions (MODEL.md §4, paper §4 and Figure 2): incremental harmonic balance
+//! ([`ihb`]), pseudo-arclength continuation ([`continuation`]), Floquet stability
+//! ([`floquet`]) and shooting as an independent check ([`shooting`]).
+
+pub mod continuation;
+pub mod floquet;
+pub mod ihb;
+pub mod shooting;
+
+pub use continuation::{
+    continue_branch, switch_period_doubling, BifurcationEvent, Branch, BranchPoint,
+    ContinuationConfig, EventKind,
+};
+pub use floquet::{floquet_hb, Floquet, Stability};
+pub use ihb::{guess_from_simulation, HarmonicBalance, HbConfig, HbOrbit};
+pub use shooting::{shoot, ShootingConfig, ShootingOrbit};
