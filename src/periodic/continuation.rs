@@ -140,10 +140,7 @@ struct ParamProblem {
 
 impl ParamProblem {
     fn model(&self, lambda: f64) -> Result<Model> {
-        let mut p = self.base;
-        *p.get_mut(&self.name)
-            .ok_or_else(|| Error::Input(format!("unknown parameter '{}'", self.name)))? = lambda;
-        Model::new(p)
+        Model::new(with_param(&self.base, &self.name, lambda)?)
     }
 
     /// R, ∂R/∂c, ∂R/∂λ and the truncation indicator at (c, λ).
@@ -183,6 +180,19 @@ impl ParamProblem {
             iterations,
         })
     }
+}
+
+/// `base` with parameter `name` set to `value`. Setting `eta` when `eta_s = eta` moves both
+/// (equation (2.7) stays (2.7)); name `eta_s` to move the spin modulation alone.
+pub fn with_param(base: &Params, name: &str, value: f64) -> Result<Params> {
+    let mut p = *base;
+    let locked = name == "eta" && base.eta_s == base.eta;
+    *p.get_mut(name)
+        .ok_or_else(|| Error::Input(format!("unknown parameter '{name}' to continue")))? = value;
+    if locked {
+        p.eta_s = value;
+    }
+    Ok(p)
 }
 
 /// Bordered matrix [[J, R_λ]; tᵀ].
@@ -263,11 +273,7 @@ impl ParamProblem {
 /// Trace the branch of `start` (a converged orbit at parameter value `cfg.from`) towards
 /// `cfg.to`, with Floquet multipliers at every point and the special points located.
 pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Branch> {
-    let mut base = start.params;
-    let slot = base
-        .get_mut(&cfg.param)
-        .ok_or_else(|| Error::Input(format!("unknown parameter '{}' to continue", cfg.param)))?;
-    *slot = cfg.from;
+    let base = with_param(&start.params, &cfg.param, cfg.from)?;
     if !(cfg.ds > 0.0 && cfg.ds_min > 0.0 && cfg.ds_max >= cfg.ds_min) {
         return Err(Error::Input(format!(
             "continuation steps must satisfy 0 < ds_min <= ds_max and ds > 0 (got ds = {}, \
@@ -526,11 +532,10 @@ pub fn switch_period_doubling(
     let mut hb = HarmonicBalance::new(cfg2)?;
     let mut last_err = None;
     for &off in offsets {
-        let mut p = base.params;
-        if let Some(v) = p.get_mut(param) {
-            *v += off;
-        }
-        let Ok(model) = Model::new(p) else { continue };
+        let value = base.params.get(param).unwrap_or(f64::NAN) + off;
+        let Ok(model) = with_param(&base.params, param, value).and_then(Model::new) else {
+            continue;
+        };
         for eps in [0.2, -0.2, 0.05, -0.05, 0.5, -0.5] {
             let guess: Vec<f64> = doubled.iter().zip(&eig).map(|(d, e)| d + eps * e).collect();
             match hb.solve(&model, &guess) {

@@ -70,7 +70,7 @@ impl HbConfig {
 
     /// The number of time samples actually used (≥ 4N + 1).
     pub fn sample_count(&self) -> usize {
-        if self.samples >= 4 * self.harmonics + 1 {
+        if self.samples > 4 * self.harmonics {
             self.samples
         } else {
             (8 * self.harmonics).max(64).next_power_of_two()
