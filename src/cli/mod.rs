@@ -1,6 +1,7 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
 pub mod lyapunov;
+pub mod orbit;
 pub mod output;
 pub mod poincare;
 pub mod presets;
@@ -48,6 +49,13 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Periodic orbit by incremental harmonic balance: coefficients, Floquet multipliers,
+    /// stability, RK4 check; with --continue its branch (CSV param,amplitude,mean,stable,mult1,mult2,event).
+    #[command(
+        after_help = "Examples:\n  pendulab orbit --preset chaos --set gamma=1.9 --subharmonic 2\n  \
+                      pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --out branch.csv --png branch.png"
+    )]
+    Orbit(orbit::OrbitArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -121,5 +129,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::Orbit(a)) => orbit::run(&a),
     }
 }

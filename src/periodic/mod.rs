@@ -5,6 +5,7 @@
 pub mod continuation;
 pub mod floquet;
 pub mod ihb;
+pub mod overlay;
 pub mod shooting;
 
 pub use continuation::{
@@ -13,4 +14,5 @@ pub use continuation::{
 };
 pub use floquet::{floquet_hb, Floquet, Stability};
 pub use ihb::{guess_from_simulation, HarmonicBalance, HbConfig, HbOrbit};
+pub use overlay::{ihb_overlay, OrbitOverlay};
 pub use shooting::{shoot, ShootingConfig, ShootingOrbit};
