@@ -114,3 +114,41 @@ fn newton_converges_quadratically_from_a_nearby_guess() {
     assert!(norms[1] < 10.0 * norms[0] * norms[0], "{norms:?}");
     assert!(norms[2] < 1e-10, "{norms:?}");
 }
+
+#[test]
+fn analytic_jacobian_matches_finite_differences_with_rotation() {
+    // a running period-2 orbit's neighbourhood (rotation term active, all products of the
+    // drive present: d ≠ 0, γ ≠ 0, j12, j13, j23 ≠ 0)
+    let mut p = period_one();
+    p.j12 = 0.1;
+    p.j23 = 0.05;
+    let model = Model::new(p).unwrap();
+    let cfg = HbConfig {
+        harmonics: 6,
+        subharmonic: 2,
+        rotation: 1,
+        ..HbConfig::default()
+    };
+    let mut hb = HarmonicBalance::new(cfg).unwrap();
+    let c: Vec<f64> = (0..cfg.unknowns())
+        .map(|i| 0.3 * ((i as f64 * 1.7).sin()) / (1.0 + i as f64))
+        .collect();
+    let (_, jac, _) = hb.residual_jacobian(&model, &c).unwrap();
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for l in 0..cfg.unknowns() {
+        let (mut cp, mut cm) = (c.clone(), c.clone());
+        cp[l] += h;
+        cm[l] -= h;
+        let (rp, _) = hb.residual(&model, &cp).unwrap();
+        let (rm, _) = hb.residual(&model, &cm).unwrap();
+        let fd = (rp - rm) / (2.0 * h);
+        for k in 0..cfg.unknowns() {
+            worst = worst.max((fd[k] - jac[(k, l)]).abs());
+        }
+    }
+    assert!(
+        worst < 1e-7 * jac.amax().max(1.0),
+        "max |J - J_fd| = {worst}"
+    );
+}
