@@ -109,6 +109,8 @@ pub struct BifurcationEvent {
     pub after: usize,
     pub orbit: HbOrbit,
     pub floquet: Floquet,
+    /// False when the regula falsi failed and the event is reported at the nearer branch point.
+    pub located: bool,
 }
 
 /// A traced branch with its special points.
@@ -354,7 +356,28 @@ pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Bran
         };
         let prev = points.last().expect("branch has a start point");
         for kind in crossings(&prev.floquet, &point.floquet) {
-            let ev = locate(&mut prob, &u, &t, ds, kind, cfg, points.len() - 1)?;
+            let after = points.len() - 1;
+            let ev = match locate(&mut prob, &u, &t, ds, kind, cfg, after) {
+                Ok(ev) => ev,
+                Err(_) => {
+                    let prev = &points[after];
+                    let near = if test_value(&prev.floquet, kind).abs()
+                        < test_value(&point.floquet, kind).abs()
+                    {
+                        prev
+                    } else {
+                        &point
+                    };
+                    BifurcationEvent {
+                        kind,
+                        param: near.param,
+                        after,
+                        orbit: near.orbit.clone(),
+                        floquet: near.floquet,
+                        located: false,
+                    }
+                }
+            };
             events.push(ev);
         }
         if cfg.adaptive {
@@ -479,6 +502,7 @@ fn locate(
         after,
         orbit,
         floquet,
+        located: true,
     })
 }
 

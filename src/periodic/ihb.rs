@@ -77,7 +77,8 @@ impl HbConfig {
         }
     }
 
-    fn check(&self) -> Result<()> {
+    /// Err(Input) naming the setting that cannot be used.
+    pub fn check(&self) -> Result<()> {
         if self.harmonics == 0 {
             return Err(Error::Input("harmonics must be >= 1".into()));
         }
@@ -571,6 +572,7 @@ pub fn guess_from_simulation(
     steps_per_period: usize,
 ) -> Result<(Vec<f64>, i64)> {
     use crate::integrate::{Rk4, Section, Trajectory};
+    config.check()?;
     let k = common_period_multiple(&model.params)?;
     let periods = config.subharmonic * k;
     let period = periods as f64 * model.drive_period();
