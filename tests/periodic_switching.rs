@@ -118,3 +118,47 @@ fn rational_frequency_ratio_uses_the_common_period() {
     .0;
     assert!(section_distance(p_ts, orbit.state(0.0)) > 1e-4);
 }
+
+#[test]
+fn a_period_one_orbit_solved_as_period_two_reports_its_least_period() {
+    let mut p = Preset::load("chaos").unwrap();
+    p.params.gamma = 1.9;
+    let model = Model::new(p.params).unwrap();
+    let mut cfg = HbConfig {
+        harmonics: 12,
+        ..HbConfig::default()
+    };
+    let (g, r) = guess_from_simulation(&model, p.x0, &cfg, 300, 400).unwrap();
+    cfg.rotation = r;
+    let p1 = HarmonicBalance::new(cfg)
+        .unwrap()
+        .solve(&model, &g)
+        .unwrap();
+    assert_eq!(p1.least_subharmonic(), 1);
+    let cfg2 = HbConfig {
+        harmonics: 24,
+        subharmonic: 2,
+        rotation: 2 * r,
+        ..cfg
+    };
+    let as_p2 = HarmonicBalance::new(cfg2)
+        .unwrap()
+        .solve(&model, &p1.doubled_coeffs(24))
+        .unwrap();
+    assert_eq!(as_p2.least_subharmonic(), 1);
+    // the multipliers over 2Ts are the squares of those over Ts
+    let f1 = floquet_hb(&model, &p1, 1000);
+    let f2 = floquet_hb(&model, &as_p2, 1000);
+    for i in 0..2 {
+        assert!((f2.multipliers[i] - f1.multipliers[i] * f1.multipliers[i]).norm() < 1e-8);
+    }
+    // the genuine period-2 orbit is not mistaken for period 1
+    let mut cfg_sim = cfg2;
+    let (g2, r2) = guess_from_simulation(&model, p.x0, &cfg_sim, 300, 400).unwrap();
+    cfg_sim.rotation = r2;
+    let sim = HarmonicBalance::new(cfg_sim)
+        .unwrap()
+        .solve(&model, &g2)
+        .unwrap();
+    assert_eq!(sim.least_subharmonic(), 2);
+}

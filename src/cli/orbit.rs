@@ -183,6 +183,7 @@ pub fn orbit_json(o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) -> serde_jso
     let x0 = o.state(0.0);
     serde_json::json!({
         "subharmonic": o.config.subharmonic,
+        "least_subharmonic": o.least_subharmonic(),
         "harmonics": o.config.harmonics,
         "rotation": o.config.rotation,
         "period": num(o.period),
@@ -262,6 +263,15 @@ fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>
         "residual       ||R|| = {:.3e} after {} Newton iterations; harmonics above N leave {:.3e}",
         o.residual, o.iterations, o.truncation
     );
+    let least = o.least_subharmonic();
+    if least != c.subharmonic {
+        println!(
+            "note           the orbit's least period is {least} drive period(s): only every {}th \
+             harmonic is present; the multipliers are those of its {}th iterate",
+            c.subharmonic / least,
+            c.subharmonic / least
+        );
+    }
     let x0 = o.state(0.0);
     println!(
         "mean a0        {:.10}   amplitude {:.10}   x(0) = ({:.10}, {:.10})",

@@ -317,8 +317,6 @@ pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Bran
         orbit: start,
         dparam_ds: t[n],
     }];
-    let mut tangents = vec![t.clone()];
-    let mut steps = vec![0.0];
     let mut events = Vec::new();
     let mut ds = cfg.ds;
     let stop_reason;
@@ -391,8 +389,6 @@ pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Bran
         t = step.tangent;
         let outside = l < lo - 1e-12 || l > hi + 1e-12;
         points.push(point);
-        tangents.push(t.clone());
-        steps.push(ds);
         if outside {
             stop_reason = format!("{} left [{lo}, {hi}]", cfg.param);
             break;
@@ -510,7 +506,7 @@ fn locate(
 /// The guess is the period-T orbit written in the doubled basis plus ε times the flip
 /// eigenfunction (the solution of the variational equation from the eigenvector of μ = −1,
 /// anti-periodic over T), solved a little past the bifurcation on either side; the result must
-/// carry odd harmonics of the doubled basis, i.e. be a genuine period-2T orbit.
+/// be a genuine period-2T orbit (its least period is 2T, not the old orbit seen twice).
 pub fn switch_period_doubling(
     event: &BifurcationEvent,
     param: &str,
@@ -564,11 +560,7 @@ pub fn switch_period_doubling(
             let guess: Vec<f64> = doubled.iter().zip(&eig).map(|(d, e)| d + eps * e).collect();
             match hb.solve(&model, &guess) {
                 Ok(o) => {
-                    let odd: f64 = (1..=o.config.harmonics)
-                        .step_by(2)
-                        .map(|j| o.a(j).hypot(o.b(j)))
-                        .sum();
-                    if odd > 1e-6 {
+                    if o.least_subharmonic() == o.config.subharmonic {
                         return Ok(o);
                     }
                 }

@@ -202,6 +202,27 @@ impl HbOrbit {
             .collect()
     }
 
+    /// The least subharmonic order of the orbit: the smallest divisor p of q such that only
+    /// harmonics j that are multiples of q/p are present (relative size 1e-8) and the rotation
+    /// is a multiple of q/p. A q = 2 solve can land on a period-1 orbit; this says so.
+    pub fn least_subharmonic(&self) -> usize {
+        let q = self.config.subharmonic;
+        let scale = self
+            .harmonic_amplitudes()
+            .iter()
+            .fold(1e-300_f64, |a, &b| a.max(b));
+        (1..=q)
+            .filter(|p| q % p == 0)
+            .find(|&p| {
+                let step = q / p;
+                self.config.rotation % step as i64 == 0
+                    && (1..=self.config.harmonics)
+                        .filter(|j| j % step != 0)
+                        .all(|j| self.a(j).hypot(self.b(j)) <= 1e-8 * scale)
+            })
+            .unwrap_or(q)
+    }
+
     /// The same orbit written with `harmonics` harmonics (padded with zeros or truncated).
     pub fn resized(&self, harmonics: usize) -> Vec<f64> {
         let mut c = vec![0.0; 2 * harmonics + 1];
@@ -522,19 +543,6 @@ impl HarmonicBalance {
             self.config.tol, self.config.harmonics, self.config.subharmonic, self.config.rotation
         ))
     }
-
-    /// Fourier coefficients [a0, a1, b1, …] of the periodic part of sampled β values
-    /// (`beta[i]` at τ_i = i T/len, one full period, rotation r·Ω·τ removed by the caller's r):
-    /// the projection a guess from simulation needs.
-    pub fn fit(&self, beta: &[f64], omega: f64, period: f64) -> Vec<f64> {
-        fit_series(
-            beta,
-            self.config.harmonics,
-            self.config.rotation,
-            omega,
-            period,
-        )
-    }
 }
 
 /// Least-squares (discrete Fourier) fit of N harmonics to `beta[i]` sampled at τ_i = i T/len
@@ -578,8 +586,8 @@ pub fn guess_from_simulation(
     let period = periods as f64 * model.drive_period();
     let omega = TAU / period;
     let m = config.sample_count();
-    // steps per drive period a multiple of M / periods so samples fall on steps
-    let per = m.div_ceil(periods);
+    // steps per drive period a multiple of M / gcd(M, periods) so the M samples fall on steps
+    let per = m / gcd(m, periods);
     let spp = steps_per_period.div_ceil(per).max(1) * per;
     let rk = Rk4::new(*model, Section::Eta, spp, 0.0);
     let mut traj = Trajectory::new(rk, x0);
@@ -599,4 +607,12 @@ pub fn guess_from_simulation(
     c[0] -= rotation as f64 * TAU * (transient as f64);
     c[0] -= TAU * (c[0] / TAU).round();
     Ok((c, rotation))
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
 }
