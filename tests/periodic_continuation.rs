@@ -103,3 +103,37 @@ fn continuation_passes_folds_and_stability_changes_there() {
         .count();
     assert!(crossings >= 3, "{crossings}");
 }
+
+#[test]
+fn continuation_starts_on_the_boundary_of_a_parameter_range() {
+    // γ = 0 is the edge of γ ≥ 0: the parameter derivative must not step outside and fail.
+    // The forced swing about β = π then meets the parametric-resonance tongue of η = 2 and
+    // loses stability by period doubling.
+    let mut p = resonance(2.0);
+    p.j13 = 0.3;
+    p.c = 0.2;
+    p.d = 0.2;
+    let model = Model::new(p).unwrap();
+    let cfg = HbConfig::default();
+    let (guess, _) = guess_from_simulation(&model, [3.1, 0.0], &cfg, 300, 400).unwrap();
+    let start = HarmonicBalance::new(cfg)
+        .unwrap()
+        .solve(&model, &guess)
+        .unwrap();
+    let branch = continue_branch(&start, &ContinuationConfig::new("gamma", 0.0, 1.0)).unwrap();
+    assert!(
+        branch.points.last().unwrap().param >= 1.0,
+        "{}",
+        branch.stop_reason
+    );
+    let pd = branch
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::PeriodDoubling)
+        .expect("the parametric resonance tongue");
+    assert!(branch.points[pd.after].floquet.stability.is_stable());
+    assert_eq!(
+        branch.points[pd.after + 1].floquet.stability,
+        Stability::UnstableFlip
+    );
+}

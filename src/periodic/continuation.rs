@@ -152,8 +152,11 @@ impl ParamProblem {
         lambda: f64,
     ) -> Result<(DVector<f64>, DMatrix<f64>, DVector<f64>)> {
         let h = 1e-6 * (1.0 + lambda.abs());
-        let mp = self.model(lambda + h)?;
-        let mm = self.model(lambda - h)?;
+        // the probes may step just outside a parameter's range (γ = 0, d = 0, c = 0 at the
+        // start of a branch): f is smooth there, so they skip validation
+        let probe = |l: f64| with_param(&self.base, &self.name, l).map(Model::new_unchecked);
+        let mp = probe(lambda + h)?;
+        let mm = probe(lambda - h)?;
         let (rp, _) = self.hb.residual(&mp, c)?;
         let (rm, _) = self.hb.residual(&mm, c)?;
         let model = self.model(lambda)?;
