@@ -187,15 +187,20 @@ impl ParamProblem {
     }
 }
 
-/// `base` with parameter `name` set to `value`. Setting `eta` when `eta_s = eta` moves both
-/// (equation (2.7) stays (2.7)); name `eta_s` to move the spin modulation alone.
+/// `base` with parameter `name` set to `value`. Setting `eta` keeps the ratio η_s/η (so
+/// equation (2.7), η_s = η, stays (2.7), and a rational ratio keeps its common period); name
+/// `eta_s` to move the spin modulation alone (a harmonic balance then needs d = 0 or ρ = 0, or
+/// the ratio stops being rational).
 pub fn with_param(base: &Params, name: &str, value: f64) -> Result<Params> {
     let mut p = *base;
-    let locked = name == "eta" && base.eta_s == base.eta;
     *p.get_mut(name)
         .ok_or_else(|| Error::Input(format!("unknown parameter '{name}' to continue")))? = value;
-    if locked {
-        p.eta_s = value;
+    if name == "eta" {
+        p.eta_s = if base.eta_s == base.eta {
+            value
+        } else {
+            value * (base.eta_s / base.eta)
+        };
     }
     Ok(p)
 }
