@@ -212,12 +212,12 @@ impl HbOrbit {
             .iter()
             .fold(1e-300_f64, |a, &b| a.max(b));
         (1..=q)
-            .filter(|p| q % p == 0)
+            .filter(|&p| q.is_multiple_of(p))
             .find(|&p| {
                 let step = q / p;
                 self.config.rotation % step as i64 == 0
                     && (1..=self.config.harmonics)
-                        .filter(|j| j % step != 0)
+                        .filter(|j| !j.is_multiple_of(step))
                         .all(|j| self.a(j).hypot(self.b(j)) <= 1e-8 * scale)
             })
             .unwrap_or(q)
