@@ -2,6 +2,7 @@
 
 pub mod lyapunov;
 pub mod melnikov;
+pub mod orbit;
 pub mod output;
 pub mod poincare;
 pub mod presets;
@@ -64,6 +65,13 @@ pub enum Command {
                       pendulab melnikov --set d=0 --set c=0.05 --compare --png compare.png"
     )]
     Melnikov(melnikov::MelnikovArgs),
+    /// Periodic orbit by incremental harmonic balance: coefficients, Floquet multipliers,
+    /// stability, RK4 check; with --continue its branch (CSV param,amplitude,mean,stable,mult1,mult2,event).
+    #[command(
+        after_help = "Examples:\n  pendulab orbit --preset chaos --set gamma=1.9 --subharmonic 2\n  \
+                      pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --out branch.csv --png branch.png"
+    )]
+    Orbit(orbit::OrbitArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -139,5 +147,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
         Some(Command::Stability(a)) => stability::run(&a),
         Some(Command::Melnikov(a)) => melnikov::run(&a),
+        Some(Command::Orbit(a)) => orbit::run(&a),
     }
 }
