@@ -79,6 +79,22 @@ impl Params {
         })
     }
 
+    /// Set a parameter by name, keeping equation (2.7): while η_s = η, setting `eta` moves
+    /// `eta_s` with it (set `eta_s` afterwards to break the tie). Returns false for an unknown
+    /// name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        if name == "eta" && self.eta_s == self.eta {
+            self.eta_s = value;
+        }
+        match self.get_mut(name) {
+            Some(slot) => {
+                *slot = value;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Check every rule; the error names the first field that breaks one.
     pub fn validate(&self) -> Result<()> {
         for name in PARAM_NAMES {

@@ -256,16 +256,16 @@ impl Preset {
                     }
                 }
             }
-            _ => match self.params.get_mut(key) {
-                Some(slot) => *slot = number()?,
-                None => {
+            _ => {
+                if self.params.get(key).is_none() {
                     return Err(Error::Input(format!(
                         "--set {key}=…: unknown key '{key}'; keys are {} and {}",
                         PARAM_NAMES.join(", "),
                         RUN_KEYS.join(", ")
-                    )))
+                    )));
                 }
-            },
+                self.params.set(key, number()?);
+            }
         }
         Ok(())
     }

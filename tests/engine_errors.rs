@@ -90,3 +90,13 @@ fn a_diverging_run_stops_with_time_and_place() {
     // the state kept is the last finite one
     assert!(traj.x[0].is_finite() && traj.x[1].abs() <= 1e6);
 }
+
+#[test]
+fn setting_eta_keeps_equation_2_7_unless_eta_s_is_set() {
+    let p = chaos_with(&["eta=3"]).unwrap();
+    assert_eq!((p.params.eta, p.params.eta_s), (3.0, 3.0));
+    let p = chaos_with(&["eta=3", "eta_s=1"]).unwrap();
+    assert_eq!((p.params.eta, p.params.eta_s), (3.0, 1.0));
+    let p = chaos_with(&["eta_s=1", "eta=3"]).unwrap();
+    assert_eq!((p.params.eta, p.params.eta_s), (3.0, 1.0));
+}
