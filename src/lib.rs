@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod control;
 pub mod error;
 pub mod integrate;
 pub mod model;

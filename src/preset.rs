@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::ControlSpec;
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section, Trajectory};
 use crate::model::{Model, Params, PARAM_NAMES};
@@ -24,6 +25,26 @@ pub const BUNDLED: &[(&str, &str)] = &[
     (
         "heavy-damping",
         include_str!("../presets/heavy-damping.toml"),
+    ),
+    (
+        "control-torque",
+        include_str!("../presets/control-torque.toml"),
+    ),
+    (
+        "control-periodic",
+        include_str!("../presets/control-periodic.toml"),
+    ),
+    (
+        "control-delayed",
+        include_str!("../presets/control-delayed.toml"),
+    ),
+    (
+        "control-adaptive",
+        include_str!("../presets/control-adaptive.toml"),
+    ),
+    (
+        "control-sliding",
+        include_str!("../presets/control-sliding.toml"),
     ),
 ];
 
@@ -63,7 +84,12 @@ pub struct Preset {
     /// Initial state (β0, v0).
     pub x0: [f64; 2],
     pub run: RunSettings,
+    /// The `[control]` table (scheme `none` when absent; MODEL.md §5).
+    pub control: ControlSpec,
 }
+
+/// The `[control]` table as parsed, with the spans of its keys and values for error positions.
+type ControlTable = std::collections::BTreeMap<toml::Spanned<String>, toml::Spanned<toml::Value>>;
 
 /// The TOML form: flat keys named as in MODEL.md.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -96,6 +122,8 @@ struct PresetFile {
     section: Option<Section>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     tau0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    control: Option<ControlTable>,
 }
 
 /// Keys `--set` accepts besides the model parameters.
@@ -124,6 +152,13 @@ impl Preset {
             Error::Preset(format!("{origin}:{line}:{col}: {}", e.message().trim()))
         })?;
         let default = RunSettings::default();
+        let control = match &file.control {
+            Some(table) => ControlSpec::from_table(table, &|span| {
+                let (line, col) = line_col(text, span.start);
+                format!("{origin}:{line}:{col}")
+            })?,
+            None => ControlSpec::default(),
+        };
         let preset = Preset {
             name: name.to_string(),
             description: file.description,
@@ -149,6 +184,7 @@ impl Preset {
                 section: file.section.unwrap_or(default.section),
                 tau0: file.tau0.unwrap_or(default.tau0),
             },
+            control,
         };
         preset
             .validate()
@@ -207,7 +243,7 @@ impl Preset {
                 value: self.run.steps_per_period as f64,
             });
         }
-        Ok(())
+        self.control.validate()
     }
 
     /// Value of any settable key as a number (section: 0 = eta, 1 = eta_s).
@@ -219,7 +255,10 @@ impl Preset {
             "transient" => Some(self.run.transient as f64),
             "periods" => Some(self.run.periods as f64),
             "tau0" => Some(self.run.tau0),
-            _ => self.params.get(key),
+            _ => match key.strip_prefix("control.") {
+                Some(k) => self.control.get(k),
+                None => self.params.get(key),
+            },
         }
     }
 
@@ -238,6 +277,12 @@ impl Preset {
                 ))
             })
         };
+        if let Some(k) = key.strip_prefix("control.") {
+            return self
+                .control
+                .set(k, value)
+                .map_err(|e| Error::Input(format!("--set {key}={value}: {e}")));
+        }
         match key {
             "beta0" => self.x0[0] = number()?,
             "v0" => self.x0[1] = number()?,
@@ -260,7 +305,7 @@ impl Preset {
                 Some(slot) => *slot = number()?,
                 None => {
                     return Err(Error::Input(format!(
-                        "--set {key}=…: unknown key '{key}'; keys are {} and {}",
+                        "--set {key}=…: unknown key '{key}'; keys are {}, {} and control.KEY",
                         PARAM_NAMES.join(", "),
                         RUN_KEYS.join(", ")
                     )))
@@ -280,6 +325,24 @@ impl Preset {
                 ))
             })?;
             self.set(k.trim(), v)?;
+        }
+        for s in sets {
+            let key = s.as_ref().split_once('=').map_or("", |(k, _)| k.trim());
+            if let Some(k) = key.strip_prefix("control.") {
+                if !self.control.key_applies(k) {
+                    return Err(Error::Input(format!(
+                        "--set {key}: control.{k} is not a parameter of scheme {} (its keys: \
+                         start{}{}); choose the scheme with --control or --set control.scheme=…",
+                        self.control.scheme.name(),
+                        if self.control.scheme.keys().is_empty() {
+                            ""
+                        } else {
+                            ", "
+                        },
+                        self.control.scheme.keys().join(", ")
+                    )));
+                }
+            }
         }
         self.validate()
     }
@@ -328,6 +391,7 @@ impl Preset {
             periods: Some(self.run.periods),
             section: Some(self.run.section),
             tau0: Some(self.run.tau0),
+            control: self.control.is_active().then(|| self.control.to_table()),
         };
         toml::to_string(&file).expect("a preset always serialises")
     }

@@ -55,7 +55,7 @@ pub fn power_spectrum(signal: &[f64], dt: f64, eta: f64) -> Spectrum {
         power_db: Vec::with_capacity(half + 1),
     };
     for (k, c) in buf.iter().take(half + 1).enumerate() {
-        let one_sided = if k == 0 || (n % 2 == 0 && k == half) {
+        let one_sided = if k == 0 || (n.is_multiple_of(2) && k == half) {
             1.0
         } else {
             2.0

@@ -95,6 +95,7 @@ impl LyapunovReport {
             "rotation_number": rotation,
             "periods_integrated": e.periods,
             "units": "natural log per unit tau",
+            "control": {"scheme": "none", "rms_u": 0.0, "max_u": 0.0},
             "lambda1_two_trajectory": self.two_trajectory.as_ref().map(|t| serde_json::json!({
                 "value": num(t.exponents[0]), "error": num(t.error[0]),
             })),
@@ -104,6 +105,9 @@ impl LyapunovReport {
 
 pub fn run(a: &LyapunovArgs) -> Result<()> {
     let p = a.common.preset()?;
+    if p.control.is_active() {
+        return crate::cli::control::lyapunov(&p, a.common.integrator, a.json);
+    }
     let r = lyapunov_report(&p, a.common.integrator, !a.no_two_trajectory)?;
     if a.json {
         return print_json(&r.to_json());

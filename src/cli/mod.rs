@@ -1,5 +1,6 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
+pub mod control;
 pub mod lyapunov;
 pub mod output;
 pub mod poincare;
@@ -48,6 +49,12 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Scan one parameter with a control scheme on: classification, λ1 and control effort per
+    /// value (CSV or JSON).
+    #[command(
+        after_help = "Example:\n  pendulab control-scan --scheme torque --param T0 --from 0 --to 1.5 --count 200 --out t0.csv"
+    )]
+    ControlScan(control::ControlScanArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -71,6 +78,10 @@ pub struct CommonArgs {
     /// Integrator: fixed-step RK4 (the paper's) or adaptive Dormand–Prince 5(4) (reference).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
     pub integrator: IntegratorArg,
+    /// Switch a control scheme on: none, torque, periodic, delayed, adaptive, sliding (its
+    /// parameters from the preset's [control] table or --set control.KEY=VALUE).
+    #[arg(long, value_name = "SCHEME")]
+    pub control: Option<String>,
 }
 
 /// `--integrator` values.
@@ -93,6 +104,9 @@ impl CommonArgs {
     /// The preset with `--set` and the numeric options applied and validated.
     pub fn preset(&self) -> Result<Preset> {
         let mut p = Preset::load(&self.preset)?;
+        if let Some(s) = &self.control {
+            p.control.scheme = crate::control::SchemeKind::parse(s)?;
+        }
         p.apply_overrides(&self.sets)?;
         if let Some(n) = self.periods {
             p.run.periods = n;
@@ -121,5 +135,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::ControlScan(a)) => control::control_scan_run(&a),
     }
 }

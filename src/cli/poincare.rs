@@ -47,7 +47,12 @@ pub fn section_points(p: &Preset, integrator: IntegratorArg) -> Result<Vec<[f64;
 
 pub fn run(a: &PoincareArgs) -> Result<()> {
     let p = a.common.preset()?;
-    let pts = section_points(&p, a.common.integrator)?;
+    let pts = if p.control.is_active() {
+        crate::cli::control::require_rk4(&p, a.common.integrator)?;
+        crate::cli::control::controlled_section_points(&p)?
+    } else {
+        section_points(&p, a.common.integrator)?
+    };
     let period = p.rk4()?.period;
     let tau = |k: usize| p.run.tau0 + (p.run.transient + k + 1) as f64 * period;
     let beta = |b: f64| if a.unwrapped { b } else { wrap_angle(b) };

@@ -66,6 +66,15 @@ pub fn time_history(p: &Preset, integrator: IntegratorArg, every: usize) -> Resu
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let p = a.common.preset()?;
+    if p.control.is_active() {
+        return crate::cli::control::simulate(
+            &p,
+            a.common.integrator,
+            a.every,
+            a.out.as_deref(),
+            a.json,
+        );
+    }
     let rows = time_history(&p, a.common.integrator, a.every)?;
     if a.json {
         let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();

@@ -56,7 +56,7 @@ pub fn preset_spectrum(
     let n = p.run.steps_per_period;
     let want = samples_per_period.clamp(1, n);
     let stride = (1..=n)
-        .filter(|s| n % s == 0)
+        .filter(|s| n.is_multiple_of(*s))
         .min_by_key(|s| (n / s).abs_diff(want))
         .unwrap_or(1);
     let mut traj = p.trajectory()?;
@@ -80,7 +80,12 @@ pub fn preset_spectrum(
 
 pub fn run(a: &SpectrumArgs) -> Result<()> {
     let p = a.common.preset()?;
-    let (obs, sp) = preset_spectrum(&p, a.samples_per_period, a.observable)?;
+    let (obs, sp) = if p.control.is_active() {
+        crate::cli::control::require_rk4(&p, a.common.integrator)?;
+        crate::cli::control::controlled_spectrum(&p, a.samples_per_period, a.observable)?
+    } else {
+        preset_spectrum(&p, a.samples_per_period, a.observable)?
+    };
     if a.json {
         return print_json(&serde_json::json!({
             "observable": obs,

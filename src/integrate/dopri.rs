@@ -206,7 +206,7 @@ where
             h = h_new.min(h_max);
         } else {
             last = false;
-            h = h / (fac11 / 0.9).min(10.0);
+            h /= (fac11 / 0.9).min(10.0);
         }
         if h.abs() < 1e-14 * t.abs().max(1.0) {
             return Err(Error::NoConvergence(format!(

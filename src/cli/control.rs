@@ -1,0 +1,268 @@
+//! The controlled forms of `simulate`, `poincare`, `spectrum` and `lyapunov` (used when the
+//! preset's `[control]` or `--control` turns a scheme on), and `pendulab control-scan`.
+
+use clap::Args;
+
+use crate::analysis::{power_spectrum, Attractor, Spectrum};
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::spectrum::{choose_observable, Observable};
+use crate::cli::{CommonArgs, IntegratorArg};
+use crate::control::lyapunov::controlled_lyapunov;
+use crate::control::scan::{control_scan, scan_values, ScanRow};
+use crate::control::{ControlledTrajectory, SchemeKind};
+use crate::error::{Error, Result};
+use crate::preset::Preset;
+
+/// Controlled runs integrate with RK4 only (the delay history lives on the RK4 grid).
+pub fn require_rk4(p: &Preset, integrator: IntegratorArg) -> Result<()> {
+    if integrator == IntegratorArg::Dopri {
+        return Err(Error::Input(format!(
+            "--integrator dopri is not available with control (scheme {}): controlled runs use \
+             the fixed-step RK4 grid",
+            p.control.scheme.name()
+        )));
+    }
+    Ok(())
+}
+
+/// Time history (τ, β, v, u, μ) of a controlled run after its transient, every `every` steps.
+pub fn controlled_time_history(p: &Preset, every: usize) -> Result<Vec<[f64; 5]>> {
+    let every = every.max(1);
+    let mut traj = ControlledTrajectory::from_preset(p)?;
+    traj.skip_periods(p.run.transient)?;
+    let n = p.run.periods * p.run.steps_per_period / every + 1;
+    let mut out = Vec::with_capacity(n);
+    let row = |t: &ControlledTrajectory| {
+        let x = t.state();
+        [t.tau(), x[0], x[1], t.u(), t.mu().unwrap_or(f64::NAN)]
+    };
+    out.push(row(&traj));
+    for _ in 1..n {
+        traj.advance(every)?;
+        out.push(row(&traj));
+    }
+    Ok(out)
+}
+
+/// `simulate` under control: CSV tau,beta,v,u (and mu for adaptive control).
+pub fn simulate(
+    p: &Preset,
+    integrator: IntegratorArg,
+    every: usize,
+    out: Option<&str>,
+    json: bool,
+) -> Result<()> {
+    require_rk4(p, integrator)?;
+    let rows = controlled_time_history(p, every)?;
+    let adaptive = p.control.scheme == SchemeKind::Adaptive;
+    if json {
+        let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();
+        let mut v = serde_json::json!({
+            "scheme": p.control.scheme.name(),
+            "tau": col(0), "beta": col(1), "v": col(2), "u": col(3),
+        });
+        if adaptive {
+            v["mu"] = serde_json::Value::Array(col(4));
+        }
+        return print_json(&v);
+    }
+    let header = if adaptive {
+        "tau,beta,v,u,mu"
+    } else {
+        "tau,beta,v,u"
+    };
+    write_csv(
+        out,
+        header,
+        rows.iter().map(|r| {
+            if adaptive {
+                format!("{},{},{},{},{}", r[0], r[1], r[2], r[3], r[4])
+            } else {
+                format!("{},{},{},{}", r[0], r[1], r[2], r[3])
+            }
+        }),
+    )
+}
+
+/// Section points of a controlled run after its transient (β unwrapped).
+pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
+    let mut traj = ControlledTrajectory::from_preset(p)?;
+    traj.skip_periods(p.run.transient)?;
+    (0..p.run.periods).map(|_| traj.advance_period()).collect()
+}
+
+/// Spectrum of a controlled run (the same sampling as the uncontrolled `spectrum`).
+pub fn controlled_spectrum(
+    p: &Preset,
+    samples_per_period: usize,
+    observable: Observable,
+) -> Result<(Observable, Spectrum)> {
+    let n = p.run.steps_per_period;
+    let want = samples_per_period.clamp(1, n);
+    let stride = (1..=n)
+        .filter(|s| n.is_multiple_of(*s))
+        .min_by_key(|s| (n / s).abs_diff(want))
+        .unwrap_or(1);
+    let mut traj = ControlledTrajectory::from_preset(p)?;
+    traj.skip_periods(p.run.transient)?;
+    let count = p.run.periods * (n / stride);
+    let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
+    for _ in 0..count {
+        traj.advance(stride)?;
+        let x = traj.state();
+        beta.push(x[0]);
+        v.push(x[1]);
+    }
+    let obs = match observable {
+        Observable::Auto => choose_observable(&beta),
+        o => o,
+    };
+    let signal = if obs == Observable::V { &v } else { &beta };
+    Ok((
+        obs,
+        power_spectrum(signal, traj.rk.h * stride as f64, p.params.eta),
+    ))
+}
+
+/// `lyapunov` under control: λ1 by two trajectories (of the delay system for delayed
+/// feedback), the classification and the effort.
+pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()> {
+    require_rk4(p, integrator)?;
+    let r = controlled_lyapunov(p)?;
+    let l = &r.lambda1;
+    let rotation = match r.attractor {
+        Attractor::Periodic { rotation, .. } => num(rotation),
+        _ => serde_json::Value::Null,
+    };
+    if json {
+        return print_json(&serde_json::json!({
+            "exponents": [num(l.exponents[0]), serde_json::Value::Null],
+            "error": num(l.error[0]),
+            "classification": r.attractor.label(),
+            "period": r.attractor.period(),
+            "rotation_number": rotation,
+            "periods_integrated": l.periods,
+            "units": "natural log per unit tau",
+            "method": "two trajectories (Wolf), renormalised every section period",
+            "lambda1_two_trajectory": {"value": num(l.exponents[0]), "error": num(l.error[0])},
+            "control": r.control_json(),
+        }));
+    }
+    println!("preset            {}", p.name);
+    println!("control           {}", describe(p));
+    println!(
+        "λ1 two-trajectory {:+.6} ± {:.1e}   (per unit τ; {})",
+        l.exponents[0],
+        l.error[0],
+        if r.is_delay_system() {
+            "the largest exponent of the delay system, separation over the whole history segment"
+        } else {
+            "of the controlled flow"
+        }
+    );
+    match r.attractor {
+        Attractor::Periodic { period, rotation } if rotation != 0.0 => {
+            println!("attractor         period-{period}, rotating: {rotation:+.4} turns per period")
+        }
+        ref a => println!("attractor         {}", a.label()),
+    }
+    println!(
+        "effort            rms |u| = {:.4e}, max |u| = {:.4e} over the last {} periods (first period on: max |u| = {})",
+        r.effort.rms,
+        r.effort.max,
+        r.effort.periods,
+        r.initial_max_u.map_or("-".into(), |m| format!("{m:.4e}"))
+    );
+    if let Some(mu) = r.mu {
+        println!("adapted μ         {} = {mu:.6}", p.control.parameter.name());
+    }
+    println!("periods averaged  {}", l.periods);
+    Ok(())
+}
+
+/// `scheme k=v k=v …` for display.
+pub fn describe(p: &Preset) -> String {
+    p.control
+        .entries()
+        .iter()
+        .skip(1)
+        .fold(p.control.scheme.name().to_string(), |s, (k, v)| {
+            format!("{s} {k}={v}")
+        })
+}
+
+#[derive(Debug, Args)]
+pub struct ControlScanArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The scheme to switch on (none, torque, periodic, delayed, adaptive, sliding).
+    #[arg(long)]
+    pub scheme: String,
+    /// The parameter scanned: a control key (T0, gamma2, Omega, K, zeta, lambda, …) or any
+    /// preset key (gamma, beta0, …).
+    #[arg(long)]
+    pub param: String,
+    /// First value (negative values are accepted: --from -0.2).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// Last value.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Number of values, both ends included.
+    #[arg(long, default_value_t = 50)]
+    pub count: usize,
+    /// Write CSV here instead of standard output.
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Print {"scheme":…,"param":…,"rows":[{value,classification,period,lambda1,…}]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
+    let p = a.common.preset()?;
+    require_rk4(&p, a.common.integrator)?;
+    let scheme = SchemeKind::parse(&a.scheme)?;
+    let values = scan_values(a.from, a.to, a.count)?;
+    let rows = control_scan(&p, scheme, &a.param, &values)?;
+    if a.json {
+        let list: Vec<_> = rows.iter().map(row_json).collect();
+        return print_json(&serde_json::json!({
+            "preset": p.name,
+            "scheme": scheme.name(),
+            "param": a.param,
+            "lambda1_of": if scheme == SchemeKind::Delayed { "the delay system" } else { "the controlled flow" },
+            "rows": list,
+        }));
+    }
+    write_csv(
+        a.out.as_deref(),
+        "value,classification,period,lambda1,lambda1_error,rms_u,max_u,mu",
+        rows.iter().map(|r| {
+            format!(
+                "{},{},{},{},{},{},{},{}",
+                r.value,
+                r.classification,
+                r.period.map_or(String::new(), |p| p.to_string()),
+                r.lambda1,
+                r.lambda1_error,
+                r.rms_u,
+                r.max_u,
+                r.mu.map_or(String::new(), |m| m.to_string())
+            )
+        }),
+    )
+}
+
+fn row_json(r: &ScanRow) -> serde_json::Value {
+    serde_json::json!({
+        "value": num(r.value),
+        "classification": r.classification,
+        "period": r.period,
+        "lambda1": num(r.lambda1),
+        "lambda1_error": num(r.lambda1_error),
+        "rms_u": num(r.rms_u),
+        "max_u": num(r.max_u),
+        "mu": r.mu.map(num),
+    })
+}

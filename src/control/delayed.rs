@@ -1,0 +1,277 @@
+//! Delayed feedback control (Pyragas 1992; paper §10, equation (10.1), MODEL.md §5):
+//! u = K (β(τ − τd) − β(τ)), the difference wrapped to (−π, π] by default so that it can vanish
+//! on rotating orbits too (the raw difference is the labelled alternative).
+//!
+//! The control turns the ODE into a delay differential equation. Its history is kept at the RK4
+//! step resolution, each sample holding β and its derivative v = β', and β(τ − τd) at the RK4
+//! stage times comes from cubic Hermite interpolation between the two samples around τ − τd
+//! (the continuous extension used by DDE solvers, e.g. Bellen & Zennaro, *Numerical Methods
+//! for Delay Differential Equations*, §4.1). Before the history starts, β is the initial β0.
+
+use crate::control::spec::Difference;
+use crate::integrate::Rk4;
+
+/// Cubic Hermite interpolation on [t_i, t_i + h] at θ = (t − t_i)/h ∈ [0, 1] from the values
+/// y0, y1 and derivatives d0, d1 at the ends.
+#[inline(always)]
+pub fn hermite(theta: f64, h: f64, y0: f64, d0: f64, y1: f64, d1: f64) -> f64 {
+    let t2 = theta * theta;
+    let t3 = t2 * theta;
+    let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    let h10 = t3 - 2.0 * t2 + theta;
+    let h01 = -2.0 * t3 + 3.0 * t2;
+    let h11 = t3 - t2;
+    h00 * y0 + h * h10 * d0 + h01 * y1 + h * h11 * d1
+}
+
+/// The time derivative of [`hermite`] at θ.
+#[inline(always)]
+pub fn hermite_derivative(theta: f64, h: f64, y0: f64, d0: f64, y1: f64, d1: f64) -> f64 {
+    let t2 = theta * theta;
+    let h00 = 6.0 * t2 - 6.0 * theta;
+    let h10 = 3.0 * t2 - 4.0 * theta + 1.0;
+    let h11 = 3.0 * t2 - 2.0 * theta;
+    (h00 * (y0 - y1)) / h + h10 * d0 + h11 * d1
+}
+
+/// The past of one scalar y on the grid t_j = t0 + j h: a ring buffer of (y, y') samples long
+/// enough to reach back one delay (plus one interval), constant `y_before` before t0.
+#[derive(Debug, Clone)]
+pub struct DelayHistory {
+    t0: f64,
+    h: f64,
+    y_before: f64,
+    /// (y, y') at grid index j, stored at slot j mod capacity.
+    samples: Vec<[f64; 2]>,
+    /// Grid index of the newest sample (valid when `count > 0`).
+    newest: u64,
+    count: u64,
+}
+
+impl DelayHistory {
+    /// An empty history on the grid (t0, h) reaching back `max_delay`, equal to `y_before` for
+    /// t ≤ t0.
+    pub fn new(t0: f64, h: f64, max_delay: f64, y_before: f64) -> Self {
+        let capacity = (max_delay / h).ceil() as usize + 3;
+        DelayHistory {
+            t0,
+            h,
+            y_before,
+            samples: vec![[y_before, 0.0]; capacity],
+            newest: 0,
+            count: 0,
+        }
+    }
+
+    /// Append the sample at grid index `j` (the next one after the newest).
+    #[inline(always)]
+    pub fn push(&mut self, j: u64, y: f64, dy: f64) {
+        debug_assert!(self.count == 0 || j == self.newest + 1);
+        let n = self.samples.len() as u64;
+        self.samples[(j % n) as usize] = [y, dy];
+        self.newest = j;
+        self.count += 1;
+    }
+
+    /// Replace the newest sample (after the state was displaced by hand).
+    pub fn set_newest(&mut self, y: f64, dy: f64) {
+        let n = self.samples.len() as u64;
+        self.samples[(self.newest % n) as usize] = [y, dy];
+    }
+
+    /// Number of samples kept (the ring's length).
+    pub fn capacity(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// y(t) for t ≤ the newest sample's time: `y_before` up to t0, otherwise the cubic Hermite
+    /// interpolant of the two samples around t. Times older than the ring's reach return the
+    /// oldest kept sample (never reached when the delay fits the capacity).
+    #[inline(always)]
+    pub fn eval(&self, t: f64) -> f64 {
+        let s = (t - self.t0) / self.h;
+        if s <= 0.0 || self.count == 0 {
+            return self.y_before;
+        }
+        let n = self.samples.len() as u64;
+        let mut i = s.floor() as u64;
+        let mut theta = s - i as f64;
+        if i >= self.newest {
+            // at (or, by rounding, a hair past) the newest sample
+            i = self.newest.saturating_sub(1);
+            theta = if self.newest == 0 { 0.0 } else { 1.0 };
+            if self.newest == 0 {
+                return self.samples[0][0];
+            }
+        }
+        let oldest = (self.newest + 1).saturating_sub(n.min(self.count));
+        if i < oldest {
+            return self.samples[(oldest % n) as usize][0];
+        }
+        let a = self.samples[(i % n) as usize];
+        let b = self.samples[((i + 1) % n) as usize];
+        hermite(theta, self.h, a[0], a[1], b[0], b[1])
+    }
+
+    /// Mean of |Δ|² over the samples of one delay `window` back from the newest (excluding the
+    /// newest), Δ the difference to `other` on the same grid — the history part of the delay
+    /// system's separation norm.
+    pub fn mean_square_difference(&self, other: &DelayHistory, window: usize) -> f64 {
+        let n = self.samples.len() as u64;
+        let m = (window as u64).min(self.count.saturating_sub(1)).min(n - 1);
+        if m == 0 {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for back in 1..=m {
+            let j = ((self.newest - back) % n) as usize;
+            let (a, b) = (self.samples[j], other.samples[j]);
+            sum += (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+        }
+        sum / m as f64
+    }
+
+    /// Move every sample of `self` towards `fiducial`: y ← y_f + scale (y − y_f) (the
+    /// renormalisation of the whole history segment in the two-trajectory method).
+    pub fn rescale_towards(&mut self, fiducial: &DelayHistory, scale: f64) {
+        for (a, f) in self.samples.iter_mut().zip(&fiducial.samples) {
+            a[0] = f[0] + scale * (a[0] - f[0]);
+            a[1] = f[1] + scale * (a[1] - f[1]);
+        }
+        self.y_before = fiducial.y_before + scale * (self.y_before - fiducial.y_before);
+    }
+}
+
+/// One RK4 step of a two-component system x' = rhs(stage, t, x, y(t − τd)) whose first
+/// component's past is `history` (stage 0, 1, 2: start, middle, end of the step, so the caller
+/// can use tabulated drive values). Returns the new state and y(t − τd) at the step start.
+#[inline(always)]
+pub fn rk4_delay_step<F>(
+    h: f64,
+    t: f64,
+    x: [f64; 2],
+    history: &DelayHistory,
+    tau_d: f64,
+    rhs: F,
+) -> ([f64; 2], f64)
+where
+    F: Fn(usize, f64, [f64; 2], f64) -> [f64; 2],
+{
+    let y_start = history.eval(t - tau_d);
+    let y_mid = history.eval(t + 0.5 * h - tau_d);
+    let y_end = history.eval(t + h - tau_d);
+    let k1 = rhs(0, t, x, y_start);
+    let x2 = [x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]];
+    let k2 = rhs(1, t + 0.5 * h, x2, y_mid);
+    let x3 = [x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]];
+    let k3 = rhs(1, t + 0.5 * h, x3, y_mid);
+    let x4 = [x[0] + h * k3[0], x[1] + h * k3[1]];
+    let k4 = rhs(2, t + h, x4, y_end);
+    let s = h / 6.0;
+    (
+        [
+            x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        ],
+        y_start,
+    )
+}
+
+/// Pyragas control with its history of β.
+#[derive(Debug, Clone)]
+pub struct DelayedFeedback {
+    /// Gain K.
+    pub gain: f64,
+    /// Delay τd in units of τ.
+    pub tau_d: f64,
+    pub difference: Difference,
+    /// Control on for τ ≥ start.
+    pub start: f64,
+    pub history: DelayHistory,
+}
+
+impl DelayedFeedback {
+    /// The control with an empty history starting at grid step `k0` of `rk` from state `x0`
+    /// (β = β0 before).
+    pub fn new(
+        rk: &Rk4,
+        k0: u64,
+        x0: [f64; 2],
+        gain: f64,
+        tau_d: f64,
+        difference: Difference,
+        start: f64,
+    ) -> Self {
+        let mut history = DelayHistory::new(rk.tau(k0), rk.h, tau_d, x0[0]);
+        history.push(0, x0[0], x0[1]);
+        DelayedFeedback {
+            gain,
+            tau_d,
+            difference,
+            start,
+            history,
+        }
+    }
+
+    /// u = K · diff(β(τ − τd) − β(τ)) when on (equation (10.1)).
+    #[inline(always)]
+    pub fn torque(&self, tau: f64, beta_delayed: f64, beta: f64) -> f64 {
+        if tau >= self.start {
+            self.gain * self.difference.apply(beta_delayed - beta)
+        } else {
+            0.0
+        }
+    }
+
+    /// One RK4 step of the pendulum with delayed feedback from grid step `k` (history index
+    /// `j` = steps since the history began); records the new sample. Returns the new state and
+    /// u at the step start.
+    #[inline(always)]
+    pub fn step(&mut self, rk: &Rk4, k: u64, j: u64, x: [f64; 2]) -> ([f64; 2], f64) {
+        let drives = rk.drives(k);
+        let m = &rk.model;
+        let t = rk.tau(k);
+        let (xn, y0) = rk4_delay_step(rk.h, t, x, &self.history, self.tau_d, |stage, tt, s, yd| {
+            [
+                s[1],
+                m.accel(&drives[stage], s[0], s[1]) + self.torque(tt, yd, s[0]),
+            ]
+        });
+        self.history.push(j + 1, xn[0], xn[1]);
+        (xn, self.torque(t, y0, x[0]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_is_exact_for_cubics() {
+        let p = |t: f64| 1.0 - 2.0 * t + 0.5 * t * t - 0.3 * t * t * t;
+        let dp = |t: f64| -2.0 + t - 0.9 * t * t;
+        let (a, h) = (0.7, 0.4);
+        for i in 0..=10 {
+            let th = i as f64 / 10.0;
+            let t = a + th * h;
+            let y = hermite(th, h, p(a), dp(a), p(a + h), dp(a + h));
+            let d = hermite_derivative(th, h, p(a), dp(a), p(a + h), dp(a + h));
+            assert!((y - p(t)).abs() < 1e-14, "{th}");
+            assert!((d - dp(t)).abs() < 1e-13, "{th}");
+        }
+    }
+
+    #[test]
+    fn history_before_start_and_ring_reach() {
+        let mut hist = DelayHistory::new(0.0, 0.1, 0.5, 2.0);
+        assert_eq!(hist.eval(-1.0), 2.0);
+        for j in 0..100u64 {
+            let t = j as f64 * 0.1;
+            hist.push(j, t * t, 2.0 * t);
+        }
+        // within reach of the newest sample (t = 9.9) by one delay: exact for a quadratic
+        for t in [9.4, 9.45, 9.63, 9.9] {
+            assert!((hist.eval(t) - t * t).abs() < 1e-12, "{t}");
+        }
+    }
+}

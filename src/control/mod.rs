@@ -1,0 +1,515 @@
+//! Control of chaos (paper §§9–12, MODEL.md §5): the control torque u in β'' = f + u.
+//!
+//! One file per scheme: [`torque`] u = T0, [`periodic`] u = γ2 sin Ωτ, [`delayed`] Pyragas
+//! feedback with its history buffer, [`adaptive`] a parameter turned state variable,
+//! [`sliding`] variable-structure control to a [`target`]. [`spec`] reads the `[control]`
+//! preset table and the `--set control.KEY=VALUE` overrides.
+//!
+//! Every scheme is driven through ONE stepping interface, [`ControlledTrajectory`]: advance by
+//! steps or section periods, read τ, the state, μ (adaptive) and the control effort (RMS and
+//! max |u| over the last periods), switch the control on at `start` or change it live.
+//! [`lyapunov`] has the largest exponent by two trajectories (with the whole history segment in
+//! the separation for delayed feedback) and [`scan`] the parameter scans of `control-scan`.
+
+pub mod adaptive;
+pub mod delayed;
+pub mod lyapunov;
+pub mod periodic;
+pub mod scan;
+pub mod sliding;
+pub mod spec;
+pub mod target;
+pub mod torque;
+
+use std::collections::VecDeque;
+
+pub use adaptive::AdaptiveControl;
+pub use delayed::{DelayHistory, DelayedFeedback};
+pub use lyapunov::{controlled_lyapunov, ControlledLyapunov, ControlledTwoTrajectory};
+pub use periodic::PeriodicTorque;
+pub use sliding::SlidingMode;
+pub use spec::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
+pub use target::{RecordedOrbit, Target};
+pub use torque::ConstantTorque;
+
+use crate::error::{Error, Result};
+use crate::integrate::{check_finite, Rk4, Section, Torque};
+use crate::model::Model;
+use crate::preset::Preset;
+
+/// Periods over which the control effort is reported by default.
+pub const EFFORT_WINDOW: usize = 50;
+
+/// A stateless law switched on at τ = start: u = 0 before.
+#[derive(Debug, Clone)]
+pub struct Gated<T> {
+    pub law: T,
+    pub start: f64,
+}
+
+impl<T: Torque> Torque for Gated<T> {
+    #[inline(always)]
+    fn torque(&self, tau: f64, beta: f64, v: f64) -> f64 {
+        if tau >= self.start {
+            self.law.torque(tau, beta, v)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A built control law with its state (history, μ).
+#[derive(Debug, Clone)]
+pub enum Law {
+    None,
+    Torque(Gated<ConstantTorque>),
+    Periodic(Gated<PeriodicTorque>),
+    Delayed(DelayedFeedback),
+    Adaptive(AdaptiveControl),
+    Sliding(Gated<SlidingMode>),
+}
+
+/// RMS and max |u| over the last complete periods with the control on.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Effort {
+    pub rms: f64,
+    pub max: f64,
+    /// Periods the figures are taken over (0 with only a partial period so far).
+    pub periods: usize,
+}
+
+/// Running effort statistics, one (Σu², max|u|, count) per section period.
+#[derive(Debug, Clone)]
+pub struct EffortMeter {
+    window: usize,
+    done: VecDeque<[f64; 3]>,
+    current: [f64; 3],
+    first_max: Option<f64>,
+}
+
+impl EffortMeter {
+    pub fn new(window: usize) -> Self {
+        EffortMeter {
+            window: window.max(1),
+            done: VecDeque::new(),
+            current: [0.0; 3],
+            first_max: None,
+        }
+    }
+
+    #[inline(always)]
+    fn record(&mut self, u: f64, on: bool) {
+        if on {
+            self.current[0] += u * u;
+            self.current[1] = self.current[1].max(u.abs());
+            self.current[2] += 1.0;
+        }
+    }
+
+    fn close_period(&mut self) {
+        if self.current[2] > 0.0 {
+            if self.first_max.is_none() {
+                self.first_max = Some(self.current[1]);
+            }
+            self.done.push_back(self.current);
+            if self.done.len() > self.window {
+                self.done.pop_front();
+            }
+        }
+        self.current = [0.0; 3];
+    }
+
+    /// Effort over the last `window` complete periods (or the partial one when none is done).
+    pub fn effort(&self) -> Effort {
+        let (sum, max, count, periods) = if self.done.is_empty() {
+            (self.current[0], self.current[1], self.current[2], 0)
+        } else {
+            self.done.iter().fold((0.0, 0.0f64, 0.0, 0), |a, p| {
+                (a.0 + p[0], a.1.max(p[1]), a.2 + p[2], a.3 + 1)
+            })
+        };
+        Effort {
+            rms: if count > 0.0 {
+                (sum / count).sqrt()
+            } else {
+                0.0
+            },
+            max,
+            periods,
+        }
+    }
+
+    /// Max |u| over the first period the control was on (the "initial value" of the effort).
+    pub fn initial_max(&self) -> Option<f64> {
+        self.first_max
+    }
+}
+
+/// Parameters `key=value` applied to a copy of `params` (the target orbit's parameters).
+pub fn params_with(params: &crate::model::Params, sets: &[String]) -> Result<crate::model::Params> {
+    let mut q = *params;
+    for s in sets {
+        let (k, v) = s
+            .split_once('=')
+            .ok_or_else(|| Error::Input(format!("control.orbit_set: '{s}' is not key=value")))?;
+        let slot = q.get_mut(k.trim()).ok_or_else(|| {
+            Error::Input(format!(
+                "control.orbit_set: unknown model parameter '{}' (keys: {})",
+                k.trim(),
+                crate::model::PARAM_NAMES.join(", ")
+            ))
+        })?;
+        *slot = v.trim().parse::<f64>().map_err(|_| {
+            Error::Input(format!(
+                "control.orbit_set: '{s}': '{}' is not a number",
+                v.trim()
+            ))
+        })?;
+    }
+    q.validate()?;
+    Ok(q)
+}
+
+/// What a law needs besides the spec: the stepper, where the run started and how the section
+/// is taken (to record target orbits on the same grid).
+#[derive(Debug, Clone, Copy)]
+pub struct LawContext {
+    pub section: Section,
+    /// Initial state of the run (target orbits are recorded from it).
+    pub x_init: [f64; 2],
+}
+
+impl Law {
+    /// Build the law of `spec` for a run on `rk`, starting its state at grid step `k` and
+    /// state `x` (the delay history is β = x[0] before that).
+    pub fn build(
+        spec: &ControlSpec,
+        rk: &Rk4,
+        ctx: LawContext,
+        k: u64,
+        x: [f64; 2],
+    ) -> Result<Self> {
+        spec.validate()?;
+        let start = spec.start;
+        let target = |sinusoid_ok: bool| -> Result<Target> {
+            match spec.target {
+                Some(TargetKind::Level) => Ok(Target::Level(spec.beta_s)),
+                Some(TargetKind::Sinusoid) if sinusoid_ok => Ok(Target::Sinusoid {
+                    amplitude: spec.amplitude,
+                    omega: spec.target_omega.unwrap_or(rk.model.params.eta),
+                    phase: spec.phase,
+                    offset: spec.offset,
+                }),
+                Some(TargetKind::Orbit) => {
+                    let q = params_with(&rk.model.params, &spec.orbit_set)?;
+                    Ok(Target::Orbit(Box::new(RecordedOrbit::record(
+                        Model::new(q)?,
+                        ctx.section,
+                        rk.steps_per_period,
+                        rk.tau0,
+                        ctx.x_init,
+                        spec.orbit_transient,
+                    )?)))
+                }
+                _ => Err(Error::Input(format!(
+                    "control.target: scheme {} needs a target",
+                    spec.scheme.name()
+                ))),
+            }
+        };
+        Ok(match spec.scheme {
+            SchemeKind::None => Law::None,
+            SchemeKind::Torque => Law::Torque(Gated {
+                law: ConstantTorque { t0: spec.t0 },
+                start,
+            }),
+            SchemeKind::Periodic => Law::Periodic(Gated {
+                law: PeriodicTorque {
+                    gamma2: spec.gamma2,
+                    omega: spec.omega,
+                },
+                start,
+            }),
+            SchemeKind::Delayed => {
+                let tau_d = spec.tau_d.resolve(rk.period);
+                if tau_d < rk.h * (1.0 - 1e-9) {
+                    return Err(Error::InvalidParameter {
+                        field: "control.tau_d".into(),
+                        rule: format!(">= the RK4 step h = {}", rk.h),
+                        value: tau_d,
+                    });
+                }
+                Law::Delayed(DelayedFeedback::new(
+                    rk,
+                    k,
+                    x,
+                    spec.k,
+                    tau_d,
+                    spec.difference,
+                    start,
+                ))
+            }
+            SchemeKind::Adaptive => {
+                let nominal = match spec.parameter {
+                    AdaptedParam::C => rk.model.params.c,
+                    AdaptedParam::Gamma => rk.model.params.gamma,
+                };
+                Law::Adaptive(AdaptiveControl {
+                    parameter: spec.parameter,
+                    zeta: spec.zeta,
+                    nominal,
+                    mu: nominal,
+                    mu_min: spec.mu_min.unwrap_or(0.0),
+                    mu_max: spec.mu_max.unwrap_or(f64::INFINITY),
+                    target: target(false)?,
+                    difference: spec.difference,
+                    start,
+                })
+            }
+            SchemeKind::Sliding => Law::Sliding(Gated {
+                law: SlidingMode::new(&rk.model, spec, target(true)?)?,
+                start,
+            }),
+        })
+    }
+}
+
+/// A trajectory on the RK4 grid under any control scheme: the one stepping interface the CLI,
+/// the TUI and the sweeps drive.
+#[derive(Debug, Clone)]
+pub struct ControlledTrajectory {
+    pub rk: Rk4,
+    x: [f64; 2],
+    k: u64,
+    law: Law,
+    spec: ControlSpec,
+    ctx: LawContext,
+    /// Grid step at which the law's state (history, μ) began.
+    k_law: u64,
+    meter: EffortMeter,
+    u: f64,
+}
+
+/// Advance a stateless law `n` steps, recording u at the grid points.
+#[inline(always)]
+fn run_stateless<T: Torque>(
+    rk: &Rk4,
+    law: &Gated<T>,
+    k: &mut u64,
+    x: &mut [f64; 2],
+    meter: &mut EffortMeter,
+    u: &mut f64,
+    n: usize,
+) -> Result<()> {
+    let spp = rk.steps_per_period as u64;
+    for _ in 0..n {
+        let t = rk.tau(*k);
+        let u0 = law.torque(t, x[0], x[1]);
+        let xn = rk.step(*k, *x, law);
+        *k += 1;
+        check_finite(rk.tau(*k), xn)?;
+        *x = xn;
+        *u = u0;
+        meter.record(u0, t >= law.start);
+        if (*k).is_multiple_of(spp) {
+            meter.close_period();
+        }
+    }
+    Ok(())
+}
+
+impl ControlledTrajectory {
+    /// Start at `x0` on the stepper `rk` under `spec` (`section`: how `rk` was built, for
+    /// recording target orbits).
+    pub fn new(rk: Rk4, section: Section, x0: [f64; 2], spec: &ControlSpec) -> Result<Self> {
+        let ctx = LawContext {
+            section,
+            x_init: x0,
+        };
+        let law = Law::build(spec, &rk, ctx, 0, x0)?;
+        Ok(ControlledTrajectory {
+            rk,
+            x: x0,
+            k: 0,
+            law,
+            spec: spec.clone(),
+            ctx,
+            k_law: 0,
+            meter: EffortMeter::new(EFFORT_WINDOW),
+            u: 0.0,
+        })
+    }
+
+    /// The preset's run with its `[control]` (and overrides) applied.
+    pub fn from_preset(p: &Preset) -> Result<Self> {
+        Self::new(p.rk4()?, p.run.section, p.x0, &p.control)
+    }
+
+    /// Replace the control at the current state (the TUI's scheme keys): a new delay history
+    /// (β = the current β before now), μ back to the nominal value, the effort meter cleared.
+    pub fn set_control(&mut self, spec: &ControlSpec) -> Result<()> {
+        self.law = Law::build(spec, &self.rk, self.ctx, self.k, self.x)?;
+        self.spec = spec.clone();
+        self.k_law = self.k;
+        self.meter = EffortMeter::new(self.meter.window);
+        Ok(())
+    }
+
+    /// Report the effort over the last `periods` periods instead of [`EFFORT_WINDOW`].
+    pub fn set_effort_window(&mut self, periods: usize) {
+        self.meter.window = periods.max(1);
+    }
+
+    /// Current time τ.
+    pub fn tau(&self) -> f64 {
+        self.rk.tau(self.k)
+    }
+
+    /// Current state (β unwrapped, v).
+    pub fn state(&self) -> [f64; 2] {
+        self.x
+    }
+
+    /// Grid steps taken.
+    pub fn steps(&self) -> u64 {
+        self.k
+    }
+
+    /// The spec the law was built from.
+    pub fn spec(&self) -> &ControlSpec {
+        &self.spec
+    }
+
+    /// The law and its state.
+    pub fn law(&self) -> &Law {
+        &self.law
+    }
+
+    /// The adapted parameter μ (adaptive control only).
+    pub fn mu(&self) -> Option<f64> {
+        match &self.law {
+            Law::Adaptive(a) => Some(a.mu),
+            _ => None,
+        }
+    }
+
+    /// u at the start of the last step.
+    pub fn u(&self) -> f64 {
+        self.u
+    }
+
+    /// Whether the control is on at the current τ.
+    pub fn is_on(&self) -> bool {
+        self.spec.is_active() && self.tau() >= self.spec.start
+    }
+
+    /// RMS and max |u| over the last complete periods with the control on.
+    pub fn effort(&self) -> Effort {
+        self.meter.effort()
+    }
+
+    /// Max |u| over the first period the control was on.
+    pub fn initial_max_u(&self) -> Option<f64> {
+        self.meter.initial_max()
+    }
+
+    /// Advance `n` grid steps, checking for divergence after each.
+    pub fn advance(&mut self, n: usize) -> Result<()> {
+        let rk = &self.rk;
+        let spp = rk.steps_per_period as u64;
+        let (k, x, meter, u) = (&mut self.k, &mut self.x, &mut self.meter, &mut self.u);
+        match &mut self.law {
+            Law::None => {
+                for _ in 0..n {
+                    let xn = rk.step(*k, *x, &crate::integrate::NoTorque);
+                    *k += 1;
+                    check_finite(rk.tau(*k), xn)?;
+                    *x = xn;
+                    if (*k).is_multiple_of(spp) {
+                        meter.close_period();
+                    }
+                }
+                Ok(())
+            }
+            Law::Torque(l) => run_stateless(rk, l, k, x, meter, u, n),
+            Law::Periodic(l) => run_stateless(rk, l, k, x, meter, u, n),
+            Law::Sliding(l) => run_stateless(rk, l, k, x, meter, u, n),
+            Law::Delayed(d) => {
+                for _ in 0..n {
+                    let t = rk.tau(*k);
+                    let (xn, u0) = d.step(rk, *k, *k - self.k_law, *x);
+                    *k += 1;
+                    check_finite(rk.tau(*k), xn)?;
+                    *x = xn;
+                    *u = u0;
+                    meter.record(u0, t >= d.start);
+                    if (*k).is_multiple_of(spp) {
+                        meter.close_period();
+                    }
+                }
+                Ok(())
+            }
+            Law::Adaptive(a) => {
+                for _ in 0..n {
+                    let t = rk.tau(*k);
+                    let (xn, u0) = a.step(rk, *k, *x);
+                    *k += 1;
+                    check_finite(rk.tau(*k), xn)?;
+                    *x = xn;
+                    *u = u0;
+                    meter.record(u0, t >= a.start);
+                    if (*k).is_multiple_of(spp) {
+                        meter.close_period();
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Advance one section period and return the state there.
+    pub fn advance_period(&mut self) -> Result<[f64; 2]> {
+        self.advance(self.rk.steps_per_period)?;
+        Ok(self.x)
+    }
+
+    /// Advance `periods` section periods, discarding the states.
+    pub fn skip_periods(&mut self, periods: usize) -> Result<()> {
+        self.advance(periods * self.rk.steps_per_period)
+    }
+
+    /// The squared separation from `other` (same grid step): |Δx|² plus, for delayed feedback,
+    /// the mean |Δ(β, v)|² over the history segment of one delay, and (Δμ)² for adaptive control.
+    pub fn separation_sq(&self, other: &ControlledTrajectory) -> f64 {
+        let dx = (self.x[0] - other.x[0]).powi(2) + (self.x[1] - other.x[1]).powi(2);
+        match (&self.law, &other.law) {
+            (Law::Delayed(a), Law::Delayed(b)) => {
+                let window = (a.tau_d / self.rk.h).ceil() as usize;
+                dx + a.history.mean_square_difference(&b.history, window)
+            }
+            (Law::Adaptive(a), Law::Adaptive(b)) => dx + (a.mu - b.mu).powi(2),
+            _ => dx,
+        }
+    }
+
+    /// Move this trajectory's whole state (history and μ included) towards `fiducial`:
+    /// z ← z_f + scale (z − z_f).
+    pub fn rescale_towards(&mut self, fiducial: &ControlledTrajectory, scale: f64) {
+        for i in 0..2 {
+            self.x[i] = fiducial.x[i] + scale * (self.x[i] - fiducial.x[i]);
+        }
+        match (&mut self.law, &fiducial.law) {
+            (Law::Delayed(a), Law::Delayed(b)) => a.history.rescale_towards(&b.history, scale),
+            (Law::Adaptive(a), Law::Adaptive(b)) => a.mu = b.mu + scale * (a.mu - b.mu),
+            _ => {}
+        }
+    }
+
+    /// Displace the current state by `dx` (the second trajectory of the two-trajectory method).
+    pub fn displace(&mut self, dx: [f64; 2]) {
+        self.x = [self.x[0] + dx[0], self.x[1] + dx[1]];
+        if let Law::Delayed(d) = &mut self.law {
+            d.history.set_newest(self.x[0], self.x[1]);
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! Constant torque (paper §9 (1), MODEL.md §5): u = T0, a non-feedback control that shifts the
+//! potential's symmetry; the paper finds T0 = 0.8 turns its chaotic motion into period 8.
+
+use crate::integrate::Torque;
+
+/// u = T0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantTorque {
+    pub t0: f64,
+}
+
+impl Torque for ConstantTorque {
+    #[inline(always)]
+    fn torque(&self, _tau: f64, _beta: f64, _v: f64) -> f64 {
+        self.t0
+    }
+}
