@@ -1,0 +1,148 @@
+//! Delayed feedback (Pyragas, MODEL.md §5): the history interpolation against an exact delay
+//! solution, the non-invasive locking on an unstable periodic orbit, the window of gains where
+//! it works, and the delay system's largest exponent.
+
+use pendulab::control::delayed::{rk4_delay_step, DelayHistory};
+use pendulab::control::{controlled_lyapunov, ControlledTrajectory, Delay, SchemeKind};
+use pendulab::integrate::Trajectory;
+use pendulab::model::wrap_angle;
+use pendulab::preset::Preset;
+
+/// x' = −x(t − 1) with x = 1 for t ≤ 0, by the method of steps:
+/// x(t) = Σ_{n=0}^{⌊t⌋+1} (−1)ⁿ (t − n + 1)ⁿ / n!.
+fn method_of_steps(t: f64) -> f64 {
+    let mut sum = 0.0;
+    let mut fact = 1.0;
+    for n in 0..=(t.floor() as i32 + 1) {
+        if n > 0 {
+            fact *= n as f64;
+        }
+        let arg = t - n as f64 + 1.0;
+        if arg > 0.0 || n == 0 {
+            sum += (-1f64).powi(n) * arg.max(0.0).powi(n) / fact;
+        }
+    }
+    sum
+}
+
+/// Largest error of RK4 + Hermite history against the exact solution over t ∈ [0, 5].
+fn dde_error(h: f64) -> f64 {
+    let steps = (5.0 / h).round() as u64;
+    let mut hist = DelayHistory::new(0.0, h, 1.0, 1.0);
+    hist.push(0, 1.0, -1.0);
+    let mut x = [1.0, 0.0];
+    let mut worst = 0.0f64;
+    for j in 0..steps {
+        let t = j as f64 * h;
+        let (xn, _) = rk4_delay_step(h, t, x, &hist, 1.0, |_, _, _, yd| [-yd, 0.0]);
+        let t1 = (j + 1) as f64 * h;
+        let dx = -hist.eval(t1 - 1.0);
+        hist.push(j + 1, xn[0], dx);
+        x = xn;
+        worst = worst.max((x[0] - method_of_steps(t1)).abs());
+    }
+    worst
+}
+
+#[test]
+fn history_interpolation_matches_method_of_steps() {
+    // sanity of the reference: continuity at the breakpoints
+    assert!((method_of_steps(1.0) - 0.0).abs() < 1e-15);
+    assert!((method_of_steps(2.0) - (1.0 - 2.0 + 0.5)).abs() < 1e-15);
+    let e1 = dde_error(1e-2);
+    assert!(e1 < 1e-8, "error {e1:e} at h = 1e-2");
+    // fourth order: halving h divides the error by about 16
+    let e2 = dde_error(2e-2);
+    assert!(e2 / e1 > 10.0, "error ratio {}", e2 / e1);
+}
+
+/// The delayed preset after its transient plus `extra` periods.
+fn locked(k: f64, transient: usize) -> ControlledTrajectory {
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.control.k = k;
+    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    t.skip_periods(transient).unwrap();
+    t
+}
+
+#[test]
+fn pyragas_control_is_non_invasive_on_an_unstable_orbit() {
+    let p = Preset::bundled("control-delayed").unwrap();
+    assert_eq!(p.control.tau_d, Delay::Periods(1.0));
+    let t = locked(p.control.k, p.run.transient + 50);
+    // once locked, |u| over the last 50 periods is tiny compared with its initial value
+    let initial = t.initial_max_u().unwrap();
+    let e = t.effort();
+    assert_eq!(e.periods, 50);
+    assert!(
+        e.max < 1e-3 * initial,
+        "max |u| {:e} vs initial {initial:e}",
+        e.max
+    );
+
+    // the orbit it locked on is a period-1 orbit (τd = T) of the UNCONTROLLED system ...
+    let x = t.state();
+    let mut free = Trajectory::new(p.rk4().unwrap(), x);
+    free.k = t.steps();
+    let y = free.advance_period().unwrap();
+    let closure = wrap_angle(y[0] - x[0]).hypot(y[1] - x[1]);
+    assert!(closure < 1e-6, "P(x) − x = {closure:e}");
+    // ... and an unstable one: the monodromy matrix has a multiplier outside the unit circle
+    let rk = p.rk4().unwrap();
+    let (mut s, mut w) = (x, [[1.0, 0.0], [0.0, 1.0]]);
+    for i in 0..rk.steps_per_period as u64 {
+        (s, w) = rk.step_tangent(t.steps() + i, s, w);
+    }
+    let (tr, det) = (w[0][0] + w[1][1], w[0][0] * w[1][1] - w[0][1] * w[1][0]);
+    // Liouville: det M = exp(−c T)
+    assert!(
+        (det - (-p.params.c * rk.period).exp()).abs() < 1e-8,
+        "det {det}"
+    );
+    let disc = tr * tr - 4.0 * det;
+    let largest = if disc >= 0.0 {
+        (tr.abs() + disc.sqrt()) / 2.0
+    } else {
+        det.sqrt()
+    };
+    assert!(
+        largest > 1.0,
+        "largest Floquet multiplier {largest}: not unstable"
+    );
+}
+
+#[test]
+fn gain_window_of_pyragas_control() {
+    // K from 0.20 to 0.45: locking (max |u| < 1e-6 over 50 periods) happens on one window whose
+    // ends sit near K = 0.29 and K = 0.32
+    let ks: Vec<f64> = (20..=45).map(|i| i as f64 / 100.0).collect();
+    let works: Vec<bool> = ks
+        .iter()
+        .map(|&k| locked(k, 1500).effort().max < 1e-6)
+        .collect();
+    let first = works.iter().position(|&w| w).expect("no K locks");
+    let last = works.iter().rposition(|&w| w).unwrap();
+    assert!(
+        works[first..=last].iter().all(|&w| w),
+        "window has holes: {works:?}"
+    );
+    let (lo, hi) = (ks[first], ks[last]);
+    assert!((0.27..=0.30).contains(&lo), "window starts at K = {lo}");
+    assert!((0.31..=0.34).contains(&hi), "window ends at K = {hi}");
+}
+
+#[test]
+fn delay_system_exponent_without_gain_is_the_flow_exponent() {
+    // K = 0: the history does not act, so the delay system's λ1 (separation over the whole
+    // history segment) equals the uncontrolled λ1
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.control.k = 0.0;
+    p.run.periods = 1500;
+    let delayed = controlled_lyapunov(&p).unwrap();
+    assert!(delayed.is_delay_system());
+    p.control.scheme = SchemeKind::None;
+    let free = controlled_lyapunov(&p).unwrap();
+    let (a, b) = (delayed.lambda1.exponents[0], free.lambda1.exponents[0]);
+    let tol = 2.0 * (delayed.lambda1.error[0] + free.lambda1.error[0]) + 0.01;
+    assert!((a - b).abs() < tol, "delay system {a} vs flow {b}");
+}

@@ -1,0 +1,117 @@
+//! Each control scheme on its bundled preset: without control the motion is chaotic (λ1 > 0),
+//! with control it settles on a periodic attractor of the asserted period with λ1 < 0
+//! (MODEL.md §5: "a control is judged by what it does").
+
+use pendulab::analysis::lyapunov_spectrum;
+use pendulab::control::{controlled_lyapunov, ControlledTrajectory, SchemeKind};
+use pendulab::preset::Preset;
+
+fn preset(name: &str, periods: usize) -> Preset {
+    let mut p = Preset::bundled(name).unwrap();
+    p.run.periods = periods;
+    p
+}
+
+/// Controlled: period `p`, λ1 < 0 beyond its error bar. Uncontrolled (same preset, scheme
+/// none): chaotic, λ1 > 0.
+fn check_scheme(name: &str, period: usize) -> f64 {
+    let p = preset(name, 800);
+    let on = controlled_lyapunov(&p).unwrap();
+    assert_eq!(
+        on.attractor.period(),
+        Some(period),
+        "{name}: controlled attractor {:?}",
+        on.attractor
+    );
+    let l = on.lambda1.exponents[0];
+    assert!(
+        l < 0.0 && l + 2.0 * on.lambda1.error[0] < 0.0,
+        "{name}: λ1 = {l}"
+    );
+
+    let mut off = p.clone();
+    off.control.scheme = SchemeKind::None;
+    let free = controlled_lyapunov(&off).unwrap();
+    assert_eq!(free.attractor.label(), "chaotic", "{name} without control");
+    assert!(
+        free.lambda1.exponents[0] > 0.1,
+        "{name}: uncontrolled λ1 = {}",
+        free.lambda1.exponents[0]
+    );
+    l
+}
+
+#[test]
+fn constant_torque_gives_period_8() {
+    check_scheme("control-torque", 8);
+    // the effort of a constant torque is the torque itself
+    let p = preset("control-torque", 100);
+    let r = controlled_lyapunov(&p).unwrap();
+    assert!((r.effort.rms - 0.69).abs() < 1e-12 && (r.effort.max - 0.69).abs() < 1e-12);
+}
+
+#[test]
+fn second_periodic_torque_gives_period_2() {
+    check_scheme("control-periodic", 2);
+    // rms of γ2 sin(3τ) over whole periods of π is γ2/√2
+    let p = preset("control-periodic", 100);
+    let r = controlled_lyapunov(&p).unwrap();
+    assert!(
+        (r.effort.rms - 3.0 / 2f64.sqrt()).abs() < 1e-3,
+        "rms {}",
+        r.effort.rms
+    );
+    assert!((r.effort.max - 3.0).abs() < 1e-3, "max {}", r.effort.max);
+}
+
+#[test]
+fn delayed_feedback_gives_period_1() {
+    check_scheme("control-delayed", 1);
+}
+
+#[test]
+fn adaptive_control_gives_period_2() {
+    check_scheme("control-adaptive", 2);
+}
+
+#[test]
+fn sliding_mode_gives_period_2_with_lambda1_minus_lambda() {
+    // on the sliding surface e' = −λe: the largest exponent of the controlled flow is −λ, up
+    // to the coupling through f − f̂ inside the boundary layer (a few per cent)
+    let l = check_scheme("control-sliding", 2);
+    assert!((l + 2.0).abs() < 0.1, "λ1 = {l}, expected −λ = −2");
+}
+
+#[test]
+fn two_trajectory_without_control_agrees_with_benettin() {
+    let mut p = preset("chaos", 2000);
+    p.control.scheme = SchemeKind::None;
+    let two = controlled_lyapunov(&p).unwrap();
+    let (ben, _) =
+        lyapunov_spectrum(p.rk4().unwrap(), p.x0, p.run.transient, p.run.periods).unwrap();
+    let tol = 2.0 * (two.lambda1.error[0] + ben.error[0]) + 0.01;
+    assert!(
+        (two.lambda1.exponents[0] - ben.exponents[0]).abs() < tol,
+        "two-trajectory {} vs Benettin {}",
+        two.lambda1.exponents[0],
+        ben.exponents[0]
+    );
+}
+
+#[test]
+fn control_is_off_before_start() {
+    // before `start` the controlled run is the uncontrolled one, step for step
+    let p = Preset::bundled("control-torque").unwrap();
+    let mut on = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut free = p.trajectory().unwrap();
+    // the last whole period that ends before `start` (a stage at τ = start already has u on)
+    let before = (p.control.start / on.rk.period).floor() as usize - 1;
+    on.skip_periods(before).unwrap();
+    free.skip_periods(before).unwrap();
+    assert_eq!(on.state(), free.x);
+    assert!(!on.is_on());
+    on.skip_periods(2).unwrap();
+    free.skip_periods(2).unwrap();
+    assert!(on.is_on());
+    assert_ne!(on.state(), free.x);
+}
