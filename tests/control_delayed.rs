@@ -2,7 +2,7 @@
 //! solution, the non-invasive locking on an unstable periodic orbit, the window of gains where
 //! it works, and the delay system's largest exponent.
 
-use pendulab::control::delayed::{rk4_delay_step, DelayHistory};
+use pendulab::control::delayed::{rk4_delay_step, DelayHistory, DelayStencil};
 use pendulab::control::{controlled_lyapunov, ControlledTrajectory, Delay, SchemeKind};
 use pendulab::integrate::Trajectory;
 use pendulab::model::wrap_angle;
@@ -30,13 +30,21 @@ fn dde_error(h: f64) -> f64 {
     let steps = (5.0 / h).round() as u64;
     let mut hist = DelayHistory::new(0.0, h, 1.0, 1.0);
     hist.push(0, 1.0, -1.0);
+    let stencil = DelayStencil::new(h, 1.0);
     let mut x = [1.0, 0.0];
     let mut worst = 0.0f64;
     for j in 0..steps {
         let t = j as f64 * h;
-        let (xn, _) = rk4_delay_step(h, t, x, &hist, 1.0, |_, _, _, yd| [-yd, 0.0]);
+        let delayed = hist.delayed_at_stages(j, &stencil);
+        // the general interpolation and the precomputed stencil agree
+        for (a, st) in delayed.iter().zip(&stencil.stages) {
+            let general = hist.eval(t + st.stage * h - 1.0);
+            assert!((a - general).abs() < 1e-13, "stencil {a} vs eval {general}");
+        }
+        let xn = rk4_delay_step(h, t, x, delayed, |_, _, _, yd| [-yd, 0.0]);
         let t1 = (j + 1) as f64 * h;
-        let dx = -hist.eval(t1 - 1.0);
+        // x'(t1) = −x(t1 − 1), the end-stage delayed value
+        let dx = -delayed[2];
         hist.push(j + 1, xn[0], dx);
         x = xn;
         worst = worst.max((x[0] - method_of_steps(t1)).abs());
@@ -54,6 +62,36 @@ fn history_interpolation_matches_method_of_steps() {
     // fourth order: halving h divides the error by about 16
     let e2 = dde_error(2e-2);
     assert!(e2 / e1 > 10.0, "error ratio {}", e2 / e1);
+}
+
+#[test]
+fn off_grid_delay_matches_exponential_solution() {
+    // x' = a x(t − τd) has the solution e^{st} when a = s e^{sτd}; τd = 0.773 is not a multiple
+    // of h, so every stage time falls inside an interval (θ ≠ 0, ½)
+    let (s, tau_d, h) = (-0.5f64, 0.773, 1e-2);
+    let a = s * (s * tau_d).exp();
+    let exact = |t: f64| (s * t).exp();
+    // the history grid starts at t = −1 with exact samples up to t = 0
+    let t_first = -1.0;
+    let mut hist = DelayHistory::new(t_first, h, tau_d, exact(t_first));
+    let j0 = 100u64;
+    for j in 0..=j0 {
+        let t = t_first + j as f64 * h;
+        hist.push(j, exact(t), s * exact(t));
+    }
+    let stencil = DelayStencil::new(h, tau_d);
+    assert!(stencil.stages.iter().all(|st| st.weights[2] != 0.0));
+    let mut x = [exact(0.0), 0.0];
+    let mut worst = 0.0f64;
+    for j in j0..j0 + 500 {
+        let t = t_first + j as f64 * h;
+        let delayed = hist.delayed_at_stages(j, &stencil);
+        let xn = rk4_delay_step(h, t, x, delayed, |_, _, _, yd| [a * yd, 0.0]);
+        hist.push(j + 1, xn[0], a * delayed[2]);
+        x = xn;
+        worst = worst.max((x[0] - exact(t + h)).abs());
+    }
+    assert!(worst < 1e-9, "error {worst:e}");
 }
 
 /// The delayed preset after its transient plus `extra` periods.

@@ -34,6 +34,61 @@ pub fn hermite_derivative(theta: f64, h: f64, y0: f64, d0: f64, y1: f64, d1: f64
     (h00 * (y0 - y1)) / h + h10 * d0 + h11 * d1
 }
 
+/// Where one RK4 stage time t_j + a h (a = 0, ½, 1) falls in the past: τ − τd lies `back`
+/// samples before step j plus θ of an interval, with the Hermite weights of θ precomputed
+/// (on a fixed grid with a fixed delay they are the same for every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageInterp {
+    /// The left sample is j − back.
+    pub back: u64,
+    /// Fraction a of the step (0, ½ or 1).
+    pub stage: f64,
+    /// Weights of (y_i, y'_i, y_{i+1}, y'_{i+1}), h included.
+    pub weights: [f64; 4],
+}
+
+/// The interpolation of the delayed value at the three RK4 stage times of every step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DelayStencil {
+    pub h: f64,
+    pub tau_d: f64,
+    pub stages: [StageInterp; 3],
+}
+
+impl DelayStencil {
+    /// The stencil for step h and delay τd ≥ h (a delay within 1e-9 steps of a whole number of
+    /// steps is taken as exactly that number).
+    pub fn new(h: f64, tau_d: f64) -> Self {
+        let mut d = tau_d / h;
+        if (d - d.round()).abs() < 1e-9 {
+            d = d.round();
+        }
+        let stage = |a: f64| {
+            // t_j + a h − τd = t_{j − back} + θ h
+            let offset = a - d; // in steps, relative to j
+            let left = offset.floor();
+            let theta = offset - left;
+            let t2 = theta * theta;
+            let t3 = t2 * theta;
+            StageInterp {
+                back: (-left) as u64,
+                stage: a,
+                weights: [
+                    2.0 * t3 - 3.0 * t2 + 1.0,
+                    h * (t3 - 2.0 * t2 + theta),
+                    -2.0 * t3 + 3.0 * t2,
+                    h * (t3 - t2),
+                ],
+            }
+        };
+        DelayStencil {
+            h,
+            tau_d,
+            stages: [stage(0.0), stage(0.5), stage(1.0)],
+        }
+    }
+}
+
 /// The past of one scalar y on the grid t_j = t0 + j h: a ring buffer of (y, y') samples long
 /// enough to reach back one delay (plus one interval), constant `y_before` before t0.
 #[derive(Debug, Clone)]
@@ -41,8 +96,9 @@ pub struct DelayHistory {
     t0: f64,
     h: f64,
     y_before: f64,
-    /// (y, y') at grid index j, stored at slot j mod capacity.
+    /// (y, y') at grid index j, stored at slot j mod capacity (a power of two).
     samples: Vec<[f64; 2]>,
+    mask: u64,
     /// Grid index of the newest sample (valid when `count > 0`).
     newest: u64,
     count: u64,
@@ -52,12 +108,13 @@ impl DelayHistory {
     /// An empty history on the grid (t0, h) reaching back `max_delay`, equal to `y_before` for
     /// t ≤ t0.
     pub fn new(t0: f64, h: f64, max_delay: f64, y_before: f64) -> Self {
-        let capacity = (max_delay / h).ceil() as usize + 3;
+        let capacity = ((max_delay / h).ceil() as usize + 3).next_power_of_two();
         DelayHistory {
             t0,
             h,
             y_before,
             samples: vec![[y_before, 0.0]; capacity],
+            mask: capacity as u64 - 1,
             newest: 0,
             count: 0,
         }
@@ -67,16 +124,37 @@ impl DelayHistory {
     #[inline(always)]
     pub fn push(&mut self, j: u64, y: f64, dy: f64) {
         debug_assert!(self.count == 0 || j == self.newest + 1);
-        let n = self.samples.len() as u64;
-        self.samples[(j % n) as usize] = [y, dy];
+        self.samples[(j & self.mask) as usize] = [y, dy];
         self.newest = j;
         self.count += 1;
     }
 
+    /// y at the three stage times of step j (the newest sample) minus τd, by the precomputed
+    /// Hermite weights of `stencil`; the first τd of the history goes through [`Self::eval`].
+    #[inline(always)]
+    pub fn delayed_at_stages(&self, j: u64, stencil: &DelayStencil) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (o, st) in out.iter_mut().zip(&stencil.stages) {
+            *o = if j > st.back {
+                let i = j - st.back;
+                let a = self.samples[(i & self.mask) as usize];
+                let w = &st.weights;
+                if w[2] == 0.0 && w[3] == 0.0 {
+                    a[0]
+                } else {
+                    let b = self.samples[((i + 1) & self.mask) as usize];
+                    w[0] * a[0] + w[1] * a[1] + w[2] * b[0] + w[3] * b[1]
+                }
+            } else {
+                self.eval(self.t0 + (j as f64 + st.stage) * self.h - stencil.tau_d)
+            };
+        }
+        out
+    }
+
     /// Replace the newest sample (after the state was displaced by hand).
     pub fn set_newest(&mut self, y: f64, dy: f64) {
-        let n = self.samples.len() as u64;
-        self.samples[(self.newest % n) as usize] = [y, dy];
+        self.samples[(self.newest & self.mask) as usize] = [y, dy];
     }
 
     /// Number of samples kept (the ring's length).
@@ -95,6 +173,7 @@ impl DelayHistory {
         }
         let n = self.samples.len() as u64;
         let mut i = s.floor() as u64;
+        let slot = |j: u64| (j & self.mask) as usize;
         let mut theta = s - i as f64;
         if i >= self.newest {
             // at (or, by rounding, a hair past) the newest sample
@@ -106,10 +185,10 @@ impl DelayHistory {
         }
         let oldest = (self.newest + 1).saturating_sub(n.min(self.count));
         if i < oldest {
-            return self.samples[(oldest % n) as usize][0];
+            return self.samples[slot(oldest)][0];
         }
-        let a = self.samples[(i % n) as usize];
-        let b = self.samples[((i + 1) % n) as usize];
+        let a = self.samples[slot(i)];
+        let b = self.samples[slot(i + 1)];
         hermite(theta, self.h, a[0], a[1], b[0], b[1])
     }
 
@@ -124,7 +203,7 @@ impl DelayHistory {
         }
         let mut sum = 0.0;
         for back in 1..=m {
-            let j = ((self.newest - back) % n) as usize;
+            let j = ((self.newest - back) & self.mask) as usize;
             let (a, b) = (self.samples[j], other.samples[j]);
             sum += (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
         }
@@ -142,24 +221,16 @@ impl DelayHistory {
     }
 }
 
-/// One RK4 step of a two-component system x' = rhs(stage, t, x, y(t − τd)) whose first
-/// component's past is `history` (stage 0, 1, 2: start, middle, end of the step, so the caller
-/// can use tabulated drive values). Returns the new state and y(t − τd) at the step start.
+/// One RK4 step of a two-component system x' = rhs(stage, t, x, y(t − τd)) given the delayed
+/// values `delayed` = y(t − τd), y(t + h/2 − τd), y(t + h − τd) (from
+/// [`DelayHistory::delayed_at_stages`]); stage 0, 1, 2 is the start, middle and end of the
+/// step, so the caller can use tabulated drive values.
 #[inline(always)]
-pub fn rk4_delay_step<F>(
-    h: f64,
-    t: f64,
-    x: [f64; 2],
-    history: &DelayHistory,
-    tau_d: f64,
-    rhs: F,
-) -> ([f64; 2], f64)
+pub fn rk4_delay_step<F>(h: f64, t: f64, x: [f64; 2], delayed: [f64; 3], rhs: F) -> [f64; 2]
 where
     F: Fn(usize, f64, [f64; 2], f64) -> [f64; 2],
 {
-    let y_start = history.eval(t - tau_d);
-    let y_mid = history.eval(t + 0.5 * h - tau_d);
-    let y_end = history.eval(t + h - tau_d);
+    let [y_start, y_mid, y_end] = delayed;
     let k1 = rhs(0, t, x, y_start);
     let x2 = [x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]];
     let k2 = rhs(1, t + 0.5 * h, x2, y_mid);
@@ -168,13 +239,10 @@ where
     let x4 = [x[0] + h * k3[0], x[1] + h * k3[1]];
     let k4 = rhs(2, t + h, x4, y_end);
     let s = h / 6.0;
-    (
-        [
-            x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-        ],
-        y_start,
-    )
+    [
+        x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+    ]
 }
 
 /// Pyragas control with its history of β.
@@ -188,6 +256,7 @@ pub struct DelayedFeedback {
     /// Control on for τ ≥ start.
     pub start: f64,
     pub history: DelayHistory,
+    pub stencil: DelayStencil,
 }
 
 impl DelayedFeedback {
@@ -210,6 +279,7 @@ impl DelayedFeedback {
             difference,
             start,
             history,
+            stencil: DelayStencil::new(rk.h, tau_d),
         }
     }
 
@@ -231,14 +301,15 @@ impl DelayedFeedback {
         let drives = rk.drives(k);
         let m = &rk.model;
         let t = rk.tau(k);
-        let (xn, y0) = rk4_delay_step(rk.h, t, x, &self.history, self.tau_d, |stage, tt, s, yd| {
+        let delayed = self.history.delayed_at_stages(j, &self.stencil);
+        let xn = rk4_delay_step(rk.h, t, x, delayed, |stage, tt, s, yd| {
             [
                 s[1],
                 m.accel(&drives[stage], s[0], s[1]) + self.torque(tt, yd, s[0]),
             ]
         });
         self.history.push(j + 1, xn[0], xn[1]);
-        (xn, self.torque(t, y0, x[0]))
+        (xn, self.torque(t, delayed[0], x[0]))
     }
 }
 

@@ -288,6 +288,20 @@ pub struct ControlledTrajectory {
     k_law: u64,
     meter: EffortMeter,
     u: f64,
+    /// Step index within the current section period (k mod steps_per_period).
+    phase: usize,
+}
+
+/// Count one step within the period; true when a period ends.
+#[inline(always)]
+fn tick(phase: &mut usize, steps_per_period: usize) -> bool {
+    *phase += 1;
+    if *phase == steps_per_period {
+        *phase = 0;
+        true
+    } else {
+        false
+    }
 }
 
 /// Advance a stateless law `n` steps, recording u at the grid points.
@@ -299,9 +313,10 @@ fn run_stateless<T: Torque>(
     x: &mut [f64; 2],
     meter: &mut EffortMeter,
     u: &mut f64,
+    phase: &mut usize,
     n: usize,
 ) -> Result<()> {
-    let spp = rk.steps_per_period as u64;
+    let spp = rk.steps_per_period;
     for _ in 0..n {
         let t = rk.tau(*k);
         let u0 = law.torque(t, x[0], x[1]);
@@ -311,7 +326,7 @@ fn run_stateless<T: Torque>(
         *x = xn;
         *u = u0;
         meter.record(u0, t >= law.start);
-        if (*k).is_multiple_of(spp) {
+        if tick(phase, spp) {
             meter.close_period();
         }
     }
@@ -337,6 +352,7 @@ impl ControlledTrajectory {
             k_law: 0,
             meter: EffortMeter::new(EFFORT_WINDOW),
             u: 0.0,
+            phase: 0,
         })
     }
 
@@ -416,8 +432,14 @@ impl ControlledTrajectory {
     /// Advance `n` grid steps, checking for divergence after each.
     pub fn advance(&mut self, n: usize) -> Result<()> {
         let rk = &self.rk;
-        let spp = rk.steps_per_period as u64;
-        let (k, x, meter, u) = (&mut self.k, &mut self.x, &mut self.meter, &mut self.u);
+        let spp = rk.steps_per_period;
+        let (k, x, meter, u, phase) = (
+            &mut self.k,
+            &mut self.x,
+            &mut self.meter,
+            &mut self.u,
+            &mut self.phase,
+        );
         match &mut self.law {
             Law::None => {
                 for _ in 0..n {
@@ -425,15 +447,15 @@ impl ControlledTrajectory {
                     *k += 1;
                     check_finite(rk.tau(*k), xn)?;
                     *x = xn;
-                    if (*k).is_multiple_of(spp) {
+                    if tick(phase, spp) {
                         meter.close_period();
                     }
                 }
                 Ok(())
             }
-            Law::Torque(l) => run_stateless(rk, l, k, x, meter, u, n),
-            Law::Periodic(l) => run_stateless(rk, l, k, x, meter, u, n),
-            Law::Sliding(l) => run_stateless(rk, l, k, x, meter, u, n),
+            Law::Torque(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
+            Law::Periodic(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
+            Law::Sliding(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
             Law::Delayed(d) => {
                 for _ in 0..n {
                     let t = rk.tau(*k);
@@ -443,7 +465,7 @@ impl ControlledTrajectory {
                     *x = xn;
                     *u = u0;
                     meter.record(u0, t >= d.start);
-                    if (*k).is_multiple_of(spp) {
+                    if tick(phase, spp) {
                         meter.close_period();
                     }
                 }
@@ -458,7 +480,7 @@ impl ControlledTrajectory {
                     *x = xn;
                     *u = u0;
                     meter.record(u0, t >= a.start);
-                    if (*k).is_multiple_of(spp) {
+                    if tick(phase, spp) {
                         meter.close_period();
                     }
                 }

@@ -206,7 +206,13 @@ impl Difference {
     #[inline(always)]
     pub fn apply(self, delta: f64) -> f64 {
         match self {
-            Difference::Wrapped => crate::model::wrap_angle(delta),
+            Difference::Wrapped => {
+                if delta > -std::f64::consts::PI && delta <= std::f64::consts::PI {
+                    delta
+                } else {
+                    crate::model::wrap_angle(delta)
+                }
+            }
             Difference::Raw => delta,
         }
     }

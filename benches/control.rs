@@ -1,0 +1,41 @@
+//! Cost per RK4 step of each control scheme against the uncontrolled integration
+//! (issue 4 target: delayed feedback ≤ 1.5× uncontrolled). Each iteration integrates one
+//! section period (200 steps) on the attractor.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use pendulab::control::{ControlledTrajectory, SchemeKind};
+use pendulab::preset::Preset;
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("control_step");
+    let base = Preset::bundled("chaos").unwrap();
+    g.throughput(Throughput::Elements(base.run.steps_per_period as u64));
+
+    let mut free = base.trajectory().unwrap();
+    free.skip_periods(50).unwrap();
+    g.bench_function("uncontrolled (Trajectory)", |b| {
+        b.iter(|| free.advance_period().unwrap())
+    });
+
+    for (name, scheme) in [
+        ("control-delayed", SchemeKind::None),
+        ("control-torque", SchemeKind::Torque),
+        ("control-periodic", SchemeKind::Periodic),
+        ("control-delayed", SchemeKind::Delayed),
+        ("control-adaptive", SchemeKind::Adaptive),
+        ("control-sliding", SchemeKind::Sliding),
+    ] {
+        let mut p = Preset::bundled(name).unwrap();
+        p.control.scheme = scheme;
+        p.control.start = 0.0;
+        let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+        t.skip_periods(50).unwrap();
+        g.bench_function(format!("{} (ControlledTrajectory)", scheme.name()), |b| {
+            b.iter(|| t.advance_period().unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
