@@ -279,58 +279,56 @@ impl Law {
 #[derive(Debug, Clone)]
 pub struct ControlledTrajectory {
     pub rk: Rk4,
-    x: [f64; 2],
-    k: u64,
+    run: RunState,
     law: Law,
     spec: ControlSpec,
     ctx: LawContext,
     /// Grid step at which the law's state (history, μ) began.
     k_law: u64,
+}
+
+/// The moving part of a controlled run: state, step counter, effort.
+#[derive(Debug, Clone)]
+struct RunState {
+    x: [f64; 2],
+    /// Grid steps taken since τ0.
+    k: u64,
     meter: EffortMeter,
+    /// u at the start of the last step.
     u: f64,
     /// Step index within the current section period (k mod steps_per_period).
     phase: usize,
 }
 
-/// Count one step within the period; true when a period ends.
-#[inline(always)]
-fn tick(phase: &mut usize, steps_per_period: usize) -> bool {
-    *phase += 1;
-    if *phase == steps_per_period {
-        *phase = 0;
-        true
-    } else {
-        false
-    }
-}
-
-/// Advance a stateless law `n` steps, recording u at the grid points.
-#[inline(always)]
-fn run_stateless<T: Torque>(
-    rk: &Rk4,
-    law: &Gated<T>,
-    k: &mut u64,
-    x: &mut [f64; 2],
-    meter: &mut EffortMeter,
-    u: &mut f64,
-    phase: &mut usize,
-    n: usize,
-) -> Result<()> {
-    let spp = rk.steps_per_period;
-    for _ in 0..n {
-        let t = rk.tau(*k);
-        let u0 = law.torque(t, x[0], x[1]);
-        let xn = rk.step(*k, *x, law);
-        *k += 1;
-        check_finite(rk.tau(*k), xn)?;
-        *x = xn;
-        *u = u0;
-        meter.record(u0, t >= law.start);
-        if tick(phase, spp) {
-            meter.close_period();
+impl RunState {
+    /// Accept the step to `xn` (u0 at its start, `on` whether the control was on): check for
+    /// divergence, record the effort, close the period when it ends.
+    #[inline(always)]
+    fn accept(&mut self, rk: &Rk4, xn: [f64; 2], u0: f64, on: bool) -> Result<()> {
+        self.k += 1;
+        check_finite(rk.tau(self.k), xn)?;
+        self.x = xn;
+        self.u = u0;
+        self.meter.record(u0, on);
+        self.phase += 1;
+        if self.phase == rk.steps_per_period {
+            self.phase = 0;
+            self.meter.close_period();
         }
+        Ok(())
     }
-    Ok(())
+
+    /// Advance a stateless law `n` steps, recording u at the grid points.
+    #[inline(always)]
+    fn run_stateless<T: Torque>(&mut self, rk: &Rk4, law: &Gated<T>, n: usize) -> Result<()> {
+        for _ in 0..n {
+            let t = rk.tau(self.k);
+            let u0 = law.torque(t, self.x[0], self.x[1]);
+            let xn = rk.step(self.k, self.x, law);
+            self.accept(rk, xn, u0, t >= law.start)?;
+        }
+        Ok(())
+    }
 }
 
 impl ControlledTrajectory {
@@ -344,15 +342,17 @@ impl ControlledTrajectory {
         let law = Law::build(spec, &rk, ctx, 0, x0)?;
         Ok(ControlledTrajectory {
             rk,
-            x: x0,
-            k: 0,
+            run: RunState {
+                x: x0,
+                k: 0,
+                meter: EffortMeter::new(EFFORT_WINDOW),
+                u: 0.0,
+                phase: 0,
+            },
             law,
             spec: spec.clone(),
             ctx,
             k_law: 0,
-            meter: EffortMeter::new(EFFORT_WINDOW),
-            u: 0.0,
-            phase: 0,
         })
     }
 
@@ -364,31 +364,31 @@ impl ControlledTrajectory {
     /// Replace the control at the current state (the TUI's scheme keys): a new delay history
     /// (β = the current β before now), μ back to the nominal value, the effort meter cleared.
     pub fn set_control(&mut self, spec: &ControlSpec) -> Result<()> {
-        self.law = Law::build(spec, &self.rk, self.ctx, self.k, self.x)?;
+        self.law = Law::build(spec, &self.rk, self.ctx, self.run.k, self.run.x)?;
         self.spec = spec.clone();
-        self.k_law = self.k;
-        self.meter = EffortMeter::new(self.meter.window);
+        self.k_law = self.run.k;
+        self.run.meter = EffortMeter::new(self.run.meter.window);
         Ok(())
     }
 
     /// Report the effort over the last `periods` periods instead of [`EFFORT_WINDOW`].
     pub fn set_effort_window(&mut self, periods: usize) {
-        self.meter.window = periods.max(1);
+        self.run.meter.window = periods.max(1);
     }
 
     /// Current time τ.
     pub fn tau(&self) -> f64 {
-        self.rk.tau(self.k)
+        self.rk.tau(self.run.k)
     }
 
     /// Current state (β unwrapped, v).
     pub fn state(&self) -> [f64; 2] {
-        self.x
+        self.run.x
     }
 
     /// Grid steps taken.
     pub fn steps(&self) -> u64 {
-        self.k
+        self.run.k
     }
 
     /// The spec the law was built from.
@@ -411,7 +411,7 @@ impl ControlledTrajectory {
 
     /// u at the start of the last step.
     pub fn u(&self) -> f64 {
-        self.u
+        self.run.u
     }
 
     /// Whether the control is on at the current τ.
@@ -421,68 +421,41 @@ impl ControlledTrajectory {
 
     /// RMS and max |u| over the last complete periods with the control on.
     pub fn effort(&self) -> Effort {
-        self.meter.effort()
+        self.run.meter.effort()
     }
 
     /// Max |u| over the first period the control was on.
     pub fn initial_max_u(&self) -> Option<f64> {
-        self.meter.initial_max()
+        self.run.meter.initial_max()
     }
 
     /// Advance `n` grid steps, checking for divergence after each.
     pub fn advance(&mut self, n: usize) -> Result<()> {
-        let rk = &self.rk;
-        let spp = rk.steps_per_period;
-        let (k, x, meter, u, phase) = (
-            &mut self.k,
-            &mut self.x,
-            &mut self.meter,
-            &mut self.u,
-            &mut self.phase,
-        );
+        let (rk, run) = (&self.rk, &mut self.run);
         match &mut self.law {
             Law::None => {
                 for _ in 0..n {
-                    let xn = rk.step(*k, *x, &crate::integrate::NoTorque);
-                    *k += 1;
-                    check_finite(rk.tau(*k), xn)?;
-                    *x = xn;
-                    if tick(phase, spp) {
-                        meter.close_period();
-                    }
+                    let xn = rk.step(run.k, run.x, &crate::integrate::NoTorque);
+                    run.accept(rk, xn, 0.0, false)?;
                 }
                 Ok(())
             }
-            Law::Torque(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
-            Law::Periodic(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
-            Law::Sliding(l) => run_stateless(rk, l, k, x, meter, u, phase, n),
+            Law::Torque(l) => run.run_stateless(rk, l, n),
+            Law::Periodic(l) => run.run_stateless(rk, l, n),
+            Law::Sliding(l) => run.run_stateless(rk, l, n),
             Law::Delayed(d) => {
                 for _ in 0..n {
-                    let t = rk.tau(*k);
-                    let (xn, u0) = d.step(rk, *k, *k - self.k_law, *x);
-                    *k += 1;
-                    check_finite(rk.tau(*k), xn)?;
-                    *x = xn;
-                    *u = u0;
-                    meter.record(u0, t >= d.start);
-                    if tick(phase, spp) {
-                        meter.close_period();
-                    }
+                    let t = rk.tau(run.k);
+                    let (xn, u0) = d.step(rk, run.k, run.k - self.k_law, run.x);
+                    run.accept(rk, xn, u0, t >= d.start)?;
                 }
                 Ok(())
             }
             Law::Adaptive(a) => {
                 for _ in 0..n {
-                    let t = rk.tau(*k);
-                    let (xn, u0) = a.step(rk, *k, *x);
-                    *k += 1;
-                    check_finite(rk.tau(*k), xn)?;
-                    *x = xn;
-                    *u = u0;
-                    meter.record(u0, t >= a.start);
-                    if tick(phase, spp) {
-                        meter.close_period();
-                    }
+                    let t = rk.tau(run.k);
+                    let (xn, u0) = a.step(rk, run.k, run.x);
+                    run.accept(rk, xn, u0, t >= a.start)?;
                 }
                 Ok(())
             }
@@ -492,7 +465,7 @@ impl ControlledTrajectory {
     /// Advance one section period and return the state there.
     pub fn advance_period(&mut self) -> Result<[f64; 2]> {
         self.advance(self.rk.steps_per_period)?;
-        Ok(self.x)
+        Ok(self.run.x)
     }
 
     /// Advance `periods` section periods, discarding the states.
@@ -503,7 +476,8 @@ impl ControlledTrajectory {
     /// The squared separation from `other` (same grid step): |Δx|² plus, for delayed feedback,
     /// the mean |Δ(β, v)|² over the history segment of one delay, and (Δμ)² for adaptive control.
     pub fn separation_sq(&self, other: &ControlledTrajectory) -> f64 {
-        let dx = (self.x[0] - other.x[0]).powi(2) + (self.x[1] - other.x[1]).powi(2);
+        let (a, b) = (self.run.x, other.run.x);
+        let dx = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
         match (&self.law, &other.law) {
             (Law::Delayed(a), Law::Delayed(b)) => {
                 let window = (a.tau_d / self.rk.h).ceil() as usize;
@@ -518,7 +492,7 @@ impl ControlledTrajectory {
     /// z ← z_f + scale (z − z_f).
     pub fn rescale_towards(&mut self, fiducial: &ControlledTrajectory, scale: f64) {
         for i in 0..2 {
-            self.x[i] = fiducial.x[i] + scale * (self.x[i] - fiducial.x[i]);
+            self.run.x[i] = fiducial.run.x[i] + scale * (self.run.x[i] - fiducial.run.x[i]);
         }
         match (&mut self.law, &fiducial.law) {
             (Law::Delayed(a), Law::Delayed(b)) => a.history.rescale_towards(&b.history, scale),
@@ -529,9 +503,10 @@ impl ControlledTrajectory {
 
     /// Displace the current state by `dx` (the second trajectory of the two-trajectory method).
     pub fn displace(&mut self, dx: [f64; 2]) {
-        self.x = [self.x[0] + dx[0], self.x[1] + dx[1]];
+        let x = [self.run.x[0] + dx[0], self.run.x[1] + dx[1]];
+        self.run.x = x;
         if let Law::Delayed(d) = &mut self.law {
-            d.history.set_newest(self.x[0], self.x[1]);
+            d.history.set_newest(x[0], x[1]);
         }
     }
 }
