@@ -34,6 +34,16 @@ fn bench(c: &mut Criterion) {
             b.iter(|| t.advance_period().unwrap())
         });
     }
+    // the delay machinery on the very same chaotic trajectory: K = 0 (history kept and
+    // interpolated at every stage, torque identically zero)
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.control.k = 0.0;
+    p.control.start = 0.0;
+    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    t.skip_periods(50).unwrap();
+    g.bench_function("delayed K=0, chaotic (ControlledTrajectory)", |b| {
+        b.iter(|| t.advance_period().unwrap())
+    });
     g.finish();
 }
 
