@@ -122,3 +122,24 @@ fn model_error_is_felt_but_contained() {
         exact.late_error
     );
 }
+
+#[test]
+fn tabulated_step_agrees_with_the_torque_form() {
+    // SlidingMode::step (f̂'s drive tabulated, one sin/cos of β) against the generic
+    // Rk4::step with the law as a Torque (f̂ evaluated from scratch)
+    let p = Preset::bundled("control-sliding").unwrap();
+    let t = ControlledTrajectory::from_preset(&p).unwrap();
+    let Law::Sliding(g) = t.law().clone() else {
+        panic!("not sliding")
+    };
+    let rk = &t.rk;
+    let (mut a, mut b) = (p.x0, p.x0);
+    for k in 0..400u64 {
+        a = g.law.step(rk, k, a, 0.0).0;
+        b = rk.step(k, b, &g.law);
+    }
+    assert!(
+        (a[0] - b[0]).abs() < 1e-10 && (a[1] - b[1]).abs() < 1e-10,
+        "{a:?} vs {b:?}"
+    );
+}

@@ -42,16 +42,24 @@ impl AdaptiveControl {
     pub fn accel(&self, rk: &Rk4, dr: &Drive, tau: f64, beta: f64, v: f64, mu: f64) -> f64 {
         let (sb, cb) = beta.sin_cos();
         let base = rk.model.accel_sc(dr, sb, cb, v);
-        base + self.torque_equivalent(rk, tau, sb, v, mu)
+        base + self.torque_equivalent(rk, dr, tau, sb, v, mu)
     }
 
-    /// f(μ) − f(μ0) given sin β.
+    /// f(μ) − f(μ0) given sin β; sin ητ comes from the drive's g = 1 + γ0 sin ητ when γ0 ≠ 0.
     #[inline(always)]
-    fn torque_equivalent(&self, rk: &Rk4, tau: f64, sb: f64, v: f64, mu: f64) -> f64 {
+    fn torque_equivalent(&self, rk: &Rk4, dr: &Drive, tau: f64, sb: f64, v: f64, mu: f64) -> f64 {
         let dmu = mu - self.nominal;
         match self.parameter {
             AdaptedParam::C => -dmu * v,
-            AdaptedParam::Gamma => dmu * (rk.model.params.eta * tau).sin() * sb,
+            AdaptedParam::Gamma => {
+                let gamma0 = rk.model.params.gamma;
+                let s_eta = if gamma0 != 0.0 {
+                    (dr.g - 1.0) / gamma0
+                } else {
+                    (rk.model.params.eta * tau).sin()
+                };
+                dmu * s_eta * sb
+            }
         }
     }
 
@@ -87,7 +95,7 @@ impl AdaptiveControl {
         for i in 0..3 {
             yn[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
-        let u0 = self.torque_equivalent(rk, t, x[0].sin(), x[1], self.mu);
+        let u0 = self.torque_equivalent(rk, &d0, t, x[0].sin(), x[1], self.mu);
         self.mu = yn[2].clamp(self.mu_min, self.mu_max);
         ([yn[0], yn[1]], u0)
     }

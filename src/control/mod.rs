@@ -267,7 +267,7 @@ impl Law {
                 })
             }
             SchemeKind::Sliding => Law::Sliding(Gated {
-                law: SlidingMode::new(&rk.model, spec, target(true)?)?,
+                law: SlidingMode::new(rk, ctx.section, spec, target(true)?)?,
                 start,
             }),
         })
@@ -442,7 +442,14 @@ impl ControlledTrajectory {
             }
             Law::Torque(l) => run.run_stateless(rk, l, n),
             Law::Periodic(l) => run.run_stateless(rk, l, n),
-            Law::Sliding(l) => run.run_stateless(rk, l, n),
+            Law::Sliding(l) => {
+                for _ in 0..n {
+                    let t = rk.tau(run.k);
+                    let (xn, u0) = l.law.step(rk, run.k, run.x, l.start);
+                    run.accept(rk, xn, u0, t >= l.start)?;
+                }
+                Ok(())
+            }
             Law::Delayed(d) => {
                 for _ in 0..n {
                     let t = rk.tau(run.k);

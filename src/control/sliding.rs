@@ -14,8 +14,8 @@
 use crate::control::spec::{ControlSpec, Difference};
 use crate::control::target::Target;
 use crate::error::Result;
-use crate::integrate::Torque;
-use crate::model::{Model, Params};
+use crate::integrate::{Rk4, Section, Torque};
+use crate::model::{Drive, Model, Params};
 
 /// The sliding-mode law.
 #[derive(Debug, Clone)]
@@ -30,6 +30,8 @@ pub struct SlidingMode {
     pub phi: f64,
     /// The controller's model f̂.
     pub fhat: Model,
+    /// f̂'s drive tabulated on the run's grid (its `model` is f̂).
+    fhat_grid: Rk4,
     pub target: Target,
     pub difference: Difference,
 }
@@ -50,18 +52,77 @@ pub fn sat(x: f64) -> f64 {
 }
 
 impl SlidingMode {
-    /// The law of `spec` (λ, η, F, Φ, difference) for `model`, with f̂ off by
-    /// `spec.model_error`.
-    pub fn new(model: &Model, spec: &ControlSpec, target: Target) -> Result<Self> {
+    /// The law of `spec` (λ, η, F, Φ, difference) for the run on `rk` (built with `section`),
+    /// with f̂ off by `spec.model_error`.
+    pub fn new(rk: &Rk4, section: Section, spec: &ControlSpec, target: Target) -> Result<Self> {
+        let fhat = Model::new(perturbed_params(&rk.model.params, spec.model_error))?;
         Ok(SlidingMode {
             lambda: spec.lambda,
             eta: spec.eta,
             f_bound: spec.f_bound,
             phi: spec.phi,
-            fhat: Model::new(perturbed_params(&model.params, spec.model_error))?,
+            fhat,
+            fhat_grid: Rk4::new(fhat, section, rk.steps_per_period, rk.tau0),
             target,
             difference: spec.difference,
         })
+    }
+
+    /// f and u at one stage from the true and the controller's drive coefficients (one
+    /// sin/cos of β for both models).
+    #[inline(always)]
+    fn accel_and_torque(
+        &self,
+        model: &Model,
+        dr: &Drive,
+        dr_hat: &Drive,
+        tau: f64,
+        beta: f64,
+        v: f64,
+    ) -> (f64, f64) {
+        let (sb, cb) = beta.sin_cos();
+        let f = model.accel_sc(dr, sb, cb, v);
+        let fhat = self.fhat.accel_sc(dr_hat, sb, cb, v);
+        let (_e, ed, s, ad) = self.surface(tau, beta, v);
+        let u = ad - fhat + self.lambda * ed + (self.f_bound + self.eta) * self.switching(s);
+        (f, u)
+    }
+
+    /// One RK4 step of the controlled pendulum from grid step `k` of `rk`, the control on for
+    /// τ ≥ `start` (the same arithmetic as [`Rk4::step`] with this law as the torque, but with
+    /// f̂'s drive tabulated). Returns the new state and u at the step start.
+    #[inline(always)]
+    pub fn step(&self, rk: &Rk4, k: u64, x: [f64; 2], start: f64) -> ([f64; 2], f64) {
+        let d = rk.drives(k);
+        let dh = self.fhat_grid.drives(k);
+        let (h, t) = (rk.h, rk.tau(k));
+        let deriv = |i: usize, tt: f64, b: f64, v: f64| -> ([f64; 2], f64) {
+            let (f, u) = self.accel_and_torque(&rk.model, &d[i], &dh[i], tt, b, v);
+            let u = if tt >= start { u } else { 0.0 };
+            ([v, f + u], u)
+        };
+        let (k1, u0) = deriv(0, t, x[0], x[1]);
+        let (k2, _) = deriv(
+            1,
+            t + 0.5 * h,
+            x[0] + 0.5 * h * k1[0],
+            x[1] + 0.5 * h * k1[1],
+        );
+        let (k3, _) = deriv(
+            1,
+            t + 0.5 * h,
+            x[0] + 0.5 * h * k2[0],
+            x[1] + 0.5 * h * k2[1],
+        );
+        let (k4, _) = deriv(2, t + h, x[0] + h * k3[0], x[1] + h * k3[1]);
+        let s = h / 6.0;
+        (
+            [
+                x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ],
+            u0,
+        )
     }
 
     /// (e, e', s) at (τ, β, v): e = βd − β, s = e' + λe (equation (12.6)).

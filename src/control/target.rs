@@ -23,6 +23,8 @@ pub struct RecordedOrbit {
     /// Turns of β·2π gained over one orbit period (0 for oscillations).
     pub turn: f64,
     samples: Vec<[f64; 3]>,
+    /// (β, β', β'') at the half-steps, from the interpolant (RK4's middle stages fall there).
+    half: Vec<[f64; 3]>,
 }
 
 impl RecordedOrbit {
@@ -66,14 +68,28 @@ impl RecordedOrbit {
         let turn = std::f64::consts::TAU * (raw_turn / std::f64::consts::TAU).round();
         // close the orbit exactly: the last sample is the first one, one turn on
         samples[n] = [samples[0][0] + turn, samples[0][1], samples[0][2]];
-        Ok(RecordedOrbit {
+        let mut orbit = RecordedOrbit {
             model,
             tau_start,
             h: traj.rk.h,
             period_sections: p,
             turn,
             samples,
-        })
+            half: Vec::new(),
+        };
+        orbit.half = (0..n)
+            .map(|i| orbit.interpolate(i, 0.5, orbit.tau_start + (i as f64 + 0.5) * orbit.h))
+            .collect();
+        Ok(orbit)
+    }
+
+    /// (β, β', β'') at θ of interval i (no laps): Hermite of (β, v) and (v, a), then
+    /// β'' = f(τ, β, β').
+    fn interpolate(&self, i: usize, theta: f64, tau: f64) -> [f64; 3] {
+        let (a, b) = (self.samples[i], self.samples[i + 1]);
+        let beta = hermite(theta, self.h, a[0], a[1], b[0], b[1]);
+        let v = hermite(theta, self.h, a[1], a[2], b[1], b[2]);
+        [beta, v, self.model.f(tau, beta, v)]
     }
 
     /// Orbit period in τ.
@@ -91,10 +107,19 @@ impl RecordedOrbit {
         let r = s - laps * n as f64;
         let i = (r.floor() as usize).min(n - 1);
         let theta = r - i as f64;
-        let (a, b) = (self.samples[i], self.samples[i + 1]);
-        let beta = hermite(theta, self.h, a[0], a[1], b[0], b[1]) + laps * self.turn;
-        let v = hermite(theta, self.h, a[1], a[2], b[1], b[2]);
-        [beta, v, self.model.f(tau, beta, v)]
+        // the RK4 stage times of a run on the same grid: table look-ups
+        let at = if theta < 1e-9 {
+            self.samples[i]
+        } else if (theta - 0.5).abs() < 1e-9 {
+            self.half[i]
+        } else if theta > 1.0 - 1e-9 {
+            self.samples[i + 1]
+        } else {
+            let mut y = self.interpolate(i, theta, tau);
+            y[0] += laps * self.turn;
+            return y;
+        };
+        [at[0] + laps * self.turn, at[1], at[2]]
     }
 
     /// β' of the orbit from the derivative of the β interpolant (a consistency check).
