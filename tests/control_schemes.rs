@@ -77,9 +77,9 @@ fn adaptive_control_gives_period_2() {
 #[test]
 fn sliding_mode_gives_period_2_with_lambda1_minus_lambda() {
     // on the sliding surface e' = −λe: the largest exponent of the controlled flow is −λ, up
-    // to the coupling through f − f̂ inside the boundary layer (a few per cent)
+    // to the coupling through f − f̂ inside the boundary layer (below one per cent here)
     let l = check_scheme("control-sliding", 2);
-    assert!((l + 2.0).abs() < 0.1, "λ1 = {l}, expected −λ = −2");
+    assert!((l + 2.0).abs() < 0.02, "λ1 = {l}, expected −λ = −2");
 }
 
 #[test]
@@ -114,4 +114,39 @@ fn control_is_off_before_start() {
     free.skip_periods(2).unwrap();
     assert!(on.is_on());
     assert_ne!(on.state(), free.x);
+}
+
+#[test]
+fn benettin_with_the_control_jacobian_agrees_with_two_trajectories() {
+    // stateless schemes: the full spectrum from the variational equation of the controlled
+    // flow; λ1 + λ2 equals the mean divergence (−c for torques, −c + ⟨∂u/∂v⟩ for sliding) and
+    // λ1 agrees with the two-trajectory estimate
+    for name in ["control-torque", "control-periodic", "control-sliding"] {
+        let p = preset(name, 800);
+        let s = pendulab::control::controlled_lyapunov_spectrum(&p)
+            .unwrap()
+            .unwrap();
+        let e = &s.estimate;
+        let sum = e.exponents[0] + e.exponents[1];
+        assert!(
+            (sum - s.mean_divergence).abs() < 1e-3 * s.mean_divergence.abs().max(1.0),
+            "{name}: λ1 + λ2 = {sum}, mean divergence {}",
+            s.mean_divergence
+        );
+        if name != "control-sliding" {
+            assert!((s.mean_divergence + p.params.c).abs() < 1e-12);
+        }
+        let two = controlled_lyapunov(&p).unwrap();
+        let tol = 2.0 * (e.error[0] + two.lambda1.error[0]) + 0.01;
+        assert!(
+            (e.exponents[0] - two.lambda1.exponents[0]).abs() < tol,
+            "{name}: Benettin {} vs two-trajectory {}",
+            e.exponents[0],
+            two.lambda1.exponents[0]
+        );
+    }
+    let p = preset("control-delayed", 10);
+    assert!(pendulab::control::controlled_lyapunov_spectrum(&p)
+        .unwrap()
+        .is_none());
 }

@@ -7,7 +7,7 @@ use crate::analysis::{power_spectrum, Attractor, Spectrum};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::spectrum::{choose_observable, Observable};
 use crate::cli::{CommonArgs, IntegratorArg};
-use crate::control::lyapunov::controlled_lyapunov;
+use crate::control::lyapunov::{controlled_lyapunov, controlled_lyapunov_spectrum};
 use crate::control::scan::{control_scan, scan_values, ScanRow};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
@@ -129,27 +129,64 @@ pub fn controlled_spectrum(
 pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()> {
     require_rk4(p, integrator)?;
     let r = controlled_lyapunov(p)?;
+    let spectrum = controlled_lyapunov_spectrum(p)?;
     let l = &r.lambda1;
     let rotation = match r.attractor {
         Attractor::Periodic { rotation, .. } => num(rotation),
         _ => serde_json::Value::Null,
     };
     if json {
+        let (exponents, errors, sum, expected) = match &spectrum {
+            Some(s) => {
+                let e = &s.estimate;
+                (
+                    serde_json::json!([num(e.exponents[0]), num(e.exponents[1])]),
+                    serde_json::json!([num(e.error[0]), num(e.error[1])]),
+                    num(e.exponents[0] + e.exponents[1]),
+                    num(s.mean_divergence),
+                )
+            }
+            None => (
+                serde_json::json!([num(l.exponents[0]), serde_json::Value::Null]),
+                serde_json::json!([num(l.error[0]), serde_json::Value::Null]),
+                serde_json::Value::Null,
+                serde_json::Value::Null,
+            ),
+        };
         return print_json(&serde_json::json!({
-            "exponents": [num(l.exponents[0]), serde_json::Value::Null],
+            "exponents": exponents,
+            "errors": errors,
+            "sum": sum,
+            "expected_sum": expected,
             "error": num(l.error[0]),
             "classification": r.attractor.label(),
             "period": r.attractor.period(),
             "rotation_number": rotation,
             "periods_integrated": l.periods,
             "units": "natural log per unit tau",
-            "method": "two trajectories (Wolf), renormalised every section period",
+            "method": if spectrum.is_some() {
+                "Benettin with the control law's Jacobian; lambda1 also by two trajectories"
+            } else {
+                "two trajectories (Wolf), renormalised every section period"
+            },
             "lambda1_two_trajectory": {"value": num(l.exponents[0]), "error": num(l.error[0])},
             "control": r.control_json(),
         }));
     }
     println!("preset            {}", p.name);
     println!("control           {}", describe(p));
+    if let Some(s) = &spectrum {
+        let e = &s.estimate;
+        println!(
+            "exponents         λ1 = {:+.6} ± {:.1e}   λ2 = {:+.6} ± {:.1e}   (Benettin with the control's Jacobian)",
+            e.exponents[0], e.error[0], e.exponents[1], e.error[1]
+        );
+        println!(
+            "sum               {:+.8}   (expected mean divergence −c + ⟨∂u/∂v⟩ = {:+.8})",
+            e.exponents[0] + e.exponents[1],
+            s.mean_divergence
+        );
+    }
     println!(
         "λ1 two-trajectory {:+.6} ± {:.1e}   (per unit τ; {})",
         l.exponents[0],

@@ -25,7 +25,10 @@ use std::collections::VecDeque;
 
 pub use adaptive::AdaptiveControl;
 pub use delayed::{DelayHistory, DelayedFeedback};
-pub use lyapunov::{controlled_lyapunov, ControlledLyapunov, ControlledTwoTrajectory};
+pub use lyapunov::{
+    controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov, ControlledSpectrum,
+    ControlledTwoTrajectory,
+};
 pub use periodic::PeriodicTorque;
 pub use sliding::SlidingMode;
 pub use spec::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
