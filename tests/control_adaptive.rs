@@ -58,3 +58,36 @@ fn adaptation_is_off_before_start() {
     t.skip_periods(20).unwrap();
     assert_ne!(t.mu(), Some(p.params.gamma));
 }
+
+#[test]
+fn recorded_orbit_is_a_smooth_periodic_solution() {
+    let p = Preset::bundled("control-adaptive").unwrap();
+    let t = ControlledTrajectory::from_preset(&p).unwrap();
+    let Law::Adaptive(a) = t.law().clone() else {
+        panic!("not adaptive")
+    };
+    let Target::Orbit(o) = a.target else {
+        panic!("not an orbit")
+    };
+    let period = o.period();
+    assert!((period - 2.0 * t.rk.period).abs() < 1e-9);
+    for k in 0..40 {
+        // off-grid times (θ ≈ 0.37 of a step)
+        let tau = o.tau_start + (k as f64 * 13.37) * o.h;
+        let [b, v, acc] = o.eval(tau);
+        // periodic, one turn gained per orbit period when it rotates
+        let [b2, v2, _] = o.eval(tau + period);
+        assert!((b2 - b - o.turn).abs() < 1e-9 && (v2 - v).abs() < 1e-9);
+        // β' and β'' of the interpolant agree with v and f(τ, β, v) of the orbit's model
+        let d = 1e-4;
+        let (bp, bm) = (o.eval(tau + d), o.eval(tau - d));
+        assert!(
+            ((bp[0] - bm[0]) / (2.0 * d) - v).abs() < 1e-4,
+            "β' at {tau}"
+        );
+        assert!(
+            ((bp[1] - bm[1]) / (2.0 * d) - acc).abs() < 1e-3,
+            "β'' at {tau}"
+        );
+    }
+}

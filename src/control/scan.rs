@@ -6,7 +6,7 @@
 use rayon::prelude::*;
 
 use crate::control::lyapunov::controlled_lyapunov;
-use crate::control::spec::{SchemeKind, CONTROL_KEYS};
+use crate::control::spec::{is_control_key, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
 
@@ -29,7 +29,7 @@ pub struct ScanRow {
 /// or any preset key (`gamma`, `beta0`, …).
 pub fn scan_key(param: &str) -> String {
     let bare = param.strip_prefix("control.").unwrap_or(param);
-    if CONTROL_KEYS.contains(&bare) && bare != "scheme" {
+    if is_control_key(bare) && bare != "scheme" {
         format!("control.{bare}")
     } else {
         param.to_string()

@@ -100,7 +100,7 @@ impl SchemeKind {
 }
 
 /// Every key of the `[control]` table.
-pub const CONTROL_KEYS: [&str; 28] = [
+pub const CONTROL_KEYS: [&str; 25] = [
     "scheme",
     "start",
     "T0",
@@ -126,11 +126,15 @@ pub const CONTROL_KEYS: [&str; 28] = [
     "target_omega",
     "phase",
     "offset",
-    // aliases accepted on input
-    "k",
-    "t0",
-    "omega",
 ];
+
+/// Lower-case spellings accepted on input for `K`, `T0` and `Omega`.
+pub const CONTROL_KEY_ALIASES: [&str; 3] = ["k", "t0", "omega"];
+
+/// Whether `key` is a control key or one of its aliases.
+pub fn is_control_key(key: &str) -> bool {
+    CONTROL_KEYS.contains(&key) || CONTROL_KEY_ALIASES.contains(&key)
+}
 
 /// The delay τd: a multiple of the section period (`"2T"`) or a time in units of τ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -486,7 +490,7 @@ impl ControlSpec {
             _ => {
                 return Err(Error::Input(format!(
                     "unknown control key '{key}'; keys are {}",
-                    CONTROL_KEYS[..25].join(", ")
+                    CONTROL_KEYS.join(", ")
                 )))
             }
         }
@@ -664,7 +668,7 @@ impl ControlSpec {
                     )))
                 }
             };
-            if !CONTROL_KEYS.contains(&key) {
+            if !is_control_key(key) {
                 let key_span = table
                     .keys()
                     .find(|k| k.get_ref() == key)
@@ -672,7 +676,7 @@ impl ControlSpec {
                 return Err(Error::Preset(format!(
                     "{}: unknown control key '{key}'; keys are {}",
                     locate(key_span),
-                    CONTROL_KEYS[..25].join(", ")
+                    CONTROL_KEYS.join(", ")
                 )));
             }
             spec.set(key, &text)

@@ -3,7 +3,7 @@
 //! parameters (e.g. the period-2 orbit at γ = 1.9 as the target inside the chaotic regime).
 
 use crate::analysis::classify::{detect_period, MAX_PERIOD, PERIOD_TOL};
-use crate::control::delayed::{hermite, hermite_derivative};
+use crate::control::delayed::hermite;
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section, Trajectory};
 use crate::model::Model;
@@ -120,16 +120,6 @@ impl RecordedOrbit {
             return y;
         };
         [at[0] + laps * self.turn, at[1], at[2]]
-    }
-
-    /// β' of the orbit from the derivative of the β interpolant (a consistency check).
-    pub fn beta_rate(&self, tau: f64) -> f64 {
-        let n = self.samples.len() - 1;
-        let s = (tau - self.tau_start) / self.h;
-        let r = s - (s / n as f64).floor() * n as f64;
-        let i = (r.floor() as usize).min(n - 1);
-        let (a, b) = (self.samples[i], self.samples[i + 1]);
-        hermite_derivative(r - i as f64, self.h, a[0], a[1], b[0], b[1])
     }
 }
 
