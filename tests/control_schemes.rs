@@ -150,3 +150,28 @@ fn benettin_with_the_control_jacobian_agrees_with_two_trajectories() {
         .unwrap()
         .is_none());
 }
+
+#[test]
+fn control_scan_rows_match_single_runs_in_order() {
+    use pendulab::control::scan::{control_scan, scan_values};
+    let mut base = preset("chaos", 300);
+    base.run.transient = 300;
+    let values = scan_values(0.1, 0.3, 3).unwrap();
+    assert_eq!(values.len(), 3);
+    assert!((values[0] - 0.1).abs() < 1e-15 && (values[2] - 0.3).abs() < 1e-15);
+    let rows = control_scan(&base, SchemeKind::Torque, "T0", &values).unwrap();
+    for (row, &v) in rows.iter().zip(&values) {
+        let mut p = base.clone();
+        p.control.scheme = SchemeKind::Torque;
+        p.control.t0 = v;
+        let r = controlled_lyapunov(&p).unwrap();
+        assert_eq!(row.value, v);
+        assert_eq!(row.classification, r.attractor.label());
+        assert_eq!(
+            row.lambda1, r.lambda1.exponents[0],
+            "rayon run differs at T0 = {v}"
+        );
+        assert_eq!(row.max_u, v);
+    }
+    assert!(control_scan(&base, SchemeKind::Torque, "K", &values).is_err());
+}
