@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod analytic;
 pub mod cli;
+pub mod control;
 pub mod error;
 pub mod integrate;
 pub mod model;

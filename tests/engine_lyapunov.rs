@@ -6,9 +6,18 @@ use pendulab::cli::lyapunov::lyapunov_report;
 use pendulab::cli::IntegratorArg;
 use pendulab::preset::{bundled_presets, Preset};
 
+/// The bundled presets without a control scheme (the control presets are tested in
+/// tests/control_*.rs).
+fn uncontrolled_presets() -> Vec<Preset> {
+    let all: Vec<Preset> = bundled_presets().unwrap();
+    let plain: Vec<Preset> = all.into_iter().filter(|p| !p.control.is_active()).collect();
+    assert!(plain.len() >= 6);
+    plain
+}
+
 #[test]
 fn exponents_sum_to_minus_c_for_every_preset() {
-    for p in bundled_presets().unwrap() {
+    for p in uncontrolled_presets() {
         let (est, _) = lyapunov_spectrum(p.rk4().unwrap(), p.x0, 200, 1000).unwrap();
         let sum = est.exponents[0] + est.exponents[1];
         assert!(
@@ -45,7 +54,7 @@ fn expected(name: &str, a: &Attractor, lambda1: f64, err: f64) {
 
 #[test]
 fn every_preset_classified_and_confirmed_by_the_adaptive_reference() {
-    for p in bundled_presets().unwrap() {
+    for p in uncontrolled_presets() {
         let rk4 = lyapunov_report(&p, IntegratorArg::Rk4, false).unwrap();
         let (est, a) = (&rk4.benettin, &rk4.attractor);
         expected(&p.name, a, est.exponents[0], est.error[0]);

@@ -79,7 +79,12 @@ pub fn preset_spectrum(
 
 pub fn run(a: &SpectrumArgs) -> Result<()> {
     let p = a.common.preset()?;
-    let (obs, sp) = preset_spectrum(&p, a.common.integrator, a.samples_per_period, a.observable)?;
+    let (obs, sp) = if p.control.is_active() {
+        crate::cli::control::require_rk4(&p, a.common.integrator)?;
+        crate::cli::control::controlled_spectrum(&p, a.samples_per_period, a.observable)?
+    } else {
+        preset_spectrum(&p, a.common.integrator, a.samples_per_period, a.observable)?
+    };
     if a.json {
         return print_json(&serde_json::json!({
             "observable": obs,
