@@ -137,3 +137,18 @@ fn upright_spin_is_stable_above_critical_spin_and_not_below() {
         below.params.rho
     );
 }
+
+#[test]
+fn two_trajectory_keeps_precision_on_a_long_rotation() {
+    // period-doubling is a rotation: β grows by 2π a period, to ~2·10⁴ over the run
+    let p = Preset::bundled("period-doubling").unwrap();
+    let (b, pts) = lyapunov_spectrum(p.rk4().unwrap(), p.x0, 500, 3000).unwrap();
+    assert!(pts.last().unwrap()[0].abs() > 1e4);
+    let w = largest_lyapunov_two_trajectory(p.rk4().unwrap(), p.x0, 500, 3000).unwrap();
+    assert!(
+        (b.exponents[0] - w.exponents[0]).abs() < 2e-4,
+        "Benettin {} vs two-trajectory {}",
+        b.exponents[0],
+        w.exponents[0]
+    );
+}

@@ -220,6 +220,9 @@ pub struct TwoTrajectory {
     pub other: Trajectory,
     pub d0: f64,
     log_sum: f64,
+    /// Whole turns taken out of both trajectories' β (so that their difference keeps full
+    /// precision on rotating orbits, where β grows without bound).
+    beta_offset: f64,
     pub history: RunningMean,
 }
 
@@ -234,11 +237,13 @@ impl TwoTrajectory {
             other,
             d0,
             log_sum: 0.0,
+            beta_offset: 0.0,
             history: RunningMean::default(),
         }
     }
 
     /// Advance both one section period, accumulate ln(d/d0), renormalise the separation.
+    /// Returns the fiducial section point with β unwrapped.
     pub fn advance_period(&mut self) -> Result<[f64; 2]> {
         let a = self.fiducial.advance_period()?;
         let b = self.other.advance_period()?;
@@ -249,7 +254,13 @@ impl TwoTrajectory {
         self.other.x = [a[0] + db * s, a[1] + dv * s];
         let t = (self.history.running.len() + 1) as f64 * self.fiducial.rk.period;
         self.history.running.push([self.log_sum / t, f64::NAN]);
-        Ok(a)
+        // f is 2π-periodic in β: move both trajectories back by whole turns
+        let shift = std::f64::consts::TAU * (a[0] / std::f64::consts::TAU).round();
+        self.fiducial.x[0] -= shift;
+        self.other.x[0] -= shift;
+        let point = [a[0] + self.beta_offset, a[1]];
+        self.beta_offset += shift;
+        Ok(point)
     }
 
     /// The current estimate of λ1 (λ2 is NaN).
