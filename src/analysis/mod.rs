@@ -1,5 +1,6 @@
 //! Analyses of trajectories: section points, spectra, Lyapunov exponents, classification.
 
+pub mod bench_sweep;
 pub mod classify;
 pub mod lyapunov;
 pub mod poincare;

@@ -1,5 +1,6 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
+pub mod bench;
 pub mod lyapunov;
 pub mod output;
 pub mod poincare;
@@ -48,6 +49,9 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Benchmarks: `bench sweep` runs the issue-5 sweep workload (the numba peer's) on all cores.
+    #[command(after_help = "Example:\n  pendulab bench sweep --json")]
+    Bench(bench::BenchArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -121,5 +125,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
     }
 }

@@ -2,7 +2,9 @@
 //! 5(4) reference with dense output ([`dopri`]).
 
 pub mod dopri;
+pub mod ensemble;
 pub mod rk4;
+pub mod simd_math;
 
 pub use dopri::{dopri5, dopri5_sampled, DenseStep, DopriOptions};
 pub use rk4::{check_finite, NoTorque, Rk4, Section, Torque, Trajectory, V_LIMIT};

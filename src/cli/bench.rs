@@ -1,0 +1,103 @@
+//! `pendulab bench sweep`: the issue-5 sweep workload (see [`crate::analysis::bench_sweep`]),
+//! timed on all cores, with the peer's checksum; optionally the section points as CSV.
+
+use clap::{Args, Subcommand};
+
+use crate::analysis::bench_sweep::{run_bench_sweep, BenchReport};
+use crate::cli::output::{print_json, write_csv};
+use crate::error::{Error, Result};
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub which: BenchWhich,
+}
+
+/// The benchmarks.
+#[derive(Debug, Subcommand)]
+pub enum BenchWhich {
+    /// The bifurcation-sweep workload of the numba peer: γ 1.8..3.2 in 400 values, 300 + 100
+    /// periods of 100 RK4 steps, all model terms on (1.6e7 RK4 steps).
+    #[command(after_help = "Example:\n  pendulab bench sweep --json")]
+    Sweep(BenchSweepArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BenchSweepArgs {
+    /// Number of γ values (the workload has 400).
+    #[arg(long, default_value_t = 400)]
+    pub count: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Timed repetitions; the fastest is reported.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
+    /// Write the section points as CSV gamma,beta,v (β unwrapped), like `peer_sweep.py`.
+    #[arg(long, value_name = "F.csv")]
+    pub out: Option<String>,
+    /// Print one JSON object: values, rk4_steps, threads, wall_seconds, ns_per_step_all_cores,
+    /// ns_per_step_per_core, checksum, diverged, lanes.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: &BenchArgs) -> Result<()> {
+    match &a.which {
+        BenchWhich::Sweep(s) => run_sweep(s),
+    }
+}
+
+fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
+    if a.count == 0 || a.repeat == 0 {
+        return Err(Error::Input("--count and --repeat must be at least 1".into()));
+    }
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    if threads == 0 {
+        return Err(Error::Input("--threads must be at least 1".into()));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Input(format!("cannot start {threads} threads: {e}")))?;
+    let mut best = None;
+    for _ in 0..a.repeat {
+        let run = pool.install(|| run_bench_sweep(a.count))?;
+        let faster = best
+            .as_ref()
+            .is_none_or(|(r, _, _): &(BenchReport, _, _)| run.0.wall_seconds < r.wall_seconds);
+        if faster {
+            best = Some(run);
+        }
+    }
+    let (report, gammas, points) = best.expect("at least one repetition");
+    if let Some(path) = &a.out {
+        write_csv(
+            Some(path),
+            "gamma,beta,v",
+            gammas.iter().zip(&points).flat_map(|(g, pts)| {
+                pts.iter()
+                    .map(move |p| format!("{g:.17e},{:.17e},{:.17e}", p[0], p[1]))
+            }),
+        )?;
+    }
+    if a.json {
+        return print_json(&serde_json::to_value(&report).map_err(|e| Error::Io(e.to_string()))?);
+    }
+    println!(
+        "pendulab sweep: {} values, {} RK4 steps, {:.3} s wall, {:.1} ns/step (all cores), \
+         {:.1} ns/step per core ({} threads, {} SIMD lanes), checksum {:.6}",
+        report.values,
+        report.rk4_steps,
+        report.wall_seconds,
+        report.ns_per_step_all_cores,
+        report.ns_per_step_per_core,
+        report.threads,
+        report.lanes,
+        report.checksum
+    );
+    if report.diverged > 0 {
+        println!("{} values diverged", report.diverged);
+    }
+    Ok(())
+}

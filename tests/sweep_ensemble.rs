@@ -1,0 +1,91 @@
+//! The SIMD ensemble integrator against the scalar RK4 on the same grid: 1e-9 on regular orbits
+//! over the whole run, the first 20 periods on chaotic ones, for every kind of parameter that can
+//! differ between lanes (γ, η — hence the step size —, d, c, ρ) and a non-periodic drive.
+
+use pendulab::analysis::bench_sweep::{bench_params, BENCH_X0};
+use pendulab::integrate::ensemble::{ensemble_section_points, Ensemble, LANES};
+use pendulab::integrate::{Rk4, Section, Trajectory};
+use pendulab::model::{Model, Params};
+
+/// Largest deviation of ensemble section points from scalar RK4 ones over `periods` periods.
+fn max_deviation(models: &[Model], x0: [f64; 2], section: Section, n: usize, periods: usize) -> f64 {
+    let x0s = vec![x0; models.len()];
+    let ens = ensemble_section_points(models, &x0s, section, n, 0.0, 0, periods).unwrap();
+    let mut worst = 0.0f64;
+    for (m, pts) in models.iter().zip(ens) {
+        let pts = pts.unwrap();
+        let mut t = Trajectory::new(Rk4::new(*m, section, n, 0.0), x0);
+        for p in pts {
+            let q = t.advance_period().unwrap();
+            worst = worst.max((p[0] - q[0]).abs()).max((p[1] - q[1]).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn regular_orbits_match_scalar_rk4_to_1e9() {
+    // γ = 1.8 … 1.9 of the benchmark model settle on period-1/period-2 orbits
+    let models: Vec<Model> = (0..LANES + 3)
+        .map(|i| Model::new(bench_params(1.80 + 0.01 * i as f64)).unwrap())
+        .collect();
+    let dev = max_deviation(&models, BENCH_X0, Section::Eta, 100, 400);
+    assert!(dev < 1e-9, "deviation {dev:e}");
+}
+
+#[test]
+fn chaotic_orbits_match_for_20_periods() {
+    let models: Vec<Model> = [2.6, 2.7, 2.8, 3.0]
+        .iter()
+        .map(|&g| Model::new(bench_params(g)).unwrap())
+        .collect();
+    // rounding-level differences (sin/cos ≲ 2 ulp) grow like e^(λ1 τ), λ1 ≈ 0.3: about 1e8 over
+    // 20 periods (τ = 20π), so the orbits agree to 1e-6 there and separate later, as they must
+    let dev = max_deviation(&models, BENCH_X0, Section::Eta, 100, 20);
+    assert!(dev < 1e-6, "deviation {dev:e}");
+    let later = max_deviation(&models, BENCH_X0, Section::Eta, 100, 200);
+    assert!(later > 1e-3, "chaotic orbits cannot stay together: {later:e}");
+}
+
+#[test]
+fn lanes_may_differ_in_any_parameter_and_drive_may_be_aperiodic() {
+    let base = bench_params(1.3);
+    let vary: [(&str, f64); 6] = [
+        ("eta", 2.3),
+        ("d", 0.35),
+        ("c", 0.5),
+        ("rho", 0.9),
+        ("gamma", 0.4),
+        ("j23", 0.1),
+    ];
+    let models: Vec<Model> = vary
+        .iter()
+        .map(|&(name, value)| {
+            let mut p: Params = base;
+            *p.get_mut(name).unwrap() = value;
+            Model::new(p).unwrap()
+        })
+        .collect();
+    let dev = max_deviation(&models, [0.4, 0.1], Section::Eta, 64, 60);
+    assert!(dev < 1e-9, "deviation {dev:e}");
+    // η_s ≠ η: the drive is not periodic in Ts, the ensemble refills its table every period
+    let mut p = base;
+    p.eta_s = 1.37;
+    let dev = max_deviation(&[Model::new(p).unwrap()], [0.4, 0.1], Section::Eta, 64, 60);
+    assert!(dev < 1e-9, "aperiodic drive: deviation {dev:e}");
+}
+
+#[test]
+fn divergence_is_reported_per_lane() {
+    // a huge vibration amplitude with a coarse grid blows up; the other lane is untouched
+    let wild = Model::new(Params { gamma: 1e7, ..bench_params(0.0) }).unwrap();
+    let tame = Model::new(bench_params(1.8)).unwrap();
+    let mut e = Ensemble::new(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 4, 0.0).unwrap();
+    e.skip_periods(50);
+    assert!(e.status(0).is_err());
+    assert!(e.status(1).is_ok());
+    let mut t = Trajectory::new(Rk4::new(tame, Section::Eta, 4, 0.0), BENCH_X0);
+    t.skip_periods(50).unwrap();
+    let s = e.state(1);
+    assert!((s[0] - t.x[0]).abs() < 1e-9 && (s[1] - t.x[1]).abs() < 1e-9);
+}
