@@ -11,6 +11,7 @@ pub mod cli;
 pub mod error;
 pub mod integrate;
 pub mod model;
+pub mod plot;
 pub mod preset;
 
 pub use error::{Error, Result};

@@ -8,7 +8,13 @@ use pendulab::integrate::{Rk4, Section, Trajectory};
 use pendulab::model::{Model, Params};
 
 /// Largest deviation of ensemble section points from scalar RK4 ones over `periods` periods.
-fn max_deviation(models: &[Model], x0: [f64; 2], section: Section, n: usize, periods: usize) -> f64 {
+fn max_deviation(
+    models: &[Model],
+    x0: [f64; 2],
+    section: Section,
+    n: usize,
+    periods: usize,
+) -> f64 {
     let x0s = vec![x0; models.len()];
     let ens = ensemble_section_points(models, &x0s, section, n, 0.0, 0, periods).unwrap();
     let mut worst = 0.0f64;
@@ -44,7 +50,10 @@ fn chaotic_orbits_match_for_20_periods() {
     let dev = max_deviation(&models, BENCH_X0, Section::Eta, 100, 20);
     assert!(dev < 1e-6, "deviation {dev:e}");
     let later = max_deviation(&models, BENCH_X0, Section::Eta, 100, 200);
-    assert!(later > 1e-3, "chaotic orbits cannot stay together: {later:e}");
+    assert!(
+        later > 1e-3,
+        "chaotic orbits cannot stay together: {later:e}"
+    );
 }
 
 #[test]
@@ -78,7 +87,11 @@ fn lanes_may_differ_in_any_parameter_and_drive_may_be_aperiodic() {
 #[test]
 fn divergence_is_reported_per_lane() {
     // a huge vibration amplitude with a coarse grid blows up; the other lane is untouched
-    let wild = Model::new(Params { gamma: 1e7, ..bench_params(0.0) }).unwrap();
+    let wild = Model::new(Params {
+        gamma: 1e7,
+        ..bench_params(0.0)
+    })
+    .unwrap();
     let tame = Model::new(bench_params(1.8)).unwrap();
     let mut e = Ensemble::new(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 4, 0.0).unwrap();
     e.skip_periods(50);

@@ -30,7 +30,10 @@ fn dense_sampling_of_the_whole_range() {
         .map(|i| -1.0e4 + 2.0e4 * ((i as f64 + 0.5) / n as f64) + 1e-3 * (i as f64 * 0.618).sin())
         .collect();
     let (es, ec) = worst_error(&xs);
-    assert!(es < 1e-14 && ec < 1e-14, "sin error {es:e}, cos error {ec:e}");
+    assert!(
+        es < 1e-14 && ec < 1e-14,
+        "sin error {es:e}, cos error {ec:e}"
+    );
 }
 
 #[test]
@@ -46,17 +49,31 @@ fn near_multiples_of_half_pi_and_small_arguments() {
         }
     }
     let (es, ec) = worst_error(&xs);
-    assert!(es < 1e-14 && ec < 1e-14, "sin error {es:e}, cos error {ec:e}");
+    assert!(
+        es < 1e-14 && ec < 1e-14,
+        "sin error {es:e}, cos error {ec:e}"
+    );
 }
 
 #[test]
 fn beyond_the_limit_and_non_finite() {
     let big = [REDUCTION_LIMIT * 3.7, -1e12, 1e300, 0.5];
     let (es, ec) = worst_error(&big);
-    assert!(es < 1e-14 && ec < 1e-14, "sin error {es:e}, cos error {ec:e}");
-    let (s, c) = sin_cos(f64x4::from([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1.0]));
+    assert!(
+        es < 1e-14 && ec < 1e-14,
+        "sin error {es:e}, cos error {ec:e}"
+    );
+    let (s, c) = sin_cos(f64x4::from([
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1.0,
+    ]));
     for i in 0..3 {
-        assert!(s.to_array()[i].is_nan() && c.to_array()[i].is_nan(), "lane {i}");
+        assert!(
+            s.to_array()[i].is_nan() && c.to_array()[i].is_nan(),
+            "lane {i}"
+        );
     }
     assert_eq!(s.to_array()[3], 1.0f64.sin());
 }

@@ -1,9 +1,11 @@
 //! Analyses of trajectories: section points, spectra, Lyapunov exponents, classification.
 
 pub mod bench_sweep;
+pub mod bifurcation;
 pub mod classify;
 pub mod lyapunov;
 pub mod poincare;
+pub mod regime;
 pub mod spectrum;
 
 pub use classify::{classify, detect_period, Attractor};

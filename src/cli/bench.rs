@@ -50,7 +50,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 
 fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
     if a.count == 0 || a.repeat == 0 {
-        return Err(Error::Input("--count and --repeat must be at least 1".into()));
+        return Err(Error::Input(
+            "--count and --repeat must be at least 1".into(),
+        ));
     }
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
     if threads == 0 {

@@ -1,10 +1,13 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
 pub mod bench;
+pub mod bifurcation;
 pub mod lyapunov;
 pub mod output;
 pub mod poincare;
 pub mod presets;
+pub mod progress;
+pub mod regime;
 pub mod simulate;
 pub mod spectrum;
 
@@ -52,6 +55,16 @@ pub enum Command {
     /// Benchmarks: `bench sweep` runs the issue-5 sweep workload (the numba peer's) on all cores.
     #[command(after_help = "Example:\n  pendulab bench sweep --json")]
     Bench(bench::BenchArgs),
+    /// Bifurcation diagram: section points (and λ1) against one swept parameter (CSV, PNG, SVG).
+    #[command(
+        after_help = "Example:\n  pendulab bifurcation --preset chaos --param gamma --from 1.8 --to 2.2 --count 400 --png bif.png"
+    )]
+    Bifurcation(bifurcation::BifurcationArgs),
+    /// Parametric diagram: a 2-D parameter plane coloured by attractor period or by λ1.
+    #[command(
+        after_help = "Example:\n  pendulab regime --preset chaos --x gamma:1.8:2.4:60 --y d:0:0.5:40 --png regime.png"
+    )]
+    Regime(regime::RegimeArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -126,5 +139,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
+        Some(Command::Bifurcation(a)) => bifurcation::run(&a),
+        Some(Command::Regime(a)) => regime::run(&a),
     }
 }

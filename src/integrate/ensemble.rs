@@ -270,11 +270,7 @@ fn integrate_period(
     let zero = [f64x4::splat(0.0); BLOCKS];
     for s in 0..steps {
         let row = &table[3 * s * BLOCKS..3 * (s + 1) * BLOCKS];
-        let (d0, d1, d2) = (
-            &row[..BLOCKS],
-            &row[BLOCKS..2 * BLOCKS],
-            &row[2 * BLOCKS..],
-        );
+        let (d0, d1, d2) = (&row[..BLOCKS], &row[BLOCKS..2 * BLOCKS], &row[2 * BLOCKS..]);
         let (b, vv) = (*beta, *v);
         // stage 1
         let mut k1v = zero;

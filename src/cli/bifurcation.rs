@@ -1,0 +1,304 @@
+//! `pendulab bifurcation`: section points (and λ1) against one swept parameter, as CSV, JSON
+//! and PNG/SVG images (see [`crate::analysis::bifurcation`]).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use clap::{Args, ValueEnum};
+
+use crate::analysis::bifurcation::{
+    run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec,
+};
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::progress::Progress;
+use crate::cli::{CommonArgs, IntegratorArg};
+use crate::error::{Error, Result};
+use crate::model::wrap_angle;
+use crate::plot::{bifurcation_image, Observable};
+
+/// Section periods recorded per value when `--periods` is not given.
+pub const DEFAULT_SWEEP_PERIODS: usize = 100;
+
+#[derive(Debug, Args)]
+pub struct BifurcationArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// The swept parameter by its MODEL.md name (gamma, d, rho, eta, eta_s, c, j11 … j23).
+    #[arg(long)]
+    pub param: String,
+    /// First value of the sweep.
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// Last value of the sweep.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Number of values, evenly spaced from --from to --to.
+    #[arg(long)]
+    pub count: usize,
+    /// Section coordinate shown on the image: β (wrapped) or v.
+    #[arg(long, value_enum, default_value_t = ObservableArg::Beta)]
+    pub observable: ObservableArg,
+    /// Seed each value from the last state of the previous one (attractor continuation).
+    #[arg(long, conflicts_with = "fresh")]
+    pub follow: bool,
+    /// Start every value from the preset's initial state (the default; parallel, SIMD).
+    #[arg(long)]
+    pub fresh: bool,
+    /// With --follow: sweep up and down, to show hysteresis.
+    #[arg(long, requires = "follow")]
+    pub both_ways: bool,
+    /// Compute λ1 per value (Benettin; slower: scalar tangent integration).
+    #[arg(long)]
+    pub lyapunov: bool,
+    /// Write the points as CSV: PARAM,beta,v[,lambda1][,direction] (β wrapped to (−π, π]).
+    #[arg(long, value_name = "F.csv")]
+    pub out: Option<String>,
+    /// Write the diagram as a PNG image.
+    #[arg(long, value_name = "F.png")]
+    pub png: Option<String>,
+    /// Write the diagram as an SVG image.
+    #[arg(long, value_name = "F.svg")]
+    pub svg: Option<String>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1000x700")]
+    pub size: String,
+    /// Print one JSON object: param, seeding, columns [{index, value, direction,
+    /// classification, period, lambda1, diverged, points [[beta, v], …]}].
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `--observable` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObservableArg {
+    Beta,
+    V,
+}
+
+impl From<ObservableArg> for Observable {
+    fn from(o: ObservableArg) -> Self {
+        match o {
+            ObservableArg::Beta => Observable::Beta,
+            ObservableArg::V => Observable::V,
+        }
+    }
+}
+
+/// Parse `WIDTHxHEIGHT` (each 100 … 10000 pixels).
+pub fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let bad = || Error::Input(format!("--size {s}: expected WIDTHxHEIGHT, e.g. 1000x700"));
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if !(100..=10_000).contains(&w) || !(100..=10_000).contains(&h) {
+        return Err(Error::Input(format!(
+            "--size {s}: width and height must be 100 to 10000 pixels"
+        )));
+    }
+    Ok((w, h))
+}
+
+/// The validated sweep of a command line (every check before any work).
+pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
+    if a.common.integrator == IntegratorArg::Dopri {
+        return Err(Error::Input(
+            "--integrator dopri: sweeps use fixed-step RK4 (the ensemble integrator)".into(),
+        ));
+    }
+    let mut base = a.common.preset()?;
+    if a.common.periods.is_none() {
+        base.run.periods = DEFAULT_SWEEP_PERIODS;
+    }
+    if base.run.periods == 0 {
+        return Err(Error::Input("--periods must be at least 1".into()));
+    }
+    SweepSpec::new(
+        base,
+        &a.param,
+        (a.from, a.to, a.count),
+        SweepOptions {
+            seeding: if a.follow {
+                Seeding::Follow
+            } else {
+                Seeding::Fresh
+            },
+            both_ways: a.both_ways,
+            lyapunov: a.lyapunov,
+        },
+    )
+}
+
+/// One CSV row: a section point of one value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvPoint {
+    pub value: f64,
+    /// β wrapped to (−π, π] (NaN for a diverged value).
+    pub beta: f64,
+    pub v: f64,
+    pub lambda1: Option<f64>,
+    pub direction: Direction,
+}
+
+/// The CSV header for a diagram.
+pub fn csv_header(d: &Diagram) -> String {
+    let mut h = format!("{},beta,v", d.param);
+    if d.columns.iter().any(|c| c.lambda1.is_some()) {
+        h.push_str(",lambda1");
+    }
+    if d.columns.iter().any(|c| c.direction == Direction::Down) {
+        h.push_str(",direction");
+    }
+    h
+}
+
+/// The CSV rows of a diagram (shortest round-trip number format); a diverged value is one row
+/// of NaN.
+pub fn csv_rows(d: &Diagram) -> Vec<String> {
+    let lyap = d.columns.iter().any(|c| c.lambda1.is_some());
+    let dirs = d.columns.iter().any(|c| c.direction == Direction::Down);
+    let row = |c: &Column, b: f64, v: f64| {
+        let mut r = format!("{},{},{}", c.value, b, v);
+        if lyap {
+            r.push_str(&format!(",{}", c.lambda1.unwrap_or(f64::NAN)));
+        }
+        if dirs {
+            r.push_str(match c.direction {
+                Direction::Up => ",up",
+                Direction::Down => ",down",
+            });
+        }
+        r
+    };
+    let mut out = Vec::new();
+    for c in &d.columns {
+        if c.points.is_empty() {
+            out.push(row(c, f64::NAN, f64::NAN));
+        }
+        for p in &c.points {
+            out.push(row(c, wrap_angle(p[0]), p[1]));
+        }
+    }
+    out
+}
+
+/// Read a CSV written by `bifurcation --out` back (the header decides the columns).
+pub fn read_csv(text: &str) -> Result<Vec<CsvPoint>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| Error::Input("empty CSV".into()))?
+        .split(',')
+        .collect();
+    if header.len() < 3 || header[1] != "beta" || header[2] != "v" {
+        return Err(Error::Input(format!(
+            "CSV header '{}' is not PARAM,beta,v[,lambda1][,direction]",
+            header.join(",")
+        )));
+    }
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let (li, di) = (col("lambda1"), col("direction"));
+    lines
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            let bad = || Error::Input(format!("CSV line {}: '{line}'", n + 2));
+            if f.len() != header.len() {
+                return Err(bad());
+            }
+            let x = |i: usize| f[i].parse::<f64>().map_err(|_| bad());
+            Ok(CsvPoint {
+                value: x(0)?,
+                beta: x(1)?,
+                v: x(2)?,
+                lambda1: li.map(x).transpose()?,
+                direction: match di.map(|i| f[i]) {
+                    None | Some("up") => Direction::Up,
+                    Some("down") => Direction::Down,
+                    Some(_) => return Err(bad()),
+                },
+            })
+        })
+        .collect()
+}
+
+/// The JSON object of `bifurcation --json`.
+pub fn diagram_json(d: &Diagram) -> serde_json::Value {
+    let columns: Vec<serde_json::Value> = d
+        .columns
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "index": c.index,
+                "value": num(c.value),
+                "direction": c.direction,
+                "classification": c.attractor.as_ref().map(|a| a.label()),
+                "period": c.period(),
+                "lambda1": c.lambda1.map(num),
+                "diverged": c.diverged,
+                "points": c.points.iter().map(|p| [num(wrap_angle(p[0])), num(p[1])]).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "param": d.param,
+        "seeding": d.seeding,
+        "complete": d.complete,
+        "beta": "wrapped to (-pi, pi]",
+        "columns": columns,
+    })
+}
+
+/// "period-1 ×120, period-2 ×80, not periodic ×150, diverged ×2".
+pub fn summary(d: &Diagram) -> String {
+    let mut counts: BTreeMap<(usize, usize, String), usize> = BTreeMap::new();
+    for c in &d.columns {
+        let key = match (&c.attractor, &c.diverged) {
+            (_, Some(_)) => (3, 0, "diverged".to_string()),
+            (Some(a), _) => match a.period() {
+                Some(p) => (0, p, a.label()),
+                None => (1, 0, a.label()),
+            },
+            (None, _) => (2, 0, "not periodic".to_string()),
+        };
+        *counts.entry(key).or_default() += 1;
+    }
+    counts
+        .into_iter()
+        .map(|((_, _, k), n)| format!("{k} ×{n}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub fn run(a: &BifurcationArgs) -> Result<()> {
+    let spec = sweep_spec(a)?;
+    let size = parse_size(&a.size)?;
+    let progress = Progress::new(spec.column_count() as u64, "sweeping", a.quiet);
+    let d = run_sweep(&spec, |_| progress.inc(1), None)?;
+    progress.finish();
+    let obs = Observable::from(a.observable);
+    for path in [&a.png, &a.svg].into_iter().flatten() {
+        bifurcation_image(&d, obs, Path::new(path), size)?;
+        eprintln!("wrote {path}");
+    }
+    if a.json {
+        return print_json(&diagram_json(&d));
+    }
+    if a.out.is_some() || (a.png.is_none() && a.svg.is_none()) {
+        write_csv(a.out.as_deref(), &csv_header(&d), csv_rows(&d).into_iter())?;
+    }
+    if !a.quiet {
+        eprintln!(
+            "{} values of {}: {}",
+            spec.values.len(),
+            d.param,
+            summary(&d)
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! `pendulab regime`: the 2-D parametric diagram, each cell classified by its attractor or
+//! coloured by λ1 (see [`crate::analysis::regime`]).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use clap::{Args, ValueEnum};
+
+use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
+use crate::cli::bifurcation::{parse_size, DEFAULT_SWEEP_PERIODS};
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::progress::Progress;
+use crate::cli::{CommonArgs, IntegratorArg};
+use crate::error::{Error, Result};
+use crate::plot::regime_image;
+
+#[derive(Debug, Args)]
+pub struct RegimeArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Horizontal axis: NAME:FROM:TO:COUNT, e.g. gamma:1.8:2.4:60.
+    #[arg(long, allow_hyphen_values = true)]
+    pub x: String,
+    /// Vertical axis: NAME:FROM:TO:COUNT, e.g. d:0:0.5:40.
+    #[arg(long, allow_hyphen_values = true)]
+    pub y: String,
+    /// Colour the cells by the attractor's period class or by λ1 (λ1 for every cell: slower).
+    #[arg(long, value_enum, default_value_t = ColourArg::Period)]
+    pub colour: ColourArg,
+    /// Write the map as a PNG (or, with a .svg name, SVG) image.
+    #[arg(long, value_name = "F.png")]
+    pub png: Option<String>,
+    /// Write the cells as CSV: X,Y,classification,period,lambda1.
+    #[arg(long, value_name = "F.csv")]
+    pub csv: Option<String>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "900x700")]
+    pub size: String,
+    /// Print one JSON object: x {param, values}, y {param, values}, cells [{x, y,
+    /// classification, period, lambda1}], counts.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `--colour` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ColourArg {
+    Period,
+    Lyapunov,
+}
+
+/// Cell counts by class label.
+pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
+    let mut m = BTreeMap::new();
+    for c in &map.cells {
+        *m.entry(c.class.label()).or_default() += 1;
+    }
+    m
+}
+
+pub fn run(a: &RegimeArgs) -> Result<()> {
+    if a.common.integrator == IntegratorArg::Dopri {
+        return Err(Error::Input(
+            "--integrator dopri: regime maps use fixed-step RK4 (the ensemble integrator)".into(),
+        ));
+    }
+    let mut base = a.common.preset()?;
+    if a.common.periods.is_none() {
+        base.run.periods = DEFAULT_SWEEP_PERIODS;
+    }
+    let x = RegimeAxis::parse(&a.x)?;
+    let y = RegimeAxis::parse(&a.y)?;
+    check_axes(&base, &x, &y)?;
+    let size = parse_size(&a.size)?;
+    let colouring = match a.colour {
+        ColourArg::Period => Colouring::Period,
+        ColourArg::Lyapunov => Colouring::Lyapunov,
+    };
+    let total = (x.values.len() * y.values.len()) as u64;
+    let progress = Progress::new(total, "regime map", a.quiet);
+    let map = regime_map(&base, x, y, colouring, |n| progress.inc(n as u64), None)?;
+    progress.finish();
+    if let Some(path) = &a.png {
+        regime_image(&map, Path::new(path), size)?;
+        eprintln!("wrote {path}");
+    }
+    let (xn, yn) = (map.x.param.name(), map.y.param.name());
+    if let Some(path) = &a.csv {
+        write_csv(
+            Some(path),
+            &format!("{xn},{yn},classification,period,lambda1"),
+            map.cells.iter().map(|c| {
+                let period = match c.class {
+                    crate::analysis::regime::CellClass::Periodic { period } => period.to_string(),
+                    _ => String::new(),
+                };
+                let l = c.lambda1.map_or(String::new(), |l| l.to_string());
+                format!("{},{},{},{period},{l}", c.x, c.y, c.class.label())
+            }),
+        )?;
+    }
+    let counts = class_counts(&map);
+    if a.json {
+        let cells: Vec<serde_json::Value> = map
+            .cells
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "x": num(c.x), "y": num(c.y),
+                    "classification": c.class.label(),
+                    "period": match c.class {
+                        crate::analysis::regime::CellClass::Periodic { period } => Some(period),
+                        _ => None,
+                    },
+                    "lambda1": c.lambda1.map(num),
+                })
+            })
+            .collect();
+        return print_json(&serde_json::json!({
+            "x": {"param": xn, "values": map.x.values},
+            "y": {"param": yn, "values": map.y.values},
+            "cells": cells,
+            "counts": counts,
+        }));
+    }
+    println!(
+        "{} × {} cells over ({xn}, {yn}):",
+        map.x.values.len(),
+        map.y.values.len()
+    );
+    for (k, n) in &counts {
+        println!("  {k:<16} {n}");
+    }
+    Ok(())
+}

@@ -1,0 +1,422 @@
+//! Images of bifurcation and regime diagrams (PNG and SVG) with plotters, labelled in the paper's
+//! notation (γ, β, v, λ1). Text uses DejaVu Sans (Bitstream Vera licence, `assets/fonts/`),
+//! embedded in the binary and registered with plotters' ab_glyph backend.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction};
+use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
+use crate::error::{Error, Result};
+use crate::model::wrap_angle;
+
+/// The embedded font.
+static DEJAVU_SANS: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+/// The family name the plots ask for.
+const FONT: &str = "sans-serif";
+
+fn register_font() -> Result<()> {
+    static ONCE: Once = Once::new();
+    let mut ok = true;
+    ONCE.call_once(|| {
+        ok = plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU_SANS).is_ok();
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Io(
+            "the embedded DejaVu Sans font could not be loaded".into(),
+        ))
+    }
+}
+
+/// Which section coordinate a bifurcation diagram shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Observable {
+    /// β wrapped to (−π, π].
+    #[default]
+    Beta,
+    V,
+}
+
+impl Observable {
+    /// The coordinate of a section point.
+    pub fn of(&self, p: [f64; 2]) -> f64 {
+        match self {
+            Observable::Beta => wrap_angle(p[0]),
+            Observable::V => p[1],
+        }
+    }
+
+    /// The axis label.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Observable::Beta => "β (section, wrapped to (−π, π])",
+            Observable::V => "v = β′ (section)",
+        }
+    }
+}
+
+/// Image format, from the file name.
+fn is_svg(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> Error {
+    Error::Io(format!("drawing the image failed: {e}"))
+}
+
+/// Write a bifurcation diagram (with a λ1 panel when the columns carry λ1) to a PNG or SVG file
+/// of `size` pixels.
+pub fn bifurcation_image(
+    d: &Diagram,
+    observable: Observable,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<()> {
+    register_font()?;
+    if is_svg(path) {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        draw_bifurcation(&root, d, observable)?;
+        root.present().map_err(plot_err)
+    } else {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        draw_bifurcation(&root, d, observable)?;
+        root.present().map_err(plot_err)
+    }
+}
+
+fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.04).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+fn draw_bifurcation<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    d: &Diagram,
+    obs: Observable,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_err)?;
+    let values: Vec<f64> = d.columns.iter().map(|c| c.value).collect();
+    let (x0, x1) = range_of(values.iter().copied());
+    let (x0, x1) = (
+        values
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .min(x0 + (x1 - x0) * 0.04),
+        values
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(x1 - (x1 - x0) * 0.04),
+    );
+    let has_lambda = d.columns.iter().any(|c| c.lambda1.is_some());
+    let (top, bottom) = if has_lambda {
+        let h = root.dim_in_pixel().1;
+        let (a, b) = root.split_vertically(h * 2 / 3);
+        (a, Some(b))
+    } else {
+        (root.clone(), None)
+    };
+    let symbol = paper_symbol(d.param);
+    let (y0, y1) = match obs {
+        Observable::Beta => (-std::f64::consts::PI, std::f64::consts::PI),
+        Observable::V => range_of(d.columns.iter().flat_map(|c| c.points.iter().map(|p| p[1]))),
+    };
+    let mut chart = ChartBuilder::on(&top)
+        .caption(
+            format!("Bifurcation diagram over {symbol} ({:?})", d.seeding).to_lowercase(),
+            (FONT, 22),
+        )
+        .margin(12)
+        .x_label_area_size(if has_lambda { 20 } else { 42 })
+        .y_label_area_size(62)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(if has_lambda {
+            String::new()
+        } else {
+            symbol.to_string()
+        })
+        .y_desc(obs.label())
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(plot_err)?;
+    let both = d.columns.iter().any(|c| c.direction == Direction::Down);
+    for dir in [Direction::Up, Direction::Down] {
+        let colour = match dir {
+            Direction::Up => RGBColor(20, 60, 160).mix(0.55),
+            Direction::Down => RGBColor(200, 40, 30).mix(0.45),
+        };
+        let series = d
+            .columns
+            .iter()
+            .filter(|c| c.direction == dir)
+            .flat_map(|c| c.points.iter().map(move |p| (c.value, obs.of(*p))))
+            .map(|xy| Circle::new(xy, 1, colour.filled()));
+        let s = chart.draw_series(series).map_err(plot_err)?;
+        if both {
+            s.label(match dir {
+                Direction::Up => format!("{symbol} increasing"),
+                Direction::Down => format!("{symbol} decreasing"),
+            })
+            .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
+        }
+    }
+    if both {
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+    }
+    if let Some(area) = bottom {
+        let lambdas = d.columns.iter().filter_map(|c| c.lambda1);
+        let (l0, l1) = range_of(lambdas.chain([0.0]));
+        let mut chart = ChartBuilder::on(&area)
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(62)
+            .build_cartesian_2d(x0..x1, l0..l1)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(symbol)
+            .y_desc("λ1 (per unit τ)")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 17))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.4)))
+            .map_err(plot_err)?;
+        for dir in [Direction::Up, Direction::Down] {
+            let colour = match dir {
+                Direction::Up => RGBColor(20, 60, 160),
+                Direction::Down => RGBColor(200, 40, 30),
+            };
+            let pts: Vec<(f64, f64)> = d
+                .columns
+                .iter()
+                .filter(|c| c.direction == dir)
+                .filter_map(|c| c.lambda1.map(|l| (c.value, l)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                .map_err(plot_err)?;
+        }
+    }
+    Ok(())
+}
+
+/// The colour of a cell class (periods 1, 2, 4, 8, 16+ of the doubling cascade get their own).
+pub fn class_colour(c: &CellClass) -> RGBColor {
+    match c {
+        CellClass::Periodic { period: 1 } => RGBColor(49, 130, 189),
+        CellClass::Periodic { period: 2 } => RGBColor(49, 163, 84),
+        CellClass::Periodic { period: 4 } => RGBColor(253, 174, 107),
+        CellClass::Periodic { period: 8 } => RGBColor(158, 118, 200),
+        CellClass::Periodic { period } if period.is_power_of_two() => RGBColor(231, 41, 138),
+        CellClass::Periodic { .. } => RGBColor(102, 194, 165),
+        CellClass::Chaotic => RGBColor(30, 30, 30),
+        CellClass::QuasiPeriodic => RGBColor(255, 237, 111),
+        CellClass::Divergent => RGBColor(215, 25, 28),
+    }
+}
+
+/// The legend entry of a class: period-16 and above, other periods grouped.
+fn class_legend(c: &CellClass) -> String {
+    match c {
+        CellClass::Periodic { period } if *period <= 8 && period.is_power_of_two() => {
+            format!("period {period}")
+        }
+        CellClass::Periodic { period } if period.is_power_of_two() => "period 16, 32, …".into(),
+        CellClass::Periodic { .. } => "other period (3, 5, 6, …)".into(),
+        CellClass::Chaotic => "chaotic (λ1 > 0)".into(),
+        CellClass::QuasiPeriodic => "quasi-periodic".into(),
+        CellClass::Divergent => "divergent".into(),
+    }
+}
+
+/// Blue (λ1 < 0) – white (0) – red (λ1 > 0), saturating at ±`scale`.
+fn lambda_colour(l: Option<f64>, scale: f64) -> RGBColor {
+    let Some(l) = l else {
+        return RGBColor(160, 160, 160);
+    };
+    let t = (l / scale).clamp(-1.0, 1.0);
+    let mix = |a: u8, b: u8, t: f64| (a as f64 + (b as f64 - a as f64) * t).round() as u8;
+    if t < 0.0 {
+        RGBColor(mix(255, 33, -t), mix(255, 102, -t), mix(255, 172, -t))
+    } else {
+        RGBColor(mix(255, 178, t), mix(255, 24, t), mix(255, 43, t))
+    }
+}
+
+/// Write a regime map to a PNG or SVG file of `size` pixels, with its legend (or colour scale).
+pub fn regime_image(map: &RegimeMap, path: &Path, size: (u32, u32)) -> Result<()> {
+    register_font()?;
+    if is_svg(path) {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        draw_regime(&root, map)?;
+        root.present().map_err(plot_err)
+    } else {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        draw_regime(&root, map)?;
+        root.present().map_err(plot_err)
+    }
+}
+
+/// Cell edges around sorted cell centres.
+fn edges(v: &[f64]) -> Vec<f64> {
+    let n = v.len();
+    if n == 1 {
+        return vec![v[0] - 0.5, v[0] + 0.5];
+    }
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(v[0] - 0.5 * (v[1] - v[0]));
+    for i in 0..n - 1 {
+        e.push(0.5 * (v[i] + v[i + 1]));
+    }
+    e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
+    e
+}
+
+fn draw_regime<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &RegimeMap) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_err)?;
+    let w = root.dim_in_pixel().0;
+    let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(210));
+    let (ex, ey) = (edges(&map.x.values), edges(&map.y.values));
+    let span = |e: &[f64]| {
+        let (a, b) = (e[0], e[e.len() - 1]);
+        (a.min(b), a.max(b))
+    };
+    let ((x0, x1), (y0, y1)) = (span(&ex), span(&ey));
+    let (sx, sy) = (map.x.param.symbol(), map.y.param.symbol());
+    let what = match map.colouring {
+        Colouring::Period => "period",
+        Colouring::Lyapunov => "λ1",
+    };
+    let mut chart = ChartBuilder::on(&plot_area)
+        .caption(
+            format!("Parametric diagram: {what} over ({sx}, {sy})"),
+            (FONT, 22),
+        )
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(56)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(sx)
+        .y_desc(sy)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(plot_err)?;
+    let lambda_scale = map
+        .cells
+        .iter()
+        .filter_map(|c| c.lambda1)
+        .map(f64::abs)
+        .fold(0.0f64, f64::max)
+        .max(1e-3);
+    let nx = map.x.values.len();
+    let rects = map.cells.iter().enumerate().map(|(k, c)| {
+        let (i, j) = (k % nx, k / nx);
+        let colour = match map.colouring {
+            Colouring::Period => class_colour(&c.class),
+            Colouring::Lyapunov => lambda_colour(c.lambda1, lambda_scale),
+        };
+        Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], colour.filled())
+    });
+    chart.draw_series(rects).map_err(plot_err)?;
+    // legend
+    let style = (FONT, 15).into_font().color(&BLACK);
+    let mut y = 40i32;
+    legend_area
+        .draw(&Text::new(
+            match map.colouring {
+                Colouring::Period => "attractor",
+                Colouring::Lyapunov => "λ1 (per unit τ)",
+            },
+            (10, y),
+            (FONT, 17).into_font(),
+        ))
+        .map_err(plot_err)?;
+    y += 28;
+    let entry = |colour: RGBColor, text: String, y: &mut i32| -> Result<()> {
+        legend_area
+            .draw(&Rectangle::new([(10, *y), (30, *y + 16)], colour.filled()))
+            .map_err(plot_err)?;
+        legend_area
+            .draw(&Rectangle::new([(10, *y), (30, *y + 16)], BLACK))
+            .map_err(plot_err)?;
+        legend_area
+            .draw(&Text::new(text, (38, *y), style.clone()))
+            .map_err(plot_err)?;
+        *y += 24;
+        Ok(())
+    };
+    match map.colouring {
+        Colouring::Period => {
+            let mut shown: Vec<String> = Vec::new();
+            let mut classes: Vec<CellClass> = map.cells.iter().map(|c| c.class).collect();
+            classes.sort_by_key(|c| match c {
+                CellClass::Periodic { period } => (0, *period),
+                CellClass::QuasiPeriodic => (1, 0),
+                CellClass::Chaotic => (2, 0),
+                CellClass::Divergent => (3, 0),
+            });
+            for c in classes {
+                let label = class_legend(&c);
+                if !shown.contains(&label) {
+                    entry(class_colour(&c), label.clone(), &mut y)?;
+                    shown.push(label);
+                }
+            }
+        }
+        Colouring::Lyapunov => {
+            for t in [1.0, 0.5, 0.0, -0.5, -1.0] {
+                let l = t * lambda_scale;
+                entry(
+                    lambda_colour(Some(l), lambda_scale),
+                    format!("{l:+.3}"),
+                    &mut y,
+                )?;
+            }
+            if map.cells.iter().any(|c| c.lambda1.is_none()) {
+                entry(lambda_colour(None, 1.0), "divergent".into(), &mut y)?;
+            }
+        }
+    }
+    Ok(())
+}
