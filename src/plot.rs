@@ -391,10 +391,11 @@ where
             let mut shown: Vec<String> = Vec::new();
             let mut classes: Vec<CellClass> = map.cells.iter().map(|c| c.class).collect();
             classes.sort_by_key(|c| match c {
-                CellClass::Periodic { period } => (0, *period),
-                CellClass::QuasiPeriodic => (1, 0),
-                CellClass::Chaotic => (2, 0),
-                CellClass::Divergent => (3, 0),
+                CellClass::Periodic { period } if period.is_power_of_two() => (0, *period),
+                CellClass::Periodic { period } => (1, *period),
+                CellClass::QuasiPeriodic => (2, 0),
+                CellClass::Chaotic => (3, 0),
+                CellClass::Divergent => (4, 0),
             });
             for c in classes {
                 let label = class_legend(&c);

@@ -96,8 +96,16 @@ pub fn bench_section_points(gammas: &[f64]) -> Result<Vec<Result<Vec<[f64; 2]>>>
     Ok(batches.into_iter().flatten().collect())
 }
 
+/// A timed run: the report, the γ values and their section points (empty where diverged).
+#[derive(Debug, Clone)]
+pub struct BenchRun {
+    pub report: BenchReport,
+    pub gammas: Vec<f64>,
+    pub points: Vec<Vec<[f64; 2]>>,
+}
+
 /// Run the workload with `count` γ values on the current rayon pool and time it.
-pub fn run_bench_sweep(count: usize) -> Result<(BenchReport, Vec<f64>, Vec<Vec<[f64; 2]>>)> {
+pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
     let gammas = linspace(1.8, 3.2, count);
     let threads = rayon::current_num_threads();
     let t0 = Instant::now();
@@ -122,5 +130,9 @@ pub fn run_bench_sweep(count: usize) -> Result<(BenchReport, Vec<f64>, Vec<Vec<[
         diverged,
         lanes: LANES,
     };
-    Ok((report, gammas, points))
+    Ok(BenchRun {
+        report,
+        gammas,
+        points,
+    })
 }

@@ -208,6 +208,9 @@ pub fn sweep_values(name: &str, from: f64, to: f64, count: usize) -> Result<Vec<
     Ok(linspace(from, to, count))
 }
 
+/// A finished run of one value: section points and λ1 with its error bar (if computed).
+type ValueRun = Result<(Vec<[f64; 2]>, Option<(f64, f64)>)>;
+
 /// One value of the sweep: its section points and what they show.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Column {
@@ -227,12 +230,7 @@ pub struct Column {
 }
 
 impl Column {
-    fn new(
-        index: usize,
-        value: f64,
-        direction: Direction,
-        run: Result<(Vec<[f64; 2]>, Option<(f64, f64)>)>,
-    ) -> Self {
+    fn new(index: usize, value: f64, direction: Direction, run: ValueRun) -> Self {
         match run {
             Ok((points, lyap)) => {
                 // without λ1 a non-periodic section is only "not periodic" (None)
@@ -311,12 +309,21 @@ fn grid(p: &Preset) -> (crate::integrate::Section, usize, f64) {
     (p.run.section, p.run.steps_per_period, p.run.tau0)
 }
 
-/// Points and λ1 (value, error bar) of one value from `x0`, by Benettin on scalar RK4; the state
-/// at the end.
-fn lyapunov_run(p: &Preset, x0: [f64; 2]) -> Result<(Vec<[f64; 2]>, Option<(f64, f64)>, [f64; 2])> {
-    let (est, pts) = lyapunov_spectrum(p.rk4()?, x0, p.run.transient, p.run.periods)?;
-    let last = pts.last().copied().unwrap_or(x0);
-    Ok((pts, Some((est.exponents[0], est.error[0])), last))
+/// Section points, λ1 (value, error bar) and the final state of one value from `x0`, by Benettin
+/// on scalar RK4.
+struct LyapunovRun {
+    points: Vec<[f64; 2]>,
+    lambda1: (f64, f64),
+    last: [f64; 2],
+}
+
+fn lyapunov_run(p: &Preset, x0: [f64; 2]) -> Result<LyapunovRun> {
+    let (est, points) = lyapunov_spectrum(p.rk4()?, x0, p.run.transient, p.run.periods)?;
+    Ok(LyapunovRun {
+        last: points.last().copied().unwrap_or(x0),
+        lambda1: (est.exponents[0], est.error[0]),
+        points,
+    })
 }
 
 fn fresh_columns(
@@ -334,7 +341,7 @@ fn fresh_columns(
                 if stopped() {
                     return Ok(Vec::new());
                 }
-                let run = lyapunov_run(&presets[i], base.x0).map(|(p, l, _)| (p, l));
+                let run = lyapunov_run(&presets[i], base.x0).map(|r| (r.points, Some(r.lambda1)));
                 let col = Column::new(i, spec.values[i], Direction::Up, run);
                 on_column(&col);
                 Ok(vec![col])
@@ -401,13 +408,14 @@ fn follow_columns(
                         break;
                     }
                     let run = lyapunov_run(&presets[i], x);
-                    if let Ok((_, _, last)) = &run {
-                        x = *last;
-                    } else {
-                        // a diverged value restarts the continuation from the preset's state
-                        x = spec.base.x0;
-                    }
-                    let col = Column::new(i, spec.values[i], *dir, run.map(|(p, l, _)| (p, l)));
+                    // a diverged value restarts the continuation from the preset's state
+                    x = run.as_ref().map_or(spec.base.x0, |r| r.last);
+                    let col = Column::new(
+                        i,
+                        spec.values[i],
+                        *dir,
+                        run.map(|r| (r.points, Some(r.lambda1))),
+                    );
                     on_column(&col);
                     out.push(col);
                 }

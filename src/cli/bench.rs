@@ -3,7 +3,7 @@
 
 use clap::{Args, Subcommand};
 
-use crate::analysis::bench_sweep::{run_bench_sweep, BenchReport};
+use crate::analysis::bench_sweep::{run_bench_sweep, BenchRun};
 use crate::cli::output::{print_json, write_csv};
 use crate::error::{Error, Result};
 
@@ -62,17 +62,21 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::Input(format!("cannot start {threads} threads: {e}")))?;
-    let mut best = None;
+    let mut best: Option<BenchRun> = None;
     for _ in 0..a.repeat {
         let run = pool.install(|| run_bench_sweep(a.count))?;
-        let faster = best
+        if best
             .as_ref()
-            .is_none_or(|(r, _, _): &(BenchReport, _, _)| run.0.wall_seconds < r.wall_seconds);
-        if faster {
+            .is_none_or(|b| run.report.wall_seconds < b.report.wall_seconds)
+        {
             best = Some(run);
         }
     }
-    let (report, gammas, points) = best.expect("at least one repetition");
+    let BenchRun {
+        report,
+        gammas,
+        points,
+    } = best.expect("at least one repetition");
     if let Some(path) = &a.out {
         write_csv(
             Some(path),

@@ -168,13 +168,14 @@ impl Ensemble {
         self.table.clear();
         for s in 0..self.steps_per_period as u64 {
             let drives: Vec<[Drive; 3]> = self.rks.iter().map(|r| r.drives(k0 + s)).collect();
-            for stage in 0..3 {
-                for b in 0..BLOCKS {
-                    let d = |i: usize| drives[4 * b + i][stage];
+            let stages: [Vec<Drive>; 3] =
+                std::array::from_fn(|st| drives.iter().map(|d| d[st]).collect());
+            for lanes in &stages {
+                for d in lanes.chunks(4) {
                     self.table.push(DriveX4 {
-                        g: f64x4::from([d(0).g, d(1).g, d(2).g, d(3).g]),
-                        m: f64x4::from([d(0).m, d(1).m, d(2).m, d(3).m]),
-                        z: f64x4::from([d(0).z, d(1).z, d(2).z, d(3).z]),
+                        g: f64x4::from([d[0].g, d[1].g, d[2].g, d[3].g]),
+                        m: f64x4::from([d[0].m, d[1].m, d[2].m, d[3].m]),
+                        z: f64x4::from([d[0].z, d[1].z, d[2].z, d[3].z]),
                     });
                 }
             }
