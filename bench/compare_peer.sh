@@ -33,8 +33,11 @@ peer_s = float(re.search(r"([0-9.]+) s wall", peer_line).group(1))
 ours = json.loads(ours_json)
 print(f"peer (numba, all cores):     {peer_s:.3f} s wall")
 print(f"pendulab (best of 3):        {ours['wall_seconds']:.3f} s wall, "
-      f"{ours['ns_per_step_per_core']:.1f} ns per RK4 step per core "
+      f"{ours['ns_per_step_per_core']:.1f} ns per RK4 step per core (wall x threads), "
+      f"{ours['cpu_ns_per_step'] or float('nan'):.1f} ns CPU time per step "
       f"({ours['threads']} threads, {ours['lanes']} SIMD lanes)")
+print(f"machine load (1-min average): {open('/proc/loadavg').read().split()[0]} on "
+      f"{ours['threads']} threads")
 print(f"speed-up over the peer:      {peer_s / ours['wall_seconds']:.2f}x")
 
 def load(path):

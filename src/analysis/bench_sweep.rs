@@ -66,6 +66,9 @@ pub struct BenchReport {
     pub ns_per_step_all_cores: f64,
     /// Wall time × threads per RK4 step: the cost of one step on one core.
     pub ns_per_step_per_core: f64,
+    /// CPU time of the whole process per RK4 step (Linux: from /proc/self/task/*/schedstat),
+    /// unaffected by other programs competing for the cores.
+    pub cpu_ns_per_step: Option<f64>,
     /// Sum of all recorded β wrapped to [−π, π) (the peer's checksum).
     pub checksum: f64,
     /// Values whose trajectory diverged (none on this workload).
@@ -108,9 +111,11 @@ pub struct BenchRun {
 pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
     let gammas = linspace(1.8, 3.2, count);
     let threads = rayon::current_num_threads();
+    let cpu0 = process_cpu_ns();
     let t0 = Instant::now();
     let results = bench_section_points(&gammas)?;
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_ns().zip(cpu0).map(|(b, a)| b.saturating_sub(a));
     let steps = (count * (BENCH_TRANSIENT + BENCH_RECORDED) * BENCH_STEPS_PER_PERIOD) as u64;
     let diverged = results.iter().filter(|r| r.is_err()).count();
     let points: Vec<Vec<[f64; 2]>> = results.into_iter().map(|r| r.unwrap_or_default()).collect();
@@ -126,6 +131,7 @@ pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
         wall_seconds: wall,
         ns_per_step_all_cores: wall * 1e9 / steps as f64,
         ns_per_step_per_core: wall * 1e9 * threads as f64 / steps as f64,
+        cpu_ns_per_step: cpu.map(|ns| ns as f64 / steps as f64),
         checksum,
         diverged,
         lanes: LANES,
@@ -135,4 +141,15 @@ pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
         gammas,
         points,
     })
+}
+
+/// CPU time consumed so far by all threads of this process, in ns (None where the kernel does
+/// not expose /proc/self/task/*/schedstat).
+fn process_cpu_ns() -> Option<u64> {
+    let mut total = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        total += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(total)
 }

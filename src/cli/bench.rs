@@ -37,7 +37,7 @@ pub struct BenchSweepArgs {
     #[arg(long, value_name = "F.csv")]
     pub out: Option<String>,
     /// Print one JSON object: values, rk4_steps, threads, wall_seconds, ns_per_step_all_cores,
-    /// ns_per_step_per_core, checksum, diverged, lanes.
+    /// ns_per_step_per_core, cpu_ns_per_step, checksum, diverged, lanes.
     #[arg(long)]
     pub json: bool,
 }
@@ -90,9 +90,12 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
     if a.json {
         return print_json(&serde_json::to_value(&report).map_err(|e| Error::Io(e.to_string()))?);
     }
+    let cpu = report
+        .cpu_ns_per_step
+        .map_or(String::new(), |c| format!(", {c:.1} ns CPU time per step"));
     println!(
         "pendulab sweep: {} values, {} RK4 steps, {:.3} s wall, {:.1} ns/step (all cores), \
-         {:.1} ns/step per core ({} threads, {} SIMD lanes), checksum {:.6}",
+         {:.1} ns/step per core ({} threads, {} SIMD lanes{cpu}), checksum {:.6}",
         report.values,
         report.rk4_steps,
         report.wall_seconds,
