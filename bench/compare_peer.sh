@@ -79,10 +79,17 @@ for g in sorted(a):
         same += 1
         worst = max(worst, d)
     else:
-        other.append((g, pa, pb, d))
+        # how far each run itself still is from its orbit (P^p(x) - x over the last points)
+        res = max(max(dist(pts[i], pts[i + pa if pts is a[g] else i + pb])
+                      for i in range(len(pts) - 2 * max(pa, pb), len(pts) - max(pa, pb)))
+                  for pts in (a[g], b[g]))
+        other.append((g, pa, pb, d, res))
 print(f"periodic in both runs:       {both} of {len(a)} values")
 print(f"same orbit within 1e-6:      {same} (largest difference {worst:.1e})")
-for g, pa, pb, d in other:
-    print(f"  gamma = {g:.6f}: peer period {pa}, pendulab period {pb}, orbit distance {d:.2e} "
-          f"(a coexisting attractor reached after a chaotic transient)")
+for g, pa, pb, d, res in other:
+    why = ("both still converging: the runs differ by their own residual"
+           if pa == pb and d < 100 * max(res, 1e-12) else
+           "a different attractor or phase, reached after a chaotic transient")
+    print(f"  gamma = {g:.6f}: peer period {pa}, pendulab period {pb}, orbit distance {d:.2e}, "
+          f"residual |P^p(x) - x| {res:.1e} ({why})")
 PY

@@ -9,7 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction};
+use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding};
 use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
 use crate::error::{Error, Result};
 use crate::model::wrap_angle;
@@ -142,7 +142,13 @@ where
     };
     let mut chart = ChartBuilder::on(&top)
         .caption(
-            format!("Bifurcation diagram over {symbol} ({:?})", d.seeding).to_lowercase(),
+            format!(
+                "Bifurcation diagram over {symbol} ({})",
+                match d.seeding {
+                    Seeding::Fresh => "fresh initial state for every value",
+                    Seeding::Follow => "attractor followed from value to value",
+                }
+            ),
             (FONT, 22),
         )
         .margin(12)
@@ -187,6 +193,7 @@ where
     if both {
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
             .label_font((FONT, 14))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
@@ -206,6 +213,7 @@ where
             .configure_mesh()
             .x_desc(symbol)
             .y_desc("λ1 (per unit τ)")
+            .y_label_formatter(&|l| format!("{:.2}", l + 0.0))
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 17))
             .light_line_style(WHITE.mix(0.0))
