@@ -18,20 +18,23 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet
 bin=target/release/pendulab
-# warm both up (numba JIT cache, venv creation, page cache), then time them back to back
+# warm both up (venv creation, page cache), then time them alternately, best of 3 each
 bash "$peer" 8 > /dev/null
 "$bin" bench sweep --count 8 > /dev/null
-peer_line=$(bash "$peer" "$count" "$work/peer.csv")
-ours_json=$("$bin" bench sweep --count "$count" --repeat 3 --json --out "$work/ours.csv")
-ours_line=$("$bin" bench sweep --count "$count")
-echo "$peer_line"
-echo "$ours_line"
-python3 - "$peer_line" "$ours_json" "$work/peer.csv" "$work/ours.csv" <<'PY'
+peer_lines=""
+for i in 1 2 3; do
+  line=$(bash "$peer" "$count" "$work/peer.csv")
+  echo "$line"
+  peer_lines+="$line"$'\n'
+  "$bin" bench sweep --count "$count"
+done
+ours_json=$("$bin" bench sweep --count "$count" --repeat 3 --json --out "$work/ours.csv" 2>/dev/null)
+python3 - "$peer_lines" "$ours_json" "$work/peer.csv" "$work/ours.csv" <<'PY'
 import csv, json, math, re, sys
-peer_line, ours_json, peer_csv, ours_csv = sys.argv[1:]
-peer_s = float(re.search(r"([0-9.]+) s wall", peer_line).group(1))
+peer_lines, ours_json, peer_csv, ours_csv = sys.argv[1:]
+peer_s = min(float(t) for t in re.findall(r"([0-9.]+) s wall", peer_lines))
 ours = json.loads(ours_json)
-print(f"peer (numba, all cores):     {peer_s:.3f} s wall")
+print(f"peer (numba, best of 3):     {peer_s:.3f} s wall")
 print(f"pendulab (best of 3):        {ours['wall_seconds']:.3f} s wall, "
       f"{ours['ns_per_step_per_core']:.1f} ns per RK4 step per core (wall x threads), "
       f"{ours['cpu_ns_per_step'] or float('nan'):.1f} ns CPU time per step "

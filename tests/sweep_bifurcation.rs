@@ -46,10 +46,11 @@ fn changes(d: &Diagram) -> Vec<(usize, Option<usize>, Option<usize>)> {
 
 #[test]
 fn period_doublings_agree_between_follow_and_fresh() {
-    // γ rises through the doubling cascade of the period-doubling preset (period 2 → 4 → 8
-    // before chaos): each doubling is located by bisection on fresh runs, and again along the
-    // followed attractor (bisection seeded from its state at the last value before the change)
-    let (from, to, count) = (1.90, 2.03, 27);
+    // γ rises through the doubling cascade of the period-doubling preset: the first two
+    // doublings p → 2p → 4p found in the range (with the preset as bundled now, 2 → 4 → 8 before
+    // chaos) are each located by bisection on fresh runs, and again along the followed attractor
+    // (bisection seeded from its state at the last value before the change)
+    let (from, to, count) = (1.6, 2.1, 101);
     let fresh = sweep(Seeding::Fresh, from, to, count);
     let follow = sweep(Seeding::Follow, from, to, count);
     // (last index with period p, first index with period 2p, p) along the sweep; values near a
