@@ -102,3 +102,26 @@ fn divergence_is_reported_per_lane() {
     let s = e.state(1);
     assert!((s[0] - t.x[0]).abs() < 1e-9 && (s[1] - t.x[1]).abs() < 1e-9);
 }
+
+#[test]
+fn a_lane_does_not_depend_on_its_batch() {
+    // bit-identical results for a value alone or in any position of a full batch: the basis of
+    // thread-count independence of the sweeps
+    let models: Vec<Model> = (0..LANES)
+        .map(|i| Model::new(bench_params(2.0 + 0.07 * i as f64)).unwrap())
+        .collect();
+    let full = ensemble_section_points(&models, &[BENCH_X0; LANES], Section::Eta, 50, 0.0, 30, 10)
+        .unwrap();
+    for (i, m) in models.iter().enumerate() {
+        let alone =
+            ensemble_section_points(&[*m], &[BENCH_X0], Section::Eta, 50, 0.0, 30, 10).unwrap();
+        assert_eq!(full[i], alone[0], "lane {i}");
+    }
+    let mut reversed = models.clone();
+    reversed.reverse();
+    let rev = ensemble_section_points(&reversed, &[BENCH_X0; LANES], Section::Eta, 50, 0.0, 30, 10)
+        .unwrap();
+    for i in 0..LANES {
+        assert_eq!(full[i], rev[LANES - 1 - i], "lane {i} reversed");
+    }
+}
