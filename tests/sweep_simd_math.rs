@@ -30,6 +30,7 @@ fn dense_sampling_of_the_whole_range() {
         .map(|i| -1.0e4 + 2.0e4 * ((i as f64 + 0.5) / n as f64) + 1e-3 * (i as f64 * 0.618).sin())
         .collect();
     let (es, ec) = worst_error(&xs);
+    eprintln!("[-1e4, 1e4]: largest |error| sin {es:e}, cos {ec:e}");
     assert!(
         es < 1e-14 && ec < 1e-14,
         "sin error {es:e}, cos error {ec:e}"
