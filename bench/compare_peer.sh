@@ -18,30 +18,46 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet
 bin=target/release/pendulab
-# warm both up (venv creation, page cache), then time them alternately, best of 3 each
-bash "$peer" 8 > /dev/null
-"$bin" bench sweep --count 8 > /dev/null
+# warm both up (venv creation, page cache), then time them alternately, best of 3 each.
+# The CPU time (user + sys) of each process is also taken, so that a CPU-time ratio can be
+# given that other jobs on the machine do not distort; the peer's start-up (imports, JIT
+# compile) is removed by subtracting the CPU time of an 8-value run, scaled.
+TIMEFORMAT='%3U %3S'
+small=8
+{ time bash "$peer" "$small" > /dev/null; } 2> "$work/peer_small_cpu"
+"$bin" bench sweep --count "$small" > /dev/null
 peer_lines=""
+: > "$work/peer_cpu"
 for i in 1 2 3; do
-  line=$(bash "$peer" "$count" "$work/peer.csv")
+  { time bash "$peer" "$count" "$work/peer.csv" > "$work/line"; } 2>> "$work/peer_cpu"
+  line=$(cat "$work/line")
   echo "$line"
   peer_lines+="$line"$'\n'
   "$bin" bench sweep --count "$count"
 done
 ours_json=$("$bin" bench sweep --count "$count" --repeat 3 --json --out "$work/ours.csv" 2>/dev/null)
-python3 - "$peer_lines" "$ours_json" "$work/peer.csv" "$work/ours.csv" <<'PY'
+python3 - "$peer_lines" "$ours_json" "$work/peer.csv" "$work/ours.csv" "$work/peer_small_cpu" \
+  "$work/peer_cpu" "$small" "$count" <<'PY'
 import csv, json, math, re, sys
-peer_lines, ours_json, peer_csv, ours_csv = sys.argv[1:]
+peer_lines, ours_json, peer_csv, ours_csv, small_cpu, full_cpu, small, count = sys.argv[1:]
+small, count = int(small), int(count)
 peer_s = min(float(t) for t in re.findall(r"([0-9.]+) s wall", peer_lines))
 ours = json.loads(ours_json)
-print(f"peer (numba, best of 3):     {peer_s:.3f} s wall")
+cpu = lambda line: sum(float(x) for x in line.split())
+c_small = cpu(open(small_cpu).read().strip().splitlines()[-1])
+c_full = min(cpu(l) for l in open(full_cpu).read().strip().splitlines())
+steps = count * 400 * 100
+peer_cpu_ns = (c_full - c_small) / (1 - small / count) / steps * 1e9
+print(f"peer (numba, best of 3):     {peer_s:.3f} s wall, {peer_cpu_ns:.1f} ns CPU time per step "
+      f"(start-up and JIT compile removed)")
 print(f"pendulab (best of 3):        {ours['wall_seconds']:.3f} s wall, "
       f"{ours['ns_per_step_per_core']:.1f} ns per RK4 step per core (wall x threads), "
       f"{ours['cpu_ns_per_step'] or float('nan'):.1f} ns CPU time per step "
       f"({ours['threads']} threads, {ours['lanes']} SIMD lanes)")
 print(f"machine load (1-min average): {open('/proc/loadavg').read().split()[0]} on "
       f"{ours['threads']} threads")
-print(f"speed-up over the peer:      {peer_s / ours['wall_seconds']:.2f}x")
+print(f"speed-up over the peer:      {peer_s / ours['wall_seconds']:.2f}x wall time, "
+      f"{peer_cpu_ns / ours['cpu_ns_per_step']:.2f}x CPU time per step")
 
 def load(path):
     d = {}
