@@ -8,8 +8,10 @@
 //!    |q| < 2²⁰, so r is accurate to about 1e-16 absolute for |x| up to 10⁶.
 //! 2. **Kernels** on |r| ≤ π/4: the minimax polynomials of fdlibm (Remez-fitted, relative error
 //!    below 2⁻⁵⁸ on the interval): sin r = r + r³·S(r²) (degree 13), cos r = 1 − r²/2 + r⁴·C(r²)
-//!    (degree 14), evaluated by Horner with separate multiplies and adds (no fused multiply–add,
-//!    so the result is the same on every x86-64, with or without FMA).
+//!    (degree 14), evaluated by Horner with `mul_add` — one fused multiply–add where the target
+//!    has FMA (x86-64-v3, the project's build target), a multiply and an add elsewhere, which
+//!    changes only the last bit. The reduction uses `mul_add` too (r = x − q·Pi, exact or more
+//!    accurate with FMA).
 //! 3. **Quadrant.** (sin x, cos x) = (s, c), (c, −s), (−s, −c), (−c, s) for q mod 4 = 0, 1, 2, 3:
 //!    a lane blend and sign-bit flips.
 //!
@@ -68,25 +70,26 @@ fn sin_cos_reduced(x: f64x4) -> (f64x4, f64x4) {
     // 1. q = round(x 2/π); `shifted` holds q in its low mantissa bits (two's complement mod 2⁵¹).
     let shifted = x * f64x4::splat(TWO_OVER_PI) + f64x4::splat(SHIFTER);
     let q = shifted - f64x4::splat(SHIFTER);
-    let r = x - q * f64x4::splat(P1);
-    let r = r - q * f64x4::splat(P2);
-    let r = r - q * f64x4::splat(P3);
-    let r = r - q * f64x4::splat(P3T);
+    let r = (-q).mul_add(f64x4::splat(P1), x);
+    let r = (-q).mul_add(f64x4::splat(P2), r);
+    let r = (-q).mul_add(f64x4::splat(P3), r);
+    let r = (-q).mul_add(f64x4::splat(P3T), r);
     // 2. kernels on |r| ≤ π/4 (slightly beyond when x 2/π rounds across a half-integer)
     let z = r * r;
-    let sp = f64x4::splat(S2)
-        + z * (f64x4::splat(S3)
-            + z * (f64x4::splat(S4) + z * (f64x4::splat(S5) + z * f64x4::splat(S6))));
-    let s = r + (z * r) * (f64x4::splat(S1) + z * sp);
-    let cp = z
-        * (f64x4::splat(C1)
-            + z * (f64x4::splat(C2)
-                + z * (f64x4::splat(C3)
-                    + z * (f64x4::splat(C4) + z * (f64x4::splat(C5) + z * f64x4::splat(C6))))));
+    let sp = z.mul_add(f64x4::splat(S6), f64x4::splat(S5));
+    let sp = z.mul_add(sp, f64x4::splat(S4));
+    let sp = z.mul_add(sp, f64x4::splat(S3));
+    let sp = z.mul_add(sp, f64x4::splat(S2));
+    let s = (z * r).mul_add(z.mul_add(sp, f64x4::splat(S1)), r);
+    let cp = z.mul_add(f64x4::splat(C6), f64x4::splat(C5));
+    let cp = z.mul_add(cp, f64x4::splat(C4));
+    let cp = z.mul_add(cp, f64x4::splat(C3));
+    let cp = z.mul_add(cp, f64x4::splat(C2));
+    let cp = z.mul_add(cp, f64x4::splat(C1));
     let hz = f64x4::splat(0.5) * z;
     let w = f64x4::splat(1.0) - hz;
     // fdlibm's compensated form: w + ((1 − w) − hz) recovers the rounding error of 1 − hz
-    let c = w + (((f64x4::splat(1.0) - w) - hz) + z * cp);
+    let c = w + (z * z).mul_add(cp, (f64x4::splat(1.0) - w) - hz);
     // 3. quadrant: swap for odd q, then flip the signs
     let qbits: u64x4 = cast(shifted);
     let one = u64x4::splat(1);
