@@ -14,6 +14,7 @@ pub mod error;
 pub mod integrate;
 pub mod model;
 pub mod periodic;
+pub mod plot;
 pub mod preset;
 
 pub use error::{Error, Result};

@@ -3,23 +3,13 @@
 //! `assets/fonts/DejaVuSans-LICENSE.txt`), registered with plotters' ab_glyph font table.
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use super::chart::StabilityChart;
 use super::melnikov::ThresholdCurves;
 use super::onset::OnsetScan;
 use crate::error::{Error, Result};
 
-static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-
-/// Register DejaVu Sans as plotters' "sans-serif" (once per process).
-pub fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // the embedded file is a valid TrueType font; a failure would only lose the text
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, DEJAVU_SANS);
-    });
-}
+use crate::plot::register_font;
 
 fn draw_err(path: &str, e: impl std::fmt::Display) -> Error {
     Error::Io(format!("cannot draw {path}: {e}"))
@@ -48,7 +38,7 @@ fn category_colour(name: &str, index: usize) -> RGBColor {
 /// The stability chart as a PNG: cells coloured by category; on (rho, a) axes with j23 = 0 the
 /// closed-form boundaries −aρ² = 1 (upright, paper (3.9)) and aρ² = 1 (hanging) are drawn.
 pub fn stability_chart_png(chart: &StabilityChart, path: &str) -> Result<()> {
-    register_font();
+    register_font()?;
     let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
     let (x, y) = (&chart.x, &chart.y);
@@ -170,7 +160,7 @@ pub fn melnikov_png(
     compare: Option<&[OnsetScan]>,
     path: &str,
 ) -> Result<()> {
-    register_font();
+    register_font()?;
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
     let etas = &curves.etas;

@@ -1,12 +1,16 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
 pub mod control;
+pub mod bench;
+pub mod bifurcation;
 pub mod lyapunov;
 pub mod melnikov;
 pub mod orbit;
 pub mod output;
 pub mod poincare;
 pub mod presets;
+pub mod progress;
+pub mod regime;
 pub mod simulate;
 pub mod spectrum;
 pub mod stability;
@@ -79,6 +83,19 @@ pub enum Command {
         after_help = "Example:\n  pendulab control-scan --scheme torque --param T0 --from 0 --to 1.5 --count 200 --out t0.csv"
     )]
     ControlScan(control::ControlScanArgs),
+    /// Benchmarks: `bench sweep` runs the issue-5 sweep workload (the numba peer's) on all cores.
+    #[command(after_help = "Example:\n  pendulab bench sweep --json")]
+    Bench(bench::BenchArgs),
+    /// Bifurcation diagram: section points (and λ1) against one swept parameter (CSV, PNG, SVG).
+    #[command(
+        after_help = "Example:\n  pendulab bifurcation --preset chaos --param gamma --from 1.8 --to 2.2 --count 400 --png bif.png"
+    )]
+    Bifurcation(bifurcation::BifurcationArgs),
+    /// Parametric diagram: a 2-D parameter plane coloured by attractor period or by λ1.
+    #[command(
+        after_help = "Example:\n  pendulab regime --preset chaos --x gamma:1.8:2.4:60 --y d:0:0.5:40 --png regime.png"
+    )]
+    Regime(regime::RegimeArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -163,5 +180,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Melnikov(a)) => melnikov::run(&a),
         Some(Command::Orbit(a)) => orbit::run(&a),
         Some(Command::ControlScan(a)) => control::control_scan_run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
+        Some(Command::Bifurcation(a)) => bifurcation::run(&a),
+        Some(Command::Regime(a)) => regime::run(&a),
     }
 }

@@ -3,8 +3,6 @@
 //! a continuation. PNG through the bitmap backend, SVG when the file name ends in `.svg`. Text
 //! uses the embedded DejaVu Sans (assets/fonts, licence alongside).
 
-use std::sync::Once;
-
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -13,19 +11,7 @@ use crate::integrate::{NoTorque, Rk4, Section};
 use crate::model::Model;
 use crate::periodic::{Branch, EventKind, Floquet, HbOrbit};
 
-static FONT: Once = Once::new();
-
-fn register_font() {
-    FONT.call_once(|| {
-        // the bytes are a valid TrueType font shipped with the crate; failure would only
-        // lose the text, never the figure
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            include_bytes!("../../../assets/fonts/DejaVuSans.ttf"),
-        );
-    });
-}
+use crate::plot::register_font;
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
     Error::Io(format!("cannot draw {path}: {e}"))
@@ -36,7 +22,7 @@ fn with_backend(
     draw: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
     draw_png: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
 ) -> Result<()> {
-    register_font();
+    register_font()?;
     let size = (900, 650);
     if path.to_ascii_lowercase().ends_with(".svg") {
         let root = SVGBackend::new(path, size).into_drawing_area();
