@@ -12,6 +12,7 @@ pub mod error;
 pub mod integrate;
 pub mod model;
 pub mod preset;
+pub mod tui;
 
 pub use error::{Error, Result};
 pub use model::{Model, Params};

@@ -6,6 +6,7 @@ pub mod poincare;
 pub mod presets;
 pub mod simulate;
 pub mod spectrum;
+pub mod tui;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -48,6 +49,11 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// The live dashboard (also what bare `pendulab` opens, on the chaos preset).
+    #[command(
+        after_help = "Keys: ? help, q quit, ↑↓ select a parameter, ←→ adjust, Enter type a value.\n\nExample:\n  pendulab tui --preset period-doubling --set gamma=2.02 --fps 20"
+    )]
+    Tui(tui::TuiArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -108,18 +114,16 @@ impl CommonArgs {
     }
 }
 
-/// Run a parsed command line. `None` (bare `pendulab`) prints the help.
+/// Run a parsed command line. `None` (bare `pendulab`) opens the dashboard on the chaos
+/// preset (or prints the help when standard output is not a terminal).
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => {
-            use clap::CommandFactory;
-            Cli::command().print_help()?;
-            Ok(())
-        }
+        None => tui::run_default(),
         Some(Command::Presets(a)) => presets::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::Tui(a)) => tui::run(&a),
     }
 }

@@ -1,0 +1,147 @@
+//! `pendulab tui` (and bare `pendulab`): the live dashboard on a preset.
+
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+
+use crate::cli::output::{num, print_json};
+use crate::error::{Error, Result};
+use crate::preset::Preset;
+use crate::tui::{self, TuiOptions};
+
+#[derive(Debug, Args)]
+pub struct TuiArgs {
+    /// A bundled preset name or a path to a preset TOML file.
+    #[arg(long, default_value = "chaos")]
+    pub preset: String,
+    /// Override a parameter by its MODEL.md name, e.g. --set gamma=2.02 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Most frames drawn per second (1–240); frames are drawn only when something changed.
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    pub fps: u32,
+    /// ASCII only: dot markers instead of braille, no box-drawing or Greek glyphs (also chosen
+    /// automatically when LC_ALL / LC_CTYPE / LANG name a non-UTF-8 locale).
+    #[arg(long)]
+    pub ascii: bool,
+    /// Measure: run at unlimited speed for --bench-seconds, quit, then print the first-frame
+    /// time, the integrator throughput inside the dashboard and headless, and the draw times.
+    #[arg(long, hide = true)]
+    pub bench: bool,
+    #[arg(long, hide = true, default_value_t = 5.0)]
+    pub bench_seconds: f64,
+    /// With --bench: print the measurements as one JSON object.
+    #[arg(long, hide = true)]
+    pub json: bool,
+}
+
+/// True when the locale variables name a locale without UTF-8 (unset counts as capable).
+fn locale_lacks_utf8() -> bool {
+    let locale = ["LC_ALL", "LC_CTYPE", "LANG"]
+        .iter()
+        .filter_map(|k| std::env::var(k).ok())
+        .find(|v| !v.is_empty());
+    match locale {
+        Some(l) => {
+            let l = l.to_ascii_lowercase();
+            !(l.contains("utf-8") || l.contains("utf8"))
+        }
+        None => false,
+    }
+}
+
+/// The message when standard output is not a terminal.
+pub const NOT_A_TERMINAL: &str = "standard output is not a terminal, so the dashboard cannot \
+    start. Run pendulab in a terminal, or use a subcommand that prints results (pendulab --help).";
+
+/// Bare `pendulab`: the dashboard on the chaos preset, or the help when there is no terminal.
+pub fn run_default() -> Result<()> {
+    if !std::io::stdout().is_terminal() {
+        use clap::CommandFactory;
+        eprintln!("pendulab: {NOT_A_TERMINAL}\n");
+        eprintln!("{}", crate::cli::Cli::command().render_help());
+        return Err(Error::Input(
+            "no terminal for the dashboard (see the help above)".into(),
+        ));
+    }
+    let started = Instant::now();
+    launch(Preset::load("chaos")?, 30, false, None, started).map(|_| ())
+}
+
+fn launch(
+    preset: Preset,
+    fps: u32,
+    ascii: bool,
+    bench: Option<Duration>,
+    started: Instant,
+) -> Result<Option<tui::BenchReport>> {
+    tui::run(TuiOptions {
+        preset,
+        fps,
+        ascii: ascii || locale_lacks_utf8(),
+        bench,
+        started,
+    })
+}
+
+pub fn run(a: &TuiArgs) -> Result<()> {
+    let started = Instant::now();
+    let mut preset = Preset::load(&a.preset)?;
+    preset.apply_overrides(&a.sets)?;
+    if !std::io::stdout().is_terminal() {
+        return Err(Error::Input(NOT_A_TERMINAL.into()));
+    }
+    let bench = if a.bench {
+        if !(a.bench_seconds.is_finite() && a.bench_seconds > 0.0) {
+            return Err(Error::Input(format!(
+                "--bench-seconds must be > 0, got {}",
+                a.bench_seconds
+            )));
+        }
+        Some(Duration::from_secs_f64(a.bench_seconds))
+    } else {
+        None
+    };
+    let Some(r) = launch(preset.clone(), a.fps, a.ascii, bench, started)? else {
+        return Ok(());
+    };
+    let ratio = r.tui_periods_per_second / r.headless_periods_per_second;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "preset": preset.name,
+            "first_frame_ms": num(r.first_frame.as_secs_f64() * 1e3),
+            "seconds": num(r.seconds),
+            "tui_periods_per_second": num(r.tui_periods_per_second),
+            "tui_steps_per_second": num(r.tui_steps_per_second),
+            "headless_periods_per_second": num(r.headless_periods_per_second),
+            "tui_over_headless": num(ratio),
+            "frames": r.frames,
+            "mean_draw_ms": num(r.mean_draw.as_secs_f64() * 1e3),
+            "max_draw_ms": num(r.max_draw.as_secs_f64() * 1e3),
+        }));
+    }
+    println!("preset                 {}", preset.name);
+    println!(
+        "first frame            {:.1} ms after the command started",
+        r.first_frame.as_secs_f64() * 1e3
+    );
+    println!(
+        "integrator in the TUI  {:.0} periods/s ({:.2}M steps/s) over {:.1} s at unlimited speed",
+        r.tui_periods_per_second,
+        r.tui_steps_per_second / 1e6,
+        r.seconds
+    );
+    println!(
+        "headless Benettin      {:.0} periods/s (same preset, same duration)",
+        r.headless_periods_per_second
+    );
+    println!("TUI / headless         {:.1} %", 100.0 * ratio);
+    println!(
+        "frames                 {} drawn, {:.2} ms mean, {:.2} ms max per draw (render + flush)",
+        r.frames,
+        r.mean_draw.as_secs_f64() * 1e3,
+        r.max_draw.as_secs_f64() * 1e3
+    );
+    Ok(())
+}

@@ -1,0 +1,805 @@
+//! The dashboard's state and its key handling. `App` knows nothing of the terminal or the
+//! worker thread: keys come in as [`KeyEvent`]s, commands for the worker go out through
+//! [`App::take_commands`], and the worker's [`Snapshot`]s come in through [`App::apply`].
+
+use std::path::{Path, PathBuf};
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
+
+use crate::analysis::classify::{classify, PERIOD_TOL};
+use crate::analysis::{Attractor, LyapunovEstimate};
+use crate::error::Error;
+use crate::model::{wrap_angle, Params};
+use crate::preset::{bundled_names, Preset};
+use crate::tui::keys::{action_for, Action, Context};
+use crate::tui::ring::Ring;
+use crate::tui::worker::{Command, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED};
+
+/// The parameters in the order the panel lists them (the ones people turn first on top).
+pub const PARAM_ORDER: [&str; 12] = [
+    "gamma", "eta", "c", "rho", "d", "eta_s", "j11", "j22", "j33", "j12", "j13", "j23",
+];
+
+/// Step sizes `[` and `]` move through.
+pub const STEP_LADDER: [f64; 7] = [1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0];
+
+/// Index into [`STEP_LADDER`] every parameter starts at (0.01).
+const DEFAULT_STEP: usize = 3;
+
+/// Trajectory samples the phase portrait keeps (newest brightest).
+pub const PHASE_CAPACITY: usize = 20_000;
+/// Samples of the time-history pane.
+pub const HISTORY_CAPACITY: usize = 600;
+/// Section points kept since the last parameter change.
+pub const SECTION_CAPACITY: usize = 50_000;
+/// Section points handed to the classifier (the newest).
+const CLASSIFY_WINDOW: usize = 512;
+/// Points kept of each running-exponent curve (thinned by 2 when full).
+pub const LYAPUNOV_POINTS: usize = 2048;
+/// Periods averaged before a classification is shown.
+const CLASSIFY_AFTER: usize = 64;
+
+/// The message under the status line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Message {
+    pub text: String,
+    pub error: bool,
+}
+
+/// What has the keyboard.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    Dashboard,
+    /// Typing a value for the selected parameter.
+    Input {
+        buffer: String,
+    },
+    Help {
+        scroll: usize,
+    },
+    Picker {
+        index: usize,
+    },
+}
+
+impl Mode {
+    /// The keymap context of this mode.
+    pub fn context(&self) -> Context {
+        match self {
+            Mode::Dashboard => Context::Dashboard,
+            Mode::Input { .. } => Context::Input,
+            Mode::Help { .. } => Context::Help,
+            Mode::Picker { .. } => Context::Picker,
+        }
+    }
+}
+
+/// The integrator as the UI sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    Running,
+    Paused,
+    /// The trajectory diverged; the worker waits for a change.
+    Diverged(Error),
+    /// The integrator thread panicked (message and location).
+    Panicked(String),
+}
+
+/// Running exponents against periods, thinned so a long run keeps a bounded number of points.
+#[derive(Debug, Clone, Default)]
+pub struct LyapunovSeries {
+    pub lambda1: Vec<(f64, f64)>,
+    pub lambda2: Vec<(f64, f64)>,
+    /// λ1 + λ2, which must follow −c.
+    pub sum: Vec<(f64, f64)>,
+    stride: u64,
+}
+
+impl LyapunovSeries {
+    /// Keep period `period`'s running values if it falls on the current stride.
+    pub fn push(&mut self, period: u64, l: [f64; 2]) {
+        if self.stride == 0 {
+            self.stride = 1;
+        }
+        if !period.is_multiple_of(self.stride) || !l[0].is_finite() || !l[1].is_finite() {
+            return;
+        }
+        let x = period as f64;
+        self.lambda1.push((x, l[0]));
+        self.lambda2.push((x, l[1]));
+        self.sum.push((x, l[0] + l[1]));
+        if self.lambda1.len() >= LYAPUNOV_POINTS {
+            self.stride *= 2;
+            let s = self.stride as f64;
+            for v in [&mut self.lambda1, &mut self.lambda2, &mut self.sum] {
+                v.retain(|(x, _)| x % s == 0.0);
+            }
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.lambda1.clear();
+        self.lambda2.clear();
+        self.sum.clear();
+        self.stride = 1;
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.lambda1.is_empty()
+    }
+}
+
+/// The spectrum prepared for plotting: (log2(ω/η), dB), peak-binned.
+#[derive(Debug, Clone, Default)]
+pub struct SpectrumPlot {
+    pub points: Vec<(f64, f64)>,
+    /// dB range shown: [peak − 80, peak + 5] rounded to 10 dB.
+    pub db_range: [f64; 2],
+    /// Frequency/η of the strongest line.
+    pub peak: Option<f64>,
+    pub observable: &'static str,
+}
+
+/// log2(ω/η) range of the spectrum pane: 1/16 … 4.
+pub const SPECTRUM_LOG2_RANGE: [f64; 2] = [-4.0, 2.0];
+const SPECTRUM_BINS: usize = 480;
+
+impl SpectrumPlot {
+    fn from_snapshot(s: &SpectrumSnapshot) -> Self {
+        let [lo, hi] = SPECTRUM_LOG2_RANGE;
+        let width = (hi - lo) / SPECTRUM_BINS as f64;
+        let mut bins = vec![f64::NEG_INFINITY; SPECTRUM_BINS];
+        for (f, p) in s
+            .spectrum
+            .freq_over_eta
+            .iter()
+            .zip(&s.spectrum.power_db)
+            .skip(1)
+        {
+            if !(f.is_finite() && p.is_finite()) || *f <= 0.0 {
+                continue;
+            }
+            let x = f.log2();
+            if x < lo || x >= hi {
+                continue;
+            }
+            let i = ((x - lo) / width) as usize;
+            bins[i.min(SPECTRUM_BINS - 1)] = bins[i.min(SPECTRUM_BINS - 1)].max(*p);
+        }
+        let points: Vec<(f64, f64)> = bins
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.is_finite())
+            .map(|(i, p)| (lo + (i as f64 + 0.5) * width, *p))
+            .collect();
+        let max = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        let top = if max.is_finite() {
+            (max / 10.0).ceil() * 10.0 + 5.0
+        } else {
+            0.0
+        };
+        SpectrumPlot {
+            points,
+            db_range: [top - 85.0, top],
+            peak: s.spectrum.peak(),
+            observable: match s.observable {
+                crate::cli::spectrum::Observable::V => "v",
+                _ => "β",
+            },
+        }
+    }
+}
+
+/// How the App was started.
+#[derive(Debug, Clone)]
+pub struct AppOptions {
+    /// Non-braille markers and ASCII-only glyphs.
+    pub ascii: bool,
+    /// Where `s` writes presets.
+    pub save_dir: PathBuf,
+}
+
+impl Default for AppOptions {
+    fn default() -> Self {
+        AppOptions {
+            ascii: false,
+            save_dir: PathBuf::from("."),
+        }
+    }
+}
+
+/// Everything the dashboard shows and how keys change it.
+#[derive(Debug)]
+pub struct App {
+    /// The preset loaded (its initial condition and run settings; its parameters as loaded).
+    pub preset: Preset,
+    /// The parameters being integrated.
+    pub params: Params,
+    /// Names (or paths) `n`/`N`/`p` cycle through.
+    pub presets: Vec<String>,
+    pub preset_index: usize,
+    /// Index into [`PARAM_ORDER`].
+    pub selected: usize,
+    /// Index into [`STEP_LADDER`] for each entry of [`PARAM_ORDER`].
+    pub steps: [usize; 12],
+    pub mode: Mode,
+    pub message: Option<Message>,
+    pub paused: bool,
+    pub speed: Speed,
+    pub show_history: bool,
+    pub quit: bool,
+    pub options: AppOptions,
+    pub run_state: RunState,
+    // data from the worker
+    pub run: u64,
+    pub epoch: u64,
+    /// (β wrapped, v) of the recent trajectory, oldest first.
+    pub phase: Ring<(f64, f64)>,
+    /// τ of each phase sample (to break the line where samples are missing).
+    pub phase_tau: Ring<f64>,
+    /// Time between two trajectory samples.
+    pub sample_dt: f64,
+    /// (τ, β wrapped) of the most recent samples.
+    pub history: Ring<(f64, f64)>,
+    /// (β wrapped, v) section points of this epoch.
+    pub section: Ring<(f64, f64)>,
+    /// The newest section points, β unwrapped, for the classifier.
+    section_recent: Vec<[f64; 2]>,
+    pub lyapunov: LyapunovSeries,
+    pub estimate: Option<LyapunovEstimate>,
+    pub spectrum: Option<SpectrumPlot>,
+    pub attractor: Option<Attractor>,
+    pub tau: f64,
+    pub state: [f64; 2],
+    pub periods_total: u64,
+    pub steps_total: u64,
+    pub settling: usize,
+    /// Measured by the event loop; None in tests (rendered as "–").
+    pub rates: Option<Rates>,
+    pub fps: Option<f64>,
+    outbox: Vec<Command>,
+    dirty: bool,
+}
+
+/// Integrator throughput measured by the event loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    pub periods_per_second: f64,
+    pub steps_per_second: f64,
+}
+
+/// Keep 10 significant decimals: 2.1 + 0.01 shows and saves as 2.11, not 2.1100000000000003.
+fn tidy(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let digits = 10 - x.abs().log10().floor() as i32;
+    if !(0..=300).contains(&digits) {
+        return x;
+    }
+    format!("{x:.*}", digits as usize).parse().unwrap_or(x)
+}
+
+/// Trim a float for display: up to 6 decimals, no trailing zeros.
+pub fn fmt_value(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-4) {
+        return format!("{x:.3e}");
+    }
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+impl App {
+    /// A dashboard on `preset` (already loaded and overridden).
+    pub fn new(preset: Preset, options: AppOptions) -> Self {
+        let mut presets: Vec<String> = bundled_names().iter().map(|s| s.to_string()).collect();
+        let preset_index = match presets.iter().position(|n| *n == preset.name) {
+            Some(i) => i,
+            None => {
+                presets.insert(0, preset.name.clone());
+                0
+            }
+        };
+        App {
+            params: preset.params,
+            preset,
+            presets,
+            preset_index,
+            selected: 0,
+            steps: [DEFAULT_STEP; 12],
+            mode: Mode::Dashboard,
+            message: None,
+            paused: false,
+            speed: DEFAULT_SPEED,
+            show_history: false,
+            quit: false,
+            options,
+            run_state: RunState::Running,
+            run: 0,
+            epoch: 0,
+            phase: Ring::new(PHASE_CAPACITY),
+            phase_tau: Ring::new(PHASE_CAPACITY),
+            sample_dt: 0.0,
+            history: Ring::new(HISTORY_CAPACITY),
+            section: Ring::new(SECTION_CAPACITY),
+            section_recent: Vec::new(),
+            lyapunov: LyapunovSeries::default(),
+            estimate: None,
+            spectrum: None,
+            attractor: None,
+            tau: 0.0,
+            state: [f64::NAN; 2],
+            periods_total: 0,
+            steps_total: 0,
+            settling: 0,
+            rates: None,
+            fps: None,
+            outbox: Vec::new(),
+            dirty: true,
+        }
+    }
+
+    /// The commands produced by key handling since the last call, in order.
+    pub fn take_commands(&mut self) -> Vec<Command> {
+        std::mem::take(&mut self.outbox)
+    }
+
+    /// Something changed since the last [`App::mark_drawn`].
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
+    pub fn mark_drawn(&mut self) {
+        self.dirty = false;
+    }
+
+    /// Force a redraw (resize, a new measurement).
+    pub fn mark_dirty(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Name of the selected parameter.
+    pub fn selected_name(&self) -> &'static str {
+        PARAM_ORDER[self.selected]
+    }
+
+    /// Step of the selected parameter.
+    pub fn selected_step(&self) -> f64 {
+        STEP_LADDER[self.steps[self.selected]]
+    }
+
+    fn info(&mut self, text: impl Into<String>) {
+        self.message = Some(Message {
+            text: text.into(),
+            error: false,
+        });
+    }
+
+    fn error(&mut self, text: impl Into<String>) {
+        self.message = Some(Message {
+            text: text.into(),
+            error: true,
+        });
+    }
+
+    /// Handle one key event (releases and repeats of non-press kinds are ignored).
+    pub fn handle_key(&mut self, ev: KeyEvent) {
+        if ev.kind == KeyEventKind::Release {
+            return;
+        }
+        self.dirty = true;
+        let context = self.mode.context();
+        match action_for(context, &ev) {
+            Some(a) => self.handle_action(a),
+            None => {
+                if let (Mode::Input { buffer }, KeyCode::Char(c)) = (&mut self.mode, ev.code) {
+                    if c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E') {
+                        buffer.push(c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Carry out an action in the current mode.
+    pub fn handle_action(&mut self, action: Action) {
+        self.dirty = true;
+        match (&mut self.mode, action) {
+            (_, Action::Quit) => self.quit = true,
+            (Mode::Input { buffer }, Action::DeleteChar) => {
+                buffer.pop();
+            }
+            (Mode::Input { buffer }, Action::Confirm) => {
+                let text = buffer.clone();
+                self.commit_typed(&text);
+            }
+            (Mode::Help { scroll }, Action::Up) => *scroll = scroll.saturating_sub(1),
+            (Mode::Help { scroll }, Action::Down) => *scroll += 1,
+            (Mode::Picker { index }, Action::Up) => {
+                *index = (*index + self.presets.len() - 1) % self.presets.len()
+            }
+            (Mode::Picker { index }, Action::Down) => *index = (*index + 1) % self.presets.len(),
+            (Mode::Picker { index }, Action::Confirm) => {
+                let i = *index;
+                self.mode = Mode::Dashboard;
+                self.load_preset(i);
+            }
+            (Mode::Dashboard, Action::Cancel) => self.message = None,
+            (_, Action::Cancel) => {
+                if matches!(self.mode, Mode::Input { .. }) {
+                    self.info("typing cancelled; nothing changed");
+                }
+                self.mode = Mode::Dashboard;
+            }
+            (Mode::Dashboard, a) => self.dashboard_action(a),
+            _ => {}
+        }
+    }
+
+    fn dashboard_action(&mut self, action: Action) {
+        let n = PARAM_ORDER.len();
+        match action {
+            Action::SelectPrev => self.selected = (self.selected + n - 1) % n,
+            Action::SelectNext => self.selected = (self.selected + 1) % n,
+            Action::Decrease => self.nudge(-1.0),
+            Action::Increase => self.nudge(1.0),
+            Action::DecreaseBig => self.nudge(-10.0),
+            Action::IncreaseBig => self.nudge(10.0),
+            Action::StepSmaller => {
+                let s = &mut self.steps[self.selected];
+                *s = s.saturating_sub(1);
+                let msg = format!(
+                    "{} step {}",
+                    self.selected_name(),
+                    fmt_value(self.selected_step())
+                );
+                self.info(msg);
+            }
+            Action::StepLarger => {
+                let s = &mut self.steps[self.selected];
+                *s = (*s + 1).min(STEP_LADDER.len() - 1);
+                let msg = format!(
+                    "{} step {}",
+                    self.selected_name(),
+                    fmt_value(self.selected_step())
+                );
+                self.info(msg);
+            }
+            Action::EditValue => {
+                self.mode = Mode::Input {
+                    buffer: String::new(),
+                }
+            }
+            Action::TogglePause => {
+                self.paused = !self.paused;
+                self.outbox.push(Command::SetPaused(self.paused));
+                if !matches!(
+                    self.run_state,
+                    RunState::Diverged(_) | RunState::Panicked(_)
+                ) {
+                    self.run_state = if self.paused {
+                        RunState::Paused
+                    } else {
+                        RunState::Running
+                    };
+                }
+            }
+            Action::Reset => {
+                self.outbox.push(Command::Reset);
+                let [b, v] = self.preset.x0;
+                let msg = format!(
+                    "reset to the initial condition of {} (β0 = {}, v0 = {})",
+                    self.preset.name,
+                    fmt_value(b),
+                    fmt_value(v)
+                );
+                self.info(msg);
+            }
+            Action::Clear => {
+                self.outbox.push(Command::Clear);
+                self.info("cleared the Poincaré points and the Lyapunov estimates");
+            }
+            Action::NextPreset => {
+                let i = (self.preset_index + 1) % self.presets.len();
+                self.load_preset(i);
+            }
+            Action::PrevPreset => {
+                let i = (self.preset_index + self.presets.len() - 1) % self.presets.len();
+                self.load_preset(i);
+            }
+            Action::PresetPicker => {
+                self.mode = Mode::Picker {
+                    index: self.preset_index,
+                }
+            }
+            Action::ControlScheme(_) | Action::CycleControl => self.select_control(action),
+            Action::Save => self.save(),
+            Action::Faster => self.set_speed(self.speed.faster()),
+            Action::Slower => self.set_speed(self.speed.slower()),
+            Action::Help => self.mode = Mode::Help { scroll: 0 },
+            Action::ToggleHistory => self.show_history = !self.show_history,
+            _ => {}
+        }
+    }
+
+    /// The control-scheme keys. The chaos-control schemes live on another branch; until they
+    /// are merged this build says so (the lead wires `ControlScheme(k)` to the scheme here).
+    fn select_control(&mut self, _action: Action) {
+        self.error("control schemes: not available in this build");
+    }
+
+    fn set_speed(&mut self, speed: Speed) {
+        self.speed = speed;
+        self.outbox.push(Command::SetSpeed(speed));
+        let label = match speed {
+            Speed::Unlimited => "as fast as possible".to_string(),
+            Speed::PeriodsPerSecond(p) => format!("{p} periods per second"),
+        };
+        self.info(format!("speed: {label}"));
+    }
+
+    /// Change the selected parameter by `steps` steps.
+    fn nudge(&mut self, steps: f64) {
+        let name = self.selected_name();
+        let old = self.params.get(name).unwrap_or(f64::NAN);
+        self.set_param(name, tidy(old + steps * self.selected_step()));
+    }
+
+    /// Validate and apply `name = value`; an invalid value changes nothing and says why.
+    pub fn set_param(&mut self, name: &str, value: f64) {
+        let mut candidate = self.params;
+        match candidate.get_mut(name) {
+            Some(slot) => *slot = value,
+            None => return self.error(format!("unknown parameter '{name}'")),
+        }
+        if let Err(e) = candidate.validate() {
+            return self.error(format!("{e}; nothing changed"));
+        }
+        self.params = candidate;
+        self.outbox.push(Command::SetParams(candidate));
+        self.info(format!(
+            "{name} = {} · the section and the exponents restart after {} periods",
+            fmt_value(value),
+            crate::tui::worker::SETTLE_PERIODS
+        ));
+    }
+
+    fn commit_typed(&mut self, text: &str) {
+        let name = self.selected_name();
+        match text.trim().parse::<f64>() {
+            Ok(v) => {
+                let before = self.params;
+                self.set_param(name, v);
+                if self.params != before || before.get(name) == Some(v) {
+                    self.mode = Mode::Dashboard;
+                }
+            }
+            Err(_) => self.error(format!(
+                "'{}' is not a number; type a value for {name} (e.g. 2.05) or Esc",
+                text.trim()
+            )),
+        }
+    }
+
+    /// Load entry `i` of the preset list.
+    fn load_preset(&mut self, i: usize) {
+        let name = self.presets[i].clone();
+        match Preset::load(&name) {
+            Ok(p) => {
+                self.preset_index = i;
+                self.params = p.params;
+                self.info(format!("loaded preset {}: {}", p.name, p.description));
+                self.preset = p.clone();
+                self.outbox.push(Command::LoadPreset(Box::new(p)));
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// The preset that `s` writes: the current parameters with the loaded preset's initial
+    /// condition and run settings.
+    pub fn preset_to_save(&self) -> Preset {
+        let changed: Vec<String> = PARAM_ORDER
+            .iter()
+            .filter_map(|n| {
+                let (a, b) = (self.preset.params.get(n)?, self.params.get(n)?);
+                (a != b).then(|| format!("{n} {} -> {}", fmt_value(a), fmt_value(b)))
+            })
+            .collect();
+        let mut p = self.preset.clone();
+        p.params = self.params;
+        p.description = if changed.is_empty() {
+            format!(
+                "{} (saved from the pendulab dashboard)",
+                self.preset.description
+            )
+        } else {
+            format!(
+                "{} (saved from the pendulab dashboard; changed: {})",
+                self.preset.description,
+                changed.join(", ")
+            )
+        };
+        p
+    }
+
+    fn save(&mut self) {
+        let p = self.preset_to_save();
+        match save_new_file(&self.options.save_dir, &p.name, &p.to_toml()) {
+            Ok(path) => self.info(format!(
+                "saved the current parameters to {} (load with --preset {})",
+                path.display(),
+                path.display()
+            )),
+            Err(e) => self.error(format!("could not save the preset: {e}")),
+        }
+    }
+
+    /// The worker thread died with this panic message.
+    pub fn worker_panicked(&mut self, message: String) {
+        self.error(format!("the integrator thread panicked: {message}"));
+        self.run_state = RunState::Panicked(message);
+        self.dirty = true;
+    }
+
+    /// Record throughput and frame rate measured by the event loop.
+    pub fn set_measurements(&mut self, rates: Option<Rates>, fps: Option<f64>) {
+        self.rates = rates;
+        self.fps = fps;
+        self.dirty = true;
+    }
+
+    /// Take in one snapshot from the worker.
+    pub fn apply(&mut self, s: Snapshot) {
+        self.dirty = true;
+        if s.run != self.run {
+            self.run = s.run;
+            self.phase.clear();
+            self.phase_tau.clear();
+            self.history.clear();
+            self.spectrum = None;
+        }
+        if s.epoch != self.epoch {
+            self.epoch = s.epoch;
+            self.section.clear();
+            self.section_recent.clear();
+            self.lyapunov.clear();
+            self.estimate = None;
+            self.attractor = None;
+            self.spectrum = None;
+        }
+        for [tau, beta, v] in s.samples {
+            if tau.is_finite() && beta.is_finite() && v.is_finite() {
+                let b = wrap_angle(beta);
+                self.phase.push((b, v));
+                self.phase_tau.push(tau);
+                self.history.push((tau, b));
+            }
+        }
+        for [beta, v] in s.section {
+            if beta.is_finite() && v.is_finite() {
+                self.section.push((wrap_angle(beta), v));
+                self.section_recent.push([beta, v]);
+            }
+        }
+        if self.section_recent.len() > 2 * CLASSIFY_WINDOW {
+            self.section_recent
+                .drain(..self.section_recent.len() - CLASSIFY_WINDOW);
+        }
+        for (k, l) in s.lyapunov {
+            self.lyapunov.push(k, l);
+        }
+        if let Some(e) = s.estimate {
+            self.estimate = Some(e);
+        }
+        if let Some(sp) = &s.spectrum {
+            self.spectrum = Some(SpectrumPlot::from_snapshot(sp));
+        }
+        if let Some(r) = s.rejected {
+            self.error(r);
+        }
+        self.sample_dt = s.sample_dt;
+        self.tau = s.tau;
+        self.state = s.state;
+        self.periods_total = s.periods_total;
+        self.steps_total = s.steps_total;
+        self.settling = s.settling;
+        match (s.divergence, &self.run_state) {
+            (_, RunState::Panicked(_)) => {}
+            (Some(e), RunState::Diverged(old)) if *old == e => {}
+            (Some(e), _) => {
+                self.error(format!("{e}"));
+                self.run_state = RunState::Diverged(e);
+            }
+            (None, _) => {
+                self.run_state = if s.paused {
+                    RunState::Paused
+                } else {
+                    RunState::Running
+                }
+            }
+        }
+        self.update_attractor();
+    }
+
+    fn update_attractor(&mut self) {
+        self.attractor = match &self.estimate {
+            Some(e) if e.periods >= CLASSIFY_AFTER && self.settling == 0 => Some(classify(
+                &self.section_recent,
+                e.exponents[0],
+                e.error[0],
+                PERIOD_TOL,
+            )),
+            _ => None,
+        };
+    }
+}
+
+/// Create `<dir>/<name>-saved.toml` (or `-saved-2`, `-saved-3`, …), never overwriting a file.
+pub fn save_new_file(dir: &Path, name: &str, text: &str) -> std::io::Result<PathBuf> {
+    use std::io::Write;
+    let stem: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    for k in 1..1000 {
+        let file = if k == 1 {
+            format!("{stem}-saved.toml")
+        } else {
+            format!("{stem}-saved-{k}.toml")
+        };
+        let path = dir.join(file);
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(mut f) => {
+                f.write_all(text.as_bytes())?;
+                return Ok(path);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(std::io::Error::other(format!(
+        "{stem}-saved-1..999.toml all exist in {}",
+        dir.display()
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tidy_removes_float_noise() {
+        assert_eq!(tidy(2.1 + 0.01), 2.11);
+        assert_eq!(tidy(0.1 + 0.2), 0.3);
+        assert_eq!(tidy(-1e-7 + 1e-7), 0.0);
+        assert_eq!(fmt_value(2.0200000000000005), "2.02");
+        assert_eq!(fmt_value(-0.0), "0");
+    }
+
+    #[test]
+    fn lyapunov_series_stays_bounded() {
+        let mut s = LyapunovSeries::default();
+        for k in 1..=100_000u64 {
+            s.push(k, [0.1, -0.3]);
+        }
+        assert!(s.lambda1.len() < LYAPUNOV_POINTS);
+        assert!(s.lambda1.len() > LYAPUNOV_POINTS / 4);
+        assert!(s.lambda1.windows(2).all(|w| w[0].0 < w[1].0));
+    }
+}

@@ -1,0 +1,97 @@
+//! Axes for the plot panes, drawn around a `Canvas` (rather than `Chart`, which makes a canvas
+//! layer per dataset): labels on the left and at the bottom, evenly spaced, and the graph area
+//! they leave, plus the polyline shape the panes share.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
+use ratatui::widgets::canvas::{Line as CanvasLine, Painter, Shape};
+
+/// Draw the axis lines and `x_labels` (left to right) / `y_labels` (bottom to top) inside
+/// `inner`; returns the graph area. Too small for axes: the whole `inner`.
+pub fn axes(inner: Rect, buf: &mut Buffer, x_labels: &[String], y_labels: &[String]) -> Rect {
+    let yw = y_labels
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u16;
+    let yw = yw.min(inner.width / 3);
+    if inner.height < 4 || inner.width < yw + 6 {
+        return inner;
+    }
+    let style = Style::default().fg(Color::DarkGray);
+    let axis_col = inner.x + yw;
+    let axis_row = inner.bottom() - 2;
+    let label_row = inner.bottom() - 1;
+    let graph = Rect {
+        x: axis_col + 1,
+        y: inner.y,
+        width: inner.right() - axis_col - 1,
+        height: axis_row - inner.y,
+    };
+    for y in inner.y..axis_row {
+        buf[(axis_col, y)].set_char('│').set_style(style);
+    }
+    for x in graph.x..graph.right() {
+        buf[(x, axis_row)].set_char('─').set_style(style);
+    }
+    buf[(axis_col, axis_row)].set_char('└').set_style(style);
+    let n = y_labels.len();
+    for (i, label) in y_labels.iter().enumerate() {
+        let dy = if n > 1 {
+            (i as u32 * (graph.height as u32 - 1) / (n as u32 - 1)) as u16
+        } else {
+            0
+        };
+        let row = graph.bottom() - 1 - dy;
+        let w = (label.chars().count() as u16).min(yw);
+        buf.set_stringn(axis_col - w, row, label, w as usize, style);
+    }
+    let n = x_labels.len();
+    let mut next_free = inner.x;
+    for (i, label) in x_labels.iter().enumerate() {
+        let w = label.chars().count() as u16;
+        let pos = if n > 1 {
+            graph.x + (i as u32 * (graph.width as u32 - 1) / (n as u32 - 1)) as u16
+        } else {
+            graph.x
+        };
+        let start = pos
+            .saturating_sub(w / 2)
+            .max(inner.x)
+            .min(inner.right().saturating_sub(w));
+        if start < next_free || w > inner.width {
+            continue; // would overlap the previous label
+        }
+        buf.set_stringn(start, label_row, label, w as usize, style);
+        next_free = start + w + 1;
+    }
+    graph
+}
+
+/// A polyline through the points of up to two slices (a ring buffer's halves), in order.
+pub struct Path<'a> {
+    pub parts: [&'a [(f64, f64)]; 2],
+    pub color: Color,
+}
+
+impl Shape for Path<'_> {
+    fn draw(&self, painter: &mut Painter) {
+        let mut prev: Option<(f64, f64)> = None;
+        for &(x, y) in self.parts[0].iter().chain(self.parts[1]) {
+            if !(x.is_finite() && y.is_finite()) {
+                prev = None;
+                continue;
+            }
+            match prev {
+                Some((px, py)) => CanvasLine::new(px, py, x, y, self.color).draw(painter),
+                None => {
+                    if let Some((gx, gy)) = painter.get_point(x, y) {
+                        painter.paint(gx, gy, self.color);
+                    }
+                }
+            }
+            prev = Some((x, y));
+        }
+    }
+}

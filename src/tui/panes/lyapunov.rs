@@ -1,0 +1,90 @@
+//! Running Lyapunov exponents (Benettin, MODEL.md §4) against the periods averaged: λ1, λ2,
+//! their sum and the line −c the sum must follow (the flow's divergence is −c everywhere).
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::Color;
+
+use super::axes::Path;
+use super::{axis_label, plot};
+use crate::tui::app::{App, RunState};
+
+/// y range covering the latter four fifths of the curves, 0 and −c, with a margin.
+fn y_range(app: &App, c: f64) -> [f64; 2] {
+    let s = &app.lyapunov;
+    let from = s.lambda1.len() / 5;
+    let mut lo: f64 = -c;
+    let mut hi: f64 = 0.0;
+    for (_, y) in s.lambda1[from..].iter().chain(&s.lambda2[from..]) {
+        lo = lo.min(*y);
+        hi = hi.max(*y);
+    }
+    let pad = 0.15 * (hi - lo).max(0.05);
+    [lo - pad, hi + pad]
+}
+
+/// "+0.2170±0.0040" with `d` decimals.
+pub fn pm(value: f64, error: f64, d: usize) -> String {
+    if error.is_finite() {
+        format!("{value:+.d$}±{error:.d$}")
+    } else {
+        format!("{value:+.d$}")
+    }
+}
+
+pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
+    let c = app.params.c;
+    let s = &app.lyapunov;
+    let titles = match &app.estimate {
+        Some(e) => {
+            let (l, er) = (e.exponents, e.error);
+            vec![
+                format!(
+                    "λ1 {}  λ2 {}  Σ {:+.4} (−c = {:+.3})",
+                    pm(l[0], er[0], 4),
+                    pm(l[1], er[1], 4),
+                    l[0] + l[1],
+                    -c
+                ),
+                format!("λ1 {}  λ2 {}", pm(l[0], er[0], 4), pm(l[1], er[1], 4)),
+                format!("λ1 {} λ2 {}", pm(l[0], er[0], 3), pm(l[1], er[1], 3)),
+                format!("λ1 {}", pm(l[0], er[0], 3)),
+            ]
+        }
+        None if app.settling > 0 && matches!(app.run_state, RunState::Running) => vec![
+            format!("Lyapunov exponents · settling, {} periods", app.settling),
+            format!("λ · settling {}", app.settling),
+        ],
+        None => vec!["Lyapunov exponents · waiting".into(), "λ".into()],
+    };
+    let x_max = s.lambda1.last().map_or(1.0, |p| p.0.max(1.0));
+    let minus_c = [(0.0, -c), (x_max, -c)];
+    let zero = [(0.0, 0.0), (x_max, 0.0)];
+    let [lo, hi] = y_range(app, c);
+    let round = |x: f64| axis_label((x * 100.0).round() / 100.0);
+    plot(
+        app,
+        area,
+        buf,
+        &titles,
+        [0.0, x_max],
+        [lo, hi],
+        &["0".into(), format!("{} periods", x_max as u64)],
+        &[round(lo), round(hi)],
+        |ctx| {
+            for (data, color) in [
+                (&zero[..], Color::DarkGray),
+                (&minus_c[..], Color::Magenta),
+                (&s.sum[..], Color::Gray),
+                (&s.lambda2[..], Color::LightBlue),
+                (&s.lambda1[..], Color::LightRed),
+            ] {
+                ctx.draw(&Path {
+                    parts: [data, &[]],
+                    color,
+                });
+                ctx.layer();
+            }
+        },
+    );
+}
