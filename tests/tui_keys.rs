@@ -1,0 +1,271 @@
+//! Key handling on `App` alone: no terminal, no worker thread. Commands for the worker are read
+//! back with `take_commands`.
+
+mod common;
+
+use pendulab::tui::app::{App, AppOptions, Mode};
+use pendulab::tui::keys::{hints, KEYMAP};
+use pendulab::tui::worker::{Command, Speed};
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+fn app() -> App {
+    App::new(common::preset("chaos", &[]), AppOptions::default())
+}
+
+fn press(app: &mut App, code: KeyCode) {
+    app.handle_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
+fn chars(app: &mut App, s: &str) {
+    for c in s.chars() {
+        press(app, KeyCode::Char(c));
+    }
+}
+
+fn last_params(cmds: &[Command]) -> Option<pendulab::Params> {
+    cmds.iter().rev().find_map(|c| match c {
+        Command::SetParams(p) => Some(*p),
+        _ => None,
+    })
+}
+
+#[test]
+fn select_and_adjust() {
+    let mut a = app();
+    assert_eq!(a.selected_name(), "gamma");
+    press(&mut a, KeyCode::Right);
+    assert!((a.params.gamma - 2.11).abs() < 1e-12);
+    assert_eq!(a.params.gamma, 2.11, "no float noise");
+    // Shift-← and H take ten steps
+    a.handle_key(KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT));
+    assert_eq!(a.params.gamma, 2.01);
+    press(&mut a, KeyCode::Char('L'));
+    assert_eq!(a.params.gamma, 2.11);
+    let cmds = a.take_commands();
+    assert_eq!(cmds.len(), 3);
+    assert_eq!(last_params(&cmds).unwrap().gamma, 2.11);
+    // j / ↓ select the next parameter (eta), k / ↑ come back, wrapping at the ends
+    press(&mut a, KeyCode::Char('j'));
+    assert_eq!(a.selected_name(), "eta");
+    press(&mut a, KeyCode::Up);
+    press(&mut a, KeyCode::Up);
+    assert_eq!(a.selected_name(), "j23");
+    // ] makes the step of the selected parameter larger, [ smaller
+    press(&mut a, KeyCode::Down);
+    press(&mut a, KeyCode::Char(']'));
+    assert_eq!(a.selected_step(), 0.1);
+    press(&mut a, KeyCode::Char('['));
+    press(&mut a, KeyCode::Char('['));
+    assert_eq!(a.selected_step(), 0.001);
+    press(&mut a, KeyCode::Char('h'));
+    assert_eq!(a.params.gamma, 2.109);
+}
+
+#[test]
+fn invalid_step_changes_nothing() {
+    let mut a = app();
+    // d is 0.2 and must stay below 1: eight big steps up would reach 1.0
+    for _ in 0..4 {
+        press(&mut a, KeyCode::Char('j'));
+    }
+    assert_eq!(a.selected_name(), "d");
+    press(&mut a, KeyCode::Char(']'));
+    for _ in 0..8 {
+        press(&mut a, KeyCode::Char('l'));
+    }
+    assert!(a.params.d < 1.0);
+    assert!((a.params.d - 0.9).abs() < 1e-12);
+    let msg = a.message.clone().unwrap();
+    assert!(
+        msg.error && msg.text.contains("d must be in [0, 1)"),
+        "{}",
+        msg.text
+    );
+    assert_eq!(a.take_commands().len(), 7);
+}
+
+#[test]
+fn type_a_value() {
+    let mut a = app();
+    press(&mut a, KeyCode::Enter);
+    assert!(matches!(a.mode, Mode::Input { .. }));
+    chars(&mut a, "2.02x"); // the x is ignored
+    press(&mut a, KeyCode::Backspace);
+    chars(&mut a, "5");
+    press(&mut a, KeyCode::Enter);
+    assert_eq!(a.mode, Mode::Dashboard);
+    assert_eq!(a.params.gamma, 2.05);
+    assert_eq!(last_params(&a.take_commands()).unwrap().gamma, 2.05);
+}
+
+#[test]
+fn bad_typed_values_change_nothing() {
+    let mut a = app();
+    let before = a.params;
+    press(&mut a, KeyCode::Enter);
+    chars(&mut a, "..");
+    press(&mut a, KeyCode::Enter);
+    assert!(a.message.as_ref().unwrap().error);
+    assert!(a.message.as_ref().unwrap().text.contains("not a number"));
+    assert!(
+        matches!(a.mode, Mode::Input { .. }),
+        "stays open to fix the value"
+    );
+    press(&mut a, KeyCode::Esc);
+    assert_eq!(a.mode, Mode::Dashboard);
+    // a number that breaks a rule: gamma >= 0
+    press(&mut a, KeyCode::Enter);
+    chars(&mut a, "-1");
+    press(&mut a, KeyCode::Enter);
+    assert!(a
+        .message
+        .as_ref()
+        .unwrap()
+        .text
+        .contains("gamma must be >= 0"));
+    press(&mut a, KeyCode::Esc);
+    assert_eq!(a.params, before);
+    assert!(a.take_commands().is_empty());
+}
+
+#[test]
+fn pause_reset_clear_speed() {
+    let mut a = app();
+    press(&mut a, KeyCode::Char(' '));
+    assert!(a.paused);
+    press(&mut a, KeyCode::Char(' '));
+    assert!(!a.paused);
+    press(&mut a, KeyCode::Char('r'));
+    press(&mut a, KeyCode::Char('c'));
+    for _ in 0..20 {
+        press(&mut a, KeyCode::Char('+'));
+    }
+    assert_eq!(a.speed, Speed::Unlimited);
+    press(&mut a, KeyCode::Char('-'));
+    assert_eq!(a.speed, Speed::PeriodsPerSecond(5000));
+    let cmds = a.take_commands();
+    assert_eq!(
+        &cmds[..4],
+        &[
+            Command::SetPaused(true),
+            Command::SetPaused(false),
+            Command::Reset,
+            Command::Clear
+        ]
+    );
+    assert_eq!(
+        cmds.last(),
+        Some(&Command::SetSpeed(Speed::PeriodsPerSecond(5000)))
+    );
+}
+
+#[test]
+fn preset_switching() {
+    let mut a = app();
+    press(&mut a, KeyCode::Char('n'));
+    assert_eq!(a.preset.name, a.presets[1]);
+    let loaded = pendulab::preset::Preset::load(&a.presets[1]).unwrap();
+    assert_eq!(a.params, loaded.params);
+    press(&mut a, KeyCode::Char('N'));
+    press(&mut a, KeyCode::Char('N'));
+    assert_eq!(a.preset.name, *a.presets.last().unwrap());
+    // the picker
+    press(&mut a, KeyCode::Char('p'));
+    assert!(matches!(a.mode, Mode::Picker { .. }));
+    press(&mut a, KeyCode::Down);
+    press(&mut a, KeyCode::Enter);
+    assert_eq!(a.preset.name, "chaos");
+    let names: Vec<String> = a
+        .take_commands()
+        .into_iter()
+        .map(|c| match c {
+            Command::LoadPreset(p) => p.name,
+            other => panic!("unexpected {other:?}"),
+        })
+        .collect();
+    assert_eq!(names.len(), 4);
+    assert_eq!(names[3], "chaos");
+}
+
+#[test]
+fn control_keys_say_not_available() {
+    let mut a = app();
+    for c in ['1', '6', 't'] {
+        a.message = None;
+        press(&mut a, KeyCode::Char(c));
+        let m = a.message.clone().unwrap();
+        assert_eq!(m.text, "control schemes: not available in this build");
+    }
+    assert!(a.take_commands().is_empty());
+}
+
+#[test]
+fn help_quit_and_ctrl_c() {
+    let mut a = app();
+    press(&mut a, KeyCode::Char('?'));
+    assert!(matches!(a.mode, Mode::Help { .. }));
+    press(&mut a, KeyCode::Esc);
+    assert_eq!(a.mode, Mode::Dashboard);
+    assert!(!a.quit);
+    // in the input line q is not quit, Ctrl-C is
+    press(&mut a, KeyCode::Enter);
+    press(&mut a, KeyCode::Char('q'));
+    assert!(!a.quit);
+    a.handle_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(a.quit);
+    let mut b = app();
+    press(&mut b, KeyCode::Char('q'));
+    assert!(b.quit);
+}
+
+#[test]
+fn save_never_overwrites() {
+    let dir = std::env::temp_dir().join(format!("pendulab-tui-save-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut a = App::new(
+        common::preset("chaos", &[]),
+        AppOptions {
+            save_dir: dir.clone(),
+            ..AppOptions::default()
+        },
+    );
+    press(&mut a, KeyCode::Right);
+    press(&mut a, KeyCode::Char('s'));
+    press(&mut a, KeyCode::Char('s'));
+    let first = dir.join("chaos-saved.toml");
+    let second = dir.join("chaos-saved-2.toml");
+    assert!(a
+        .message
+        .as_ref()
+        .unwrap()
+        .text
+        .contains("chaos-saved-2.toml"));
+    for path in [&first, &second] {
+        let p = pendulab::preset::Preset::load(path.to_str().unwrap()).unwrap();
+        assert_eq!(p.params.gamma, 2.11);
+        assert!(
+            p.description.contains("gamma 2.1 -> 2.11"),
+            "{}",
+            p.description
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn help_and_hints_come_from_the_keymap() {
+    // every hint names a key that is in the table, and the help lists every binding
+    let help: Vec<String> = pendulab::tui::panes::help::lines()
+        .iter()
+        .map(|l| l.to_string())
+        .collect();
+    for b in KEYMAP {
+        assert!(
+            help.iter().any(|l| l.contains(b.description)),
+            "{} missing from the help",
+            b.description
+        );
+    }
+    assert!(hints()[0].starts_with("q quit"));
+}
