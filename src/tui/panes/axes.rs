@@ -5,7 +5,7 @@
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
-use ratatui::widgets::canvas::{Line as CanvasLine, Painter, Shape};
+use ratatui::widgets::canvas::{Painter, Shape};
 
 /// Draw the axis lines and `x_labels` (left to right) / `y_labels` (bottom to top) inside
 /// `inner`; returns the graph area. Too small for axes: the whole `inner`.
@@ -69,6 +69,18 @@ pub fn axes(inner: Rect, buf: &mut Buffer, x_labels: &[String], y_labels: &[Stri
     graph
 }
 
+/// Paint the dots from grid point `a` (already painted) to `b` by DDA. Consecutive samples are
+/// a few dots apart, so this is much cheaper than clipping a canvas `Line` per segment.
+pub fn grid_line(painter: &mut Painter, a: (usize, usize), b: (usize, usize), color: Color) {
+    let (dx, dy) = (b.0 as i64 - a.0 as i64, b.1 as i64 - a.1 as i64);
+    let n = dx.abs().max(dy.abs());
+    for i in 1..=n {
+        let x = a.0 as i64 + dx * i / n;
+        let y = a.1 as i64 + dy * i / n;
+        painter.paint(x as usize, y as usize, color);
+    }
+}
+
 /// A polyline through the points of up to two slices (a ring buffer's halves), in order.
 pub struct Path<'a> {
     pub parts: [&'a [(f64, f64)]; 2],
@@ -77,21 +89,20 @@ pub struct Path<'a> {
 
 impl Shape for Path<'_> {
     fn draw(&self, painter: &mut Painter) {
-        let mut prev: Option<(f64, f64)> = None;
+        let mut prev: Option<(usize, usize)> = None;
         for &(x, y) in self.parts[0].iter().chain(self.parts[1]) {
-            if !(x.is_finite() && y.is_finite()) {
-                prev = None;
-                continue;
+            // non-finite or out of range: get_point says None and the line breaks
+            let p = if x.is_finite() && y.is_finite() {
+                painter.get_point(x, y)
+            } else {
+                None
+            };
+            match (prev, p) {
+                (Some(a), Some(b)) => grid_line(painter, a, b, self.color),
+                (None, Some(b)) => painter.paint(b.0, b.1, self.color),
+                _ => {}
             }
-            match prev {
-                Some((px, py)) => CanvasLine::new(px, py, x, y, self.color).draw(painter),
-                None => {
-                    if let Some((gx, gy)) = painter.get_point(x, y) {
-                        painter.paint(gx, gy, self.color);
-                    }
-                }
-            }
-            prev = Some((x, y));
+            prev = p;
         }
     }
 }

@@ -7,9 +7,11 @@ use std::f64::consts::PI;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::Color;
-use ratatui::widgets::canvas::{Line as CanvasLine, Painter, Shape};
+use ratatui::widgets::Widget;
 
-use super::{axis_label, max_abs_y, nice_ceil, plot};
+use super::axes::axes;
+use super::dots::DotGrid;
+use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay};
 use crate::tui::app::App;
 
 /// Colours of the age bands, oldest first.
@@ -25,33 +27,28 @@ pub fn beta_labels(ascii: bool) -> Vec<String> {
     l.iter().map(|s| s.to_string()).collect()
 }
 
-/// A stretch of the trajectory: consecutive samples joined unless β wrapped or time jumped.
-struct Trajectory<'a> {
-    points: [&'a [(f64, f64)]; 2],
-    taus: [&'a [f64]; 2],
-    /// Largest time step still drawn as a line.
-    max_dt: f64,
-    color: Color,
-}
-
-impl Shape for Trajectory<'_> {
-    fn draw(&self, painter: &mut Painter) {
-        let pts = self.points[0].iter().chain(self.points[1]);
-        let taus = self.taus[0].iter().chain(self.taus[1]);
-        let mut prev: Option<(f64, f64, f64)> = None;
-        for (&(b, v), &t) in pts.zip(taus) {
-            match prev {
-                Some((pb, pv, pt)) if (b - pb).abs() < PI && t - pt <= self.max_dt => {
-                    CanvasLine::new(pb, pv, b, v, self.color).draw(painter)
-                }
-                _ => {
-                    if let Some((x, y)) = painter.get_point(b, v) {
-                        painter.paint(x, y, self.color);
-                    }
-                }
-            }
-            prev = Some((b, v, t));
+/// Draw the trajectory samples: consecutive ones joined unless β wrapped or time jumped by more
+/// than `max_dt`; band k of four (by age) in colour k.
+fn draw_trajectory(app: &App, grid: &mut DotGrid, max_dt: f64) {
+    let n = app.phase.len();
+    let pts = app.phase.iter();
+    let taus = app.phase_tau.iter();
+    let mut prev: Option<(f64, f64, (usize, usize))> = None;
+    let (mut band, mut next_band) = (0u8, n / 4);
+    for (i, (&(b, v), &t)) in pts.zip(taus).enumerate() {
+        if i >= next_band && band < 3 {
+            band += 1;
+            next_band = n * (band as usize + 1) / 4;
         }
+        let Some(g) = grid.dot(b, v) else {
+            prev = None;
+            continue;
+        };
+        match prev {
+            Some((pb, pt, pg)) if (b - pb).abs() < PI && t - pt <= max_dt => grid.line(pg, g, band),
+            _ => grid.paint(g, band),
+        }
+        prev = Some((b, t, g));
     }
 }
 
@@ -64,30 +61,19 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         format!("Phase (β, v) · {n}"),
         "Phase".to_string(),
     ];
-    let max_dt = 1.5 * app.sample_dt;
-    plot(
-        app,
-        area,
-        buf,
-        &titles,
-        [-PI, PI],
-        [-vmax, vmax],
-        &beta_labels(app.options.ascii),
-        &[axis_label(-vmax), "0".into(), axis_label(vmax)],
-        |ctx| {
-            for (band, color) in BANDS.iter().enumerate() {
-                // one sample of overlap so the bands join up
-                let (from, to) = ((n * band / 4).saturating_sub(1), n * (band + 1) / 4);
-                let (p1, p2) = app.phase.range(from, to);
-                let (t1, t2) = app.phase_tau.range(from, to);
-                ctx.draw(&Trajectory {
-                    points: [p1, p2],
-                    taus: [t1, t2],
-                    max_dt,
-                    color: *color,
-                });
-                ctx.layer();
-            }
-        },
-    );
+    let block = pane_block(fit_title(&titles, area.width.saturating_sub(2)));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if !inner.is_empty() {
+        let graph = axes(
+            inner,
+            buf,
+            &beta_labels(app.options.ascii),
+            &[axis_label(-vmax), "0".into(), axis_label(vmax)],
+        );
+        let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], app.options.ascii);
+        draw_trajectory(app, &mut grid, 1.5 * app.sample_dt);
+        grid.render(graph, buf, &BANDS);
+    }
+    run_state_overlay(app, area, buf);
 }
