@@ -88,3 +88,18 @@ fn synchronous_step_function_accumulates_after_the_transient() {
     let e = s3.estimate.unwrap();
     assert!((e.exponents[0] + e.exponents[1] + p.params.c).abs() < 1e-6);
 }
+
+#[test]
+fn a_worker_panic_is_reported_with_its_message() {
+    use pendulab::tui::worker::panic_message;
+    let literal = std::panic::catch_unwind(|| panic!("boom")).unwrap_err();
+    assert_eq!(panic_message(literal.as_ref()), "boom");
+    let formatted = std::panic::catch_unwind(|| panic!("step {} failed", 7)).unwrap_err();
+    assert_eq!(panic_message(formatted.as_ref()), "step 7 failed");
+    // the dashboard shows it in the panes and the status bar
+    let mut app = pendulab::tui::app::App::new(common::preset("chaos", &[]), Default::default());
+    app.worker_panicked("panicked at src/x.rs:1:1: boom".into());
+    let s = common::screen(&app, 120, 40);
+    assert!(s.contains("integrator thread panicked"));
+    assert!(s.contains("integrator panicked"));
+}

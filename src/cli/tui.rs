@@ -111,6 +111,7 @@ pub fn run(a: &TuiArgs) -> Result<()> {
         return print_json(&serde_json::json!({
             "preset": preset.name,
             "first_frame_ms": num(r.first_frame.as_secs_f64() * 1e3),
+            "first_data_frame_ms": num(r.first_data_frame.as_secs_f64() * 1e3),
             "seconds": num(r.seconds),
             "tui_periods_per_second": num(r.tui_periods_per_second),
             "tui_steps_per_second": num(r.tui_steps_per_second),
@@ -125,6 +126,10 @@ pub fn run(a: &TuiArgs) -> Result<()> {
     println!(
         "first frame            {:.1} ms after the command started",
         r.first_frame.as_secs_f64() * 1e3
+    );
+    println!(
+        "first frame with data  {:.1} ms after the command started",
+        r.first_data_frame.as_secs_f64() * 1e3
     );
     println!(
         "integrator in the TUI  {:.0} periods/s ({:.2}M steps/s) over {:.1} s at unlimited speed",

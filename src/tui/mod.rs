@@ -46,6 +46,8 @@ pub struct TuiOptions {
 pub struct BenchReport {
     /// From the start of the command to the first frame flushed to the terminal.
     pub first_frame: Duration,
+    /// … to the first frame showing integrated data.
+    pub first_data_frame: Duration,
     pub seconds: f64,
     pub tui_periods_per_second: f64,
     pub tui_steps_per_second: f64,
@@ -183,18 +185,23 @@ fn headless_rate(preset: &Preset, d: Duration) -> Result<f64> {
     Ok(periods as f64 / start.elapsed().as_secs_f64())
 }
 
+/// At unlimited speed a frame is followed by at least this many times its draw time.
+const DRAW_SHARE_DIVISOR: u32 = 6;
+
 fn event_loop(
     terminal: &mut DefaultTerminal,
     app: &mut App,
     worker: &WorkerHandle,
     opts: &TuiOptions,
 ) -> Result<Option<BenchReport>> {
-    let frame_interval = Duration::from_secs_f64(1.0 / opts.fps.max(1) as f64);
+    let min_interval = Duration::from_secs_f64(1.0 / opts.fps.max(1) as f64);
+    let mut frame_interval = min_interval;
     let mut last_draw: Option<Instant> = None;
     let mut meter = Meter::new();
     let mut alive = true;
     let loop_start = Instant::now();
     let mut first_frame = None;
+    let mut first_data_frame = None;
     let (mut frames, mut draw_total, mut draw_max) = (0u64, Duration::ZERO, Duration::ZERO);
     let mut bench_base: Option<(Instant, u64, u64)> = None;
     loop {
@@ -223,11 +230,21 @@ fn event_loop(
                 .draw(|f| panes::render(app, f))
                 .map_err(|e| Error::Io(format!("drawing failed: {e}")))?;
             let dt = t.elapsed();
+            // At unlimited speed the integrator wants every cycle: drawing gets at most a
+            // sixth of the time (on a busy machine the two threads share one CPU budget).
+            frame_interval = if app.speed == Speed::Unlimited && first_data_frame.is_some() {
+                min_interval.max(dt * DRAW_SHARE_DIVISOR)
+            } else {
+                min_interval
+            };
             app.mark_drawn();
             meter.frames += 1;
             last_draw = Some(Instant::now());
             if first_frame.is_none() {
                 first_frame = Some(opts.started.elapsed());
+            }
+            if first_data_frame.is_none() && !app.phase.is_empty() {
+                first_data_frame = Some(opts.started.elapsed());
             }
             frames += 1;
             draw_total += dt;
@@ -272,6 +289,7 @@ fn event_loop(
         let secs = t0.elapsed().as_secs_f64().max(1e-9);
         BenchReport {
             first_frame: first_frame.unwrap_or_default(),
+            first_data_frame: first_data_frame.unwrap_or_default(),
             seconds: secs,
             tui_periods_per_second: (app.periods_total - p0) as f64 / secs,
             tui_steps_per_second: (app.steps_total - s0) as f64 / secs,

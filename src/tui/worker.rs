@@ -25,6 +25,10 @@ use crate::preset::Preset;
 /// the exponents start accumulating again.
 pub const SETTLE_PERIODS: usize = 20;
 
+/// Periods after which the exponents stop accumulating by default (see
+/// [`WorkerConfig::lyapunov_cap`]).
+pub const LYAPUNOV_CAP: usize = 1_000_000;
+
 /// Name of the integrator thread (the panic hook recognises it).
 pub const WORKER_THREAD_NAME: &str = "pendulab-integrator";
 
@@ -185,7 +189,7 @@ impl Default for WorkerConfig {
             spectrum_window: 4096,
             settle_periods: SETTLE_PERIODS,
             spectrum_every_periods: None,
-            lyapunov_cap: 1_000_000,
+            lyapunov_cap: LYAPUNOV_CAP,
         }
     }
 }
@@ -575,8 +579,8 @@ const CHUNK: Duration = Duration::from_millis(10);
 const SPECTRUM_REFRESH: Duration = Duration::from_secs(3);
 /// At unlimited speed, the periods of each block of this many that are replayed for display
 /// (the newest [`RECORD_BLOCK`] of every [`RECORD_CYCLE`]).
-const RECORD_BLOCK: u64 = 16;
-const RECORD_CYCLE: u64 = 128;
+const RECORD_BLOCK: u64 = 12;
+const RECORD_CYCLE: u64 = 160;
 
 /// The worker running on its own thread.
 #[derive(Debug)]

@@ -8,6 +8,7 @@ use ratatui::style::Color;
 use super::axes::Path;
 use super::{axis_label, plot};
 use crate::tui::app::{App, RunState};
+use crate::tui::worker::LYAPUNOV_CAP;
 
 /// y range covering the latter four fifths of the curves, 0 and −c, with a margin.
 fn y_range(app: &App, c: f64) -> [f64; 2] {
@@ -36,6 +37,15 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     let c = app.params.c;
     let s = &app.lyapunov;
     let titles = match &app.estimate {
+        Some(e) if e.periods >= LYAPUNOV_CAP => vec![
+            format!(
+                "λ1 {}  λ2 {} · held after {} periods",
+                pm(e.exponents[0], e.error[0], 4),
+                pm(e.exponents[1], e.error[1], 4),
+                e.periods
+            ),
+            format!("λ1 {} (held)", pm(e.exponents[0], e.error[0], 3)),
+        ],
         Some(e) => {
             let (l, er) = (e.exponents, e.error);
             vec![

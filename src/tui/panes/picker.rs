@@ -30,7 +30,7 @@ fn description(name: &str) -> String {
 }
 
 pub fn render(app: &App, index: usize, area: Rect, buf: &mut Buffer) {
-    let rect = centered(area, 72, app.presets.len() as u16 + 4);
+    let rect = centered(area, 110, app.presets.len() as u16 + 2);
     if rect.width < 3 || rect.height < 3 {
         return;
     }
