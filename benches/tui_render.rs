@@ -66,5 +66,38 @@ fn frame(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, frame);
+/// The worker's own overhead at unlimited speed (replaying 10 of every 320 periods for the
+/// display, section points, running exponents, a snapshot every 64 periods) against bare
+/// Benettin periods, interleaved by criterion on the same machine.
+fn worker_overhead(c: &mut Criterion) {
+    use pendulab::analysis::Benettin;
+    use pendulab::tui::worker::records_at_unlimited;
+    let p = Preset::load("chaos").unwrap();
+    let mut g = c.benchmark_group("320 periods, chaos");
+    g.sample_size(20);
+    let mut b = Benettin::new(p.trajectory().unwrap());
+    g.bench_function("headless Benettin", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                b.advance_period().unwrap();
+            }
+        })
+    });
+    let mut w = Worker::new(p.clone(), WorkerConfig::default()).unwrap();
+    let mut cycle = 0u64;
+    g.bench_function("TUI worker, unlimited-speed policy", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                w.step_period(records_at_unlimited(cycle));
+                cycle += 1;
+                if cycle.is_multiple_of(64) {
+                    std::hint::black_box(w.take_snapshot());
+                }
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frame, worker_overhead);
 criterion_main!(benches);

@@ -25,8 +25,9 @@ pub struct TuiArgs {
     /// automatically when LC_ALL / LC_CTYPE / LANG name a non-UTF-8 locale).
     #[arg(long)]
     pub ascii: bool,
-    /// Measure: run at unlimited speed for --bench-seconds, quit, then print the first-frame
-    /// time, the integrator throughput inside the dashboard and headless, and the draw times.
+    /// Measure: headless Benettin for half of --bench-seconds, the dashboard at unlimited speed
+    /// for --bench-seconds, headless again for half; then print the first-frame times (counted
+    /// from the start of the dashboard), both throughputs and the draw times.
     #[arg(long, hide = true)]
     pub bench: bool,
     #[arg(long, hide = true, default_value_t = 5.0)]
@@ -106,7 +107,7 @@ pub fn run(a: &TuiArgs) -> Result<()> {
     let Some(r) = launch(preset.clone(), a.fps, a.ascii, bench, started)? else {
         return Ok(());
     };
-    let ratio = r.tui_periods_per_second / r.headless_periods_per_second;
+    let ratio = r.tui_periods_per_second / r.headless_periods_per_second();
     if a.json {
         return print_json(&serde_json::json!({
             "preset": preset.name,
@@ -115,7 +116,9 @@ pub fn run(a: &TuiArgs) -> Result<()> {
             "seconds": num(r.seconds),
             "tui_periods_per_second": num(r.tui_periods_per_second),
             "tui_steps_per_second": num(r.tui_steps_per_second),
-            "headless_periods_per_second": num(r.headless_periods_per_second),
+            "headless_periods_per_second": num(r.headless_periods_per_second()),
+            "headless_before": num(r.headless_before),
+            "headless_after": num(r.headless_after),
             "tui_over_headless": num(ratio),
             "frames": r.frames,
             "mean_draw_ms": num(r.mean_draw.as_secs_f64() * 1e3),
@@ -138,8 +141,10 @@ pub fn run(a: &TuiArgs) -> Result<()> {
         r.seconds
     );
     println!(
-        "headless Benettin      {:.0} periods/s (same preset, same duration)",
-        r.headless_periods_per_second
+        "headless Benettin      {:.0} periods/s (same preset; mean of {:.0} before and {:.0} after)",
+        r.headless_periods_per_second(),
+        r.headless_before,
+        r.headless_after
     );
     println!("TUI / headless         {:.1} %", 100.0 * ratio);
     println!(

@@ -54,7 +54,18 @@ pub struct BenchReport {
     pub frames: u64,
     pub mean_draw: Duration,
     pub max_draw: Duration,
-    pub headless_periods_per_second: f64,
+    /// Headless Benettin on the same preset, measured for half the time just before and just
+    /// after the dashboard run (the mean of the two is the reference: a shared machine's load
+    /// drifts).
+    pub headless_before: f64,
+    pub headless_after: f64,
+}
+
+impl BenchReport {
+    /// The headless reference: mean of the runs before and after.
+    pub fn headless_periods_per_second(&self) -> f64 {
+        0.5 * (self.headless_before + self.headless_after)
+    }
 }
 
 /// The worker thread's panic, recorded by the panic hook (the dashboard shows it, the command
@@ -118,6 +129,16 @@ impl Meter {
 
 /// Open the dashboard on the terminal and run it until `q` / Ctrl-C (or the bench time).
 pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
+    let headless_before = match opts.bench {
+        Some(d) => headless_rate(&opts.preset, d / 2)?,
+        None => f64::NAN,
+    };
+    let started = if opts.bench.is_some() {
+        Instant::now()
+    } else {
+        opts.started
+    };
+    let opts = TuiOptions { started, ..opts };
     let mut worker = Worker::new(opts.preset.clone(), WorkerConfig::default())?;
     let mut app = App::new(
         opts.preset.clone(),
@@ -164,7 +185,8 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
     }
     match (opts.bench, stats) {
         (Some(d), Some(mut report)) => {
-            report.headless_periods_per_second = headless_rate(&opts.preset, d)?;
+            report.headless_before = headless_before;
+            report.headless_after = headless_rate(&opts.preset, d / 2)?;
             Ok(Some(report))
         }
         _ => Ok(None),
@@ -186,7 +208,7 @@ fn headless_rate(preset: &Preset, d: Duration) -> Result<f64> {
 }
 
 /// At unlimited speed a frame is followed by at least this many times its draw time.
-const DRAW_SHARE_DIVISOR: u32 = 6;
+const DRAW_SHARE_DIVISOR: u32 = 9;
 
 fn event_loop(
     terminal: &mut DefaultTerminal,
@@ -231,7 +253,7 @@ fn event_loop(
                 .map_err(|e| Error::Io(format!("drawing failed: {e}")))?;
             let dt = t.elapsed();
             // At unlimited speed the integrator wants every cycle: drawing gets at most a
-            // sixth of the time (on a busy machine the two threads share one CPU budget).
+            // tenth of the time (on a busy machine the two threads share one CPU budget).
             frame_interval = if app.speed == Speed::Unlimited && first_data_frame.is_some() {
                 min_interval.max(dt * DRAW_SHARE_DIVISOR)
             } else {
@@ -296,7 +318,8 @@ fn event_loop(
             frames,
             mean_draw: draw_total / frames.max(1) as u32,
             max_draw: draw_max,
-            headless_periods_per_second: f64::NAN,
+            headless_before: f64::NAN,
+            headless_after: f64::NAN,
         }
     }))
 }

@@ -579,8 +579,14 @@ const CHUNK: Duration = Duration::from_millis(10);
 const SPECTRUM_REFRESH: Duration = Duration::from_secs(3);
 /// At unlimited speed, the periods of each block of this many that are replayed for display
 /// (the newest [`RECORD_BLOCK`] of every [`RECORD_CYCLE`]).
-const RECORD_BLOCK: u64 = 12;
-const RECORD_CYCLE: u64 = 160;
+const RECORD_BLOCK: u64 = 10;
+const RECORD_CYCLE: u64 = 320;
+
+/// Whether period number `cycle` of an unlimited-speed run is replayed for display: the last
+/// [`RECORD_BLOCK`] of every [`RECORD_CYCLE`] (contiguous, so lines and the time history hold).
+pub fn records_at_unlimited(cycle: u64) -> bool {
+    cycle % RECORD_CYCLE >= RECORD_CYCLE - RECORD_BLOCK
+}
 
 /// The worker running on its own thread.
 #[derive(Debug)]
@@ -702,7 +708,7 @@ fn run_loop(mut w: Worker, commands: Receiver<Command>, snapshots: SyncSender<Sn
             match w.speed {
                 Speed::Unlimited => {
                     while start.elapsed() < CHUNK && !w.is_idle() {
-                        w.step_period(cycle % RECORD_CYCLE >= RECORD_CYCLE - RECORD_BLOCK);
+                        w.step_period(records_at_unlimited(cycle));
                         cycle += 1;
                     }
                 }
