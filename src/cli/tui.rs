@@ -127,11 +127,11 @@ pub fn run(a: &TuiArgs) -> Result<()> {
     }
     println!("preset                 {}", preset.name);
     println!(
-        "first frame            {:.1} ms after the command started",
+        "first frame            {:.1} ms after the dashboard started",
         r.first_frame.as_secs_f64() * 1e3
     );
     println!(
-        "first frame with data  {:.1} ms after the command started",
+        "first frame with data  {:.1} ms after the dashboard started",
         r.first_data_frame.as_secs_f64() * 1e3
     );
     println!(

@@ -135,8 +135,10 @@ pub struct SpectrumPlot {
     pub points: Vec<(f64, f64)>,
     /// dB range shown: [peak − 80, peak + 5] rounded to 10 dB.
     pub db_range: [f64; 2],
-    /// Frequency/η of the strongest line.
+    /// Frequency/η of the strongest line (None when the signal is constant).
     pub peak: Option<f64>,
+    /// The strongest bin is below −150 dB: the motion has settled on a fixed point.
+    pub flat: bool,
     pub observable: &'static str,
 }
 
@@ -178,10 +180,12 @@ impl SpectrumPlot {
         } else {
             0.0
         };
+        let flat = max.is_nan() || max <= -150.0;
         SpectrumPlot {
             points,
             db_range: [top - 85.0, top],
-            peak: s.spectrum.peak(),
+            peak: if flat { None } else { s.spectrum.peak() },
+            flat,
             observable: match s.observable {
                 crate::cli::spectrum::Observable::V => "v",
                 _ => "β",
@@ -361,6 +365,15 @@ impl App {
     /// Force a redraw (resize, a new measurement).
     pub fn mark_dirty(&mut self) {
         self.dirty = true;
+    }
+
+    /// The section period Ts of the current parameters (2π/η, or 2π/η_s for an η_s section).
+    pub fn section_period(&self) -> f64 {
+        let omega = match self.preset.run.section {
+            crate::integrate::Section::Eta => self.params.eta,
+            crate::integrate::Section::EtaS => self.params.eta_s,
+        };
+        std::f64::consts::TAU / omega
     }
 
     /// Name of the selected parameter.

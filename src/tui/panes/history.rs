@@ -16,7 +16,7 @@ pub const HISTORY_PERIODS: f64 = 10.0;
 
 pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     let (a, b) = app.history.as_slices();
-    let period = std::f64::consts::TAU / app.params.eta;
+    let period = app.section_period();
     let t1 = app.history.last().map_or(0.0, |p| p.0);
     let t0 = t1 - HISTORY_PERIODS * period;
     plot(

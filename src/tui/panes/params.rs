@@ -87,7 +87,7 @@ fn param_lines(app: &App, wide: bool) -> Vec<Line<'static>> {
         dim,
     ));
     lines.push(Line::styled(upright_verdict(app), dim));
-    let period = std::f64::consts::TAU / p.eta;
+    let period = app.section_period();
     lines.push(Line::styled(
         format!(
             "Ts = {}, {} steps",

@@ -43,11 +43,22 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         .peak
         .map(|p| format!(" · peak {}η", axis_label((p * 1000.0).round() / 1000.0)))
         .unwrap_or_default();
-    let titles = [
-        format!("Spectrum of {} (dB) vs ω/η{peak}", sp.observable),
-        format!("Spectrum of {}{peak}", sp.observable),
-        format!("Spectrum of {}", sp.observable),
-    ];
+    let titles = if sp.flat {
+        [
+            format!(
+                "Spectrum of {}: constant signal (a fixed point)",
+                sp.observable
+            ),
+            format!("Spectrum of {}: constant", sp.observable),
+            "Spectrum: flat".to_string(),
+        ]
+    } else {
+        [
+            format!("Spectrum of {} (dB) vs ω/η{peak}", sp.observable),
+            format!("Spectrum of {}{peak}", sp.observable),
+            format!("Spectrum of {}", sp.observable),
+        ]
+    };
     let [lo, hi] = sp.db_range;
     plot(
         app,
