@@ -16,6 +16,7 @@ pub mod model;
 pub mod periodic;
 pub mod plot;
 pub mod preset;
+pub mod tui;
 
 pub use error::{Error, Result};
 pub use model::{Model, Params};

@@ -14,6 +14,7 @@ pub mod regime;
 pub mod simulate;
 pub mod spectrum;
 pub mod stability;
+pub mod tui;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -96,6 +97,11 @@ pub enum Command {
         after_help = "Example:\n  pendulab regime --preset chaos --x gamma:1.8:2.4:60 --y d:0:0.5:40 --png regime.png"
     )]
     Regime(regime::RegimeArgs),
+    /// The live dashboard (also what bare `pendulab` opens, on the chaos preset).
+    #[command(
+        after_help = "Keys: ? help, q quit, ↑↓ select a parameter, ←→ adjust, Enter type a value.\n\nExample:\n  pendulab tui --preset period-doubling --set gamma=2.02 --fps 20"
+    )]
+    Tui(tui::TuiArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -163,14 +169,11 @@ impl CommonArgs {
     }
 }
 
-/// Run a parsed command line. `None` (bare `pendulab`) prints the help.
+/// Run a parsed command line. `None` (bare `pendulab`) opens the dashboard on the chaos
+/// preset (or prints the help when standard output is not a terminal).
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => {
-            use clap::CommandFactory;
-            Cli::command().print_help()?;
-            Ok(())
-        }
+        None => tui::run_default(),
         Some(Command::Presets(a)) => presets::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Poincare(a)) => poincare::run(&a),
@@ -183,5 +186,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Bifurcation(a)) => bifurcation::run(&a),
         Some(Command::Regime(a)) => regime::run(&a),
+        Some(Command::Tui(a)) => tui::run(&a),
     }
 }

@@ -1,0 +1,103 @@
+//! One dashboard frame at 200×60 with 20 000 phase samples and 5 000 section points (the
+//! chaotic preset, so the phase lines cover the whole attractor): target < 5 ms.
+//! `cargo bench --bench tui_render`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pendulab::preset::Preset;
+use pendulab::tui::app::{App, AppOptions};
+use pendulab::tui::panes;
+use pendulab::tui::worker::{Worker, WorkerConfig};
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::widgets::Widget;
+use ratatui::Terminal;
+
+fn loaded_app(ascii: bool) -> App {
+    let p = Preset::load("chaos").unwrap();
+    let mut w = Worker::new(
+        p.clone(),
+        WorkerConfig {
+            spectrum_every_periods: Some(1000),
+            ..WorkerConfig::default()
+        },
+    )
+    .unwrap();
+    let mut app = App::new(
+        p,
+        AppOptions {
+            ascii,
+            ..AppOptions::default()
+        },
+    );
+    // 20 settling periods, then 5 000 section points; the last 1 000 periods fill the
+    // 20 000-sample phase ring
+    for _ in 0..10 {
+        w.step_periods(502);
+        app.apply(w.take_snapshot());
+    }
+    assert_eq!(app.phase.len(), 20_000);
+    assert_eq!(app.section.len(), 5_000);
+    app
+}
+
+fn frame(c: &mut Criterion) {
+    let app = loaded_app(false);
+    let area = Rect::new(0, 0, 200, 60);
+    let mut buf = Buffer::empty(area);
+    c.bench_function("render 200x60, 20k phase + 5k section points", |b| {
+        b.iter(|| {
+            buf.reset();
+            (&app).render(area, &mut buf);
+        })
+    });
+    let mut t = Terminal::new(TestBackend::new(200, 60)).unwrap();
+    c.bench_function("terminal.draw 200x60 (render + diff)", |b| {
+        b.iter(|| {
+            t.draw(|f| panes::render(&app, f)).unwrap();
+        })
+    });
+    let ascii = loaded_app(true);
+    c.bench_function("render 200x60 --ascii", |b| {
+        b.iter(|| {
+            buf.reset();
+            (&ascii).render(area, &mut buf);
+        })
+    });
+}
+
+/// The worker's own overhead at unlimited speed (replaying 10 of every 320 periods for the
+/// display, section points, running exponents, a snapshot every 64 periods) against bare
+/// Benettin periods, interleaved by criterion on the same machine.
+fn worker_overhead(c: &mut Criterion) {
+    use pendulab::analysis::Benettin;
+    use pendulab::tui::worker::records_at_unlimited;
+    let p = Preset::load("chaos").unwrap();
+    let mut g = c.benchmark_group("320 periods, chaos");
+    g.sample_size(20);
+    let mut b = Benettin::new(p.trajectory().unwrap());
+    g.bench_function("headless Benettin", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                b.advance_period().unwrap();
+            }
+        })
+    });
+    let mut w = Worker::new(p.clone(), WorkerConfig::default()).unwrap();
+    let mut cycle = 0u64;
+    g.bench_function("TUI worker, unlimited-speed policy", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                w.step_period(records_at_unlimited(cycle));
+                cycle += 1;
+                if cycle.is_multiple_of(64) {
+                    std::hint::black_box(w.take_snapshot());
+                }
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frame, worker_overhead);
+criterion_main!(benches);

@@ -1,0 +1,79 @@
+//! Phase portrait: (β wrapped to (−π, π], v) of the recent trajectory as a polyline, drawn from
+//! the App's ring buffer in four age bands, the newest brightest. The line breaks where β wraps
+//! and where samples are missing (at unlimited speed only some periods are recorded).
+
+use std::f64::consts::PI;
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::Color;
+use ratatui::widgets::Widget;
+
+use super::axes::axes;
+use super::dots::DotGrid;
+use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay};
+use crate::tui::app::App;
+
+/// Colours of the age bands, oldest first.
+const BANDS: [Color; 4] = [Color::DarkGray, Color::Gray, Color::White, Color::LightCyan];
+
+/// β axis labels.
+pub fn beta_labels(ascii: bool) -> Vec<String> {
+    let l: [&str; 3] = if ascii {
+        ["-pi", "0", "pi"]
+    } else {
+        ["−π", "0", "π"]
+    };
+    l.iter().map(|s| s.to_string()).collect()
+}
+
+/// Draw the trajectory samples: consecutive ones joined unless β wrapped or time jumped by more
+/// than `max_dt`; band k of four (by age) in colour k.
+fn draw_trajectory(app: &App, grid: &mut DotGrid, max_dt: f64) {
+    let n = app.phase.len();
+    let pts = app.phase.iter();
+    let taus = app.phase_tau.iter();
+    let mut prev: Option<(f64, f64, (usize, usize))> = None;
+    let (mut band, mut next_band) = (0u8, n / 4);
+    for (i, (&(b, v), &t)) in pts.zip(taus).enumerate() {
+        if i >= next_band && band < 3 {
+            band += 1;
+            next_band = n * (band as usize + 1) / 4;
+        }
+        let Some(g) = grid.dot(b, v) else {
+            prev = None;
+            continue;
+        };
+        match prev {
+            Some((pb, pt, pg)) if (b - pb).abs() < PI && t - pt <= max_dt => grid.line(pg, g, band),
+            _ => grid.paint(g, band),
+        }
+        prev = Some((b, t, g));
+    }
+}
+
+pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
+    let n = app.phase.len();
+    let (a, b) = app.phase.as_slices();
+    let vmax = nice_ceil(max_abs_y([a, b]).max(0.5));
+    let titles = [
+        format!("Phase portrait (β, v) · {n} samples"),
+        format!("Phase (β, v) · {n}"),
+        "Phase".to_string(),
+    ];
+    let block = pane_block(fit_title(&titles, area.width.saturating_sub(2)));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if !inner.is_empty() {
+        let graph = axes(
+            inner,
+            buf,
+            &beta_labels(app.options.ascii),
+            &[axis_label(-vmax), "0".into(), axis_label(vmax)],
+        );
+        let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], app.options.ascii);
+        draw_trajectory(app, &mut grid, 1.5 * app.sample_dt);
+        grid.render(graph, buf, &BANDS);
+    }
+    run_state_overlay(app, area, buf);
+}
