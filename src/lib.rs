@@ -7,6 +7,7 @@
 //! command-line front end.
 
 pub mod analysis;
+pub mod basins;
 pub mod cli;
 pub mod error;
 pub mod integrate;

@@ -1,5 +1,6 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
+pub mod basins;
 pub mod lyapunov;
 pub mod output;
 pub mod poincare;
@@ -48,6 +49,11 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Basins of attraction on the section by modified interpolated cell mapping (MICM).
+    #[command(
+        after_help = "Example:\n  pendulab basins --preset basins-coexisting --grid 400x400 --check 1000 --png basins.png"
+    )]
+    Basins(basins::BasinsArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -121,5 +127,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Poincare(a)) => poincare::run(&a),
         Some(Command::Spectrum(a)) => spectrum::run(&a),
         Some(Command::Lyapunov(a)) => lyapunov::run(&a),
+        Some(Command::Basins(a)) => basins::run(&a),
     }
 }

@@ -1,0 +1,433 @@
+//! `pendulab basins`: basins of attraction on the section by MICM (paper §8), with the check
+//! against direct integration, the boundary dimension, PNG/CSV/JSON output and a bench mode.
+
+use std::time::Instant;
+
+use clap::Args;
+use plotters::prelude::*;
+
+use crate::basins::{
+    box_counting_dimension, brute_force_labels, check_against_brute_force, compute_basins,
+    uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit, Grid, Settle,
+    Window, SINK,
+};
+use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::{CommonArgs, IntegratorArg};
+use crate::error::{Error, Result};
+use crate::preset::Preset;
+
+#[derive(Debug, Args)]
+pub struct BasinsArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Cells along β × along v.
+    #[arg(long, default_value = "400x400")]
+    pub grid: String,
+    /// Window B0:B1:V0:V1 of the section (β over at most one turn; `pi` allowed).
+    /// Default: β over a full turn, v in ±(1.5 η + 1). A smaller window is a zoom: paths that
+    /// leave it continue on a context map of the full turn.
+    #[arg(long)]
+    pub window: Option<String>,
+    /// v range V0:V1 of the context map for a zoom (default: the default window's).
+    #[arg(long)]
+    pub context_v: Option<String>,
+    /// Grid of the context map for a zoom.
+    #[arg(long, default_value = "200x200")]
+    pub context_grid: String,
+    /// Settle the boundary cells by integrating their centres with the true equation instead of
+    /// iterating the interpolated map.
+    #[arg(long)]
+    pub refine: bool,
+    /// Keep the labels of the cell sorting on boundary cells (no boundary settling at all).
+    #[arg(long, conflicts_with = "refine")]
+    pub no_settle: bool,
+    /// Check K random cells' centres against direct integration (agreement away from and on
+    /// boundary cells).
+    #[arg(long, value_name = "K")]
+    pub check: Option<usize>,
+    /// Seed of the random cells of --check.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the basin map as a PNG (one colour per attractor, attractor points marked).
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<String>,
+    /// Write the cells as CSV i,j,beta,v,label,attractor,steps,boundary.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<String>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Time MICM and brute-force labelling of every cell in one run and report the ratio.
+    #[arg(long)]
+    pub bench: bool,
+}
+
+/// Default v half-range of the window for a preset: rotations run at v ≈ ±η.
+pub fn default_v_range(p: &Preset) -> (f64, f64) {
+    let v = 1.5 * p.params.eta + 1.0;
+    (-v, v)
+}
+
+/// The settings a command line asks for.
+pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
+    let grid = Grid::parse(&a.grid)?;
+    let (v0, v1) = match &a.context_v {
+        Some(t) => {
+            let w = Window::parse(&format!("-pi:pi:{t}"))?;
+            (w.v_min, w.v_max)
+        }
+        None => default_v_range(p),
+    };
+    let window = match &a.window {
+        Some(t) => Window::parse(t)?,
+        None => Window::full_turn(v0, v1),
+    };
+    let mut s = BasinSettings::new(window, grid);
+    s.context_v = (v0, v1);
+    s.context_grid = Grid::parse(&a.context_grid)?;
+    s.settle = if a.refine {
+        Settle::Integrated
+    } else if a.no_settle {
+        Settle::SortingOnly
+    } else {
+        Settle::Interpolated
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+pub fn run(a: &BasinsArgs) -> Result<()> {
+    if a.common.integrator != IntegratorArg::Rk4 {
+        return Err(Error::Input(
+            "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
+        ));
+    }
+    let p = a.common.preset()?;
+    let rk = p.rk4()?;
+    let s = settings(a, &p)?;
+    let map = compute_basins(&rk, p.run.section, &s)?;
+    let wrap = map.window.is_full_turn();
+    let boxes = box_counting_dimension(&map.labels, map.grid, wrap);
+    let uncertainty = uncertainty_dimension(&map.labels, map.grid, wrap);
+    let check = match a.check {
+        Some(k) => Some(check_against_brute_force(&rk, &map, k, a.seed, &s.capture)?),
+        None => None,
+    };
+    let bench = if a.bench {
+        Some(bench(&rk, &p, &s, &map)?)
+    } else {
+        None
+    };
+    if let Some(path) = &a.png {
+        write_png(&map, path)?;
+    }
+    if let Some(path) = &a.csv {
+        write_cells_csv(&map, path)?;
+    }
+    if a.json {
+        return print_json(&to_json(
+            &map,
+            &boxes,
+            &uncertainty,
+            check.as_ref(),
+            bench.as_ref(),
+        ));
+    }
+    print_summary(&map, &boxes, &uncertainty, check.as_ref(), bench.as_ref());
+    Ok(())
+}
+
+/// The figures of `--bench`.
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    pub micm_seconds: f64,
+    pub brute_seconds: f64,
+    pub brute_periods: usize,
+    /// Fraction of cells where MICM and brute force agree (brute force unsettled = disagree).
+    pub agreement: f64,
+    pub agreement_away: f64,
+    pub unsettled: usize,
+    pub threads: usize,
+}
+
+fn bench(
+    rk: &crate::integrate::Rk4,
+    p: &Preset,
+    s: &BasinSettings,
+    first: &BasinMap,
+) -> Result<BenchReport> {
+    // time a second, warm MICM run, then label every cell by direct integration
+    let t = Instant::now();
+    let map = compute_basins(rk, p.run.section, s)?;
+    let micm_seconds = t.elapsed().as_secs_f64();
+    debug_assert_eq!(map.labels, first.labels);
+    let t = Instant::now();
+    let (direct, periods) = brute_force_labels(rk, &map, &s.capture);
+    let brute_seconds = t.elapsed().as_secs_f64();
+    let boundary = map.boundary();
+    let (mut agree, mut away, mut away_agree, mut unsettled) = (0, 0, 0, 0);
+    for (c, d) in direct.iter().enumerate() {
+        let ok = *d == Some(map.labels[c]);
+        agree += usize::from(ok);
+        unsettled += usize::from(d.is_none());
+        if !boundary[c] {
+            away += 1;
+            away_agree += usize::from(ok);
+        }
+    }
+    let n = direct.len() as f64;
+    Ok(BenchReport {
+        micm_seconds,
+        brute_seconds,
+        brute_periods: periods,
+        agreement: agree as f64 / n,
+        agreement_away: away_agree as f64 / away.max(1) as f64,
+        unsettled,
+        threads: rayon::current_num_threads(),
+    })
+}
+
+fn fit_json(f: &DimensionFit) -> serde_json::Value {
+    serde_json::json!({
+        "dimension": num(f.dimension),
+        "slope": num(f.slope),
+        "points": f.points.iter().map(|(s, v)| serde_json::json!([s, num(*v)])).collect::<Vec<_>>(),
+    })
+}
+
+fn to_json(
+    map: &BasinMap,
+    boxes: &DimensionFit,
+    uncertainty: &DimensionFit,
+    check: Option<&CheckReport>,
+    bench: Option<&BenchReport>,
+) -> serde_json::Value {
+    let attractors: Vec<_> = map
+        .attractors
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            serde_json::json!({
+                "label": k,
+                "name": a.name(),
+                "kind": a.kind.label(),
+                "period": a.period(),
+                "rotation": num(a.rotation),
+                "lambda1": a.lambda1.map(num),
+                "basin_fraction": num(a.basin_fraction),
+                "cells": a.cells,
+                "candidates_merged": a.candidates,
+                "points": a.points.iter().map(|x| serde_json::json!([num(x[0]), num(x[1])])).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let boundary_cells = map.boundary().iter().filter(|&&b| b).count();
+    let mut v = serde_json::json!({
+        "window": map.window,
+        "grid": map.grid,
+        "attractors": attractors,
+        "sink_fraction": num(map.sink_fraction),
+        "candidates": map.candidates,
+        "boundary_cells": boundary_cells,
+        "boundary_fraction": num(boundary_cells as f64 / map.labels.len() as f64),
+        "relabelled_boundary_cells": map.relabelled,
+        "box_counting": fit_json(boxes),
+        "uncertainty": fit_json(uncertainty),
+        "timing": map.timing,
+    });
+    if let Some(c) = check {
+        v["check"] = serde_json::json!({
+            "samples": c.samples,
+            "away_from_boundary": {"total": c.away_total, "agree": c.away_agree, "fraction": num(c.away_fraction())},
+            "on_boundary": {"total": c.boundary_total, "agree": c.boundary_agree, "fraction": num(c.boundary_fraction())},
+            "overall_fraction": num(c.overall_fraction()),
+            "unsettled": c.unsettled,
+            "seconds": num(c.seconds),
+        });
+    }
+    if let Some(b) = bench {
+        v["bench"] = serde_json::json!({
+            "threads": b.threads,
+            "micm_seconds": num(b.micm_seconds),
+            "brute_force_seconds": num(b.brute_seconds),
+            "ratio": num(b.brute_seconds / b.micm_seconds),
+            "brute_force_periods": b.brute_periods,
+            "agreement": num(b.agreement),
+            "agreement_away_from_boundary": num(b.agreement_away),
+            "brute_force_unsettled": b.unsettled,
+        });
+    }
+    v
+}
+
+fn print_summary(
+    map: &BasinMap,
+    boxes: &DimensionFit,
+    uncertainty: &DimensionFit,
+    check: Option<&CheckReport>,
+    bench: Option<&BenchReport>,
+) {
+    let w = &map.window;
+    println!(
+        "basins on beta [{:.4}, {:.4}) x v [{:.4}, {:.4}], {} x {} cells",
+        w.beta_min, w.beta_max, w.v_min, w.v_max, map.grid.n_beta, map.grid.n_v
+    );
+    println!(
+        "{} candidate groups merged into {} attractors",
+        map.candidates,
+        map.attractors.len()
+    );
+    println!("label  basin     attractor                      section points (beta, v)");
+    for (k, a) in map.attractors.iter().enumerate() {
+        let pts: Vec<String> = a
+            .points
+            .iter()
+            .take(4)
+            .map(|x| format!("({:+.4}, {:+.4})", x[0], x[1]))
+            .collect();
+        let more = if a.points.len() > 4 {
+            format!(" … {} points", a.points.len())
+        } else {
+            String::new()
+        };
+        println!(
+            "{k:>5}  {:>6.2}%   {:<30} {}{more}",
+            100.0 * a.basin_fraction,
+            a.name(),
+            pts.join(" ")
+        );
+    }
+    println!("sink   {:>6.2}%", 100.0 * map.sink_fraction);
+    let nb = map.boundary().iter().filter(|&&b| b).count();
+    println!(
+        "boundary: {nb} cells ({:.2}%), {} re-settled; box-counting D = {:.3}, uncertainty D = {:.3}",
+        100.0 * nb as f64 / map.labels.len() as f64,
+        map.relabelled,
+        boxes.dimension,
+        uncertainty.dimension
+    );
+    let t = &map.timing;
+    println!(
+        "time: {:.3} s (node images {:.3}, sorting {:.3}, refinement {:.3}, boundary {:.3})",
+        t.total, t.node_images, t.sorting, t.refinement, t.boundary
+    );
+    if let Some(c) = check {
+        println!(
+            "check vs direct integration of {} random cells ({:.2} s): away from boundaries {}/{} = {:.2}%, on boundary cells {}/{} = {:.2}%, unsettled {}",
+            c.samples,
+            c.seconds,
+            c.away_agree,
+            c.away_total,
+            100.0 * c.away_fraction(),
+            c.boundary_agree,
+            c.boundary_total,
+            100.0 * c.boundary_fraction(),
+            c.unsettled
+        );
+    }
+    if let Some(b) = bench {
+        println!(
+            "bench ({} threads): MICM {:.3} s, brute force of every cell {:.3} s ({} periods), ratio {:.1}x; agreement {:.2}% ({:.2}% away from boundaries), {} unsettled",
+            b.threads,
+            b.micm_seconds,
+            b.brute_seconds,
+            b.brute_periods,
+            b.brute_seconds / b.micm_seconds,
+            100.0 * b.agreement,
+            100.0 * b.agreement_away,
+            b.unsettled
+        );
+    }
+}
+
+/// A distinct colour per attractor label; the sink is black.
+pub fn label_colour(label: u32) -> RGBColor {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    if label == SINK {
+        return RGBColor(0, 0, 0);
+    }
+    let (r, g, b) = PALETTE[label as usize % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+/// The map as a PNG: each cell a block of pixels (v up), attractor points as white squares.
+fn write_png(map: &BasinMap, path: &str) -> Result<()> {
+    let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
+    let scale = (800 / nb.max(nv)).max(1);
+    let (w, h) = ((nb * scale) as u32, (nv * scale) as u32);
+    let err = |e: &dyn std::fmt::Display| Error::Io(format!("cannot write {path}: {e}"));
+    {
+        let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+        for j in 0..nv {
+            for i in 0..nb {
+                let colour = label_colour(map.label_at(i, j));
+                let (x0, y0) = ((i * scale) as i32, ((nv - 1 - j) * scale) as i32);
+                root.draw(&Rectangle::new(
+                    [(x0, y0), (x0 + scale as i32, y0 + scale as i32)],
+                    colour.filled(),
+                ))
+                .map_err(|e| err(&e))?;
+            }
+        }
+        let win = &map.window;
+        for a in &map.attractors {
+            for x in &a.points {
+                let b = win.beta_min + (x[0] - win.beta_min).rem_euclid(std::f64::consts::TAU);
+                let px = (b - win.beta_min) / (win.beta_max - win.beta_min) * w as f64;
+                let py = (win.v_max - x[1]) / (win.v_max - win.v_min) * h as f64;
+                if px < 0.0 || px >= w as f64 || py < 0.0 || py >= h as f64 {
+                    continue;
+                }
+                let r = if a.points.len() > 16 { 1 } else { 4 };
+                let (px, py) = (px as i32, py as i32);
+                root.draw(&Rectangle::new(
+                    [(px - r - 1, py - r - 1), (px + r + 1, py + r + 1)],
+                    BLACK.filled(),
+                ))
+                .map_err(|e| err(&e))?;
+                root.draw(&Rectangle::new(
+                    [(px - r, py - r), (px + r, py + r)],
+                    WHITE.filled(),
+                ))
+                .map_err(|e| err(&e))?;
+            }
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    eprintln!("wrote {path}");
+    Ok(())
+}
+
+fn write_cells_csv(map: &BasinMap, path: &str) -> Result<()> {
+    let boundary = map.boundary();
+    let nb = map.grid.n_beta;
+    write_csv(
+        Some(path),
+        "i,j,beta,v,label,attractor,steps,boundary",
+        (0..map.labels.len()).map(|c| {
+            let (i, j) = (c % nb, c / nb);
+            let x = map.cell_centre(i, j);
+            let l = map.labels[c];
+            let label = if l == SINK { -1 } else { l as i64 };
+            format!(
+                "{i},{j},{},{},{label},{},{},{}",
+                x[0],
+                x[1],
+                map.label_name(l),
+                map.steps[c],
+                u8::from(boundary[c])
+            )
+        }),
+    )
+}
