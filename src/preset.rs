@@ -25,6 +25,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         "heavy-damping",
         include_str!("../presets/heavy-damping.toml"),
     ),
+    (
+        "basins-coexisting",
+        include_str!("../presets/basins-coexisting.toml"),
+    ),
 ];
 
 /// How a preset is integrated by default.

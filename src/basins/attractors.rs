@@ -183,8 +183,10 @@ pub fn distance_to_set(x: [f64; 2], set: &[[f64; 2]]) -> f64 {
 }
 
 /// True when `orbit` reaches the attractor `a`: the same period-p orbit (same p and rotation,
-/// a common point within `merge_tol`, whichever phase it was entered at), or for non-periodic
-/// motion at least half of the sample points within `set_tol` of the attractor's points.
+/// a common point within `merge_tol`, whichever phase it was entered at), or for a sample that
+/// does not repeat (non-periodic, or still converging) at least half of its points within
+/// `set_tol` of the attractor's points. A periodic sample never merges into a non-periodic
+/// attractor.
 pub fn same_attractor(a: &BasinAttractor, orbit: &Orbit, s: &RefineSettings) -> bool {
     match (a.kind.period(), orbit.periodic) {
         (Some(p), Some((q, rot))) => {
@@ -193,7 +195,9 @@ pub fn same_attractor(a: &BasinAttractor, orbit: &Orbit, s: &RefineSettings) -> 
                 && distance_to_set(*orbit.points.last().expect("sample > 0"), &a.points)
                     < s.merge_tol
         }
-        (None, None) => {
+        // non-periodic motion on a non-periodic attractor, or a slowly converging orbit on a
+        // periodic one (its sample has not yet repeated within period_tol)
+        (_, None) => {
             let near = orbit
                 .points
                 .iter()
@@ -201,7 +205,7 @@ pub fn same_attractor(a: &BasinAttractor, orbit: &Orbit, s: &RefineSettings) -> 
                 .count();
             2 * near >= orbit.points.len()
         }
-        _ => false,
+        (None, Some(_)) => false,
     }
 }
 

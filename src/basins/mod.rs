@@ -234,8 +234,9 @@ pub struct BasinSettings {
     pub settle: Settle,
     pub settling: SettleSettings,
     pub capture: CaptureSettings,
-    /// For a window smaller than the whole section: the v range and grid of the context map on
-    /// which paths that leave the window are continued.
+    /// For a window smaller than the whole section: the v range (default: the window's; give
+    /// the whole range of the motion for a zoom) and grid of the context map on which paths
+    /// that leave the window are continued.
     pub context_v: (f64, f64),
     pub context_grid: Grid,
 }
@@ -269,6 +270,8 @@ impl BasinSettings {
 /// Wall-clock seconds of each stage.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Timing {
+    /// The context map of a zoom computed by [`compute_basins`] (0 otherwise).
+    pub context: f64,
     pub node_images: f64,
     pub sorting: f64,
     pub refinement: f64,
@@ -395,8 +398,12 @@ pub fn compute_basins(rk: &Rk4, section: Section, settings: &BasinSettings) -> R
         settings.context_v.1.max(w.v_max),
     );
     ctx_settings.grid = settings.context_grid;
+    let t = Instant::now();
     let context = micm::run(rk, &ctx_settings, None)?;
-    micm::run(rk, settings, Some(&context))
+    let mut map = micm::run(rk, settings, Some(&context))?;
+    map.timing.context = seconds(t) - map.timing.total;
+    map.timing.total += map.timing.context;
+    Ok(map)
 }
 
 /// Recompute the sub-window `window` at resolution `grid`, continuing the paths that leave it
