@@ -148,17 +148,6 @@ pub struct Orbit {
     pub periodic: Option<(usize, f64)>,
 }
 
-impl Orbit {
-    /// Mean turns per period over the sample.
-    pub fn mean_rotation(&self) -> f64 {
-        let n = self.points.len();
-        if n < 2 {
-            return 0.0;
-        }
-        (self.points[n - 1][0] - self.points[0][0]) / (std::f64::consts::TAU * (n - 1) as f64)
-    }
-}
-
 /// Integrate the true section map from `x`: `transient` periods, then `sample` points, and
 /// detect the period. Err on divergence.
 pub fn settle_orbit(rk: &Rk4, x: [f64; 2], s: &RefineSettings) -> Result<Orbit> {

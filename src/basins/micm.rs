@@ -338,7 +338,13 @@ pub(crate) fn run(
 ) -> Result<BasinMap> {
     let t_start = Instant::now();
     let mut timing = Timing::default();
-    let map = InterpolatedMap::new(rk, settings.window, settings.grid);
+    let map = match settings.node_steps_per_period {
+        Some(n) if n != rk.steps_per_period => {
+            let node_rk = Rk4::new(rk.model, settings.section, n, rk.tau0);
+            InterpolatedMap::new(&node_rk, settings.window, settings.grid)
+        }
+        _ => InterpolatedMap::new(rk, settings.window, settings.grid),
+    };
     timing.node_images = seconds(t_start);
 
     let t = Instant::now();

@@ -239,6 +239,12 @@ pub struct BasinSettings {
     /// that leave the window are continued.
     pub context_v: (f64, f64),
     pub context_grid: Grid,
+    /// RK4 steps per period for the node images only (None: the stepper's). The node images
+    /// need an error well below the O(h²) interpolation error, not the accuracy of the
+    /// refinement and of the brute force, which always use the stepper's steps.
+    pub node_steps_per_period: Option<usize>,
+    /// The section the stepper samples (for a stepper with other node steps).
+    pub section: Section,
 }
 
 impl BasinSettings {
@@ -256,6 +262,8 @@ impl BasinSettings {
                 n_beta: 200,
                 n_v: 200,
             },
+            node_steps_per_period: None,
+            section: Section::Eta,
         }
     }
 
@@ -263,6 +271,15 @@ impl BasinSettings {
         self.window.validate()?;
         self.grid.validate()?;
         self.context_grid.validate()?;
+        if let Some(n) = self.node_steps_per_period {
+            if n < 4 {
+                return Err(Error::InvalidParameter {
+                    field: "node steps per period".into(),
+                    rule: ">= 4".into(),
+                    value: n as f64,
+                });
+            }
+        }
         self.refine.validate()
     }
 }
@@ -386,6 +403,9 @@ pub fn require_periodic_section(model: &Model, section: Section) -> Result<()> {
 pub fn compute_basins(rk: &Rk4, section: Section, settings: &BasinSettings) -> Result<BasinMap> {
     settings.validate()?;
     require_periodic_section(&rk.model, section)?;
+    let mut with_section = settings.clone();
+    with_section.section = section;
+    let settings = &with_section;
     let w = settings.window;
     let outer =
         w.is_full_turn() && w.v_min <= settings.context_v.0 && w.v_max >= settings.context_v.1;
@@ -421,6 +441,7 @@ pub fn zoom(
     let mut s = settings.clone();
     s.window = window;
     s.grid = grid;
+    s.section = section;
     s.validate()?;
     micm::run(rk, &s, Some(context))
 }

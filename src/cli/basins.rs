@@ -34,6 +34,10 @@ pub struct BasinsArgs {
     /// Grid of the context map for a zoom.
     #[arg(long, default_value = "200x200")]
     pub context_grid: String,
+    /// RK4 steps per period for the node images only (default: the preset's steps per period;
+    /// the refinement, --check and --bench always use the preset's).
+    #[arg(long, value_name = "N")]
+    pub node_steps: Option<usize>,
     /// Settle the boundary cells by integrating their centres with the true equation instead of
     /// iterating the interpolated map.
     #[arg(long)]
@@ -85,6 +89,7 @@ pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
     let mut s = BasinSettings::new(window, grid);
     s.context_v = (v0, v1);
     s.context_grid = Grid::parse(&a.context_grid)?;
+    s.node_steps_per_period = a.node_steps;
     s.settle = if a.refine {
         Settle::Integrated
     } else if a.no_settle {
@@ -148,6 +153,20 @@ pub struct BenchReport {
     pub agreement_away: f64,
     pub unsettled: usize,
     pub threads: usize,
+    /// CPU seconds of the process (all threads) in each part, where the OS reports them.
+    pub micm_cpu: Option<f64>,
+    pub brute_cpu: Option<f64>,
+}
+
+/// CPU time of this process (user + system, all threads) from /proc/self/stat (Linux, clock
+/// ticks of 1/100 s); None elsewhere.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 fn bench(
@@ -157,13 +176,16 @@ fn bench(
     first: &BasinMap,
 ) -> Result<BenchReport> {
     // time a second, warm MICM run, then label every cell by direct integration
-    let t = Instant::now();
+    let (t, cpu0) = (Instant::now(), process_cpu_seconds());
     let map = compute_basins(rk, p.run.section, s)?;
     let micm_seconds = t.elapsed().as_secs_f64();
+    let cpu1 = process_cpu_seconds();
     debug_assert_eq!(map.labels, first.labels);
     let t = Instant::now();
     let (direct, periods) = brute_force_labels(rk, &map, &s.capture);
     let brute_seconds = t.elapsed().as_secs_f64();
+    let cpu2 = process_cpu_seconds();
+    let diff = |a: Option<f64>, b: Option<f64>| Some(b? - a?);
     let boundary = map.boundary();
     let (mut agree, mut away, mut away_agree, mut unsettled) = (0, 0, 0, 0);
     for (c, d) in direct.iter().enumerate() {
@@ -184,6 +206,8 @@ fn bench(
         agreement_away: away_agree as f64 / away.max(1) as f64,
         unsettled,
         threads: rayon::current_num_threads(),
+        micm_cpu: diff(cpu0, cpu1),
+        brute_cpu: diff(cpu1, cpu2),
     })
 }
 
@@ -255,6 +279,8 @@ fn to_json(
             "agreement": num(b.agreement),
             "agreement_away_from_boundary": num(b.agreement_away),
             "brute_force_unsettled": b.unsettled,
+            "micm_cpu_seconds": b.micm_cpu.map(num),
+            "brute_force_cpu_seconds": b.brute_cpu.map(num),
         });
     }
     v
@@ -337,6 +363,12 @@ fn print_summary(
             100.0 * b.agreement_away,
             b.unsettled
         );
+        if let (Some(m), Some(f)) = (b.micm_cpu, b.brute_cpu) {
+            println!(
+                "bench CPU time (all threads): MICM {m:.2} s, brute force {f:.2} s, ratio {:.1}x",
+                f / m
+            );
+        }
     }
 }
 
