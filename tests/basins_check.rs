@@ -4,8 +4,8 @@ mod basins_common;
 
 use basins_common::*;
 use pendulab::basins::{
-    check_against_brute_force, compute_basins, zoom, BasinMap, BasinSettings, CaptureSettings,
-    Grid, Window, SINK,
+    box_counting_dimension, check_against_brute_force, compute_basins, uncertainty_dimension, zoom,
+    BasinMap, BasinSettings, CaptureSettings, Grid, Window, SINK,
 };
 use pendulab::integrate::{Rk4, Section};
 use pendulab::model::Model;
@@ -23,6 +23,14 @@ fn micm_agrees_with_brute_force_on_a_small_grid() {
     assert!(c.away_total > 50, "{c:?}");
     assert!(c.away_fraction() >= 0.97, "away from boundaries: {c:?}");
     assert!(c.overall_fraction() >= 0.70, "overall: {c:?}");
+    // the five basins are intermingled: their boundary is fractal by both estimates
+    let boxes = box_counting_dimension(&map.labels, map.grid, true);
+    let uncertainty = uncertainty_dimension(&map.labels, map.grid, true);
+    assert!(boxes.dimension > 1.3 && boxes.dimension < 2.0, "{boxes:?}");
+    assert!(
+        (uncertainty.dimension - boxes.dimension).abs() < 0.2,
+        "{uncertainty:?} vs {boxes:?}"
+    );
 }
 
 /// A zoom continues the paths that leave it on the full map; its labels must still agree with

@@ -108,21 +108,36 @@ fn scales(grid: Grid) -> Vec<usize> {
         .collect()
 }
 
-/// Box-counting dimension of the boundary cells: N(s) boxes of s × s cells contain a boundary
-/// cell, D = −slope of ln N(s) against ln s.
+/// Box-counting dimension of the basin boundary: the boundary is marked once per cell edge it
+/// crosses (on the cell left of or below the edge, so it is not counted twice as by
+/// [`boundary_cells`]); N(s) boxes of s × s cells (s = 1, 2, 4, …) hold a mark, and
+/// D = −slope of ln N(s) against ln s.
 pub fn box_counting_dimension(labels: &[u32], grid: Grid, wrap_beta: bool) -> DimensionFit {
-    let boundary = boundary_cells(labels, grid, wrap_beta);
+    let (nb, nv) = (grid.n_beta, grid.n_v);
+    let marked: Vec<bool> = (0..nb * nv)
+        .map(|c| {
+            let (i, j) = (c % nb, c / nb);
+            let right = if i + 1 < nb {
+                Some(c + 1)
+            } else if wrap_beta {
+                Some(j * nb)
+            } else {
+                None
+            };
+            let up = (j + 1 < nv).then_some(c + nb);
+            [right, up]
+                .into_iter()
+                .flatten()
+                .any(|d| labels[d] != labels[c])
+        })
+        .collect();
     let points: Vec<(usize, f64)> = scales(grid)
         .into_iter()
         .map(|s| {
-            let (bb, bv) = (grid.n_beta.div_ceil(s), grid.n_v.div_ceil(s));
-            let mut hit = vec![false; bb * bv];
-            for j in 0..grid.n_v {
-                for i in 0..grid.n_beta {
-                    if boundary[j * grid.n_beta + i] {
-                        hit[(j / s) * bb + i / s] = true;
-                    }
-                }
+            let bb = nb.div_ceil(s);
+            let mut hit = vec![false; bb * nv.div_ceil(s)];
+            for (c, _) in marked.iter().enumerate().filter(|(_, &m)| m) {
+                hit[(c / nb / s) * bb + (c % nb) / s] = true;
             }
             (s, hit.iter().filter(|&&h| h).count() as f64)
         })
