@@ -5,7 +5,7 @@ mod basins_common;
 use basins_common::*;
 use pendulab::basins::{
     box_counting_dimension, check_against_brute_force, compute_basins, uncertainty_dimension, zoom,
-    BasinMap, BasinSettings, CaptureSettings, Grid, Window, SINK,
+    BasinMap, BasinSettings, CaptureSettings, Grid, Settle, Window, SINK,
 };
 use pendulab::integrate::{Rk4, Section};
 use pendulab::model::Model;
@@ -30,6 +30,31 @@ fn micm_agrees_with_brute_force_on_a_small_grid() {
     assert!(
         (uncertainty.dimension - boxes.dimension).abs() < 0.2,
         "{uncertainty:?} vs {boxes:?}"
+    );
+}
+
+/// Integrating the boundary cells (`--refine`) can only bring the labels closer to direct
+/// integration; the sorting alone is the least accurate.
+#[test]
+fn settling_and_refinement_improve_agreement() {
+    let rk = coexisting();
+    let run = |settle: Settle| {
+        let mut s = BasinSettings::new(Window::full_turn(-4.0, 4.0), grid(60, 60));
+        s.settle = settle;
+        let map = compute_basins(&rk, Section::Eta, &s).unwrap();
+        check_against_brute_force(&rk, &map, 600, 11, &CaptureSettings::default())
+            .unwrap()
+            .overall_fraction()
+    };
+    let (sorting, settled, refined) = (
+        run(Settle::SortingOnly),
+        run(Settle::Interpolated),
+        run(Settle::Integrated),
+    );
+    assert!(settled > sorting, "{sorting} -> {settled}");
+    assert!(
+        refined > settled && refined > 0.95,
+        "{settled} -> {refined}"
     );
 }
 

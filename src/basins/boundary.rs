@@ -40,36 +40,6 @@ pub fn boundary_cells(labels: &[u32], grid: Grid, wrap_beta: bool) -> Vec<bool> 
     out
 }
 
-/// The cells within Chebyshev distance `radius` of a marked cell (β wraps when `wrap_beta`).
-pub fn boundary_band(marked: &[bool], grid: Grid, wrap_beta: bool, radius: usize) -> Vec<bool> {
-    let (nb, nv) = (grid.n_beta as isize, grid.n_v as isize);
-    let r = radius as isize;
-    let mut out = vec![false; marked.len()];
-    for j in 0..nv {
-        for i in 0..nb {
-            if !marked[(j * nb + i) as usize] {
-                continue;
-            }
-            for dj in -r..=r {
-                let jj = j + dj;
-                if jj < 0 || jj >= nv {
-                    continue;
-                }
-                for di in -r..=r {
-                    let mut ii = i + di;
-                    if wrap_beta {
-                        ii = ii.rem_euclid(nb);
-                    } else if ii < 0 || ii >= nb {
-                        continue;
-                    }
-                    out[(jj * nb + ii) as usize] = true;
-                }
-            }
-        }
-    }
-    out
-}
-
 /// A power-law fit: the measured (scale, value) pairs and the dimension they give.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DimensionFit {

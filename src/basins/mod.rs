@@ -8,7 +8,7 @@
 //!    integrations of the whole map;
 //! 2. approximate the section map anywhere by bilinear interpolation of the four node images of
 //!    the enclosing cell (paper (8.1)), seam-correct in β ([`micm::InterpolatedMap`]);
-//! 3. sort the cells in Hsu's manner on the interpolated map ([`micm::sort_cells`]): paths that
+//! 3. sort the cells in Hsu's manner on the interpolated map ([`micm`]): paths that
 //!    meet a processed cell inherit its label, paths that return into themselves form periodic
 //!    groups (candidate attractors);
 //! 4. refine every candidate by integrating the true equation to its exact attractor, classify
