@@ -138,8 +138,7 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
             bench.as_ref(),
         ));
     }
-    print_summary(&map, &boxes, &uncertainty, check.as_ref(), bench.as_ref());
-    Ok(())
+    print_summary(&map, &boxes, &uncertainty, check.as_ref(), bench.as_ref())
 }
 
 /// The figures of `--bench`.
@@ -292,18 +291,30 @@ fn print_summary(
     uncertainty: &DimensionFit,
     check: Option<&CheckReport>,
     bench: Option<&BenchReport>,
-) {
+) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    macro_rules! say {
+        ($($t:tt)*) => {
+            let _ = writeln!(out, $($t)*);
+        };
+    }
     let w = &map.window;
-    println!(
+    say!(
         "basins on beta [{:.4}, {:.4}) x v [{:.4}, {:.4}], {} x {} cells",
-        w.beta_min, w.beta_max, w.v_min, w.v_max, map.grid.n_beta, map.grid.n_v
+        w.beta_min,
+        w.beta_max,
+        w.v_min,
+        w.v_max,
+        map.grid.n_beta,
+        map.grid.n_v
     );
-    println!(
+    say!(
         "{} candidate groups merged into {} attractors",
         map.candidates,
         map.attractors.len()
     );
-    println!("label  basin     attractor                      section points (beta, v)");
+    say!("label  basin     attractor                      section points (beta, v)");
     for (k, a) in map.attractors.iter().enumerate() {
         let pts: Vec<String> = a
             .points
@@ -316,16 +327,16 @@ fn print_summary(
         } else {
             String::new()
         };
-        println!(
+        say!(
             "{k:>5}  {:>6.2}%   {:<30} {}{more}",
             100.0 * a.basin_fraction,
             a.name(),
             pts.join(" ")
         );
     }
-    println!("sink   {:>6.2}%", 100.0 * map.sink_fraction);
+    say!("sink   {:>6.2}%", 100.0 * map.sink_fraction);
     let nb = map.boundary().iter().filter(|&&b| b).count();
-    println!(
+    say!(
         "boundary: {nb} cells ({:.2}%), {} re-settled; box-counting D = {:.3}, uncertainty D = {:.3}",
         100.0 * nb as f64 / map.labels.len() as f64,
         map.relabelled,
@@ -333,12 +344,16 @@ fn print_summary(
         uncertainty.dimension
     );
     let t = &map.timing;
-    println!(
+    say!(
         "time: {:.3} s (node images {:.3}, sorting {:.3}, refinement {:.3}, boundary {:.3})",
-        t.total, t.node_images, t.sorting, t.refinement, t.boundary
+        t.total,
+        t.node_images,
+        t.sorting,
+        t.refinement,
+        t.boundary
     );
     if let Some(c) = check {
-        println!(
+        say!(
             "check vs direct integration of {} random cells ({:.2} s): away from boundaries {}/{} = {:.2}%, on boundary cells {}/{} = {:.2}%, unsettled {}",
             c.samples,
             c.seconds,
@@ -352,7 +367,7 @@ fn print_summary(
         );
     }
     if let Some(b) = bench {
-        println!(
+        say!(
             "bench ({} threads): MICM {:.3} s, brute force of every cell {:.3} s ({} periods), ratio {:.1}x; agreement {:.2}% ({:.2}% away from boundaries), {} unsettled",
             b.threads,
             b.micm_seconds,
@@ -364,11 +379,21 @@ fn print_summary(
             b.unsettled
         );
         if let (Some(m), Some(f)) = (b.micm_cpu, b.brute_cpu) {
-            println!(
+            say!(
                 "bench CPU time (all threads): MICM {m:.2} s, brute force {f:.2} s, ratio {:.1}x",
                 f / m
             );
         }
+    }
+    write_stdout(&out)
+}
+
+/// Write text to standard output; a closed pipe (`| head`) is not an error.
+fn write_stdout(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 
@@ -393,14 +418,38 @@ pub fn label_colour(label: u32) -> RGBColor {
     RGBColor(r, g, b)
 }
 
-/// The map as a PNG: each cell a block of pixels (v up), attractor points as white squares.
+/// DejaVu Sans (Debian fonts-dejavu-core, licence in assets/fonts/) for the legend.
+static LEGEND_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// Register the legend font with plotters once.
+fn register_legend_font() -> Result<()> {
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, LEGEND_FONT).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Io(
+            "the embedded legend font could not be read".into(),
+        ))
+    }
+}
+
+/// Width in pixels of the legend beside the map.
+const LEGEND_WIDTH: u32 = 360;
+
+/// The map as a PNG: each cell a block of pixels (v up), attractor points as white squares,
+/// and a legend of the labels with their basin fractions on the right.
 fn write_png(map: &BasinMap, path: &str) -> Result<()> {
+    register_legend_font()?;
     let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
     let scale = (800 / nb.max(nv)).max(1);
     let (w, h) = ((nb * scale) as u32, (nv * scale) as u32);
     let err = |e: &dyn std::fmt::Display| Error::Io(format!("cannot write {path}: {e}"));
     {
-        let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+        let root = BitMapBackend::new(path, (w + LEGEND_WIDTH, h.max(200))).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
         for j in 0..nv {
             for i in 0..nb {
                 let colour = label_colour(map.label_at(i, j));
@@ -434,6 +483,47 @@ fn write_png(map: &BasinMap, path: &str) -> Result<()> {
                 ))
                 .map_err(|e| err(&e))?;
             }
+        }
+        // legend: one swatch and line per label, then the window
+        let font = ("sans-serif", 15).into_font().color(&BLACK);
+        let x0 = w as i32 + 12;
+        let mut entries: Vec<(u32, String)> = (0..map.attractors.len() as u32)
+            .map(|k| {
+                let a = &map.attractors[k as usize];
+                let at = match (a.period(), a.points.first()) {
+                    (Some(_), Some(x)) => format!(" ({:+.2}, {:+.2})", x[0], x[1]),
+                    _ => String::new(),
+                };
+                (
+                    k,
+                    format!("{}{at}  {:.1}%", a.name(), 100.0 * a.basin_fraction),
+                )
+            })
+            .collect();
+        if map.sink_fraction > 0.0 {
+            entries.push((SINK, format!("sink  {:.1}%", 100.0 * map.sink_fraction)));
+        }
+        for (row, (label, text)) in entries.iter().enumerate() {
+            let y = 14 + 24 * row as i32;
+            root.draw(&Rectangle::new(
+                [(x0, y), (x0 + 16, y + 16)],
+                label_colour(*label).filled(),
+            ))
+            .map_err(|e| err(&e))?;
+            root.draw_text(text, &font, (x0 + 24, y))
+                .map_err(|e| err(&e))?;
+        }
+        let y = 14 + 24 * entries.len() as i32 + 12;
+        for (k, line) in [
+            format!("beta [{:.3}, {:.3})", win.beta_min, win.beta_max),
+            format!("v [{:.3}, {:.3}]", win.v_min, win.v_max),
+            format!("{} x {} cells", nb, nv),
+        ]
+        .iter()
+        .enumerate()
+        {
+            root.draw_text(line, &font, (x0, y + 20 * k as i32))
+                .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
     }
