@@ -292,6 +292,7 @@ pub struct Timing {
     pub node_images: f64,
     pub sorting: f64,
     pub refinement: f64,
+    /// The settling of the cells ([`Settle`]), including `--refine`'s boundary integrations.
     pub boundary: f64,
     pub total: f64,
 }

@@ -26,10 +26,10 @@ pub struct BasinsArgs {
     /// Window B0:B1:V0:V1 of the section (β over at most one turn; `pi` allowed).
     /// Default: β over a full turn, v in ±(1.5 η + 1). A smaller window is a zoom: paths that
     /// leave it continue on a context map of the full turn.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub window: Option<String>,
     /// v range V0:V1 of the context map for a zoom (default: the default window's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub context_v: Option<String>,
     /// Grid of the context map for a zoom.
     #[arg(long, default_value = "200x200")]
