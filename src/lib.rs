@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod analytic;
+pub mod basins;
 pub mod cli;
 pub mod control;
 pub mod error;

@@ -46,6 +46,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         "control-sliding",
         include_str!("../presets/control-sliding.toml"),
     ),
+    (
+        "basins-coexisting",
+        include_str!("../presets/basins-coexisting.toml"),
+    ),
 ];
 
 /// How a preset is integrated by default.

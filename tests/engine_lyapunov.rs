@@ -48,6 +48,11 @@ fn expected(name: &str, a: &Attractor, lambda1: f64, err: f64) {
             assert_eq!(a.period(), Some(1), "{name}: {a:?}");
             assert!(lambda1 < 0.0, "{name}: {lambda1}");
         }
+        "basins-coexisting" => {
+            // five coexisting periodic attractors; this initial state lies in a basin of one
+            assert!(a.period().is_some(), "{name}: {a:?}");
+            assert!(lambda1 < 0.0, "{name}: {lambda1}");
+        }
         other => panic!("no expectation written for preset {other}"),
     }
 }

@@ -1,8 +1,9 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
-pub mod control;
+pub mod basins;
 pub mod bench;
 pub mod bifurcation;
+pub mod control;
 pub mod lyapunov;
 pub mod melnikov;
 pub mod orbit;
@@ -102,6 +103,11 @@ pub enum Command {
         after_help = "Keys: ? help, q quit, ↑↓ select a parameter, ←→ adjust, Enter type a value.\n\nExample:\n  pendulab tui --preset period-doubling --set gamma=2.02 --fps 20"
     )]
     Tui(tui::TuiArgs),
+    /// Basins of attraction on the section by modified interpolated cell mapping (MICM).
+    #[command(
+        after_help = "Example:\n  pendulab basins --preset basins-coexisting --grid 400x400 --check 1000 --png basins.png"
+    )]
+    Basins(basins::BasinsArgs),
 }
 
 /// Options every simulating subcommand shares.
@@ -187,5 +193,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Bifurcation(a)) => bifurcation::run(&a),
         Some(Command::Regime(a)) => regime::run(&a),
         Some(Command::Tui(a)) => tui::run(&a),
+        Some(Command::Basins(a)) => basins::run(&a),
     }
 }
