@@ -10,6 +10,15 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+        eprintln!(
+            "pendulab: this build uses AVX2 and FMA (target-cpu=x86-64-v3, set in \
+             .cargo/config.toml) but this CPU lacks them; rebuild with\n  \
+             RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
+        );
+        std::process::exit(2);
+    }
     let cli = pendulab::cli::Cli::parse();
     if let Err(e) = pendulab::cli::run(cli) {
         eprintln!("pendulab: {e}");
