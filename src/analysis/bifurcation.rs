@@ -24,19 +24,45 @@ use rayon::prelude::*;
 use crate::analysis::bench_sweep::linspace;
 use crate::analysis::classify::{classify, detect_period, Attractor, MAX_PERIOD, PERIOD_TOL};
 use crate::analysis::lyapunov::lyapunov_spectrum;
+use crate::control::controlled_section_points;
+use crate::control::lyapunov::controlled_lyapunov;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
 use crate::model::{Model, PARAM_NAMES};
 use crate::preset::Preset;
 
 /// A parameter that a sweep can vary, looked up by name. Model parameters use their MODEL.md
-/// names; other families (e.g. `control.T0` once control torques exist) get their own variant
-/// and prefix in [`SweptParameter::parse`].
+/// names; control parameters their `[control]` key, as `control.K` or bare (`K`, `T0`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SweptParameter {
     /// A field of [`crate::model::Params`].
     Model(&'static str),
+    /// A numeric key of the preset's `[control]` table (the scheme must be on).
+    Control(&'static str),
 }
+
+/// The numeric `[control]` keys a sweep can vary.
+const NUMERIC_CONTROL_KEYS: [&str; 19] = [
+    "start",
+    "T0",
+    "gamma2",
+    "Omega",
+    "K",
+    "tau_d",
+    "zeta",
+    "mu_min",
+    "mu_max",
+    "beta_s",
+    "lambda",
+    "eta",
+    "F",
+    "phi",
+    "model_error",
+    "amplitude",
+    "target_omega",
+    "phase",
+    "offset",
+];
 
 impl SweptParameter {
     /// Look a parameter up by name; the error lists what can be swept.
@@ -45,22 +71,34 @@ impl SweptParameter {
         if let Some(p) = PARAM_NAMES.iter().find(|p| **p == name) {
             return Ok(SweptParameter::Model(p));
         }
+        let bare = name.strip_prefix("control.").unwrap_or(name);
+        if let Some(k) = NUMERIC_CONTROL_KEYS
+            .iter()
+            .find(|k| k.eq_ignore_ascii_case(bare))
+        {
+            return Ok(SweptParameter::Control(k));
+        }
         Err(Error::Input(format!(
-            "--param {name}: unknown parameter '{name}'; sweepable parameters are {}",
-            PARAM_NAMES.join(", ")
+            "--param {name}: unknown parameter '{name}'; sweepable parameters are {} and the \
+             control keys control.{}",
+            PARAM_NAMES.join(", "),
+            NUMERIC_CONTROL_KEYS.join(", control.")
         )))
     }
 
-    /// The MODEL.md name.
+    /// The MODEL.md name, or the control key.
     pub fn name(&self) -> &'static str {
         match self {
-            SweptParameter::Model(n) => n,
+            SweptParameter::Model(n) | SweptParameter::Control(n) => n,
         }
     }
 
-    /// The paper's symbol, for axis labels (γ, η, η_s, ρ, …).
+    /// The paper's symbol, for axis labels (γ, η, η_s, ρ, …; control keys as they are).
     pub fn symbol(&self) -> &'static str {
-        paper_symbol(self.name())
+        match self {
+            SweptParameter::Model(n) => paper_symbol(n),
+            SweptParameter::Control(n) => n,
+        }
     }
 
     /// The preset with this parameter set to `value`, validated (the error names the field).
@@ -69,6 +107,15 @@ impl SweptParameter {
         match self {
             SweptParameter::Model(n) => {
                 *p.params.get_mut(n).expect("names come from PARAM_NAMES") = value;
+            }
+            SweptParameter::Control(k) => {
+                if !p.control.is_active() {
+                    return Err(Error::Input(format!(
+                        "--param control.{k}: no control scheme is on; choose one with \
+                         --control SCHEME or a control preset"
+                    )));
+                }
+                p.set(&format!("control.{k}"), &format!("{value:?}"))?;
             }
         }
         p.validate().map_err(|e| match e {
@@ -291,9 +338,13 @@ pub fn run_sweep(
         .iter()
         .map(|&v| spec.param.apply(&spec.base, v))
         .collect::<Result<_>>()?;
-    let mut columns = match spec.seeding {
-        Seeding::Fresh => fresh_columns(spec, &presets, &on_column, &stopped)?,
-        Seeding::Follow => follow_columns(spec, &presets, &on_column, &stopped)?,
+    let mut columns = if spec.base.control.is_active() {
+        controlled_columns(spec, &presets, &on_column, &stopped)
+    } else {
+        match spec.seeding {
+            Seeding::Fresh => fresh_columns(spec, &presets, &on_column, &stopped)?,
+            Seeding::Follow => follow_columns(spec, &presets, &on_column, &stopped)?,
+        }
     };
     columns.sort_by_key(|c| (c.direction, c.index));
     Ok(Diagram {
@@ -324,6 +375,79 @@ fn lyapunov_run(p: &Preset, x0: [f64; 2]) -> Result<LyapunovRun> {
         lambda1: (est.exponents[0], est.error[0]),
         points,
     })
+}
+
+/// Section points (and λ1 by two trajectories) of one value with the preset's control scheme
+/// on, from `x0`, by the scalar controlled RK4 (the SIMD ensemble has no control laws).
+fn controlled_run(p: &Preset, x0: [f64; 2], lyapunov: bool) -> Result<LyapunovRunOrPoints> {
+    let mut p = p.clone();
+    p.x0 = x0;
+    if lyapunov {
+        let r = controlled_lyapunov(&p)?;
+        let last = r.points.last().copied().unwrap_or(x0);
+        return Ok((
+            r.points,
+            Some((r.lambda1.exponents[0], r.lambda1.error[0])),
+            last,
+        ));
+    }
+    let points = controlled_section_points(&p)?;
+    let last = points.last().copied().unwrap_or(x0);
+    Ok((points, None, last))
+}
+
+/// Section points, λ1 (value, error bar) if computed, and the final state.
+type LyapunovRunOrPoints = (Vec<[f64; 2]>, Option<(f64, f64)>, [f64; 2]);
+
+/// The scalar path of sweeps with a control scheme on: fresh values in parallel, followed
+/// values in sequence along each direction.
+fn controlled_columns(
+    spec: &SweepSpec,
+    presets: &[Preset],
+    on_column: &(impl Fn(&Column) + Sync),
+    stopped: &(impl Fn() -> bool + Sync),
+) -> Vec<Column> {
+    let n = presets.len();
+    if spec.seeding == Seeding::Fresh {
+        return (0..n)
+            .into_par_iter()
+            .filter_map(|i| {
+                if stopped() {
+                    return None;
+                }
+                let run = controlled_run(&presets[i], spec.base.x0, spec.lyapunov)
+                    .map(|(pts, l, _)| (pts, l));
+                let col = Column::new(i, spec.values[i], Direction::Up, run);
+                on_column(&col);
+                Some(col)
+            })
+            .collect();
+    }
+    let mut lanes: Vec<(Direction, Vec<usize>)> = vec![(Direction::Up, (0..n).collect())];
+    if spec.both_ways {
+        lanes.push((Direction::Down, (0..n).rev().collect()));
+    }
+    lanes
+        .par_iter()
+        .map(|(dir, order)| {
+            let mut x = spec.base.x0;
+            let mut out = Vec::with_capacity(n);
+            for &i in order {
+                if stopped() {
+                    break;
+                }
+                let run = controlled_run(&presets[i], x, spec.lyapunov);
+                x = run.as_ref().map_or(spec.base.x0, |r| r.2);
+                let col = Column::new(i, spec.values[i], *dir, run.map(|(pts, l, _)| (pts, l)));
+                on_column(&col);
+                out.push(col);
+            }
+            out
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 fn fresh_columns(

@@ -15,6 +15,8 @@ use rayon::prelude::*;
 use crate::analysis::bifurcation::{sweep_values, SweptParameter};
 use crate::analysis::classify::{detect_period, is_chaotic, MAX_PERIOD, PERIOD_TOL};
 use crate::analysis::lyapunov::lyapunov_spectrum;
+use crate::control::controlled_section_points;
+use crate::control::lyapunov::controlled_lyapunov;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, LANES};
 use crate::model::Model;
@@ -161,16 +163,21 @@ pub fn regime_map(
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return Err(Error::Input("the regime map was cancelled".into()));
             }
-            let models: Vec<Model> = chunk.iter().map(Preset::model).collect::<Result<_>>()?;
-            let runs = batch_section_points(
-                &models,
-                &vec![base.x0; chunk.len()],
-                section,
-                n,
-                tau0,
-                base.run.transient,
-                base.run.periods,
-            )?;
+            let runs: Vec<Result<Vec<[f64; 2]>>> = if base.control.is_active() {
+                // the SIMD ensemble has no control laws: scalar controlled RK4 per cell
+                chunk.iter().map(controlled_section_points).collect()
+            } else {
+                let models: Vec<Model> = chunk.iter().map(Preset::model).collect::<Result<_>>()?;
+                batch_section_points(
+                    &models,
+                    &vec![base.x0; chunk.len()],
+                    section,
+                    n,
+                    tau0,
+                    base.run.transient,
+                    base.run.periods,
+                )?
+            };
             on_cells(chunk.len());
             Ok(runs
                 .into_iter()
@@ -196,9 +203,14 @@ pub fn regime_map(
                 Some(None) => true,
             };
             let lambda = if need_lambda {
-                let rk = p.rk4()?;
-                match lyapunov_spectrum(rk, p.x0, p.run.transient, p.run.periods) {
-                    Ok((est, _)) => Some((est.exponents[0], est.error[0])),
+                let estimate = if p.control.is_active() {
+                    controlled_lyapunov(p).map(|r| r.lambda1)
+                } else {
+                    lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)
+                        .map(|(est, _)| est)
+                };
+                match estimate {
+                    Ok(est) => Some((est.exponents[0], est.error[0])),
                     Err(Error::Divergence { .. }) => None,
                     Err(e) => return Err(e),
                 }

@@ -107,7 +107,7 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
             "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
         ));
     }
-    let p = a.common.preset()?;
+    let p = a.common.uncontrolled_preset("basins")?;
     let rk = p.rk4()?;
     let s = settings(a, &p)?;
     let map = compute_basins(&rk, p.run.section, &s)?;

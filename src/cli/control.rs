@@ -84,12 +84,7 @@ pub fn simulate(
     )
 }
 
-/// Section points of a controlled run after its transient (β unwrapped).
-pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
-    let mut traj = ControlledTrajectory::from_preset(p)?;
-    traj.skip_periods(p.run.transient)?;
-    (0..p.run.periods).map(|_| traj.advance_period()).collect()
-}
+pub use crate::control::controlled_section_points;
 
 /// Spectrum of a controlled run (the same sampling as the uncontrolled `spectrum`).
 pub fn controlled_spectrum(

@@ -104,7 +104,7 @@ fn compare(
 }
 
 pub fn run(a: &MelnikovArgs) -> Result<()> {
-    let preset = a.common.preset()?;
+    let preset = a.common.uncontrolled_preset("melnikov")?;
     let params = preset.params;
     let etas = grid(&a.eta, "--eta")?;
     let curves = threshold_curves(&params, &etas)?;

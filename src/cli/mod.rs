@@ -173,6 +173,22 @@ impl CommonArgs {
         p.validate()?;
         Ok(p)
     }
+
+    /// The preset for a method of the uncontrolled system (harmonic balance, Melnikov, cell
+    /// mapping): a clear error instead of silently dropping a control scheme that is on.
+    pub fn uncontrolled_preset(&self, command: &str) -> Result<Preset> {
+        let p = self.preset()?;
+        if p.control.is_active() {
+            return Err(crate::error::Error::Input(format!(
+                "{command} analyses the uncontrolled system, but control scheme '{}' is on (from \
+                 --control or the preset's [control] table); add --control none, or use \
+                 simulate, poincare, spectrum, lyapunov, bifurcation, regime or control-scan, \
+                 which honour control",
+                p.control.scheme.name()
+            )));
+        }
+        Ok(p)
+    }
 }
 
 /// Run a parsed command line. `None` (bare `pendulab`) opens the dashboard on the chaos

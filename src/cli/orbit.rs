@@ -309,7 +309,7 @@ fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>
 }
 
 pub fn run(a: &OrbitArgs) -> Result<()> {
-    let mut p = a.common.preset()?;
+    let mut p = a.common.uncontrolled_preset("orbit")?;
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
     if let Some((name, from, _)) = &cont {
         p.params = with_param(&p.params, name, *from)?;

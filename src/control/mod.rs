@@ -520,3 +520,10 @@ impl ControlledTrajectory {
         }
     }
 }
+
+/// Section points of a preset's controlled run after its transient (β unwrapped).
+pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
+    let mut traj = ControlledTrajectory::from_preset(p)?;
+    traj.skip_periods(p.run.transient)?;
+    (0..p.run.periods).map(|_| traj.advance_period()).collect()
+}
