@@ -71,11 +71,14 @@ impl SweptParameter {
         if let Some(p) = PARAM_NAMES.iter().find(|p| **p == name) {
             return Ok(SweptParameter::Model(p));
         }
-        let bare = name.strip_prefix("control.").unwrap_or(name);
-        if let Some(k) = NUMERIC_CONTROL_KEYS
-            .iter()
-            .find(|k| k.eq_ignore_ascii_case(bare))
-        {
+        // `control.k` in any case; a bare key only as spelled (so `omega` is not Ω)
+        let found = match name.strip_prefix("control.") {
+            Some(k) => NUMERIC_CONTROL_KEYS
+                .iter()
+                .find(|c| c.eq_ignore_ascii_case(k)),
+            None => NUMERIC_CONTROL_KEYS.iter().find(|c| **c == name),
+        };
+        if let Some(k) = found {
             return Ok(SweptParameter::Control(k));
         }
         Err(Error::Input(format!(
