@@ -55,4 +55,57 @@ fn any_size_renders() {
         },
     );
     render_all(&ascii, &mut t);
+    basins_view_renders(&mut t);
+}
+
+/// The basins view (`B`): a completed map (unicode and ASCII, zoomed, the cursor in a corner),
+/// the computing state and a failed computation.
+fn basins_view_renders(t: &mut Terminal<TestBackend>) {
+    use pendulab::basins::{compute_basins, Grid};
+    use pendulab::tui::basins_view::{settings, MapKey};
+    let p = common::preset("chaos", &["gamma=0", "d=0", "c=3", "rho=1.5"]);
+    let key = MapKey::new(&p, p.params);
+    let full = key.full_window(&p);
+    let grid = Grid {
+        n_beta: 24,
+        n_v: 16,
+    };
+    let s = settings(full, full, grid, p.run.steps_per_period);
+    let map = compute_basins(&key.rk4().unwrap(), p.run.section, &s).unwrap();
+    for ascii in [false, true] {
+        let mut app = App::new(
+            p.clone(),
+            AppOptions {
+                ascii,
+                ..AppOptions::default()
+            },
+        );
+        app.basins.show_map(&p, p.params, map.clone());
+        app.mode = Mode::Basins;
+        render_all(&app, t);
+        app.basins.cursor = (grid.n_beta - 1, grid.n_v - 1);
+        render_all(&app, t);
+    }
+    // computing (a zoom on a 1×1 screen has no grid: the view says so instead)
+    let mut app = App::new(p.clone(), AppOptions::default());
+    app.basins
+        .note_screen(ratatui::layout::Rect::new(0, 0, 48, 16));
+    app.handle_key(ratatui::crossterm::event::KeyEvent::new(
+        ratatui::crossterm::event::KeyCode::Char('B'),
+        ratatui::crossterm::event::KeyModifiers::NONE,
+    ));
+    render_all(&app, t);
+    // parameters the section map cannot use (eta_s ≠ eta with d ≠ 0): an error in the view
+    let bad = common::preset("chaos", &["eta_s=3"]);
+    let mut app = App::new(bad.clone(), AppOptions::default());
+    app.basins
+        .note_screen(ratatui::layout::Rect::new(0, 0, 48, 16));
+    app.basins.open(&bad, bad.params);
+    app.mode = Mode::Basins;
+    assert!(app.basins.wait(std::time::Duration::from_secs(60)));
+    assert!(matches!(
+        app.basins.status(),
+        pendulab::tui::basins_view::Status::Failed(_)
+    ));
+    render_all(&app, t);
 }

@@ -11,6 +11,7 @@ use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::error::Error;
 use crate::model::{wrap_angle, Params};
 use crate::preset::{bundled_names, Preset};
+use crate::tui::basins_view::{BasinsView, Outcome};
 use crate::tui::keys::{action_for, Action, Context};
 use crate::tui::ring::Ring;
 use crate::tui::worker::{Command, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED};
@@ -60,6 +61,8 @@ pub enum Mode {
     Picker {
         index: usize,
     },
+    /// The full-screen basin map.
+    Basins,
 }
 
 impl Mode {
@@ -70,6 +73,7 @@ impl Mode {
             Mode::Input { .. } => Context::Input,
             Mode::Help { .. } => Context::Help,
             Mode::Picker { .. } => Context::Picker,
+            Mode::Basins => Context::Basins,
         }
     }
 }
@@ -234,6 +238,8 @@ pub struct App {
     pub quit: bool,
     pub options: AppOptions,
     pub run_state: RunState,
+    /// The basin-map view (`B`) and its cached maps.
+    pub basins: BasinsView,
     // data from the worker
     pub run: u64,
     pub epoch: u64,
@@ -324,6 +330,7 @@ impl App {
             quit: false,
             options,
             run_state: RunState::Running,
+            basins: BasinsView::new(),
             run: 0,
             epoch: 0,
             phase: Ring::new(PHASE_CAPACITY),
@@ -449,8 +456,34 @@ impl App {
                 }
                 self.mode = Mode::Dashboard;
             }
+            (Mode::Basins, a) => self.basins_action(a),
             (Mode::Dashboard, a) => self.dashboard_action(a),
             _ => {}
+        }
+    }
+
+    /// A key of the basin-map view.
+    fn basins_action(&mut self, action: Action) {
+        match self.basins.action(action) {
+            Outcome::Stay => {}
+            Outcome::Leave => self.mode = Mode::Dashboard,
+            Outcome::Start(x) => {
+                self.mode = Mode::Dashboard;
+                self.outbox.push(Command::ResetTo(x));
+                self.info(format!(
+                    "started from the basin map's cell (β0 = {}, v0 = {}), parameters kept; \
+                     r returns to the preset's initial condition",
+                    fmt_value((x[0] * 1e6).round() / 1e6),
+                    fmt_value((x[1] * 1e6).round() / 1e6)
+                ));
+            }
+        }
+    }
+
+    /// Pick up the basin view's background computation (every frame); redraw when it changed.
+    pub fn poll_basins(&mut self) {
+        if self.basins.poll() {
+            self.dirty = true;
         }
     }
 
@@ -536,6 +569,10 @@ impl App {
             Action::Slower => self.set_speed(self.speed.slower()),
             Action::Help => self.mode = Mode::Help { scroll: 0 },
             Action::ToggleHistory => self.show_history = !self.show_history,
+            Action::ToggleBasins => {
+                self.basins.open(&self.preset, self.params);
+                self.mode = Mode::Basins;
+            }
             _ => {}
         }
     }

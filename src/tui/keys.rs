@@ -17,6 +17,8 @@ pub enum Context {
     Help,
     /// The preset picker.
     Picker,
+    /// The full-screen basin map (`B`).
+    Basins,
 }
 
 impl Context {
@@ -28,6 +30,7 @@ impl Context {
             Context::Input => "typing a value (Enter on a parameter)",
             Context::Help => "this help",
             Context::Picker => "preset picker (p)",
+            Context::Basins => "basins of attraction (B)",
         }
     }
 }
@@ -69,6 +72,16 @@ pub enum Action {
     /// Move up / down in the help or the picker.
     Up,
     Down,
+    /// Open / close the full-screen basin map.
+    ToggleBasins,
+    /// Move the basin-map cursor by (dβ, dv) display pixels.
+    BasinsMove(i8, i8),
+    /// Start the live panes from the cell under the cursor.
+    BasinsStart,
+    /// Zoom in ×2 around the cursor / out ×2 / back to the full window.
+    BasinsZoomIn,
+    BasinsZoomOut,
+    BasinsZoomFull,
 }
 
 /// A key: its code, whether Ctrl is held and, for non-character keys, whether Shift is held
@@ -366,6 +379,111 @@ pub const KEYMAP: &[Binding] = &[
         hint: hint(13, "β(τ)"),
     },
     Binding {
+        context: C::Dashboard,
+        keys: &[ch('B')],
+        description: "basins of attraction of the current parameters (full screen)",
+        action: A::ToggleBasins,
+        hint: hint(14, "basins"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Esc), ch('B')],
+        description: "back to the dashboard",
+        action: A::ToggleBasins,
+        hint: hint_keys(0, "Esc", "back"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[ch('q')],
+        description: "quit",
+        action: A::Quit,
+        hint: hint(1, "quit"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Left), ch('h')],
+        description: "cursor left (smaller β)",
+        action: A::BasinsMove(-1, 0),
+        hint: hint_keys(2, "←↑↓→", "cursor"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Right), ch('l')],
+        description: "cursor right (larger β)",
+        action: A::BasinsMove(1, 0),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Up), ch('k')],
+        description: "cursor up (larger v)",
+        action: A::BasinsMove(0, 1),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Down), ch('j')],
+        description: "cursor down (smaller v)",
+        action: A::BasinsMove(0, -1),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[shift(KeyCode::Left), ch('H')],
+        description: "cursor 8 pixels left",
+        action: A::BasinsMove(-8, 0),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[shift(KeyCode::Right), ch('L')],
+        description: "cursor 8 pixels right",
+        action: A::BasinsMove(8, 0),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[shift(KeyCode::Up), ch('K')],
+        description: "cursor 8 pixels up",
+        action: A::BasinsMove(0, 8),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[shift(KeyCode::Down), ch('J')],
+        description: "cursor 8 pixels down",
+        action: A::BasinsMove(0, -8),
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[key(KeyCode::Enter)],
+        description: "start the live panes from the cell under the cursor (parameters kept)",
+        action: A::BasinsStart,
+        hint: hint(3, "start here"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[ch('+'), ch('=')],
+        description: "zoom in ×2 around the cursor (recomputed at full resolution)",
+        action: A::BasinsZoomIn,
+        hint: hint_keys(4, "+-", "zoom"),
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[ch('-')],
+        description: "zoom out ×2",
+        action: A::BasinsZoomOut,
+        hint: None,
+    },
+    Binding {
+        context: C::Basins,
+        keys: &[ch('0')],
+        description: "back to the full window",
+        action: A::BasinsZoomFull,
+        hint: hint(5, "full"),
+    },
+    Binding {
         context: C::Input,
         keys: &[key(KeyCode::Enter)],
         description: "apply the typed value (checked first)",
@@ -452,8 +570,9 @@ pub const KEYMAP: &[Binding] = &[
 ];
 
 /// The groups in the order the help overlay shows them.
-pub const CONTEXTS: [Context; 5] = [
+pub const CONTEXTS: [Context; 6] = [
     Context::Dashboard,
+    Context::Basins,
     Context::Global,
     Context::Input,
     Context::Picker,
@@ -488,9 +607,14 @@ pub fn keys_label(b: &Binding) -> String {
 
 /// Status-bar hints ("q quit", "? help", …) in priority order.
 pub fn hints() -> Vec<String> {
+    hints_for(Context::Dashboard)
+}
+
+/// The hints of one context in priority order.
+pub fn hints_for(context: Context) -> Vec<String> {
     let mut hs: Vec<(u8, String)> = KEYMAP
         .iter()
-        .filter(|b| b.context == Context::Dashboard)
+        .filter(|b| b.context == context)
         .filter_map(|b| {
             b.hint.map(|h| {
                 let keys = h.keys.map_or_else(|| b.keys[0].label(), str::to_string);
@@ -537,11 +661,13 @@ mod tests {
 
     #[test]
     fn every_dashboard_key_is_bound_once() {
-        let mut seen = Vec::new();
-        for b in KEYMAP.iter().filter(|b| b.context == Context::Dashboard) {
-            for k in b.keys {
-                assert!(!seen.contains(k), "{k:?} bound twice");
-                seen.push(*k);
+        for ctx in [Context::Dashboard, Context::Basins] {
+            let mut seen = Vec::new();
+            for b in KEYMAP.iter().filter(|b| b.context == ctx) {
+                for k in b.keys {
+                    assert!(!seen.contains(k), "{k:?} bound twice in {ctx:?}");
+                    seen.push(*k);
+                }
             }
         }
     }

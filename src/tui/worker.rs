@@ -103,6 +103,9 @@ pub enum Command {
     SetPaused(bool),
     /// Back to the preset's initial condition (current parameters kept).
     Reset,
+    /// Start a new trajectory from this state (β, v) at the preset's τ0, parameters kept (the
+    /// basins view's Enter: τ0 is the phase of the section the basin map is drawn on).
+    ResetTo([f64; 2]),
     /// Forget the section points and the exponents now, keeping the state.
     Clear,
     /// A different system: parameters, initial condition and run settings of the preset.
@@ -353,6 +356,13 @@ impl Worker {
                     Err(e) => self.pending.rejected = Some(e.to_string()),
                 }
             }
+            Command::ResetTo(x) => match self.rebuild(self.params, x, self.preset.run.tau0) {
+                Ok(()) => {
+                    self.new_run();
+                    self.new_epoch(settle);
+                }
+                Err(e) => self.pending.rejected = Some(e.to_string()),
+            },
             Command::Clear => self.new_epoch(0),
             Command::LoadPreset(p) => {
                 if let Err(e) = p.validate() {

@@ -3,6 +3,7 @@
 //! labels. Nothing here knows about the terminal; the tests render into a `TestBackend`.
 
 pub mod axes;
+pub mod basins;
 pub mod dots;
 pub mod help;
 pub mod history;
@@ -37,8 +38,11 @@ pub fn render(app: &App, frame: &mut Frame) {
 
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
+        self.basins.note_screen(area);
         if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
             too_small(area, buf);
+        } else if self.mode == Mode::Basins {
+            basins::render(self, area, buf);
         } else {
             dashboard(self, area, buf);
         }
