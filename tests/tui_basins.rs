@@ -151,8 +151,8 @@ fn enter_starts_the_live_panes_from_the_cell() {
     assert_eq!(app.mode, Mode::Dashboard);
     let cmds = app.take_commands();
     assert_eq!(cmds, vec![Command::ResetTo(x)]);
-    let before = app.params;
-    assert_eq!(app.params, before, "parameters kept");
+    assert_eq!(app.params, split_preset().params, "parameters kept");
+    assert!(!cmds.iter().any(|c| matches!(c, Command::SetParams(_))));
 
     let mut w = Worker::new(split_preset(), common::config()).unwrap();
     w.step_periods(3);

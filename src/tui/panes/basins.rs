@@ -166,7 +166,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     if shown.is_some() {
         draw_cursor(view, l.map, buf);
     }
-    legend(view, shown, app.options.ascii, l.legend, buf);
+    legend(shown, app.options.ascii, l.legend, buf);
     status_lines(view, shown, l.status, buf);
 }
 
@@ -310,7 +310,7 @@ fn centred_text(text: &str, style: Style, area: Rect, buf: &mut Buffer) {
         .render(rect, buf);
 }
 
-fn legend(view: &BasinsView, map: Option<&BasinMap>, ascii: bool, area: Rect, buf: &mut Buffer) {
+fn legend(map: Option<&BasinMap>, ascii: bool, area: Rect, buf: &mut Buffer) {
     if area.width < 4 || area.height == 0 {
         return;
     }
@@ -380,7 +380,6 @@ fn legend(view: &BasinsView, map: Option<&BasinMap>, ascii: bool, area: Rect, bu
     Paragraph::new(lines)
         .block(ratatui::widgets::Block::default().padding(ratatui::widgets::Padding::left(1)))
         .render(area, buf);
-    let _ = view;
 }
 
 fn status_lines(view: &BasinsView, map: Option<&BasinMap>, area: Rect, buf: &mut Buffer) {
