@@ -12,6 +12,7 @@ use crate::error::Error;
 use crate::model::{wrap_angle, Params};
 use crate::preset::{bundled_names, Preset};
 use crate::tui::keys::{action_for, Action, Context};
+use crate::tui::overlays::{next_order, order_for, AnalysisView, OrbitJob, OrbitState};
 use crate::tui::ring::Ring;
 use crate::tui::worker::{Command, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED};
 
@@ -261,6 +262,10 @@ pub struct App {
     /// Measured by the event loop; None in tests (rendered as "–").
     pub rates: Option<Rates>,
     pub fps: Option<f64>,
+    /// The IHB orbit on the phase portrait (`o`).
+    pub orbit: OrbitState,
+    /// The analysis popup (`a`), when open.
+    pub analysis: Option<AnalysisView>,
     outbox: Vec<Command>,
     dirty: bool,
 }
@@ -343,6 +348,8 @@ impl App {
             settling: 0,
             rates: None,
             fps: None,
+            orbit: OrbitState::Off,
+            analysis: None,
             outbox: Vec::new(),
             dirty: true,
         }
@@ -442,6 +449,7 @@ impl App {
                 self.mode = Mode::Dashboard;
                 self.load_preset(i);
             }
+            (Mode::Dashboard, Action::Cancel) if self.analysis.is_some() => self.analysis = None,
             (Mode::Dashboard, Action::Cancel) => self.message = None,
             (_, Action::Cancel) => {
                 if matches!(self.mode, Mode::Input { .. }) {
@@ -536,7 +544,129 @@ impl App {
             Action::Slower => self.set_speed(self.speed.slower()),
             Action::Help => self.mode = Mode::Help { scroll: 0 },
             Action::ToggleHistory => self.show_history = !self.show_history,
+            Action::ToggleOrbit => self.toggle_orbit(),
+            Action::CycleOrbitOrder => {
+                let q = next_order(
+                    self.orbit
+                        .order()
+                        .unwrap_or_else(|| order_for(self.attractor.as_ref())),
+                );
+                self.start_orbit(q);
+            }
+            Action::ToggleAnalysis => {
+                self.analysis = match self.analysis {
+                    Some(_) => None,
+                    None => Some(AnalysisView::of(&self.params)),
+                }
+            }
             _ => {}
+        }
+    }
+
+    /// `o`: hide the orbit (or stop computing it), else compute the one of the attractor's
+    /// period.
+    fn toggle_orbit(&mut self) {
+        if matches!(self.orbit, OrbitState::Off) {
+            self.start_orbit(order_for(self.attractor.as_ref()));
+        } else {
+            self.orbit = OrbitState::Off;
+            self.info("IHB orbit hidden");
+        }
+    }
+
+    /// Compute the period-q IHB orbit of the current parameters near the current state, on
+    /// its own thread (the result arrives through [`App::poll_background`]).
+    fn start_orbit(&mut self, q: usize) {
+        let x0 = if self.state.iter().all(|x| x.is_finite()) {
+            self.state
+        } else {
+            self.preset.x0
+        };
+        match OrbitJob::spawn(self.params, x0, q) {
+            Ok(job) => {
+                self.orbit = OrbitState::Computing {
+                    q,
+                    params: self.params,
+                    job,
+                };
+                self.info(format!(
+                    "computing the period-{q} orbit by incremental harmonic balance…"
+                ));
+            }
+            Err(e) => {
+                self.orbit = OrbitState::Off;
+                self.error(format!("cannot start the IHB thread: {e}"));
+            }
+        }
+    }
+
+    /// Take in the result of a finished IHB computation (never waits). Called by the event
+    /// loop every iteration.
+    pub fn poll_background(&mut self) {
+        let result = match &self.orbit {
+            OrbitState::Computing { job, .. } => job.poll(),
+            _ => None,
+        };
+        if let Some(r) = result {
+            self.orbit_finished(r);
+        }
+    }
+
+    /// Wait up to `timeout` for the IHB computation to finish (tests and scripted runs; the
+    /// event loop uses [`App::poll_background`]). True when nothing is left computing.
+    pub fn wait_background(&mut self, timeout: std::time::Duration) -> bool {
+        let result = match &self.orbit {
+            OrbitState::Computing { job, .. } => job.wait(timeout),
+            _ => return true,
+        };
+        match result {
+            Some(r) => {
+                self.orbit_finished(r);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn orbit_finished(&mut self, r: std::result::Result<crate::periodic::OrbitOverlay, String>) {
+        let OrbitState::Computing { q, params, .. } = std::mem::take(&mut self.orbit) else {
+            return;
+        };
+        self.dirty = true;
+        if params != self.params {
+            // computed for parameters that have changed since: it describes another system
+            return;
+        }
+        match r {
+            Ok(overlay) => {
+                self.info(format!(
+                    "{} · ○ on the phase portrait (o hides, O next q)",
+                    overlay.status()
+                ));
+                self.orbit = OrbitState::Shown {
+                    q,
+                    params,
+                    overlay: Box::new(overlay),
+                };
+            }
+            Err(message) => {
+                self.error(format!("IHB period-{q}: {message}"));
+                self.orbit = OrbitState::Failed { q, params, message };
+            }
+        }
+    }
+
+    /// The parameters changed: the orbit belonged to the old ones, the analysis is redone.
+    fn params_changed(&mut self) {
+        if self.orbit.params().is_some_and(|p| *p != self.params) {
+            self.orbit = OrbitState::Off;
+        }
+        if self
+            .analysis
+            .as_ref()
+            .is_some_and(|a| a.params != self.params)
+        {
+            self.analysis = Some(AnalysisView::of(&self.params));
         }
     }
 
@@ -574,6 +704,7 @@ impl App {
             return self.error(format!("{e}; nothing changed"));
         }
         self.params = candidate;
+        self.params_changed();
         self.outbox.push(Command::SetParams(candidate));
         self.info(format!(
             "{name} = {} · the section and the exponents restart after {} periods",
@@ -606,6 +737,7 @@ impl App {
             Ok(p) => {
                 self.preset_index = i;
                 self.params = p.params;
+                self.params_changed();
                 self.info(format!("loaded preset {}: {}", p.name, p.description));
                 self.preset = p.clone();
                 self.outbox.push(Command::LoadPreset(Box::new(p)));

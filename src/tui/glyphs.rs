@@ -15,6 +15,7 @@ pub fn ascii_for(c: char) -> char {
             '+'
         }
         '•' | '⣿' => '*',
+        '○' => 'o',
         '·' | '…' => '.',
         '−' | '–' | '—' => '-',
         '±' => '~',
@@ -32,6 +33,7 @@ pub fn ascii_for(c: char) -> char {
         'τ' => 't',
         'π' => 'p',
         'ω' => 'w',
+        'μ' => 'u',
         'Σ' => 'S',
         'é' => 'e',
         _ => '?',
@@ -60,7 +62,8 @@ mod tests {
 
     #[test]
     fn everything_becomes_ascii() {
-        for c in "┌─┐│└┘•·−±×²▶←→↑↓βγηλρτπωΣé⠿".chars() {
+        for c in "┌─┐│└┘•○·−±×²▶←→↑↓βγηλμρτπωΣé⠿".chars()
+        {
             assert!(ascii_for(c).is_ascii(), "{c}");
         }
     }

@@ -62,6 +62,12 @@ pub enum Action {
     Slower,
     Help,
     ToggleHistory,
+    /// Show / hide the IHB periodic orbit on the phase portrait.
+    ToggleOrbit,
+    /// Compute the IHB orbit of the next subharmonic order (1, 2, 4, 8).
+    CycleOrbitOrder,
+    /// Open / close the analysis popup.
+    ToggleAnalysis,
     /// Enter in the input line or the picker.
     Confirm,
     /// Backspace in the input line.
@@ -214,7 +220,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         context: C::Dashboard,
         keys: &[key(KeyCode::Esc)],
-        description: "dismiss the message",
+        description: "close the analysis popup, else dismiss the message",
         action: A::Cancel,
         hint: None,
     },
@@ -364,6 +370,27 @@ pub const KEYMAP: &[Binding] = &[
         description: "show / hide the time history β(τ)",
         action: A::ToggleHistory,
         hint: hint(13, "β(τ)"),
+    },
+    Binding {
+        context: C::Dashboard,
+        keys: &[ch('o')],
+        description: "show / hide the IHB periodic orbit as ○ on the phase portrait",
+        action: A::ToggleOrbit,
+        hint: hint(14, "IHB orbit"),
+    },
+    Binding {
+        context: C::Dashboard,
+        keys: &[ch('O')],
+        description: "IHB orbit of the next order q = 1, 2, 4, 8 (o: the period seen)",
+        action: A::CycleOrbitOrder,
+        hint: None,
+    },
+    Binding {
+        context: C::Dashboard,
+        keys: &[ch('a')],
+        description: "analysis: equilibria, stability, −aρ², ρ*, Melnikov γ_crit",
+        action: A::ToggleAnalysis,
+        hint: hint(15, "analysis"),
     },
     Binding {
         context: C::Input,

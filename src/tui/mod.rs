@@ -12,6 +12,7 @@
 pub mod app;
 pub mod glyphs;
 pub mod keys;
+pub mod overlays;
 pub mod panes;
 pub mod ring;
 pub mod worker;
@@ -82,6 +83,8 @@ fn install_panic_hook() {
             if let Ok(mut slot) = WORKER_PANIC.lock() {
                 *slot = Some(info.to_string());
             }
+        } else if std::thread::current().name() == Some(overlays::ORBIT_THREAD_NAME) {
+            // caught in the thread and shown in the status bar
         } else {
             previous(info);
         }
@@ -242,6 +245,7 @@ fn event_loop(
                 }
             }
         }
+        app.poll_background();
         if let Some((rates, fps)) = meter.tick(app.periods_total, app.steps_total) {
             app.set_measurements(Some(rates), Some(fps));
         }

@@ -57,6 +57,14 @@ impl DotGrid {
         Some((gx, gy))
     }
 
+    /// The cell (column, row from the top-left of the area) holding world point (x, y).
+    #[inline]
+    pub fn cell(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        self.dot(x, y)
+            .map(|(gx, gy)| (gx >> self.shift.0, gy >> self.shift.1))
+            .filter(|&(cx, cy)| cx < self.width && cy < self.height)
+    }
+
     /// Set dot (gx, gy) with colour index `color` (the cell keeps the latest).
     #[inline]
     pub fn paint(&mut self, (gx, gy): (usize, usize), color: u8) {

@@ -2,11 +2,13 @@
 //! each) draws straight from the App's buffers — nothing is copied per frame beyond a few
 //! labels. Nothing here knows about the terminal; the tests render into a `TestBackend`.
 
+pub mod analysis;
 pub mod axes;
 pub mod dots;
 pub mod help;
 pub mod history;
 pub mod lyapunov;
+pub mod orbit;
 pub mod params;
 pub mod phase;
 pub mod picker;
@@ -87,6 +89,7 @@ fn dashboard(app: &App, area: Rect, buf: &mut Buffer) {
     spectrum::render(app, spectrum_area, buf);
     lyapunov::render(app, lyapunov_area, buf);
     status::render(app, status_area, buf);
+    analysis::render(app, plots, buf);
     match app.mode {
         Mode::Help { scroll } => help::render(scroll, area, buf),
         Mode::Picker { index } => picker::render(app, index, area, buf),

@@ -11,6 +11,7 @@ use ratatui::widgets::Widget;
 
 use super::axes::axes;
 use super::dots::DotGrid;
+use super::orbit;
 use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay};
 use crate::tui::app::App;
 
@@ -55,12 +56,20 @@ fn draw_trajectory(app: &App, grid: &mut DotGrid, max_dt: f64) {
 pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     let n = app.phase.len();
     let (a, b) = app.phase.as_slices();
-    let vmax = nice_ceil(max_abs_y([a, b]).max(0.5));
-    let titles = [
+    let vmax = nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(app)).max(0.5));
+    let legend = orbit::legend(app);
+    let mut titles = vec![
         format!("Phase portrait (β, v) · {n} samples"),
         format!("Phase (β, v) · {n}"),
         "Phase".to_string(),
     ];
+    if let Some(l) = &legend {
+        titles = titles
+            .iter()
+            .map(|t| format!("{t}{l}"))
+            .chain(titles.clone())
+            .collect();
+    }
     let block = pane_block(fit_title(&titles, area.width.saturating_sub(2)));
     let inner = block.inner(area);
     block.render(area, buf);
@@ -74,6 +83,8 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], app.options.ascii);
         draw_trajectory(app, &mut grid, 1.5 * app.sample_dt);
         grid.render(graph, buf, &BANDS);
+        orbit::draw_circles(app, &grid, graph, buf);
     }
+    orbit::draw_failure(app, area, buf);
     run_state_overlay(app, area, buf);
 }

@@ -116,7 +116,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         ),
     };
     let bold = Style::default().add_modifier(Modifier::BOLD);
-    let items = vec![
+    let mut items = vec![
         (
             0,
             Span::styled(app.preset.name.clone(), bold.fg(Color::LightCyan)),
@@ -128,6 +128,14 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         (1, Span::styled(classification(app), bold)),
         (0, Span::styled(state_text, state_style)),
     ];
+    if let Some(orbit) = app.orbit.status_item() {
+        let color = match app.orbit.overlay() {
+            Some(o) if o.stability.is_stable() => Color::LightYellow,
+            None if app.orbit.failure().is_none() => Color::Gray,
+            _ => Color::LightRed,
+        };
+        items.insert(6, (1, Span::styled(orbit, bold.fg(color))));
+    }
     let line1 = fit(items, area.width as usize);
     let line2 = match (&app.mode, &app.message) {
         (Mode::Input { buffer }, msg) => {
