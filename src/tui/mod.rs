@@ -13,6 +13,7 @@ pub mod app;
 pub mod basins_view;
 pub mod glyphs;
 pub mod keys;
+pub mod overlays;
 pub mod panes;
 pub mod ring;
 pub mod worker;
@@ -83,6 +84,8 @@ fn install_panic_hook() {
             if let Ok(mut slot) = WORKER_PANIC.lock() {
                 *slot = Some(info.to_string());
             }
+        } else if std::thread::current().name() == Some(overlays::ORBIT_THREAD_NAME) {
+            // caught in the thread and shown in the status bar
         } else {
             previous(info);
         }
@@ -244,6 +247,7 @@ fn event_loop(
             }
         }
         app.poll_basins();
+        app.poll_background();
         if let Some((rates, fps)) = meter.tick(app.periods_total, app.steps_total) {
             app.set_measurements(Some(rates), Some(fps));
         }
