@@ -10,7 +10,9 @@ use crate::analysis::classify::{classify, PERIOD_TOL};
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::error::Error;
 use crate::model::{wrap_angle, Params};
+use crate::plot::Observable;
 use crate::preset::{bundled_names, Preset};
+use crate::tui::bifurcation::{default_half_width, BifurcationView, SweepThread};
 use crate::tui::keys::{action_for, Action, Context};
 use crate::tui::ring::Ring;
 use crate::tui::worker::{Command, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED};
@@ -60,6 +62,8 @@ pub enum Mode {
     Picker {
         index: usize,
     },
+    /// The full-screen bifurcation view (its state is [`App::bifurcation`]).
+    Bifurcation,
 }
 
 impl Mode {
@@ -70,6 +74,7 @@ impl Mode {
             Mode::Input { .. } => Context::Input,
             Mode::Help { .. } => Context::Help,
             Mode::Picker { .. } => Context::Picker,
+            Mode::Bifurcation => Context::Bifurcation,
         }
     }
 }
@@ -201,6 +206,9 @@ pub struct AppOptions {
     pub ascii: bool,
     /// Where `s` writes presets.
     pub save_dir: PathBuf,
+    /// The bifurcation view runs its sweep on a thread (false: columns are fed by hand
+    /// through [`BifurcationView::accept`], as the tests do).
+    pub background_sweeps: bool,
 }
 
 impl Default for AppOptions {
@@ -208,6 +216,7 @@ impl Default for AppOptions {
         AppOptions {
             ascii: false,
             save_dir: PathBuf::from("."),
+            background_sweeps: true,
         }
     }
 }
@@ -261,6 +270,10 @@ pub struct App {
     /// Measured by the event loop; None in tests (rendered as "–").
     pub rates: Option<Rates>,
     pub fps: Option<f64>,
+    /// The bifurcation view's sweep and diagram (kept after leaving the view, sweep stopped).
+    pub bifurcation: Option<BifurcationView>,
+    /// Cancelled sweep threads still finishing their last batch (dropped once they end).
+    pub cancelled_sweeps: Vec<SweepThread>,
     outbox: Vec<Command>,
     dirty: bool,
 }
@@ -343,6 +356,8 @@ impl App {
             settling: 0,
             rates: None,
             fps: None,
+            bifurcation: None,
+            cancelled_sweeps: Vec::new(),
             outbox: Vec::new(),
             dirty: true,
         }
@@ -443,6 +458,7 @@ impl App {
                 self.load_preset(i);
             }
             (Mode::Dashboard, Action::Cancel) => self.message = None,
+            (Mode::Bifurcation, a) => self.bifurcation_action(a),
             (_, Action::Cancel) => {
                 if matches!(self.mode, Mode::Input { .. }) {
                     self.info("typing cancelled; nothing changed");
@@ -536,6 +552,99 @@ impl App {
             Action::Slower => self.set_speed(self.speed.slower()),
             Action::Help => self.mode = Mode::Help { scroll: 0 },
             Action::ToggleHistory => self.show_history = !self.show_history,
+            Action::Bifurcation => {
+                let name = self.selected_name();
+                let current = self.params.get(name).unwrap_or(f64::NAN);
+                let observable = self
+                    .bifurcation
+                    .as_ref()
+                    .map(|b| b.observable)
+                    .unwrap_or_default();
+                self.start_sweep(name, default_half_width(current), observable);
+                self.mode = Mode::Bifurcation;
+            }
+            _ => {}
+        }
+    }
+
+    /// Start a sweep of `name` around its current value (stopping any running one).
+    fn start_sweep(&mut self, name: &'static str, half_width: f64, observable: Observable) {
+        self.stop_sweep();
+        let view = BifurcationView::start(
+            &self.preset,
+            &self.params,
+            name,
+            half_width,
+            observable,
+            self.options.background_sweeps,
+        );
+        if let crate::tui::bifurcation::SweepStatus::Failed(e) = &view.status {
+            let e = e.clone();
+            self.error(e);
+        } else {
+            self.message = None;
+        }
+        self.bifurcation = Some(view);
+    }
+
+    /// Raise the running sweep's cancel flag; its thread finishes in the background.
+    pub fn stop_sweep(&mut self) {
+        if let Some(t) = self.bifurcation.as_mut().and_then(BifurcationView::cancel) {
+            self.cancelled_sweeps.push(t);
+        }
+    }
+
+    /// Take in the sweep's new columns and forget cancelled threads that have ended (the
+    /// event loop calls this every iteration).
+    pub fn poll_sweep(&mut self) {
+        if let Some(b) = self.bifurcation.as_mut() {
+            if b.poll() {
+                self.dirty = true;
+            }
+        }
+        self.cancelled_sweeps.retain(|t| !t.is_finished());
+    }
+
+    fn bifurcation_action(&mut self, action: Action) {
+        let Some(view) = self.bifurcation.as_mut() else {
+            self.mode = Mode::Dashboard;
+            return;
+        };
+        match action {
+            Action::Bifurcation | Action::Cancel => {
+                self.stop_sweep();
+                self.mode = Mode::Dashboard;
+            }
+            Action::CursorLeft => view.move_cursor(-1),
+            Action::CursorRight => view.move_cursor(1),
+            Action::CursorLeftBig => view.move_cursor(-10),
+            Action::CursorRightBig => view.move_cursor(10),
+            Action::ToggleObservable => {
+                view.observable = match view.observable {
+                    Observable::Beta => Observable::V,
+                    Observable::V => Observable::Beta,
+                }
+            }
+            Action::WidenRange | Action::NarrowRange | Action::Restart => {
+                let factor = match action {
+                    Action::WidenRange => 2.0,
+                    Action::NarrowRange => 0.5,
+                    _ => 1.0,
+                };
+                let (name, h, obs) = (view.param, view.half_width * factor, view.observable);
+                self.start_sweep(name, h, obs);
+            }
+            Action::Confirm => {
+                let (name, value) = (view.param, view.cursor_value());
+                self.stop_sweep();
+                self.mode = Mode::Dashboard;
+                if let Some(v) = value {
+                    if let Some(i) = PARAM_ORDER.iter().position(|n| *n == name) {
+                        self.selected = i;
+                    }
+                    self.set_param(name, v);
+                }
+            }
             _ => {}
         }
     }
@@ -574,6 +683,8 @@ impl App {
             return self.error(format!("{e}; nothing changed"));
         }
         self.params = candidate;
+        // the diagram was swept on the old parameters
+        self.stop_sweep();
         self.outbox.push(Command::SetParams(candidate));
         self.info(format!(
             "{name} = {} · the section and the exponents restart after {} periods",
@@ -604,6 +715,7 @@ impl App {
         let name = self.presets[i].clone();
         match Preset::load(&name) {
             Ok(p) => {
+                self.stop_sweep();
                 self.preset_index = i;
                 self.params = p.params;
                 self.info(format!("loaded preset {}: {}", p.name, p.description));

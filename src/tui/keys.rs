@@ -17,6 +17,8 @@ pub enum Context {
     Help,
     /// The preset picker.
     Picker,
+    /// The full-screen bifurcation view (`B`).
+    Bifurcation,
 }
 
 impl Context {
@@ -28,6 +30,7 @@ impl Context {
             Context::Input => "typing a value (Enter on a parameter)",
             Context::Help => "this help",
             Context::Picker => "preset picker (p)",
+            Context::Bifurcation => "bifurcation view (B)",
         }
     }
 }
@@ -62,6 +65,20 @@ pub enum Action {
     Slower,
     Help,
     ToggleHistory,
+    /// Open / close the bifurcation view.
+    Bifurcation,
+    /// Bifurcation view: move the column cursor by 1 or 10 columns.
+    CursorLeft,
+    CursorRight,
+    CursorLeftBig,
+    CursorRightBig,
+    /// Bifurcation view: double / halve the swept range and restart the sweep.
+    WidenRange,
+    NarrowRange,
+    /// Bifurcation view: sweep again.
+    Restart,
+    /// Bifurcation view: show β or v.
+    ToggleObservable,
     /// Enter in the input line or the picker.
     Confirm,
     /// Backspace in the input line.
@@ -366,6 +383,90 @@ pub const KEYMAP: &[Binding] = &[
         hint: hint(13, "β(τ)"),
     },
     Binding {
+        context: C::Dashboard,
+        keys: &[ch('B')],
+        description: "bifurcation view: sweep the selected parameter around its value",
+        action: A::Bifurcation,
+        hint: hint(14, "bifurcation"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('B'), key(KeyCode::Esc)],
+        description: "back to the dashboard (stops the sweep)",
+        action: A::Bifurcation,
+        hint: hint_keys(1, "B/Esc", "back"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Left), ch('h')],
+        description: "move the column cursor left",
+        action: A::CursorLeft,
+        hint: hint_keys(2, "←→", "cursor"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Right), ch('l')],
+        description: "move the column cursor right",
+        action: A::CursorRight,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[shift(KeyCode::Left), ch('H')],
+        description: "move the cursor 10 columns left",
+        action: A::CursorLeftBig,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[shift(KeyCode::Right), ch('L')],
+        description: "move the cursor 10 columns right",
+        action: A::CursorRightBig,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Enter)],
+        description: "jump the live panes to the cursor's value (back to the dashboard)",
+        action: A::Confirm,
+        hint: hint(3, "jump"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('+'), ch('=')],
+        description: "widen the range 2× and sweep again",
+        action: A::WidenRange,
+        hint: hint_keys(4, "+-", "range"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('-')],
+        description: "narrow the range 2× and sweep again",
+        action: A::NarrowRange,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('o')],
+        description: "show β (wrapped) or v on the section",
+        action: A::ToggleObservable,
+        hint: hint(5, "β/v"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('r')],
+        description: "sweep again",
+        action: A::Restart,
+        hint: hint(6, "restart"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('q')],
+        description: "quit",
+        action: A::Quit,
+        hint: hint(0, "quit"),
+    },
+    Binding {
         context: C::Input,
         keys: &[key(KeyCode::Enter)],
         description: "apply the typed value (checked first)",
@@ -452,8 +553,9 @@ pub const KEYMAP: &[Binding] = &[
 ];
 
 /// The groups in the order the help overlay shows them.
-pub const CONTEXTS: [Context; 5] = [
+pub const CONTEXTS: [Context; 6] = [
     Context::Dashboard,
+    Context::Bifurcation,
     Context::Global,
     Context::Input,
     Context::Picker,
@@ -486,11 +588,16 @@ pub fn keys_label(b: &Binding) -> String {
     b.keys.iter().map(Key::label).collect::<Vec<_>>().join(" ")
 }
 
-/// Status-bar hints ("q quit", "? help", …) in priority order.
+/// Status-bar hints of the dashboard ("q quit", "? help", …) in priority order.
 pub fn hints() -> Vec<String> {
+    hints_for(Context::Dashboard)
+}
+
+/// Status-bar hints of `context` in priority order.
+pub fn hints_for(context: Context) -> Vec<String> {
     let mut hs: Vec<(u8, String)> = KEYMAP
         .iter()
-        .filter(|b| b.context == Context::Dashboard)
+        .filter(|b| b.context == context)
         .filter_map(|b| {
             b.hint.map(|h| {
                 let keys = h.keys.map_or_else(|| b.keys[0].label(), str::to_string);
@@ -537,11 +644,13 @@ mod tests {
 
     #[test]
     fn every_dashboard_key_is_bound_once() {
-        let mut seen = Vec::new();
-        for b in KEYMAP.iter().filter(|b| b.context == Context::Dashboard) {
-            for k in b.keys {
-                assert!(!seen.contains(k), "{k:?} bound twice");
-                seen.push(*k);
+        for ctx in CONTEXTS {
+            let mut seen = Vec::new();
+            for b in KEYMAP.iter().filter(|b| b.context == ctx) {
+                for k in b.keys {
+                    assert!(!seen.contains(k), "{k:?} bound twice in {ctx:?}");
+                    seen.push(*k);
+                }
             }
         }
     }

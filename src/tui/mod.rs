@@ -10,6 +10,7 @@
 //!   on exit, Ctrl-C and panics), the event loop and the hidden `--bench` measurement.
 
 pub mod app;
+pub mod bifurcation;
 pub mod glyphs;
 pub mod keys;
 pub mod panes;
@@ -242,6 +243,7 @@ fn event_loop(
                 }
             }
         }
+        app.poll_sweep();
         if let Some((rates, fps)) = meter.tick(app.periods_total, app.steps_total) {
             app.set_measurements(Some(rates), Some(fps));
         }

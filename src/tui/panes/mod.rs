@@ -3,6 +3,7 @@
 //! labels. Nothing here knows about the terminal; the tests render into a `TestBackend`.
 
 pub mod axes;
+pub mod bifurcation;
 pub mod dots;
 pub mod help;
 pub mod history;
@@ -51,6 +52,11 @@ impl Widget for &App {
 fn dashboard(app: &App, area: Rect, buf: &mut Buffer) {
     let [body, status_area] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
+    if app.mode == Mode::Bifurcation {
+        bifurcation::render(app, body, buf);
+        status::render(app, status_area, buf);
+        return;
+    }
     let side_width = if area.width >= 110 {
         34
     } else if area.width >= 76 {

@@ -10,7 +10,7 @@ use ratatui::widgets::{Paragraph, Widget};
 use super::lyapunov::pm;
 use crate::analysis::Attractor;
 use crate::tui::app::{App, Mode, RunState};
-use crate::tui::keys::hints;
+use crate::tui::keys::{hints, hints_for, Context};
 
 /// 1234 → "1.23k", 2.4e6 → "2.40M".
 pub fn si(x: f64) -> String {
@@ -154,7 +154,12 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         ),
         _ => {
             let mut text = String::from(" ");
-            for h in hints() {
+            let hs = if app.mode == Mode::Bifurcation {
+                hints_for(Context::Bifurcation)
+            } else {
+                hints()
+            };
+            for h in hs {
                 let add = if text.len() > 1 {
                     format!(" · {h}")
                 } else {
