@@ -7,6 +7,7 @@ use common::app_after;
 use pendulab::tui::app::{App, AppOptions, Mode};
 use pendulab::tui::panes;
 use ratatui::backend::TestBackend;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 
 fn sizes() -> Vec<(u16, u16)> {
@@ -55,4 +56,57 @@ fn any_size_renders() {
         },
     );
     render_all(&ascii, &mut t);
+}
+
+#[test]
+fn bifurcation_view_renders_at_any_size() {
+    use pendulab::analysis::bifurcation::{run_sweep, Column, Direction};
+    let mut t = Terminal::new(TestBackend::new(1, 1)).unwrap();
+    let mut app = App::new(
+        common::preset("period-doubling", &[]),
+        AppOptions {
+            background_sweeps: false,
+            ..AppOptions::default()
+        },
+    );
+    app.handle_key(KeyEvent::new(KeyCode::Char('B'), KeyModifiers::NONE));
+    assert_eq!(app.mode, Mode::Bifurcation);
+    // empty, then with every column, then with a column of non-finite points
+    render_all(&app, &mut t);
+    let spec = app.bifurcation.as_ref().unwrap().spec.clone().unwrap();
+    let cols = std::sync::Mutex::new(Vec::new());
+    run_sweep(&spec, |c| cols.lock().unwrap().push(c.clone()), None).unwrap();
+    let view = app.bifurcation.as_mut().unwrap();
+    for c in cols.into_inner().unwrap() {
+        view.accept(&c);
+    }
+    view.accept(&Column {
+        index: 3,
+        value: view.values[3],
+        direction: Direction::Up,
+        points: vec![[f64::NAN, 1.0], [1.0, f64::INFINITY], [0.5, 0.5]],
+        lambda1: None,
+        attractor: None,
+        diverged: None,
+    });
+    for obs in [
+        pendulab::plot::Observable::Beta,
+        pendulab::plot::Observable::V,
+    ] {
+        app.bifurcation.as_mut().unwrap().observable = obs;
+        app.options.ascii = !app.options.ascii;
+        render_all(&app, &mut t);
+    }
+    // a range that cannot be swept shows the reason, at any size too
+    let mut bad = App::new(common::preset("chaos", &[]), AppOptions::default());
+    bad.bifurcation = Some(pendulab::tui::bifurcation::BifurcationView::start(
+        &bad.preset,
+        &bad.params,
+        "d",
+        5.0,
+        pendulab::plot::Observable::Beta,
+        false,
+    ));
+    bad.mode = Mode::Bifurcation;
+    render_all(&bad, &mut t);
 }

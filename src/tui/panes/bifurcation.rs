@@ -190,10 +190,12 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         return;
     }
     let mut grid = DotGrid::new(graph, [from, to], yb, ascii);
-    // the live value first, so the data painted over it keeps its colours
-    if let (Some(top), Some(bottom)) =
-        (grid.dot(view.current, yb[1]), grid.dot(view.current, yb[0]))
-    {
+    // the live value: dotted braille painted first, so the data over it keeps its colours;
+    // with --ascii a `|` in the cells the data leaves empty (a `*` would look like data)
+    let live = grid
+        .dot(view.current, yb[1])
+        .zip(grid.dot(view.current, yb[0]));
+    if let (Some((top, bottom)), false) = (live, ascii) {
         for gy in (top.1..=bottom.1).step_by(2) {
             grid.paint((top.0, gy), LIVE_LINE);
         }
@@ -207,6 +209,18 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         }
     }
     grid.render(graph, buf, &PALETTE);
+    if let (Some((top, _)), true) = (live, ascii) {
+        let col = graph.x + top.0 as u16;
+        if col < graph.right() {
+            for y in graph.y..graph.bottom() {
+                if buf[(col, y)].symbol() == " " {
+                    buf[(col, y)]
+                        .set_char('|')
+                        .set_fg(PALETTE[LIVE_LINE as usize]);
+                }
+            }
+        }
+    }
     // the cursor: its cell column highlighted, a mark on the axis row under it
     if let Some(x) = view.cursor_value() {
         if let Some((gx, _)) = grid.dot(x, yb[0]) {
