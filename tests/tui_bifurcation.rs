@@ -276,3 +276,20 @@ fn non_finite_points_are_filtered_and_an_invalid_range_says_why() {
     }
     assert!(view.values.is_empty() && view.cursor_value().is_none());
 }
+
+#[test]
+fn the_sweep_starts_from_the_live_state_once_there_is_one() {
+    // before any snapshot: the preset's initial state
+    let mut a = App::new(common::preset("chaos", &["gamma=1.9"]), manual());
+    press(&mut a, KeyCode::Char('B'));
+    let v = a.bifurcation.as_ref().unwrap();
+    assert_eq!(v.spec.as_ref().unwrap().base.x0, a.preset.x0);
+    assert!(!v.from_live_state);
+    // after the worker ran: the state it reported, on the attractor the dashboard shows
+    let mut a = common::app_after("chaos", &["gamma=1.9"], 50, manual());
+    assert!(a.state.iter().all(|x| x.is_finite()) && a.state != a.preset.x0);
+    press(&mut a, KeyCode::Char('B'));
+    let v = a.bifurcation.as_ref().unwrap();
+    assert_eq!(v.spec.as_ref().unwrap().base.x0, a.state);
+    assert!(v.from_live_state);
+}

@@ -570,14 +570,23 @@ impl App {
     /// Start a sweep of `name` around its current value (stopping any running one).
     fn start_sweep(&mut self, name: &'static str, half_width: f64, observable: Observable) {
         self.stop_sweep();
-        let view = BifurcationView::start(
-            &self.preset,
+        // every value starts from the live state (on the attractor the dashboard shows), or
+        // from the preset's initial state before the first snapshot / after a divergence
+        let mut base = self.preset.clone();
+        let live = self.state.iter().all(|x| x.is_finite())
+            && !matches!(self.run_state, RunState::Diverged(_));
+        if live {
+            base.x0 = self.state;
+        }
+        let mut view = BifurcationView::start(
+            &base,
             &self.params,
             name,
             half_width,
             observable,
             self.options.background_sweeps,
         );
+        view.from_live_state = live;
         if let crate::tui::bifurcation::SweepStatus::Failed(e) = &view.status {
             let e = e.clone();
             self.error(e);

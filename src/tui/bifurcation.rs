@@ -251,6 +251,8 @@ pub struct BifurcationView {
     /// The validated sweep this view shows (None when the range could not be swept).
     pub spec: Option<SweepSpec>,
     started: Instant,
+    /// The sweep starts every value from the live state (else from the preset's x0).
+    pub from_live_state: bool,
     /// Run by the thread (rates are shown) rather than fed by hand.
     timed: bool,
 }
@@ -325,6 +327,7 @@ impl BifurcationView {
             spec: None,
             started: Instant::now(),
             timed: background,
+            from_live_state: false,
         };
         match sweep_around(base, params, param, current, half_width) {
             Ok(spec) => {

@@ -127,10 +127,11 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     let titles = match view.range() {
         Some((a, b)) => vec![
             format!(
-                "Bifurcation · section {obs} vs {sym} from {} to {} · {} values, fresh, {} periods each",
+                "Bifurcation · section {obs} vs {sym} from {} to {} · {} values from {} · {} periods each",
                 fmt_value(a),
                 fmt_value(b),
                 view.values.len(),
+                if view.from_live_state { "the live state" } else { "x0" },
                 view.spec.as_ref().map_or(0, |s| s.base.run.transient + s.base.run.periods),
             ),
             format!(
