@@ -10,8 +10,10 @@ use crate::analysis::classify::{classify, PERIOD_TOL};
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::error::Error;
 use crate::model::{wrap_angle, Params};
+use crate::plot::Observable;
 use crate::preset::{bundled_names, Preset};
 use crate::tui::basins_view::{BasinsView, Outcome};
+use crate::tui::bifurcation::{default_half_width, BifurcationView, SweepThread};
 use crate::tui::keys::{action_for, Action, Context};
 use crate::tui::overlays::{next_order, order_for, AnalysisView, OrbitJob, OrbitState};
 use crate::tui::ring::Ring;
@@ -64,6 +66,8 @@ pub enum Mode {
     },
     /// The full-screen basin map.
     Basins,
+    /// The full-screen bifurcation view (its state is [`App::bifurcation`]).
+    Bifurcation,
 }
 
 impl Mode {
@@ -75,6 +79,7 @@ impl Mode {
             Mode::Help { .. } => Context::Help,
             Mode::Picker { .. } => Context::Picker,
             Mode::Basins => Context::Basins,
+            Mode::Bifurcation => Context::Bifurcation,
         }
     }
 }
@@ -206,6 +211,9 @@ pub struct AppOptions {
     pub ascii: bool,
     /// Where `s` writes presets.
     pub save_dir: PathBuf,
+    /// The bifurcation view runs its sweep on a thread (false: columns are fed by hand
+    /// through [`BifurcationView::accept`], as the tests do).
+    pub background_sweeps: bool,
 }
 
 impl Default for AppOptions {
@@ -213,6 +221,7 @@ impl Default for AppOptions {
         AppOptions {
             ascii: false,
             save_dir: PathBuf::from("."),
+            background_sweeps: true,
         }
     }
 }
@@ -272,6 +281,10 @@ pub struct App {
     pub orbit: OrbitState,
     /// The analysis popup (`a`), when open.
     pub analysis: Option<AnalysisView>,
+    /// The bifurcation view's sweep and diagram (kept after leaving the view, sweep stopped).
+    pub bifurcation: Option<BifurcationView>,
+    /// Cancelled sweep threads still finishing their last batch (dropped once they end).
+    pub cancelled_sweeps: Vec<SweepThread>,
     outbox: Vec<Command>,
     dirty: bool,
 }
@@ -357,6 +370,8 @@ impl App {
             fps: None,
             orbit: OrbitState::Off,
             analysis: None,
+            bifurcation: None,
+            cancelled_sweeps: Vec::new(),
             outbox: Vec::new(),
             dirty: true,
         }
@@ -458,6 +473,7 @@ impl App {
             }
             (Mode::Dashboard, Action::Cancel) if self.analysis.is_some() => self.analysis = None,
             (Mode::Dashboard, Action::Cancel) => self.message = None,
+            (Mode::Bifurcation, a) => self.bifurcation_action(a),
             (_, Action::Cancel) => {
                 if matches!(self.mode, Mode::Input { .. }) {
                     self.info("typing cancelled; nothing changed");
@@ -594,6 +610,108 @@ impl App {
                 self.analysis = match self.analysis {
                     Some(_) => None,
                     None => Some(AnalysisView::of(&self.params)),
+                }
+            }
+            Action::Bifurcation => {
+                let name = self.selected_name();
+                let current = self.params.get(name).unwrap_or(f64::NAN);
+                let observable = self
+                    .bifurcation
+                    .as_ref()
+                    .map(|b| b.observable)
+                    .unwrap_or_default();
+                self.start_sweep(name, default_half_width(current), observable);
+                self.mode = Mode::Bifurcation;
+            }
+            _ => {}
+        }
+    }
+
+    /// Start a sweep of `name` around its current value (stopping any running one).
+    fn start_sweep(&mut self, name: &'static str, half_width: f64, observable: Observable) {
+        self.stop_sweep();
+        // every value starts from the live state (on the attractor the dashboard shows), or
+        // from the preset's initial state before the first snapshot / after a divergence
+        let mut base = self.preset.clone();
+        let live = self.state.iter().all(|x| x.is_finite())
+            && !matches!(self.run_state, RunState::Diverged(_));
+        if live {
+            base.x0 = self.state;
+        }
+        let mut view = BifurcationView::start(
+            &base,
+            &self.params,
+            name,
+            half_width,
+            observable,
+            self.options.background_sweeps,
+        );
+        view.from_live_state = live;
+        if let crate::tui::bifurcation::SweepStatus::Failed(e) = &view.status {
+            let e = e.clone();
+            self.error(e);
+        } else {
+            self.message = None;
+        }
+        self.bifurcation = Some(view);
+    }
+
+    /// Raise the running sweep's cancel flag; its thread finishes in the background.
+    pub fn stop_sweep(&mut self) {
+        if let Some(t) = self.bifurcation.as_mut().and_then(BifurcationView::cancel) {
+            self.cancelled_sweeps.push(t);
+        }
+    }
+
+    /// Take in the sweep's new columns and forget cancelled threads that have ended (the
+    /// event loop calls this every iteration).
+    pub fn poll_sweep(&mut self) {
+        if let Some(b) = self.bifurcation.as_mut() {
+            if b.poll() {
+                self.dirty = true;
+            }
+        }
+        self.cancelled_sweeps.retain(|t| !t.is_finished());
+    }
+
+    fn bifurcation_action(&mut self, action: Action) {
+        let Some(view) = self.bifurcation.as_mut() else {
+            self.mode = Mode::Dashboard;
+            return;
+        };
+        match action {
+            Action::Bifurcation | Action::Cancel => {
+                self.stop_sweep();
+                self.mode = Mode::Dashboard;
+            }
+            Action::CursorLeft => view.move_cursor(-1),
+            Action::CursorRight => view.move_cursor(1),
+            Action::CursorLeftBig => view.move_cursor(-10),
+            Action::CursorRightBig => view.move_cursor(10),
+            Action::ToggleObservable => {
+                view.observable = match view.observable {
+                    Observable::Beta => Observable::V,
+                    Observable::V => Observable::Beta,
+                }
+            }
+            Action::WidenRange | Action::NarrowRange | Action::Restart => {
+                let factor = match action {
+                    Action::WidenRange => 2.0,
+                    Action::NarrowRange => 0.5,
+                    _ => 1.0,
+                };
+                let (name, h, obs) = (view.param, view.half_width * factor, view.observable);
+                self.start_sweep(name, h, obs);
+            }
+            Action::Confirm => {
+                let (name, value) = (view.param, view.cursor_value());
+                self.stop_sweep();
+                self.mode = Mode::Dashboard;
+                if let Some(v) = value {
+                    if let Some(i) = PARAM_ORDER.iter().position(|n| *n == name) {
+                        self.selected = i;
+                    }
+                    self.set_param(name, v);
                 }
             }
             _ => {}
@@ -742,6 +860,8 @@ impl App {
         }
         self.params = candidate;
         self.params_changed();
+        // the diagram was swept on the old parameters
+        self.stop_sweep();
         self.outbox.push(Command::SetParams(candidate));
         self.info(format!(
             "{name} = {} · the section and the exponents restart after {} periods",
@@ -772,6 +892,7 @@ impl App {
         let name = self.presets[i].clone();
         match Preset::load(&name) {
             Ok(p) => {
+                self.stop_sweep();
                 self.preset_index = i;
                 self.params = p.params;
                 self.params_changed();

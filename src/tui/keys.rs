@@ -19,6 +19,8 @@ pub enum Context {
     Picker,
     /// The full-screen basin map (`B`).
     Basins,
+    /// The full-screen bifurcation view (`D`, diagram).
+    Bifurcation,
 }
 
 impl Context {
@@ -31,6 +33,7 @@ impl Context {
             Context::Help => "this help",
             Context::Picker => "preset picker (p)",
             Context::Basins => "basins of attraction (B)",
+            Context::Bifurcation => "bifurcation view (D)",
         }
     }
 }
@@ -71,6 +74,20 @@ pub enum Action {
     CycleOrbitOrder,
     /// Open / close the analysis popup.
     ToggleAnalysis,
+    /// Open / close the bifurcation view.
+    Bifurcation,
+    /// Bifurcation view: move the column cursor by 1 or 10 columns.
+    CursorLeft,
+    CursorRight,
+    CursorLeftBig,
+    CursorRightBig,
+    /// Bifurcation view: double / halve the swept range and restart the sweep.
+    WidenRange,
+    NarrowRange,
+    /// Bifurcation view: sweep again.
+    Restart,
+    /// Bifurcation view: show β or v.
+    ToggleObservable,
     /// Enter in the input line or the picker.
     Confirm,
     /// Backspace in the input line.
@@ -511,6 +528,90 @@ pub const KEYMAP: &[Binding] = &[
         hint: hint(15, "analysis"),
     },
     Binding {
+        context: C::Dashboard,
+        keys: &[ch('D')],
+        description: "bifurcation view: sweep the selected parameter around its value",
+        action: A::Bifurcation,
+        hint: hint(14, "bifurcation"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('D'), key(KeyCode::Esc)],
+        description: "back to the dashboard (stops the sweep)",
+        action: A::Bifurcation,
+        hint: hint_keys(1, "B/Esc", "back"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Left), ch('h')],
+        description: "move the column cursor left",
+        action: A::CursorLeft,
+        hint: hint_keys(2, "←→", "cursor"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Right), ch('l')],
+        description: "move the column cursor right",
+        action: A::CursorRight,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[shift(KeyCode::Left), ch('H')],
+        description: "move the cursor 10 columns left",
+        action: A::CursorLeftBig,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[shift(KeyCode::Right), ch('L')],
+        description: "move the cursor 10 columns right",
+        action: A::CursorRightBig,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[key(KeyCode::Enter)],
+        description: "jump the live panes to the cursor's value (back to the dashboard)",
+        action: A::Confirm,
+        hint: hint(3, "jump"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('+'), ch('=')],
+        description: "widen the range 2× and sweep again",
+        action: A::WidenRange,
+        hint: hint_keys(4, "+-", "range"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('-')],
+        description: "narrow the range 2× and sweep again",
+        action: A::NarrowRange,
+        hint: None,
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('o')],
+        description: "show β (wrapped) or v on the section",
+        action: A::ToggleObservable,
+        hint: hint(5, "β/v"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('r')],
+        description: "sweep again",
+        action: A::Restart,
+        hint: hint(6, "restart"),
+    },
+    Binding {
+        context: C::Bifurcation,
+        keys: &[ch('q')],
+        description: "quit",
+        action: A::Quit,
+        hint: hint(0, "quit"),
+    },
+    Binding {
         context: C::Input,
         keys: &[key(KeyCode::Enter)],
         description: "apply the typed value (checked first)",
@@ -597,9 +698,10 @@ pub const KEYMAP: &[Binding] = &[
 ];
 
 /// The groups in the order the help overlay shows them.
-pub const CONTEXTS: [Context; 6] = [
+pub const CONTEXTS: [Context; 7] = [
     Context::Dashboard,
     Context::Basins,
+    Context::Bifurcation,
     Context::Global,
     Context::Input,
     Context::Picker,
@@ -632,12 +734,12 @@ pub fn keys_label(b: &Binding) -> String {
     b.keys.iter().map(Key::label).collect::<Vec<_>>().join(" ")
 }
 
-/// Status-bar hints ("q quit", "? help", …) in priority order.
+/// Status-bar hints of the dashboard ("q quit", "? help", …) in priority order.
 pub fn hints() -> Vec<String> {
     hints_for(Context::Dashboard)
 }
 
-/// The hints of one context in priority order.
+/// Status-bar hints of `context` in priority order.
 pub fn hints_for(context: Context) -> Vec<String> {
     let mut hs: Vec<(u8, String)> = KEYMAP
         .iter()
@@ -688,7 +790,7 @@ mod tests {
 
     #[test]
     fn every_dashboard_key_is_bound_once() {
-        for ctx in [Context::Dashboard, Context::Basins] {
+        for ctx in CONTEXTS {
             let mut seen = Vec::new();
             for b in KEYMAP.iter().filter(|b| b.context == ctx) {
                 for k in b.keys {

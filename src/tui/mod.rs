@@ -11,6 +11,7 @@
 
 pub mod app;
 pub mod basins_view;
+pub mod bifurcation;
 pub mod glyphs;
 pub mod keys;
 pub mod overlays;
@@ -248,6 +249,7 @@ fn event_loop(
         }
         app.poll_basins();
         app.poll_background();
+        app.poll_sweep();
         if let Some((rates, fps)) = meter.tick(app.periods_total, app.steps_total) {
             app.set_measurements(Some(rates), Some(fps));
         }
