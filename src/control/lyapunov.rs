@@ -193,7 +193,7 @@ impl<T: TorqueGradient> TorqueGradient for Gated<T> {
 
 /// One RK4 step of the state and its tangent frame `w` (columns) under the law `u`:
 /// x' = (v, f + u), W' = [[0, 1], [∂f/∂β + ∂u/∂β, −c + ∂u/∂v]] W.
-fn step_tangent_with<T: TorqueGradient>(
+pub fn step_tangent_with<T: TorqueGradient>(
     rk: &Rk4,
     k: u64,
     x: [f64; 2],
@@ -242,7 +242,7 @@ fn step_tangent_with<T: TorqueGradient>(
 }
 
 /// Gram–Schmidt QR of the 2×2 frame (columns): the orthonormal frame and diag(R).
-fn gram_schmidt(w: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [f64; 2]) {
+pub fn gram_schmidt(w: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [f64; 2]) {
     let (a, b) = ([w[0][0], w[1][0]], [w[0][1], w[1][1]]);
     let r11 = a[0].hypot(a[1]);
     let q1 = [a[0] / r11, a[1] / r11];

@@ -8,12 +8,17 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 
 use crate::analysis::classify::{classify, PERIOD_TOL};
 use crate::analysis::{Attractor, LyapunovEstimate};
+use crate::control::ControlSpec;
 use crate::error::Error;
 use crate::model::{wrap_angle, Params};
 use crate::preset::{bundled_names, Preset};
 use crate::tui::keys::{action_for, Action, Context};
 use crate::tui::ring::Ring;
-use crate::tui::worker::{Command, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED};
+use crate::tui::worker::{
+    Command, ControlStatus, Snapshot, SpectrumSnapshot, Speed, DEFAULT_SPEED,
+};
+
+mod control_keys;
 
 /// The parameters in the order the panel lists them (the ones people turn first on top).
 pub const PARAM_ORDER: [&str; 12] = [
@@ -90,7 +95,7 @@ pub enum RunState {
 pub struct LyapunovSeries {
     pub lambda1: Vec<(f64, f64)>,
     pub lambda2: Vec<(f64, f64)>,
-    /// λ1 + λ2, which must follow −c.
+    /// λ1 + λ2, which must follow −c (−c + ⟨∂u/∂v⟩ under control).
     pub sum: Vec<(f64, f64)>,
     stride: u64,
 }
@@ -101,13 +106,16 @@ impl LyapunovSeries {
         if self.stride == 0 {
             self.stride = 1;
         }
-        if !period.is_multiple_of(self.stride) || !l[0].is_finite() || !l[1].is_finite() {
+        // λ2 is NaN from the two-trajectory method (delayed, adaptive control): λ1 only
+        if !period.is_multiple_of(self.stride) || !l[0].is_finite() {
             return;
         }
         let x = period as f64;
         self.lambda1.push((x, l[0]));
-        self.lambda2.push((x, l[1]));
-        self.sum.push((x, l[0] + l[1]));
+        if l[1].is_finite() {
+            self.lambda2.push((x, l[1]));
+            self.sum.push((x, l[0] + l[1]));
+        }
         if self.lambda1.len() >= LYAPUNOV_POINTS {
             self.stride *= 2;
             let s = self.stride as f64;
@@ -261,6 +269,18 @@ pub struct App {
     /// Measured by the event loop; None in tests (rendered as "–").
     pub rates: Option<Rates>,
     pub fps: Option<f64>,
+    /// The selected control scheme with every scheme's parameters (its `scheme` is the
+    /// selected one, on or off).
+    pub control: ControlSpec,
+    /// Whether the selected scheme is switched on (`t`).
+    pub control_on: bool,
+    /// Index into [`App::control_keys`] when a control parameter is selected instead of a
+    /// model parameter.
+    pub control_selected: Option<usize>,
+    /// Step-ladder index of each control parameter edited so far.
+    pub control_steps: std::collections::BTreeMap<&'static str, usize>,
+    /// The control as the worker last reported it.
+    pub control_status: Option<ControlStatus>,
     outbox: Vec<Command>,
     dirty: bool,
 }
@@ -311,7 +331,6 @@ impl App {
         };
         App {
             params: preset.params,
-            preset,
             presets,
             preset_index,
             selected: 0,
@@ -343,8 +362,14 @@ impl App {
             settling: 0,
             rates: None,
             fps: None,
+            control_on: preset.control.is_active(),
+            control: preset.control.clone(),
+            control_selected: None,
+            control_steps: Default::default(),
+            control_status: None,
             outbox: Vec::new(),
             dirty: true,
+            preset,
         }
     }
 
@@ -407,11 +432,16 @@ impl App {
         }
         self.dirty = true;
         let context = self.mode.context();
+        // control parameters also take words (tau_d = 2T, target = orbit, orbit_set = gamma=1.9)
+        let words = self.control_selected.is_some();
         match action_for(context, &ev) {
             Some(a) => self.handle_action(a),
             None => {
                 if let (Mode::Input { buffer }, KeyCode::Char(c)) = (&mut self.mode, ev.code) {
-                    if c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E') {
+                    if c.is_ascii_digit()
+                        || matches!(c, '.' | '-' | '+' | 'e' | 'E')
+                        || (words && (c.is_ascii_alphanumeric() || matches!(c, '=' | ',' | '_')))
+                    {
                         buffer.push(c);
                     }
                 }
@@ -455,6 +485,9 @@ impl App {
     }
 
     fn dashboard_action(&mut self, action: Action) {
+        if self.control_action(action) {
+            return;
+        }
         let n = PARAM_ORDER.len();
         match action {
             Action::SelectPrev => self.selected = (self.selected + n - 1) % n,
@@ -530,7 +563,6 @@ impl App {
                     index: self.preset_index,
                 }
             }
-            Action::ControlScheme(_) | Action::CycleControl => self.select_control(action),
             Action::Save => self.save(),
             Action::Faster => self.set_speed(self.speed.faster()),
             Action::Slower => self.set_speed(self.speed.slower()),
@@ -538,12 +570,6 @@ impl App {
             Action::ToggleHistory => self.show_history = !self.show_history,
             _ => {}
         }
-    }
-
-    /// The control-scheme keys. The chaos-control schemes live on another branch; until they
-    /// are merged this build says so (the lead wires `ControlScheme(k)` to the scheme here).
-    fn select_control(&mut self, _action: Action) {
-        self.error("control schemes: not available in this build");
     }
 
     fn set_speed(&mut self, speed: Speed) {
@@ -583,6 +609,9 @@ impl App {
     }
 
     fn commit_typed(&mut self, text: &str) {
+        if self.control_selected.is_some() {
+            return self.commit_control_typed(text);
+        }
         let name = self.selected_name();
         match text.trim().parse::<f64>() {
             Ok(v) => {
@@ -607,6 +636,7 @@ impl App {
                 self.preset_index = i;
                 self.params = p.params;
                 self.info(format!("loaded preset {}: {}", p.name, p.description));
+                self.load_control(&p.control);
                 self.preset = p.clone();
                 self.outbox.push(Command::LoadPreset(Box::new(p)));
             }
@@ -716,6 +746,7 @@ impl App {
         if let Some(r) = s.rejected {
             self.error(r);
         }
+        self.control_status = s.control;
         self.sample_dt = s.sample_dt;
         self.tau = s.tau;
         self.state = s.state;

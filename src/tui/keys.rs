@@ -55,8 +55,8 @@ pub enum Action {
     PresetPicker,
     /// Control scheme 1–6.
     ControlScheme(u8),
-    /// Cycle through the control schemes.
-    CycleControl,
+    /// Switch the selected control scheme on or off.
+    ToggleControl,
     Save,
     Faster,
     Slower,
@@ -326,15 +326,15 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         context: C::Dashboard,
         keys: &[ch('1'), ch('2'), ch('3'), ch('4'), ch('5'), ch('6')],
-        description: "choose control scheme 1-6",
+        description: "control scheme: 1 none 2 torque 3 periodic 4 delayed 5 adaptive 6 sliding",
         action: A::ControlScheme(0),
-        hint: None,
+        hint: hint_keys(14, "1-6", "control"),
     },
     Binding {
         context: C::Dashboard,
         keys: &[ch('t')],
-        description: "cycle the control scheme",
-        action: A::CycleControl,
+        description: "switch the selected control scheme on/off",
+        action: A::ToggleControl,
         hint: None,
     },
     Binding {

@@ -10,6 +10,7 @@
 //!   on exit, Ctrl-C and panics), the event loop and the hidden `--bench` measurement.
 
 pub mod app;
+pub mod control_run;
 pub mod glyphs;
 pub mod keys;
 pub mod panes;

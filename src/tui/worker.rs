@@ -16,10 +16,12 @@ use std::time::{Duration, Instant};
 
 use crate::analysis::{power_spectrum, Benettin, LyapunovEstimate, Spectrum};
 use crate::cli::spectrum::{choose_observable, Observable};
+use crate::control::{ControlSpec, Effort, SchemeKind};
 use crate::error::{Error, Result};
 use crate::integrate::{NoTorque, Rk4, Trajectory};
 use crate::model::{Model, Params};
 use crate::preset::Preset;
+use crate::tui::control_run::ControlledRun;
 
 /// Section periods integrated after a parameter change (or reset) before the section points and
 /// the exponents start accumulating again.
@@ -108,6 +110,9 @@ pub enum Command {
     /// A different system: parameters, initial condition and run settings of the preset.
     LoadPreset(Box<Preset>),
     SetSpeed(Speed),
+    /// A different control (scheme `none` switches it off; validated by the UI, checked again
+    /// here). Keeps the state, restarts the accumulations after [`SETTLE_PERIODS`].
+    SetControl(Box<ControlSpec>),
     /// Stop the thread.
     Quit,
 }
@@ -117,6 +122,25 @@ pub enum Command {
 pub struct SpectrumSnapshot {
     pub observable: Observable,
     pub spectrum: Spectrum,
+}
+
+/// The control as the worker runs it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlStatus {
+    pub scheme: SchemeKind,
+    /// On at the current τ (a scheme with a later `start` is armed but off).
+    pub on: bool,
+    /// RMS and max |u| over the last periods with the control on.
+    pub effort: Effort,
+    /// The adapted parameter μ (adaptive control).
+    pub mu: Option<f64>,
+    /// −c + ⟨∂u/∂v⟩, the line λ1 + λ2 follows (Benettin with the law's Jacobian only).
+    pub mean_divergence: Option<f64>,
+    /// The averaged-period count of this epoch at which the control came on (0 when it came
+    /// on before the accumulation started); None when it was on before this epoch or is off.
+    pub on_at_period: Option<u64>,
+    /// τ at which the control came on.
+    pub on_at_tau: Option<f64>,
 }
 
 /// What changed since the previous snapshot (plus the current scalars).
@@ -157,6 +181,8 @@ pub struct Snapshot {
     pub divergence: Option<Error>,
     /// A command the worker refused (with the reason).
     pub rejected: Option<String>,
+    /// The control law in use (None without control).
+    pub control: Option<ControlStatus>,
 }
 
 /// Sizes and policies of the worker.
@@ -234,6 +260,13 @@ pub struct Worker {
     window: Option<SpectrumWindow>,
     spectrum_requested: bool,
     periods_since_spectrum: usize,
+    /// The control law and the controlled run (None: the uncontrolled Benettin path).
+    control: Option<ControlledRun>,
+    /// periods_total when this epoch began, when its accumulation began and when the control
+    /// last came on (τ too).
+    epoch_start_total: u64,
+    accumulation_start_total: u64,
+    control_on: Option<(u64, f64)>,
 }
 
 /// The divisor of `steps` nearest to `steps / want` steps between samples.
@@ -250,6 +283,16 @@ impl Worker {
     pub fn new(preset: Preset, config: WorkerConfig) -> Result<Self> {
         preset.validate()?;
         let benettin = Benettin::new(preset.trajectory()?);
+        let control = if preset.control.is_active() {
+            Some(ControlledRun::new(
+                preset.rk4()?,
+                preset.run.section,
+                preset.x0,
+                &preset.control,
+            )?)
+        } else {
+            None
+        };
         let stride = sample_stride(preset.run.steps_per_period, config.samples_per_period);
         Ok(Worker {
             config,
@@ -273,12 +316,35 @@ impl Worker {
             window: None,
             spectrum_requested: true,
             periods_since_spectrum: 0,
+            control,
+            epoch_start_total: 0,
+            accumulation_start_total: 0,
+            control_on: None,
         })
     }
 
     /// The stepper in use.
     pub fn rk4(&self) -> &Rk4 {
-        &self.benettin.traj.rk
+        match &self.control {
+            Some(c) => &c.traj.rk,
+            None => &self.benettin.traj.rk,
+        }
+    }
+
+    /// Current τ and state (β unwrapped, v).
+    pub fn tau_state(&self) -> (f64, [f64; 2]) {
+        match &self.control {
+            Some(c) => (c.traj.tau(), c.traj.state()),
+            None => (self.benettin.traj.tau(), self.benettin.traj.x),
+        }
+    }
+
+    /// The control spec in use (scheme `none` without control).
+    pub fn control_spec(&self) -> ControlSpec {
+        match &self.control {
+            Some(c) => c.traj.spec().clone(),
+            None => ControlSpec::default(),
+        }
     }
 
     /// Current speed setting.
@@ -296,7 +362,15 @@ impl Worker {
         self.spectrum_requested = true;
     }
 
-    fn rebuild(&mut self, params: Params, x: [f64; 2], tau0: f64) -> Result<()> {
+    /// A new integrator at (τ0, x) with `params` and the control `spec`; nothing changes on
+    /// an error.
+    fn rebuild(
+        &mut self,
+        params: Params,
+        x: [f64; 2],
+        tau0: f64,
+        spec: &ControlSpec,
+    ) -> Result<()> {
         let model = Model::new(params)?;
         let rk = Rk4::new(
             model,
@@ -304,8 +378,59 @@ impl Worker {
             self.preset.run.steps_per_period,
             tau0,
         );
+        let control = if spec.is_active() {
+            Some(ControlledRun::new(
+                rk.clone(),
+                self.preset.run.section,
+                x,
+                spec,
+            )?)
+        } else {
+            None
+        };
+        self.control_on = control
+            .as_ref()
+            .filter(|c| c.traj.is_on())
+            .map(|_| (self.periods_total, tau0));
+        self.control = control;
         self.benettin = Benettin::new(Trajectory::new(rk, x));
         self.params = params;
+        self.divergence = None;
+        Ok(())
+    }
+
+    /// Switch to the control `spec` at the current state (scheme `none`: back to the
+    /// uncontrolled path).
+    fn switch_control(&mut self, spec: &ControlSpec) -> Result<()> {
+        let (tau, x) = self.tau_state();
+        if spec.is_active() {
+            match &mut self.control {
+                Some(c) => c.traj.set_control(spec)?,
+                None => {
+                    let rk = Rk4::new(
+                        Model::new(self.params)?,
+                        self.preset.run.section,
+                        self.preset.run.steps_per_period,
+                        tau,
+                    );
+                    self.control = Some(ControlledRun::new(rk, self.preset.run.section, x, spec)?);
+                }
+            }
+        } else if self.control.is_some() {
+            self.control = None;
+            let rk = Rk4::new(
+                Model::new(self.params)?,
+                self.preset.run.section,
+                self.preset.run.steps_per_period,
+                tau,
+            );
+            self.benettin = Benettin::new(Trajectory::new(rk, x));
+        }
+        self.control_on = self
+            .control
+            .as_ref()
+            .filter(|c| c.traj.is_on())
+            .map(|_| (self.periods_total, tau));
         self.divergence = None;
         Ok(())
     }
@@ -314,6 +439,10 @@ impl Worker {
         self.epoch += 1;
         self.settling = settle;
         self.benettin.clear();
+        self.epoch_start_total = self.periods_total;
+        if let Some(c) = &mut self.control {
+            c.restart_accumulation(false);
+        }
         self.pending.section.clear();
         self.pending.lyapunov.clear();
         self.pending.spectrum = None;
@@ -336,16 +465,24 @@ impl Worker {
             Command::Quit => return false,
             Command::SetPaused(p) => self.paused = p,
             Command::SetSpeed(s) => self.speed = s,
+            Command::SetControl(spec) => {
+                match spec.validate().and_then(|()| self.switch_control(&spec)) {
+                    Ok(()) => self.new_epoch(settle),
+                    Err(e) => self.pending.rejected = Some(e.to_string()),
+                }
+            }
             Command::SetParams(p) => {
-                let (tau, x) = (self.benettin.traj.tau(), self.benettin.traj.x);
-                match self.rebuild(p, x, tau) {
+                let (tau, x) = self.tau_state();
+                let spec = self.control_spec();
+                match self.rebuild(p, x, tau, &spec) {
                     Ok(()) => self.new_epoch(settle),
                     Err(e) => self.pending.rejected = Some(e.to_string()),
                 }
             }
             Command::Reset => {
                 let (x0, tau0) = (self.preset.x0, self.preset.run.tau0);
-                match self.rebuild(self.params, x0, tau0) {
+                let spec = self.control_spec();
+                match self.rebuild(self.params, x0, tau0, &spec) {
                     Ok(()) => {
                         self.new_run();
                         self.new_epoch(settle);
@@ -361,7 +498,8 @@ impl Worker {
                 }
                 let old = std::mem::replace(&mut self.preset, *p);
                 let (params, x0, tau0) = (self.preset.params, self.preset.x0, self.preset.run.tau0);
-                match self.rebuild(params, x0, tau0) {
+                let spec = self.preset.control.clone();
+                match self.rebuild(params, x0, tau0, &spec) {
                     Ok(()) => {
                         self.stride = sample_stride(
                             self.preset.run.steps_per_period,
@@ -397,6 +535,9 @@ impl Worker {
     pub fn step_period(&mut self, record: bool) {
         if self.divergence.is_some() {
             return;
+        }
+        if self.control.is_some() {
+            return self.step_period_controlled(record);
         }
         let (x_start, k_start) = (self.benettin.traj.x, self.benettin.traj.k);
         let accumulate =
@@ -438,6 +579,90 @@ impl Worker {
             }
         }
         self.spectrum_step();
+    }
+
+    /// Integrate one section period of the controlled system (the state, the samples, the
+    /// section point and the exponents all from the controlled run).
+    fn step_period_controlled(&mut self, record: bool) {
+        let Worker {
+            control: Some(run),
+            pending,
+            window,
+            config,
+            ..
+        } = self
+        else {
+            return;
+        };
+        if self.settling == 0 && !run.accumulating() && run.running.is_empty() {
+            run.restart_accumulation(true);
+            self.accumulation_start_total = self.periods_total;
+        }
+        if run.running.len() >= config.lyapunov_cap {
+            run.stop_accumulating();
+        }
+        let accumulate = run.accumulating();
+        let was_on = run.traj.is_on();
+        let cap = config.sample_capacity;
+        let record = record || window.is_some();
+        let result = run.step_period(self.stride, record, |tau, x| {
+            pending.samples.push_back([tau, x[0], x[1]]);
+            if pending.samples.len() > cap {
+                pending.samples.pop_front();
+            }
+            if let Some(w) = window {
+                w.beta.push(x[0]);
+                w.v.push(x[1]);
+            }
+        });
+        pending.changed = true;
+        let section = match result {
+            Ok(x) => x,
+            Err(e) => {
+                self.divergence = Some(e);
+                return;
+            }
+        };
+        if !was_on && run.traj.is_on() {
+            self.control_on = Some((self.periods_total, run.traj.spec().start));
+        }
+        let n = run.traj.rk.steps_per_period;
+        let last = run.running.last().copied();
+        let averaged = run.running.len() as u64;
+        self.periods_total += 1;
+        self.steps_total += n as u64;
+        if self.settling > 0 {
+            self.settling -= 1;
+            return;
+        }
+        self.pending.section.push_back(section);
+        if self.pending.section.len() > self.config.section_capacity {
+            self.pending.section.pop_front();
+        }
+        if let (true, Some(last)) = (accumulate, last) {
+            self.pending.lyapunov.push((averaged, last));
+        }
+        self.spectrum_step();
+    }
+
+    /// The control as the snapshot reports it.
+    fn control_status(&self) -> Option<ControlStatus> {
+        let run = self.control.as_ref()?;
+        let on = run.traj.is_on();
+        let on_at = self
+            .control_on
+            .filter(|(total, _)| on && *total >= self.epoch_start_total);
+        Some(ControlStatus {
+            scheme: run.scheme(),
+            on,
+            effort: run.effort(),
+            mu: run.traj.mu(),
+            mean_divergence: run.mean_divergence(),
+            on_at_period: on_at
+                .map(|(total, _)| total.saturating_sub(self.accumulation_start_total))
+                .filter(|_| self.settling == 0),
+            on_at_tau: on_at.map(|(_, tau)| tau),
+        })
     }
 
     /// Re-integrate the period just taken with the plain RK4 step, keeping every `stride`-th
@@ -500,14 +725,18 @@ impl Worker {
     /// Everything gathered since the previous snapshot, and the current scalars.
     pub fn take_snapshot(&mut self) -> Snapshot {
         let p = std::mem::take(&mut self.pending);
-        let running = &self.benettin.history.running;
+        let (tau, state) = self.tau_state();
+        let has_running = match &self.control {
+            Some(c) => !c.running.is_empty(),
+            None => !self.benettin.history.running.is_empty(),
+        };
         Snapshot {
             run: self.run,
             epoch: self.epoch,
             commands_applied: self.commands_applied,
             params: self.params,
-            tau: self.benettin.traj.tau(),
-            state: self.benettin.traj.x,
+            tau,
+            state,
             periods_total: self.periods_total,
             steps_total: self.steps_total,
             settling: self.settling,
@@ -515,12 +744,15 @@ impl Worker {
             sample_dt: self.rk4().h * self.stride as f64,
             samples: p.samples.into(),
             section: p.section.into(),
-            estimate: (!running.is_empty() && !p.lyapunov.is_empty())
-                .then(|| self.benettin.estimate()),
+            estimate: (has_running && !p.lyapunov.is_empty()).then(|| match &self.control {
+                Some(c) => c.estimate(),
+                None => self.benettin.estimate(),
+            }),
             lyapunov: p.lyapunov,
             spectrum: p.spectrum,
             divergence: self.divergence.clone(),
             rejected: p.rejected,
+            control: self.control_status(),
         }
     }
 

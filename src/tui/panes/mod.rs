@@ -3,6 +3,7 @@
 //! labels. Nothing here knows about the terminal; the tests render into a `TestBackend`.
 
 pub mod axes;
+pub mod control;
 pub mod dots;
 pub mod help;
 pub mod history;

@@ -104,7 +104,7 @@ fn param_lines(app: &App, wide: bool) -> Vec<Line<'static>> {
         ),
         dim,
     ));
-    lines.push(Line::styled("control: none", dim));
+    lines.extend(super::control::panel_lines(app, wide));
     lines.push(Line::styled(format!("speed {}", app.speed.label()), dim));
     lines
 }
@@ -120,6 +120,9 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
 
 /// One line in place of the panel on narrow terminals: the selected parameter and its step.
 pub fn render_line(app: &App, area: Rect, buf: &mut Buffer) {
+    if let Some(key) = app.selected_control_key() {
+        return render_control_line(app, key, area, buf);
+    }
     let name = app.selected_name();
     let value = match &app.mode {
         Mode::Input { buffer } => format!("{buffer}_"),
@@ -131,9 +134,48 @@ pub fn render_line(app: &App, area: Rect, buf: &mut Buffer) {
             Style::default().add_modifier(Modifier::REVERSED | Modifier::BOLD),
         ),
         Span::raw(format!(
-            " step {} · {} · control: none",
+            " step {} · {} · {}",
             fmt_value(app.selected_step()),
-            upright_verdict(app)
+            upright_verdict(app),
+            control_word(app)
+        )),
+    ]);
+    Paragraph::new(line).render(area, buf);
+}
+
+/// "control: none" or "control: torque on".
+fn control_word(app: &App) -> String {
+    if app.control.is_active() {
+        format!(
+            "control: {} {}",
+            app.control.scheme.name(),
+            super::control::state_word(app)
+        )
+    } else {
+        "control: none".into()
+    }
+}
+
+/// The one-line panel with a control parameter selected.
+fn render_control_line(app: &App, key: &str, area: Rect, buf: &mut Buffer) {
+    let value = match &app.mode {
+        Mode::Input { buffer } => format!("{buffer}_"),
+        _ => app
+            .control
+            .entries()
+            .into_iter()
+            .find(|(k, _)| *k == key)
+            .map_or_else(String::new, |(_, v)| v),
+    };
+    let line = Line::from(vec![
+        Span::styled(
+            format!(" control.{key} = {value} "),
+            Style::default().add_modifier(Modifier::REVERSED | Modifier::BOLD),
+        ),
+        Span::raw(format!(
+            " step {} · {}",
+            fmt_value(app.control_step(key)),
+            control_word(app)
         )),
     ]);
     Paragraph::new(line).render(area, buf);

@@ -45,11 +45,12 @@ pub fn classification(app: &App) -> String {
         }
         Attractor::Periodic { period, .. } => format!("period-{period}"),
         Attractor::Chaotic => match est {
-            Some(e) => format!(
+            Some(e) if e.exponents[1].is_finite() => format!(
                 "chaotic λ1={} D_KY={:.2}",
                 pm(e.exponents[0], e.error[0], 3),
                 e.kaplan_yorke_flow()
             ),
+            Some(e) => format!("chaotic λ1={}", pm(e.exponents[0], e.error[0], 3)),
             None => "chaotic".into(),
         },
         Attractor::QuasiPeriodic => match est {
@@ -128,11 +129,15 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         (1, Span::styled(classification(app), bold)),
         (0, Span::styled(state_text, state_style)),
     ];
+    let mut items = items;
+    if let Some(text) = super::control::status_text(app) {
+        items.insert(2, (1, Span::styled(text, Style::default().fg(Color::LightGreen))));
+    }
     let line1 = fit(items, area.width as usize);
     let line2 = match (&app.mode, &app.message) {
         (Mode::Input { buffer }, msg) => {
             let mut spans = vec![Span::styled(
-                format!(" {} = {buffer}_", app.selected_name()),
+                format!(" {} = {buffer}_", app.selected_label()),
                 Style::default().add_modifier(Modifier::REVERSED),
             )];
             spans.push(Span::raw("  Enter apply · Esc cancel"));

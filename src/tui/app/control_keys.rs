@@ -1,0 +1,279 @@
+//! The dashboard's chaos-control keys (MODEL.md §5): `1`–`6` select a scheme, `t` switches it
+//! on and off, and the active scheme's parameters (from [`ControlSpec::entries`]) sit below the
+//! model parameters in the panel, selected and edited with the same keys. Every change is
+//! checked on a copy first ([`ControlSpec::set`] for the key's own rule, then
+//! [`ControlSpec::validate`] for the rules between keys): a bad value changes nothing and says
+//! why.
+
+use super::{fmt_value, tidy, App, PARAM_ORDER, STEP_LADDER};
+use crate::control::{ControlSpec, Delay, SchemeKind, TargetKind};
+use crate::tui::keys::Action;
+use crate::tui::worker::{Command, SETTLE_PERIODS};
+
+/// Step-ladder index control parameters start at (0.01).
+const DEFAULT_CONTROL_STEP: usize = 3;
+
+impl App {
+    /// The editable keys of the selected scheme, in the panel's order (`start` first).
+    pub fn control_keys(&self) -> Vec<&'static str> {
+        self.control
+            .entries()
+            .into_iter()
+            .map(|(k, _)| k)
+            .filter(|k| *k != "scheme")
+            .collect()
+    }
+
+    /// The selected control key, if a control parameter is selected.
+    pub fn selected_control_key(&self) -> Option<&'static str> {
+        self.control_selected
+            .and_then(|i| self.control_keys().get(i).copied())
+    }
+
+    /// The name shown for the selection (model parameter or `control.KEY`).
+    pub fn selected_label(&self) -> String {
+        match self.selected_control_key() {
+            Some(k) => format!("control.{k}"),
+            None => self.selected_name().to_string(),
+        }
+    }
+
+    /// Step of control key `key`.
+    pub fn control_step(&self, key: &str) -> f64 {
+        STEP_LADDER[self
+            .control_steps
+            .get(key)
+            .copied()
+            .unwrap_or(DEFAULT_CONTROL_STEP)]
+    }
+
+    /// The spec the worker runs: the selected scheme when on, none when off.
+    pub fn effective_control(&self) -> ControlSpec {
+        let mut spec = self.control.clone();
+        if !self.control_on {
+            spec.scheme = SchemeKind::None;
+        }
+        spec
+    }
+
+    /// Take the control of a freshly loaded preset (on when it has one).
+    pub(super) fn load_control(&mut self, spec: &ControlSpec) {
+        self.control = spec.clone();
+        self.control_on = spec.is_active();
+        self.control_selected = None;
+        self.control_status = None;
+    }
+
+    fn send_control(&mut self) {
+        self.outbox
+            .push(Command::SetControl(Box::new(self.effective_control())));
+    }
+
+    /// Handle `action` if it concerns the control (scheme keys, or a control parameter
+    /// selected); false to let the model-parameter handling have it.
+    pub(super) fn control_action(&mut self, action: Action) -> bool {
+        let n_model = PARAM_ORDER.len();
+        let n_control = self.control_keys().len();
+        let total = n_model + n_control;
+        // position in the combined list: model parameters, then control parameters
+        let at = self.control_selected.map_or(self.selected, |i| n_model + i);
+        let select = |app: &mut App, pos: usize| {
+            if pos < n_model {
+                app.selected = pos;
+                app.control_selected = None;
+            } else {
+                app.control_selected = Some(pos - n_model);
+            }
+        };
+        match action {
+            Action::ControlScheme(d) => self.select_scheme(d),
+            Action::ToggleControl => self.toggle_control(),
+            Action::SelectNext => select(self, (at + 1) % total),
+            Action::SelectPrev => select(self, (at + total - 1) % total),
+            _ => {
+                let Some(key) = self.selected_control_key() else {
+                    return false;
+                };
+                match action {
+                    Action::Decrease => self.nudge_control(key, -1.0),
+                    Action::Increase => self.nudge_control(key, 1.0),
+                    Action::DecreaseBig => self.nudge_control(key, -10.0),
+                    Action::IncreaseBig => self.nudge_control(key, 10.0),
+                    Action::StepSmaller | Action::StepLarger => {
+                        let i = self
+                            .control_steps
+                            .entry(key)
+                            .or_insert(DEFAULT_CONTROL_STEP);
+                        *i = if action == Action::StepSmaller {
+                            i.saturating_sub(1)
+                        } else {
+                            (*i + 1).min(STEP_LADDER.len() - 1)
+                        };
+                        let msg = format!("control.{key} step {}", fmt_value(STEP_LADDER[*i]));
+                        self.info(msg);
+                    }
+                    _ => return false,
+                }
+            }
+        }
+        true
+    }
+
+    /// Key `d` (1–6): select scheme `SchemeKind::ALL[d − 1]` and switch it on (1 = none: off).
+    fn select_scheme(&mut self, d: u8) {
+        let Some(&scheme) = SchemeKind::ALL.get((d as usize).wrapping_sub(1)) else {
+            return;
+        };
+        let mut candidate = self.control.clone();
+        candidate.scheme = scheme;
+        // adaptive and sliding control need a target; offer the one that needs no orbit
+        let defaulted = match (scheme, candidate.target) {
+            (SchemeKind::Adaptive, None | Some(TargetKind::Sinusoid)) => {
+                candidate.target = Some(TargetKind::Level);
+                " (target = level βs; type target = orbit for a recorded orbit)"
+            }
+            (SchemeKind::Sliding, None | Some(TargetKind::Level)) => {
+                candidate.target = Some(TargetKind::Sinusoid);
+                " (target = sinusoid; type target = orbit for a recorded orbit)"
+            }
+            _ => "",
+        };
+        if let Err(e) = candidate.validate() {
+            return self.error(format!("{}: {e}; nothing changed", scheme.name()));
+        }
+        self.control = candidate;
+        self.control_on = scheme != SchemeKind::None;
+        self.control_selected = None;
+        self.send_control();
+        if self.control_on {
+            self.info(format!(
+                "control {} on from τ ≥ {}{defaulted} · exponents restart after {SETTLE_PERIODS} \
+                 periods",
+                scheme.name(),
+                fmt_value(self.control.start)
+            ));
+        } else {
+            self.info("control off (none)");
+        }
+    }
+
+    /// `t`: switch the selected scheme on or off.
+    fn toggle_control(&mut self) {
+        if !self.control.is_active() {
+            return self.error("no control scheme selected: press 2–6 to choose one");
+        }
+        self.control_on = !self.control_on;
+        self.send_control();
+        let name = self.control.scheme.name();
+        if self.control_on {
+            self.info(format!("control {name} on"));
+        } else {
+            self.info(format!("control {name} off (parameters kept; t to switch back on)"));
+        }
+    }
+
+    /// Apply `key = text` to a copy; on success keep it and tell the worker (when on).
+    fn set_control_value(&mut self, key: &str, text: &str) -> bool {
+        let mut candidate = self.control.clone();
+        if let Err(e) = candidate.set(key, text).and_then(|()| candidate.validate()) {
+            self.error(format!("{e}; nothing changed"));
+            return false;
+        }
+        let keys_before = self.control_keys();
+        self.control = candidate;
+        // the entries may change with the target: keep the cursor on the same key
+        if keys_before != self.control_keys() {
+            self.control_selected = self
+                .control_keys()
+                .iter()
+                .position(|k| *k == key)
+                .or(Some(0));
+        }
+        if self.control_on {
+            self.send_control();
+        }
+        let shown = self
+            .control
+            .entries()
+            .into_iter()
+            .find(|(k, _)| *k == key)
+            .map_or_else(|| text.to_string(), |(_, v)| v);
+        self.info(format!(
+            "control.{key} = {shown}{}",
+            if self.control_on {
+                format!(" · the section and the exponents restart after {SETTLE_PERIODS} periods")
+            } else {
+                " (control off: t switches it on)".to_string()
+            }
+        ));
+        true
+    }
+
+    /// ←/→ on a control parameter: numbers move by the step, τd in its own unit (T or τ),
+    /// the word-valued keys cycle through their choices.
+    fn nudge_control(&mut self, key: &'static str, steps: f64) {
+        let step = steps * self.control_step(key);
+        let forward = steps > 0.0;
+        let text = match key {
+            "tau_d" => match self.control.tau_d {
+                Delay::Periods(n) => format!("{}T", tidy(n + step)),
+                Delay::Time(t) => format!("{}", tidy(t + step)),
+            },
+            "difference" => {
+                let raw = self.control.difference == crate::control::Difference::Raw;
+                (if raw { "wrapped" } else { "raw" }).into()
+            }
+            "parameter" => {
+                let c = self.control.parameter == crate::control::AdaptedParam::C;
+                (if c { "gamma" } else { "c" }).into()
+            }
+            "target" => {
+                let choices: &[&str] = match self.control.scheme {
+                    SchemeKind::Adaptive => &["level", "orbit"],
+                    _ => &["sinusoid", "orbit"],
+                };
+                let now = self
+                    .control
+                    .entries()
+                    .into_iter()
+                    .find(|(k, _)| *k == "target")
+                    .map(|(_, v)| v);
+                let i = choices
+                    .iter()
+                    .position(|c| Some(c.to_string()) == now)
+                    .unwrap_or(0);
+                let j = if forward {
+                    (i + 1) % choices.len()
+                } else {
+                    (i + choices.len() - 1) % choices.len()
+                };
+                choices[j].into()
+            }
+            "orbit_transient" => {
+                let n =
+                    self.control.orbit_transient as f64 + steps * self.control_step(key).max(1.0);
+                format!("{}", n.max(0.0).round() as u64)
+            }
+            "orbit_set" => {
+                return self.error(
+                    "control.orbit_set: press Enter and type key=value pairs, e.g. gamma=1.9",
+                )
+            }
+            k => match self.control.get(k) {
+                Some(v) => format!("{}", tidy(v + step)),
+                None => return self.error(format!("control.{k}: press Enter to type a value")),
+            },
+        };
+        self.set_control_value(key, &text);
+    }
+
+    /// Enter on a control parameter: apply the typed text (checked first).
+    pub(super) fn commit_control_typed(&mut self, text: &str) {
+        let Some(key) = self.selected_control_key() else {
+            return;
+        };
+        if self.set_control_value(key, text.trim()) {
+            self.mode = super::Mode::Dashboard;
+        }
+    }
+}
