@@ -35,7 +35,10 @@ fn select_control_key(app: &mut App, key: &str) {
         }
         press(app, KeyCode::Down);
     }
-    panic!("control key {key} not reachable; keys {:?}", app.control_keys());
+    panic!(
+        "control key {key} not reachable; keys {:?}",
+        app.control_keys()
+    );
 }
 
 #[test]
@@ -107,7 +110,10 @@ fn control_parameters_are_edited_like_model_parameters() {
 
 #[test]
 fn bad_control_values_change_nothing() {
-    let mut a = App::new(common::preset("control-delayed", &[]), AppOptions::default());
+    let mut a = App::new(
+        common::preset("control-delayed", &[]),
+        AppOptions::default(),
+    );
     select_control_key(&mut a, "tau_d");
     let before = a.control.clone();
     // τd = 0 is refused with the field named, and the typing stays open
@@ -138,7 +144,11 @@ fn bad_control_values_change_nothing() {
 #[test]
 fn loading_a_control_preset_starts_with_its_control() {
     let mut a = App::new(common::preset("chaos", &[]), AppOptions::default());
-    let i = a.presets.iter().position(|n| n == "control-sliding").unwrap();
+    let i = a
+        .presets
+        .iter()
+        .position(|n| n == "control-sliding")
+        .unwrap();
     a.preset_index = i - 1;
     press(&mut a, KeyCode::Char('n'));
     assert_eq!(a.preset.name, "control-sliding");
@@ -225,4 +235,33 @@ fn delayed_feedback_reports_lambda1_only() {
     let marked = s.on_at_period.expect("switch-on marked");
     assert!(marked > 50 && marked < 100, "{marked}");
     assert!(s.mean_divergence.is_none());
+}
+
+#[test]
+fn controlled_screens() {
+    use common::{app_after, insta_settings, screen};
+    // control on from τ = 0: no chaotic transient, so the screens are reproducible
+    let torque = app_after(
+        "control-torque",
+        &["control.start=0"],
+        600,
+        AppOptions::default(),
+    );
+    assert!(matches!(torque.attractor, Some(Attractor::Periodic { .. })));
+    let delayed = app_after(
+        "control-delayed",
+        &["control.start=0"],
+        600,
+        AppOptions::default(),
+    );
+    let s = screen(&delayed, 120, 40);
+    assert!(
+        s.contains("largest exponent") && s.contains("of the delay system"),
+        "{s}"
+    );
+    insta_settings().bind(|| {
+        insta::assert_snapshot!("control_torque_120x40", screen(&torque, 120, 40));
+        insta::assert_snapshot!("control_torque_80x24", screen(&torque, 80, 24));
+        insta::assert_snapshot!("control_delayed_120x40", s);
+    });
 }

@@ -188,15 +188,17 @@ fn preset_switching() {
 }
 
 #[test]
-fn control_keys_say_not_available() {
+fn control_keys_send_the_scheme() {
+    // the full control key handling is in tests/tui_control.rs; here: the digits reach it
     let mut a = app();
-    for c in ['1', '6', 't'] {
-        a.message = None;
+    for (c, scheme) in [('6', "sliding"), ('2', "torque"), ('1', "none")] {
         press(&mut a, KeyCode::Char(c));
-        let m = a.message.clone().unwrap();
-        assert_eq!(m.text, "control schemes: not available in this build");
+        let sent = a.take_commands().into_iter().rev().find_map(|c| match c {
+            Command::SetControl(s) => Some(s.scheme.name()),
+            _ => None,
+        });
+        assert_eq!(sent, Some(scheme));
     }
-    assert!(a.take_commands().is_empty());
 }
 
 #[test]

@@ -17,8 +17,8 @@
 //! stepping itself, so no replay is needed.
 
 use crate::analysis::LyapunovEstimate;
-use crate::control::lyapunov::{gram_schmidt, step_tangent_with, TorqueGradient};
 use crate::control::lyapunov::TWO_TRAJECTORY_D0;
+use crate::control::lyapunov::{gram_schmidt, step_tangent_with, TorqueGradient};
 use crate::control::{ControlSpec, ControlledTrajectory, Effort, Law, SchemeKind};
 use crate::error::Result;
 use crate::integrate::{Rk4, Section};
@@ -131,12 +131,7 @@ impl ControlledRun {
                 } else {
                     self.traj.advance(n)?;
                 }
-                if let Accumulator::Two {
-                    other,
-                    d0,
-                    log_sum,
-                } = &mut self.acc
-                {
+                if let Accumulator::Two { other, d0, log_sum } = &mut self.acc {
                     other.advance(n)?;
                     let d = other.separation_sq(&self.traj).sqrt().max(1e-300);
                     *log_sum += (d / *d0).ln();
@@ -180,8 +175,7 @@ impl ControlledRun {
                     }
                 }
                 let t = (self.running.len() + 1) as f64 * period;
-                self.running
-                    .push([log_sums[0] / t, log_sums[1] / t]);
+                self.running.push([log_sums[0] / t, log_sums[1] / t]);
             }
         }
         Ok(self.traj.state())

@@ -326,7 +326,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         context: C::Dashboard,
         keys: &[ch('1'), ch('2'), ch('3'), ch('4'), ch('5'), ch('6')],
-        description: "control scheme: 1 none 2 torque 3 periodic 4 delayed 5 adaptive 6 sliding",
+        description: "scheme 1 none 2 torque 3 periodic 4 delayed 5 adaptive 6 sliding",
         action: A::ControlScheme(0),
         hint: hint_keys(14, "1-6", "control"),
     },

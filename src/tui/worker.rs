@@ -316,10 +316,13 @@ impl Worker {
             window: None,
             spectrum_requested: true,
             periods_since_spectrum: 0,
+            control_on: control
+                .as_ref()
+                .filter(|c| c.traj.is_on())
+                .map(|c| (0, c.traj.tau())),
             control,
             epoch_start_total: 0,
             accumulation_start_total: 0,
-            control_on: None,
         })
     }
 

@@ -146,11 +146,14 @@ impl App {
         self.control_selected = None;
         self.send_control();
         if self.control_on {
+            let when = if self.control.start > self.tau {
+                format!(" from τ ≥ {}", fmt_value(self.control.start))
+            } else {
+                String::new()
+            };
             self.info(format!(
-                "control {} on from τ ≥ {}{defaulted} · exponents restart after {SETTLE_PERIODS} \
-                 periods",
+                "control {} on{when}{defaulted} · exponents restart after {SETTLE_PERIODS} periods",
                 scheme.name(),
-                fmt_value(self.control.start)
             ));
         } else {
             self.info("control off (none)");
@@ -168,7 +171,9 @@ impl App {
         if self.control_on {
             self.info(format!("control {name} on"));
         } else {
-            self.info(format!("control {name} off (parameters kept; t to switch back on)"));
+            self.info(format!(
+                "control {name} off (parameters kept; t to switch back on)"
+            ));
         }
     }
 

@@ -42,13 +42,14 @@ pub fn panel_lines(app: &App, wide: bool) -> Vec<Line<'static>> {
     let entries = app.control.entries();
     for (i, key) in keys.iter().enumerate() {
         let selected = app.control_selected == Some(i);
-        let value = entries
-            .iter()
-            .find(|(k, _)| k == key)
-            .map_or_else(String::new, |(_, v)| match v.parse::<f64>() {
-                Ok(x) if *key != "orbit_transient" => fmt_value(x),
-                _ => v.clone(),
-            });
+        let value =
+            entries
+                .iter()
+                .find(|(k, _)| k == key)
+                .map_or_else(String::new, |(_, v)| match v.parse::<f64>() {
+                    Ok(x) if *key != "orbit_transient" => fmt_value(x),
+                    _ => v.clone(),
+                });
         let value_text = match (&app.mode, selected) {
             (Mode::Input { buffer }, true) => format!("{buffer}_"),
             _ => value,
@@ -87,8 +88,8 @@ pub fn status_text(app: &App) -> Option<String> {
     if s.on {
         text.push_str(&format!(
             " · |u| rms {} max {}",
-            fmt_value((s.effort.rms * 1e4).round() / 1e4),
-            fmt_value((s.effort.max * 1e4).round() / 1e4)
+            sig3(s.effort.rms),
+            sig3(s.effort.max)
         ));
     }
     if let Some(mu) = s.mu {
@@ -108,6 +109,27 @@ pub fn reference_line(app: &App) -> (f64, &'static str) {
 /// Whether only λ1 is available (two trajectories: delayed, adaptive).
 pub fn lambda1_only(status: &ControlStatus) -> bool {
     matches!(status.scheme, SchemeKind::Delayed | SchemeKind::Adaptive)
+}
+
+/// What λ1 is when it is the only exponent shown (drawn inside the Lyapunov pane, so narrow
+/// panes keep it).
+pub fn exponent_label(status: &ControlStatus) -> Option<[&'static str; 2]> {
+    match status.scheme {
+        SchemeKind::Delayed => Some(["λ1: largest exponent", "of the delay system"]),
+        SchemeKind::Adaptive => Some(["λ1: largest exponent", "of (β, v, μ)"]),
+        _ => None,
+    }
+}
+
+/// 3 significant figures: 0.69, 0.0316, 2.41e-6.
+fn sig3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        format!("{x}")
+    } else if x.abs() >= 0.01 {
+        fmt_value(format!("{x:.3}").parse().unwrap_or(x))
+    } else {
+        format!("{x:.2e}")
+    }
 }
 
 /// Titles of the Lyapunov pane under control, longest first.
@@ -150,7 +172,11 @@ pub fn lyapunov_titles(app: &App, status: &ControlStatus) -> Vec<String> {
                 pm(l[1], er[1], 4),
                 l[0] + l[1],
             ),
-            format!("λ1 {}  λ2 {} · {name}", pm(l[0], er[0], 4), pm(l[1], er[1], 4)),
+            format!(
+                "λ1 {}  λ2 {} · {name}",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4)
+            ),
             format!("λ1 {} λ2 {}", pm(l[0], er[0], 3), pm(l[1], er[1], 3)),
             format!("λ1 {}", pm(l[0], er[0], 3)),
         ]

@@ -92,6 +92,19 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
                     Line::styled(reference_label, Style::default().fg(Color::Magenta)),
                 );
             }
+            if let Some(label) = app
+                .control_status
+                .as_ref()
+                .and_then(super::control::exponent_label)
+            {
+                for (y, text) in [(lo + 0.2 * (hi - lo), label[0]), (lo, label[1])] {
+                    ctx.print(
+                        0.0,
+                        y,
+                        Line::styled(text, Style::default().fg(Color::LightRed)),
+                    );
+                }
+            }
             if let (Some(line), Some(x)) = (&marker_line, marker) {
                 ctx.draw(&Path {
                     parts: [&line[..], &[]],

@@ -131,7 +131,13 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     ];
     let mut items = items;
     if let Some(text) = super::control::status_text(app) {
-        items.insert(2, (1, Span::styled(text, Style::default().fg(Color::LightGreen))));
+        items.insert(
+            2,
+            (
+                1,
+                Span::styled(text, Style::default().fg(Color::LightGreen)),
+            ),
+        );
     }
     let line1 = fit(items, area.width as usize);
     let line2 = match (&app.mode, &app.message) {
