@@ -265,3 +265,28 @@ fn controlled_screens() {
         insta::assert_snapshot!("control_delayed_120x40", s);
     });
 }
+
+#[test]
+fn parameter_change_under_control_keeps_the_control_and_its_mark() {
+    let p = common::preset("control-torque", &["control.start=0"]);
+    let mut w = Worker::new(p.clone(), common::config()).unwrap();
+    w.step_periods(30);
+    let s = w.take_snapshot();
+    assert_eq!(s.control.as_ref().unwrap().on_at_period, Some(0));
+    let mut q = p.params;
+    q.gamma = 2.05;
+    w.apply(Command::SetParams(q));
+    w.step_periods(30);
+    let s = w.take_snapshot();
+    let c = s.control.expect("still controlled");
+    assert!(c.on && c.scheme == SchemeKind::Torque);
+    // the control came on in an earlier epoch: no mark in this one
+    assert_eq!(c.on_at_period, None);
+    assert_eq!(s.params.gamma, 2.05);
+    // back to no control: the uncontrolled path, state kept
+    let before = s.state;
+    w.apply(Command::SetControl(Box::default()));
+    let s = w.take_snapshot();
+    assert!(s.control.is_none());
+    assert_eq!(s.state, before);
+}

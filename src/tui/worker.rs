@@ -477,8 +477,15 @@ impl Worker {
             Command::SetParams(p) => {
                 let (tau, x) = self.tau_state();
                 let spec = self.control_spec();
+                // a control already on stays marked where it came on (not at this change)
+                let on_before = self.control_on.filter(|_| self.control_status_on());
                 match self.rebuild(p, x, tau, &spec) {
-                    Ok(()) => self.new_epoch(settle),
+                    Ok(()) => {
+                        if self.control_on.is_some() && on_before.is_some() {
+                            self.control_on = on_before;
+                        }
+                        self.new_epoch(settle)
+                    }
                     Err(e) => self.pending.rejected = Some(e.to_string()),
                 }
             }
@@ -646,6 +653,11 @@ impl Worker {
             self.pending.lyapunov.push((averaged, last));
         }
         self.spectrum_step();
+    }
+
+    /// Whether a control is on at the current τ.
+    fn control_status_on(&self) -> bool {
+        self.control.as_ref().is_some_and(|c| c.traj.is_on())
     }
 
     /// The control as the snapshot reports it.
