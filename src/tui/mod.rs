@@ -12,6 +12,7 @@
 pub mod app;
 pub mod basins_view;
 pub mod bifurcation;
+pub mod control_run;
 pub mod glyphs;
 pub mod keys;
 pub mod overlays;

@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod axes;
 pub mod basins;
 pub mod bifurcation;
+pub mod control;
 pub mod dots;
 pub mod help;
 pub mod history;
