@@ -26,6 +26,7 @@ use crate::analysis::classify::{classify, detect_period, Attractor, MAX_PERIOD, 
 use crate::analysis::lyapunov::lyapunov_spectrum;
 use crate::control::controlled_section_points;
 use crate::control::lyapunov::controlled_lyapunov;
+use crate::control::spec::CONTROL_KEYS;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
 use crate::model::{Model, PARAM_NAMES};
@@ -41,28 +42,15 @@ pub enum SweptParameter {
     Control(&'static str),
 }
 
+/// The `[control]` keys whose values are words, not numbers (a sweep cannot vary them).
+const WORD_CONTROL_KEYS: [&str; 5] = ["scheme", "difference", "parameter", "target", "orbit_set"];
+
 /// The numeric `[control]` keys a sweep can vary.
-const NUMERIC_CONTROL_KEYS: [&str; 19] = [
-    "start",
-    "T0",
-    "gamma2",
-    "Omega",
-    "K",
-    "tau_d",
-    "zeta",
-    "mu_min",
-    "mu_max",
-    "beta_s",
-    "lambda",
-    "eta",
-    "F",
-    "phi",
-    "model_error",
-    "amplitude",
-    "target_omega",
-    "phase",
-    "offset",
-];
+fn numeric_control_keys() -> impl Iterator<Item = &'static str> {
+    CONTROL_KEYS
+        .into_iter()
+        .filter(|k| !WORD_CONTROL_KEYS.contains(k))
+}
 
 impl SweptParameter {
     /// Look a parameter up by name; the error lists what can be swept.
@@ -73,10 +61,8 @@ impl SweptParameter {
         }
         // `control.k` in any case; a bare key only as spelled (so `omega` is not Ω)
         let found = match name.strip_prefix("control.") {
-            Some(k) => NUMERIC_CONTROL_KEYS
-                .iter()
-                .find(|c| c.eq_ignore_ascii_case(k)),
-            None => NUMERIC_CONTROL_KEYS.iter().find(|c| **c == name),
+            Some(k) => numeric_control_keys().find(|c| c.eq_ignore_ascii_case(k)),
+            None => numeric_control_keys().find(|c| *c == name),
         };
         if let Some(k) = found {
             return Ok(SweptParameter::Control(k));
@@ -85,7 +71,9 @@ impl SweptParameter {
             "--param {name}: unknown parameter '{name}'; sweepable parameters are {} and the \
              control keys control.{}",
             PARAM_NAMES.join(", "),
-            NUMERIC_CONTROL_KEYS.join(", control.")
+            numeric_control_keys()
+                .collect::<Vec<_>>()
+                .join(", control.")
         )))
     }
 

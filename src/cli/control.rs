@@ -93,11 +93,7 @@ pub fn controlled_spectrum(
     observable: Observable,
 ) -> Result<(Observable, Spectrum)> {
     let n = p.run.steps_per_period;
-    let want = samples_per_period.clamp(1, n);
-    let stride = (1..=n)
-        .filter(|s| n.is_multiple_of(*s))
-        .min_by_key(|s| (n / s).abs_diff(want))
-        .unwrap_or(1);
+    let stride = crate::cli::spectrum::sample_stride(n, samples_per_period);
     let mut traj = ControlledTrajectory::from_preset(p)?;
     traj.skip_periods(p.run.transient)?;
     let count = p.run.periods * (n / stride);

@@ -48,6 +48,17 @@ pub fn choose_observable(beta: &[f64]) -> Observable {
     }
 }
 
+/// Steps between spectrum samples: the divisor of `steps_per_period` that gives the number of
+/// samples per period nearest `samples_per_period`.
+pub fn sample_stride(steps_per_period: usize, samples_per_period: usize) -> usize {
+    let n = steps_per_period;
+    let want = samples_per_period.clamp(1, n.max(1));
+    (1..=n)
+        .filter(|s| n.is_multiple_of(*s))
+        .min_by_key(|s| (n / s).abs_diff(want))
+        .unwrap_or(1)
+}
+
 /// The spectrum of a preset after its transient, over `periods` section periods, sampled
 /// `samples_per_period` times a period (the nearest divisor of the steps per period) by the
 /// chosen integrator.
@@ -57,12 +68,7 @@ pub fn preset_spectrum(
     samples_per_period: usize,
     observable: Observable,
 ) -> Result<(Observable, Spectrum)> {
-    let n = p.run.steps_per_period;
-    let want = samples_per_period.clamp(1, n);
-    let stride = (1..=n)
-        .filter(|s| n.is_multiple_of(*s))
-        .min_by_key(|s| (n / s).abs_diff(want))
-        .unwrap_or(1);
+    let stride = sample_stride(p.run.steps_per_period, samples_per_period);
     let rows = time_history(p, integrator, stride)?;
     let beta: Vec<f64> = rows.iter().map(|r| r[1]).collect();
     let obs = match observable {
