@@ -6,13 +6,14 @@ use pendulab::analysis::classify::section_distance;
 use pendulab::periodic::ihb::common_period_multiple;
 use pendulab::periodic::{
     continue_branch, floquet_hb, guess_from_simulation, shoot, switch_period_doubling,
-    ContinuationConfig, EventKind, HarmonicBalance, HbConfig, ShootingConfig, Stability,
+    ContinuationConfig, EventKind, HarmonicBalance, HbConfig, HbOrbit, ShootingConfig, Stability,
 };
 use pendulab::preset::Preset;
 use pendulab::Model;
 
-#[test]
-fn switching_at_the_period_doubling_reaches_the_simulated_period_two_orbit() {
+/// The rotating period-1 orbit of the chaos parameters at γ = 1.9 (unstable there: it has
+/// doubled), by IHB from a simulated guess, with its preset, model and configuration.
+fn period_one_at_gamma_1_9() -> (Preset, Model, HbConfig, HbOrbit) {
     let mut p = Preset::load("chaos").unwrap();
     p.params.gamma = 1.9;
     let model = Model::new(p.params).unwrap();
@@ -26,6 +27,12 @@ fn switching_at_the_period_doubling_reaches_the_simulated_period_two_orbit() {
         .unwrap()
         .solve(&model, &g)
         .unwrap();
+    (p, model, cfg, p1)
+}
+
+#[test]
+fn switching_at_the_period_doubling_reaches_the_simulated_period_two_orbit() {
+    let (p, model, _, p1) = period_one_at_gamma_1_9();
     let branch = continue_branch(&p1, &ContinuationConfig::new("gamma", 1.9, 1.4)).unwrap();
     let pd = branch
         .events
@@ -121,24 +128,12 @@ fn rational_frequency_ratio_uses_the_common_period() {
 
 #[test]
 fn a_period_one_orbit_solved_as_period_two_reports_its_least_period() {
-    let mut p = Preset::load("chaos").unwrap();
-    p.params.gamma = 1.9;
-    let model = Model::new(p.params).unwrap();
-    let mut cfg = HbConfig {
-        harmonics: 12,
-        ..HbConfig::default()
-    };
-    let (g, r) = guess_from_simulation(&model, p.x0, &cfg, 300, 400).unwrap();
-    cfg.rotation = r;
-    let p1 = HarmonicBalance::new(cfg)
-        .unwrap()
-        .solve(&model, &g)
-        .unwrap();
+    let (p, model, cfg, p1) = period_one_at_gamma_1_9();
     assert_eq!(p1.least_subharmonic(), 1);
     let cfg2 = HbConfig {
         harmonics: 24,
         subharmonic: 2,
-        rotation: 2 * r,
+        rotation: 2 * cfg.rotation,
         ..cfg
     };
     let as_p2 = HarmonicBalance::new(cfg2)

@@ -414,10 +414,7 @@ fn controlled_columns(
             })
             .collect();
     }
-    let mut lanes: Vec<(Direction, Vec<usize>)> = vec![(Direction::Up, (0..n).collect())];
-    if spec.both_ways {
-        lanes.push((Direction::Down, (0..n).rev().collect()));
-    }
+    let lanes = directions(spec, n);
     lanes
         .par_iter()
         .map(|(dir, order)| {
@@ -499,6 +496,16 @@ fn fresh_columns(
     Ok(batches.into_iter().flatten().collect())
 }
 
+/// The directions of a follow sweep with the value order of each (up, and down with
+/// `both_ways`).
+fn directions(spec: &SweepSpec, n: usize) -> Vec<(Direction, Vec<usize>)> {
+    let mut lanes = vec![(Direction::Up, (0..n).collect())];
+    if spec.both_ways {
+        lanes.push((Direction::Down, (0..n).rev().collect()));
+    }
+    lanes
+}
+
 fn follow_columns(
     spec: &SweepSpec,
     presets: &[Preset],
@@ -506,11 +513,7 @@ fn follow_columns(
     stopped: &(impl Fn() -> bool + Sync),
 ) -> Result<Vec<Column>> {
     let n = presets.len();
-    // the value order of each direction
-    let mut lanes: Vec<(Direction, Vec<usize>)> = vec![(Direction::Up, (0..n).collect())];
-    if spec.both_ways {
-        lanes.push((Direction::Down, (0..n).rev().collect()));
-    }
+    let lanes = directions(spec, n);
     let mut columns = Vec::with_capacity(spec.column_count());
     if spec.lyapunov {
         let per_direction: Vec<Vec<Column>> = lanes

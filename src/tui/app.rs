@@ -553,26 +553,8 @@ impl App {
             Action::Increase => self.nudge(1.0),
             Action::DecreaseBig => self.nudge(-10.0),
             Action::IncreaseBig => self.nudge(10.0),
-            Action::StepSmaller => {
-                let s = &mut self.steps[self.selected];
-                *s = s.saturating_sub(1);
-                let msg = format!(
-                    "{} step {}",
-                    self.selected_name(),
-                    fmt_value(self.selected_step())
-                );
-                self.info(msg);
-            }
-            Action::StepLarger => {
-                let s = &mut self.steps[self.selected];
-                *s = (*s + 1).min(STEP_LADDER.len() - 1);
-                let msg = format!(
-                    "{} step {}",
-                    self.selected_name(),
-                    fmt_value(self.selected_step())
-                );
-                self.info(msg);
-            }
+            Action::StepSmaller => self.move_step(-1),
+            Action::StepLarger => self.move_step(1),
             Action::EditValue => {
                 self.mode = Mode::Input {
                     buffer: String::new(),
@@ -855,6 +837,18 @@ impl App {
         {
             self.analysis = Some(AnalysisView::of(&self.params));
         }
+    }
+
+    /// `[` / `]`: move the selected parameter's step one rung down or up the ladder.
+    fn move_step(&mut self, rungs: isize) {
+        let s = &mut self.steps[self.selected];
+        *s = s.saturating_add_signed(rungs).min(STEP_LADDER.len() - 1);
+        let msg = format!(
+            "{} step {}",
+            self.selected_name(),
+            fmt_value(self.selected_step())
+        );
+        self.info(msg);
     }
 
     fn set_speed(&mut self, speed: Speed) {
