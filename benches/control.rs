@@ -1,5 +1,5 @@
 //! Cost per RK4 step of each control scheme against the uncontrolled integration
-//! (issue 4 target: delayed feedback ≤ 1.5× uncontrolled). Each iteration integrates one
+//! (delayed feedback should stay within 1.5× of the uncontrolled cost). Each iteration integrates one
 //! section period (200 steps) on the attractor.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};

@@ -1,4 +1,4 @@
-//! Periodic-orbit timings (issue 6): one converged N = 16 harmonic-balance orbit from a guess
+//! Periodic-orbit timings: one converged N = 16 harmonic-balance orbit from a guess
 //! (target < 5 ms), its Floquet multipliers, and a 500-point continuation with multipliers at
 //! every point (target < 2 s). Release, single thread: `cargo bench --bench periodic`.
 

@@ -1,7 +1,7 @@
 //! pendulab: the engine of a terminal laboratory for the non-linear dynamics and chaos control
 //! of a physical pendulum whose support spins about a vertical axis and vibrates vertically.
 //!
-//! Module map (mirrors the paper's methods): [`model`] the equation of motion (MODEL.md §1),
+//! Module map (mirrors the paper's methods): [`model`] the equation of motion (docs/model.md §1),
 //! [`integrate`] RK4 and the adaptive reference, [`analysis`] sections, spectra, Lyapunov
 //! exponents and classification, [`preset`] bundled and user parameter sets, [`cli`] the
 //! command-line front end.

@@ -1,4 +1,4 @@
-//! The equation of motion of the pendulum on a spinning, vibrating support (MODEL.md §1).
+//! The equation of motion of the pendulum on a spinning, vibrating support (docs/model.md §1).
 //!
 //! Dimensionless time τ = ωn t, state x = (β, v), v = β'. The paper's equations (2.7)
 //! (η_s = η) and (2.8) (η_s ≠ η) are one right-hand side here:
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// Physical parameters, named as in MODEL.md §1 (inertia in any unit: only ratios to `j11` matter).
+/// Physical parameters, named as in docs/model.md §1 (inertia in any unit: only ratios to `j11` matter).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     pub j11: f64,
@@ -41,7 +41,7 @@ pub const PARAM_NAMES: [&str; 12] = [
 ];
 
 impl Params {
-    /// Value of a parameter by its MODEL.md name.
+    /// Value of a parameter by its docs/model.md name.
     pub fn get(&self, name: &str) -> Option<f64> {
         Some(match name {
             "j11" => self.j11,
@@ -60,7 +60,7 @@ impl Params {
         })
     }
 
-    /// Mutable access to a parameter by its MODEL.md name.
+    /// Mutable access to a parameter by its docs/model.md name.
     pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
         Some(match name {
             "j11" => &mut self.j11,
@@ -213,7 +213,7 @@ impl Model {
         }
     }
 
-    /// f(τ, β, v) given the drive coefficients and sin β, cos β (MODEL.md §1, paper (2.7)/(2.8)).
+    /// f(τ, β, v) given the drive coefficients and sin β, cos β (docs/model.md §1, paper (2.7)/(2.8)).
     #[inline(always)]
     pub fn accel_sc(&self, dr: &Drive, sb: f64, cb: f64, v: f64) -> f64 {
         let b = self.j12 * sb + self.j13 * cb;
@@ -221,7 +221,7 @@ impl Model {
         dr.m * b + dr.z * z - self.params.c * v + dr.g * sb
     }
 
-    /// f(τ, β, v), the uncontrolled angular acceleration (MODEL.md §1).
+    /// f(τ, β, v), the uncontrolled angular acceleration (docs/model.md §1).
     #[inline(always)]
     pub fn accel(&self, dr: &Drive, beta: f64, v: f64) -> f64 {
         let (sb, cb) = beta.sin_cos();
@@ -233,7 +233,7 @@ impl Model {
         self.accel(&self.drive(tau), beta, v)
     }
 
-    /// ∂f/∂β from sin β, cos β (MODEL.md §1, "Jacobian"); ∂f/∂v = −c.
+    /// ∂f/∂β from sin β, cos β (docs/model.md §1, "Jacobian"); ∂f/∂v = −c.
     #[inline(always)]
     pub fn df_dbeta_sc(&self, dr: &Drive, sb: f64, cb: f64) -> f64 {
         let db = self.j12 * cb - self.j13 * sb;
@@ -242,7 +242,7 @@ impl Model {
         dr.m * db + dr.z * dz + dr.g * cb
     }
 
-    /// ∂f/∂β at (τ, β) (MODEL.md §1).
+    /// ∂f/∂β at (τ, β) (docs/model.md §1).
     pub fn df_dbeta(&self, tau: f64, beta: f64) -> f64 {
         let (sb, cb) = beta.sin_cos();
         self.df_dbeta_sc(&self.drive(tau), sb, cb)
@@ -253,7 +253,7 @@ impl Model {
         [[0.0, 1.0], [self.df_dbeta(tau, beta), -self.params.c]]
     }
 
-    /// The Jacobi integral V = ½v² + cos β + ¼ρ²(a cos 2β + 2 j23 sin 2β) (MODEL.md §4, paper §3):
+    /// The Jacobi integral V = ½v² + cos β + ¼ρ²(a cos 2β + 2 j23 sin 2β) (docs/model.md §4, paper §3):
     /// conserved when c = γ = d = 0.
     pub fn jacobi_integral(&self, beta: f64, v: f64) -> f64 {
         0.5 * v * v + self.potential(beta)

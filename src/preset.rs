@@ -88,14 +88,14 @@ pub struct Preset {
     /// Initial state (β0, v0).
     pub x0: [f64; 2],
     pub run: RunSettings,
-    /// The `[control]` table (scheme `none` when absent; MODEL.md §5).
+    /// The `[control]` table (scheme `none` when absent; docs/model.md §5).
     pub control: ControlSpec,
 }
 
 /// The `[control]` table as parsed, with the spans of its keys and values for error positions.
 type ControlTable = std::collections::BTreeMap<toml::Spanned<String>, toml::Spanned<toml::Value>>;
 
-/// The TOML form: flat keys named as in MODEL.md.
+/// The TOML form: flat keys named as in docs/model.md.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetFile {

@@ -1,4 +1,4 @@
-//! Relative equilibria and their stability (paper §3, MODEL.md §4) against independent methods:
+//! Relative equilibria and their stability (paper §3, docs/model.md §4) against independent methods:
 //! a brute-force scan of the engine's right-hand side, the linearised eigenvalues, and RK4
 //! simulations of the full model near each equilibrium.
 

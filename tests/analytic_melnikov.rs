@@ -1,4 +1,4 @@
-//! Melnikov's method (paper §5, MODEL.md §4) against independent results: the closed-form
+//! Melnikov's method (paper §5, docs/model.md §4) against independent results: the closed-form
 //! upright separatrix and its A, the parametrically excited simple pendulum (k = 0), the action
 //! ∫|v| dβ by quadrature, and the energy change of a trajectory of the full perturbed model
 //! (engine right-hand side, adaptive integrator) along the orbit.
@@ -64,7 +64,7 @@ fn numerical_separatrix_matches_the_closed_form() {
             }
             let (b, v) = upright_separatrix(k, t);
             worst = worst.max((o.beta[i] - b).abs()).max((o.v[i] - v).abs());
-            // the issue text's arccos form is the same curve
+            // the arccos form of the same separatrix is the same curve
             assert!(
                 (upright_separatrix_arccos(k, t) - b).abs() < 1e-7,
                 "k={k} τ={t}"
@@ -88,10 +88,10 @@ fn a_matches_the_closed_form_and_the_action_quadrature() {
             "k = {k}: A = {a}, closed form {exact}"
         );
         if k > 0.0 {
-            // the issue's form 4λ + 4 artanh(√k/λ)/√k is the same number
+            // the artanh form 4λ + 4 artanh(√k/λ)/√k is the same number
             let lam = (1.0 + k).sqrt();
-            let issue = 4.0 * lam + 4.0 * (k.sqrt() / lam).atanh() / k.sqrt();
-            assert!((issue - exact).abs() < 1e-12 * exact);
+            let artanh_form = 4.0 * lam + 4.0 * (k.sqrt() / lam).atanh() / k.sqrt();
+            assert!((artanh_form - exact).abs() < 1e-12 * exact);
         }
     }
     // every orbit kind, including asymmetric ones (j23 ≠ 0), against ∫|v| dβ

@@ -1,4 +1,4 @@
-//! Known basin splits of the spinning pendulum without vibration (MODEL.md §4): with
+//! Known basin splits of the spinning pendulum without vibration (docs/model.md §4): with
 //! a ρ² < 1 the hanging position β = π is the only stable equilibrium, with a ρ² > 1 it is
 //! unstable and the two tilted equilibria cos β* = −1/(a ρ²) are stable. Heavy damping makes
 //! every other motion decay onto them.

@@ -1,4 +1,4 @@
-//! Adaptive control (paper §11, MODEL.md §5): γ becomes a state variable driven by the error
+//! Adaptive control (paper §11, docs/model.md §5): γ becomes a state variable driven by the error
 //! from the period-2 orbit recorded at γ = 1.9; μ settles and the attractor has the target's
 //! period.
 

@@ -1,4 +1,4 @@
-//! Delayed feedback (Pyragas, MODEL.md §5): the history interpolation against an exact delay
+//! Delayed feedback (Pyragas, docs/model.md §5): the history interpolation against an exact delay
 //! solution, the non-invasive locking on an unstable periodic orbit, the window of gains where
 //! it works, and the delay system's largest exponent.
 

@@ -1,6 +1,6 @@
 //! Each control scheme on its bundled preset: without control the motion is chaotic (λ1 > 0),
 //! with control it settles on a periodic attractor of the asserted period with λ1 < 0
-//! (MODEL.md §5: "a control is judged by what it does").
+//! (docs/model.md §5: "a control is judged by what it does").
 
 use pendulab::analysis::lyapunov_spectrum;
 use pendulab::control::{controlled_lyapunov, ControlledTrajectory, SchemeKind};

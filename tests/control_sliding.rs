@@ -1,4 +1,4 @@
-//! Sliding-mode control with the controller's model f̂ 10 % wrong (MODEL.md §2 item 6, §5):
+//! Sliding-mode control with the controller's model f̂ 10 % wrong (docs/model.md §2 item 6, §5):
 //! |s| reaches the boundary layer |s| ≤ Φ within |s(start)|/η, stays there, and the tracking
 //! error then obeys |e(τ)| ≤ Φ/λ + |e(τ_r)| e^{−λ(τ−τ_r)}.
 

@@ -1,4 +1,4 @@
-//! `pendulab orbit --continue … --out … --png …` end to end: the branch CSV has the issue's
+//! `pendulab orbit --continue … --out … --png …` end to end: the branch CSV has the documented
 //! columns, the period doubling appears as an event row where the stable column flips, and the
 //! figures are written (PNG and SVG).
 

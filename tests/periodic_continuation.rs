@@ -1,4 +1,4 @@
-//! Pseudo-arclength continuation through the folds of a resonance curve (issue 6, test 4a):
+//! Pseudo-arclength continuation through the folds of a resonance curve:
 //! the branch turns back twice, the stability changes at each turning point, and the unstable
 //! middle branch is confirmed independently by shooting.
 

@@ -1,5 +1,5 @@
 //! Harmonic balance refuses to return a wrong orbit: a bad guess or too few harmonics give
-//! `Error::NoConvergence` with the residual reached (issue 6, last test).
+//! `Error::NoConvergence` with the residual reached.
 
 use pendulab::periodic::{guess_from_simulation, HarmonicBalance, HbConfig};
 use pendulab::preset::Preset;

@@ -1,6 +1,5 @@
 //! Floquet stability in the period-doubling regime, shooting against harmonic balance, and the
-//! period-doubling point of the rotating period-1 orbit against a direct simulation scan
-//! (issue 6, tests 2, 3 and 4b).
+//! period-doubling point of the rotating period-1 orbit against a direct simulation scan.
 
 use pendulab::analysis::classify::section_distance;
 use pendulab::integrate::{Rk4, Section, Trajectory};
@@ -11,7 +10,7 @@ use pendulab::periodic::{
 use pendulab::preset::Preset;
 use pendulab::{Model, Params};
 
-/// The chaos parameters (MODEL.md; j33 = 0.2, c = 0.2, ρ = 0.5, d = 0.2, η = η_s = 2) at γ.
+/// The chaos parameters (docs/model.md; j33 = 0.2, c = 0.2, ρ = 0.5, d = 0.2, η = η_s = 2) at γ.
 fn chaos_at(gamma: f64) -> (Params, [f64; 2]) {
     let mut p = Preset::load("chaos").unwrap();
     p.params.gamma = gamma;

@@ -1,5 +1,5 @@
 //! Harmonic balance against the RK4 steady state on a stable period-1 orbit, and the spectral
-//! convergence of the truncation (issue 6, first test).
+//! convergence of the truncation.
 
 use pendulab::analysis::classify::section_distance;
 use pendulab::integrate::{Rk4, Section, Trajectory};

@@ -1,6 +1,5 @@
 //! Branch switching q → 2q at a period doubling, and harmonic balance with η_s ≠ η on the
-//! common period (issue 6: "at a period doubling offer to switch to the q → 2q branch";
-//! "works for η_s/η rational when the common period is used").
+//! common period (η_s/η rational).
 
 use pendulab::analysis::classify::section_distance;
 use pendulab::periodic::ihb::common_period_multiple;

@@ -1,7 +1,7 @@
 //! The basins view (`B`): key handling on `App`, the background computation, zooms, Enter
 //! starting the live panes from a cell, and deterministic snapshots of a small completed map.
 //!
-//! The map of the snapshots is the known split of MODEL.md §4 (docs/basins.md): γ = d = 0,
+//! The map of the snapshots is the known split of docs/model.md §4 (docs/basins.md): γ = d = 0,
 //! ρ = 1.5, c = 3 — the hanging position is unstable, every cell goes to one of the two tilted
 //! equilibria cos β* = −1/(a ρ²), β* = ±2.1598, half the window each.
 

@@ -1,4 +1,4 @@
-//! The IHB orbit overlay (`o`, `O`; issue 6) and the analysis popup (`a`; issue 7): key
+//! The IHB orbit overlay (`o`, `O`) and the analysis popup (`a`): key
 //! handling on `App`, the orbit against the RK4 trajectory it is drawn on, and snapshots of
 //! deterministic states (the worker driven synchronously, the orbit's thread waited for).
 

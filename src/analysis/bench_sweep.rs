@@ -1,5 +1,5 @@
-//! The bifurcation-sweep benchmark workload of issue 5, exactly as the numba peer
-//! (`shared/bench/peer_sweep.py`) runs it: all terms of the model active (MODEL.md §1), γ from
+//! The bifurcation-sweep benchmark workload, exactly as the numba reference
+//! `bench/peer_sweep.py` runs it: all terms of the model active (docs/model.md §1), γ from
 //! 1.8 to 3.2 in 400 values (numpy `linspace` spacing), 300 transient + 100 recorded periods,
 //! 100 RK4 steps per period, fresh initial state (β0 = π + 0.5, v0 = 0): 1.6·10⁷ RK4 steps.
 //! The checksum is the peer's: the sum of all recorded β wrapped to [−π, π).

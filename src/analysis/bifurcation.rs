@@ -1,4 +1,4 @@
-//! Bifurcation diagrams (MODEL.md §4, the paper's Figures 6 and 8(b)): the stroboscopic section
+//! Bifurcation diagrams (docs/model.md §4, the paper's Figures 6 and 8(b)): the stroboscopic section
 //! (β, v) after the transient — and optionally λ1 — for each value of one swept parameter.
 //!
 //! Two ways to choose the initial state of each value:
@@ -32,7 +32,7 @@ use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
 use crate::model::{Model, PARAM_NAMES};
 use crate::preset::Preset;
 
-/// A parameter that a sweep can vary, looked up by name. Model parameters use their MODEL.md
+/// A parameter that a sweep can vary, looked up by name. Model parameters use their docs/model.md
 /// names; control parameters their `[control]` key, as `control.K` or bare (`K`, `T0`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SweptParameter {
@@ -77,7 +77,7 @@ impl SweptParameter {
         )))
     }
 
-    /// The MODEL.md name, or the control key.
+    /// The docs/model.md name, or the control key.
     pub fn name(&self) -> &'static str {
         match self {
             SweptParameter::Model(n) | SweptParameter::Control(n) => n,
@@ -121,7 +121,7 @@ impl SweptParameter {
     }
 }
 
-/// The paper's notation for a MODEL.md name (unknown names are returned unchanged).
+/// The paper's notation for a docs/model.md name (unknown names are returned unchanged).
 pub fn paper_symbol(name: &str) -> &'static str {
     match name {
         "gamma" => "γ",

@@ -1,4 +1,4 @@
-//! Attractor classification from section points and λ1 (issue "core engine", MODEL.md §3–4):
+//! Attractor classification from section points and λ1 (docs/model.md §3–4):
 //! `period-p` when the section repeats after p points (β taken modulo 2π, so rotating orbits
 //! are recognised, with their rotation number), otherwise `chaotic` when λ1 > 0 beyond its
 //! error bar, otherwise `quasi-periodic`.

@@ -1,4 +1,4 @@
-//! Lyapunov exponents (MODEL.md §4): the full spectrum (λ1, λ2) by Benettin's method — the
+//! Lyapunov exponents (docs/model.md §4): the full spectrum (λ1, λ2) by Benettin's method — the
 //! variational equation integrated with the state and re-orthonormalised by QR once per section
 //! period (Benettin, Galgani, Giorgilli & Strelcyn 1980) — and the largest exponent from two
 //! nearby trajectories with renormalisation (Wolf, Swift, Swinney & Vastano 1985), in natural-log
@@ -36,7 +36,7 @@ impl LyapunovEstimate {
     }
 }
 
-/// D_KY of the flow (λ1, 0, λ2) (MODEL.md §4).
+/// D_KY of the flow (λ1, 0, λ2) (docs/model.md §4).
 pub fn kaplan_yorke_flow(l: [f64; 2]) -> f64 {
     if l[0] >= 0.0 {
         2.0 + l[0] / l[1].abs()
@@ -45,7 +45,7 @@ pub fn kaplan_yorke_flow(l: [f64; 2]) -> f64 {
     }
 }
 
-/// D_KY of the section map (λ1, λ2) (MODEL.md §4).
+/// D_KY of the section map (λ1, λ2) (docs/model.md §4).
 pub fn kaplan_yorke_map(l: [f64; 2]) -> f64 {
     if l[0] >= 0.0 {
         1.0 + l[0] / l[1].abs()

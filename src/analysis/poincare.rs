@@ -1,4 +1,4 @@
-//! Stroboscopic (Poincaré) section: the state sampled once per section period (MODEL.md §3).
+//! Stroboscopic (Poincaré) section: the state sampled once per section period (docs/model.md §3).
 
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5, state_rhs, DopriOptions, Trajectory};

@@ -1,4 +1,4 @@
-//! Parametric (regime) diagrams (MODEL.md §4): a 2-D plane of two parameters, each cell
+//! Parametric (regime) diagrams (docs/model.md §4): a 2-D plane of two parameters, each cell
 //! classified by the attractor its fresh run settles on — period p (section repeats after p
 //! points), chaotic (not periodic, λ1 > 0 beyond its error bar), quasi-periodic (not periodic,
 //! λ1 ≈ 0 or below) or divergent — or coloured by λ1.

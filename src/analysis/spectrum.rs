@@ -1,5 +1,5 @@
 //! Power spectrum of a time series: Hann window, one-sided, in dB, frequency in units of the
-//! drive η so that subharmonics sit at 1/2, 1/4, … (MODEL.md §4).
+//! drive η so that subharmonics sit at 1/2, 1/4, … (docs/model.md §4).
 
 use rustfft::{num_complex::Complex, FftPlanner};
 

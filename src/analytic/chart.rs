@@ -1,5 +1,5 @@
 //! The stability chart: over a grid of two parameters, which relative equilibria exist and which
-//! are stable by the direct method ([`super::equilibria`], paper §3, MODEL.md §4).
+//! are stable by the direct method ([`super::equilibria`], paper §3, docs/model.md §4).
 //!
 //! Axes are `rho`, `a` (varied through j33 = j22 − a·j11, keeping j22 and j11), `j23`, or any
 //! [`Params`] name. Cells whose inertia tensor is not positive definite are marked invalid.

@@ -1,8 +1,8 @@
 //! Relative equilibria of the spinning pendulum and their stability by Lyapunov's direct method
-//! (paper §3, MODEL.md §4).
+//! (paper §3, docs/model.md §4).
 //!
 //! With d = 0 and γ = 0 the system is autonomous; its relative equilibria are the zeros of
-//! F(β) = sin β + ½ρ²(a sin 2β − 2 j23 cos 2β) in (−π, π] (MODEL.md §4). They are found robustly:
+//! F(β) = sin β + ½ρ²(a sin 2β − 2 j23 cos 2β) in (−π, π] (docs/model.md §4). They are found robustly:
 //! F on a fine periodic grid, every sign change bracketed and polished by safeguarded Newton
 //! (Newton with bisection fallback, Press et al., *Numerical Recipes* §9.4 `rtsafe`), and every
 //! local minimum of |F| without a sign change searched for a double root (a zero of F' at which
@@ -200,7 +200,7 @@ fn bracketed_root(g: impl Fn(f64) -> f64, dg: impl Fn(f64) -> f64, lo: f64, hi: 
     x
 }
 
-/// All zeros of F in (−π, π], sorted (MODEL.md §4 equilibrium condition).
+/// All zeros of F in (−π, π], sorted (docs/model.md §4 equilibrium condition).
 pub fn equilibrium_angles(u: &Unperturbed) -> Vec<f64> {
     use std::f64::consts::{PI, TAU};
     let n = GRID_INTERVALS;
@@ -276,7 +276,7 @@ fn name_of(beta: f64) -> &'static str {
     }
 }
 
-/// All relative equilibria in (−π, π] with their stability (paper §3, MODEL.md §4).
+/// All relative equilibria in (−π, π] with their stability (paper §3, docs/model.md §4).
 pub fn relative_equilibria(u: &Unperturbed) -> Vec<Equilibrium> {
     equilibrium_angles(u)
         .into_iter()

@@ -1,5 +1,5 @@
 //! Melnikov thresholds for transverse homoclinic / heteroclinic intersections (paper §5,
-//! MODEL.md §4; Guckenheimer & Holmes, *Nonlinear Oscillations…*, §4.5).
+//! docs/model.md §4; Guckenheimer & Holmes, *Nonlinear Oscillations…*, §4.5).
 //!
 //! For d = 0 the equation of motion is the conservative system β'' = F(β) = −U'(β) (paper (5.2))
 //! perturbed by γ sin(ητ) sin β − c v (paper (5.1)). Along an orbit (β0(τ), v0(τ)) of the
@@ -442,7 +442,7 @@ pub fn melnikov_integrals(orbit: &Orbit, eta: f64) -> MelnikovIntegrals {
     }
 }
 
-/// M(τ0) = −c A + γ (Bs cos ητ0 + Bc sin ητ0) (MODEL.md §4).
+/// M(τ0) = −c A + γ (Bs cos ητ0 + Bc sin ητ0) (docs/model.md §4).
 pub fn melnikov_function(m: &MelnikovIntegrals, c: f64, gamma: f64, tau0: f64) -> f64 {
     let (s, co) = (m.eta * tau0).sin_cos();
     -c * m.a + gamma * (m.bs * co + m.bc * s)
@@ -500,7 +500,7 @@ pub fn upright_separatrix(k: f64, tau: f64) -> (f64, f64) {
     (beta, v)
 }
 
-/// The issue text's form of the same separatrix, β0 = 2 arccos[−tanh(λτ)/sqrt(1 + k sech²(λτ))].
+/// The arccos form of the same separatrix, β0 = 2 arccos[−tanh(λτ)/sqrt(1 + k sech²(λτ))].
 pub fn upright_separatrix_arccos(k: f64, tau: f64) -> f64 {
     let lam = (1.0 + k).sqrt();
     let x = lam * tau;
@@ -509,7 +509,7 @@ pub fn upright_separatrix_arccos(k: f64, tau: f64) -> f64 {
 }
 
 /// A on the upright separatrix: 4λ + 4 asinh(√k)/√k (k > 0), 4λ + 4 arcsin(√−k)/√−k
-/// (−1 < k < 0), 8 at k = 0; asinh(√k) = artanh(√k/λ), the issue's form.
+/// (−1 < k < 0), 8 at k = 0; asinh(√k) = artanh(√k/λ), the same number written with artanh.
 pub fn upright_a(k: f64) -> f64 {
     let lam = (1.0 + k).sqrt();
     let ratio = if k > 0.0 {

@@ -1,11 +1,11 @@
 //! The analytical side of the paper: relative equilibria and their stability by Lyapunov's
-//! direct method (paper §3, MODEL.md §4, [`equilibria`]), Melnikov thresholds for transverse
-//! homoclinic / heteroclinic intersections (paper §5, MODEL.md §4, [`melnikov`]), the
+//! direct method (paper §3, docs/model.md §4, [`equilibria`]), Melnikov thresholds for transverse
+//! homoclinic / heteroclinic intersections (paper §5, docs/model.md §4, [`melnikov`]), the
 //! two-parameter stability chart ([`chart`]), the simulated onset of chaos that the Melnikov
 //! curve is compared with (paper Figure 3, [`onset`]) and the PNG renderings ([`plot`]).
 //!
 //! Both methods start from the autonomous, conservative part of the equation of motion
-//! (d = 0, γ = 0, c = 0; MODEL.md §4, paper (5.2)):
+//! (d = 0, γ = 0, c = 0; docs/model.md §4, paper (5.2)):
 //!
 //! ```text
 //! β'' = F(β) = sin β + ½ρ²(a sin 2β − 2 j23 cos 2β) = −U'(β)
@@ -13,7 +13,7 @@
 //! H    = ½v² + U(β)                                (Jacobi integral, paper (3.8) / (5.3))
 //! ```
 //!
-//! With d = 0 the rotation-modulation term m·b(β) of MODEL.md §1 vanishes (m ∝ d), so j12 and j13
+//! With d = 0 the rotation-modulation term m·b(β) of docs/model.md §1 vanishes (m ∝ d), so j12 and j13
 //! do not enter: only a = (j22 − j33)/j11, j23/j11 and ρ do.
 
 pub mod chart;
@@ -30,7 +30,7 @@ use crate::model::Params;
 pub use equilibria::{relative_equilibria, upright_criterion, Equilibrium, Stability};
 pub use melnikov::{homoclinic_orbits, melnikov_integrals, MelnikovIntegrals, Orbit};
 
-/// The conservative unperturbed system β'' = F(β) = −U'(β) (MODEL.md §4, paper (5.2)) and the
+/// The conservative unperturbed system β'' = F(β) = −U'(β) (docs/model.md §4, paper (5.2)) and the
 /// damping c (which changes stability from Lyapunov to asymptotic, not the equilibria).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Unperturbed {

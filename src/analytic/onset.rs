@@ -1,5 +1,5 @@
 //! The onset of chaos by simulation, to compare with the Melnikov threshold (paper §5, Figure 3;
-//! MODEL.md §4): for each η, a scan of γ upwards; at each γ the largest Lyapunov exponent λ1 by
+//! docs/model.md §4): for each η, a scan of γ upwards; at each γ the largest Lyapunov exponent λ1 by
 //! Benettin's method on RK4 (`analysis::lyapunov_spectrum`) from a few initial conditions near
 //! the separatrix; the onset is the smallest scanned γ at which some λ1 is clearly positive
 //! (a chaotic attractor or a long chaotic transient, both evidence of transverse intersection).

@@ -1,5 +1,5 @@
 //! Basins of attraction on the stroboscopic section by the modified interpolated cell mapping
-//! (MICM) of Ge & Lee (paper §8, MODEL.md §4), with a brute-force check and the fractal
+//! (MICM) of Ge & Lee (paper §8, docs/model.md §4), with a brute-force check and the fractal
 //! dimension of the basin boundary.
 //!
 //! The pipeline ([`compute_basins`]):

@@ -1,4 +1,4 @@
-//! `pendulab bench sweep`: the issue-5 sweep workload (see [`crate::analysis::bench_sweep`]),
+//! `pendulab bench sweep`: the bifurcation-sweep benchmark workload (see [`crate::analysis::bench_sweep`]),
 //! timed on all cores, with the peer's checksum; optionally the section points as CSV.
 
 use clap::{Args, Subcommand};
@@ -16,7 +16,7 @@ pub struct BenchArgs {
 /// The benchmarks.
 #[derive(Debug, Subcommand)]
 pub enum BenchWhich {
-    /// The bifurcation-sweep workload of the numba peer: γ 1.8..3.2 in 400 values, 300 + 100
+    /// The bifurcation-sweep workload of `bench/peer_sweep.py`: γ 1.8..3.2 in 400 values, 300 + 100
     /// periods of 100 RK4 steps, all model terms on (1.6e7 RK4 steps).
     #[command(after_help = "Example:\n  pendulab bench sweep --json")]
     Sweep(BenchSweepArgs),

@@ -23,7 +23,7 @@ pub const DEFAULT_SWEEP_PERIODS: usize = 100;
 pub struct BifurcationArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// The swept parameter by its MODEL.md name (gamma, d, rho, eta, eta_s, c, j11 … j23).
+    /// The swept parameter by its name in docs/model.md (gamma, d, rho, eta, eta_s, c, j11 … j23).
     #[arg(long)]
     pub param: String,
     /// First value of the sweep.

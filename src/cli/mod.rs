@@ -85,7 +85,7 @@ pub enum Command {
         after_help = "Example:\n  pendulab control-scan --scheme torque --param T0 --from 0 --to 1.5 --count 200 --out t0.csv"
     )]
     ControlScan(control::ControlScanArgs),
-    /// Benchmarks: `bench sweep` runs the issue-5 sweep workload (the numba peer's) on all cores.
+    /// Benchmarks: `bench sweep` runs the bifurcation-sweep workload (the one `bench/peer_sweep.py` runs in numba) on all cores.
     #[command(after_help = "Example:\n  pendulab bench sweep --json")]
     Bench(bench::BenchArgs),
     /// Bifurcation diagram: section points (and λ1) against one swept parameter (CSV, PNG, SVG).
@@ -116,7 +116,7 @@ pub struct CommonArgs {
     /// A bundled preset name or a path to a preset TOML file.
     #[arg(long, default_value = "chaos")]
     pub preset: String,
-    /// Override a parameter by its MODEL.md name, e.g. --set gamma=2.05 (repeatable).
+    /// Override a parameter by its name in docs/model.md, e.g. --set gamma=2.05 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Section periods recorded (default: the preset's).

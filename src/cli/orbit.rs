@@ -1,6 +1,6 @@
 //! `pendulab orbit`: a periodic orbit by incremental harmonic balance, its Floquet stability,
 //! a check against RK4 started on it, and optionally its branch under continuation in one
-//! parameter (MODEL.md §4, paper §4 and Figure 2).
+//! parameter (docs/model.md §4, paper §4 and Figure 2).
 
 mod plot;
 

@@ -1,4 +1,4 @@
-//! `pendulab poincare`: stroboscopic section points after the transient (MODEL.md §3).
+//! `pendulab poincare`: stroboscopic section points after the transient (docs/model.md §3).
 
 use clap::Args;
 

@@ -16,7 +16,7 @@ pub struct StabilityArgs {
     /// A bundled preset name or a path to a preset TOML file.
     #[arg(long, default_value = "chaos")]
     pub preset: String,
-    /// Override a parameter by its MODEL.md name, e.g. --set rho=1.5 (repeatable).
+    /// Override a parameter by its name in docs/model.md, e.g. --set rho=1.5 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Print one JSON object (equilibria, upright criterion, chart categories).

@@ -15,7 +15,7 @@ pub struct TuiArgs {
     /// A bundled preset name or a path to a preset TOML file.
     #[arg(long, default_value = "chaos")]
     pub preset: String,
-    /// Override a parameter by its MODEL.md name, e.g. --set gamma=2.02 (repeatable).
+    /// Override a parameter by its name in docs/model.md, e.g. --set gamma=2.02 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Most frames drawn per second (1–240); frames are drawn only when something changed.

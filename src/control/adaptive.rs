@@ -1,5 +1,5 @@
 //! Adaptive control (Huberman & Lumer 1990; Sinha, Ramaswamy & Rao 1990; paper §11,
-//! equation (11.2), MODEL.md §5): a parameter μ of the model (the damping c or the vibration
+//! equation (11.2), docs/model.md §5): a parameter μ of the model (the damping c or the vibration
 //! amplitude γ) becomes a state variable driven by the error of β from a target βs,
 //!
 //! ```text
@@ -7,7 +7,7 @@
 //! ```
 //!
 //! the sign chosen so that a positive ζ is restoring for the preset's parameter (choose the sign
-//! of ζ per parameter). The error is wrapped to (−π, π] by default (MODEL.md §5). μ is kept in
+//! of ζ per parameter). The error is wrapped to (−π, π] by default (docs/model.md §5). μ is kept in
 //! [mu_min, mu_max] (default: the parameter's physical range, c ≥ 0 and γ ≥ 0).
 //! The control effort reported is the torque equivalent of the parameter change,
 //! u = f(τ, β, v; μ) − f(τ, β, v; μ0).
@@ -37,7 +37,7 @@ pub struct AdaptiveControl {
 
 impl AdaptiveControl {
     /// f(τ, β, v) with the adapted parameter at μ instead of μ0: the c term is −μ v and the
-    /// vibration term (1 + μ sin ητ) sin β (MODEL.md §1).
+    /// vibration term (1 + μ sin ητ) sin β (docs/model.md §1).
     #[inline(always)]
     pub fn accel(&self, rk: &Rk4, dr: &Drive, tau: f64, beta: f64, v: f64, mu: f64) -> f64 {
         let (sb, cb) = beta.sin_cos();

@@ -1,4 +1,4 @@
-//! Delayed feedback control (Pyragas 1992; paper §10, equation (10.1), MODEL.md §5):
+//! Delayed feedback control (Pyragas 1992; paper §10, equation (10.1), docs/model.md §5):
 //! u = K (β(τ − τd) − β(τ)), the difference wrapped to (−π, π] by default so that it can vanish
 //! on rotating orbits too (the raw difference is the labelled alternative).
 //!

@@ -1,4 +1,4 @@
-//! Control of chaos (paper §§9–12, MODEL.md §5): the control torque u in β'' = f + u.
+//! Control of chaos (paper §§9–12, docs/model.md §5): the control torque u in β'' = f + u.
 //!
 //! One file per scheme: [`torque`] u = T0, [`periodic`] u = γ2 sin Ωτ, [`delayed`] Pyragas
 //! feedback with its history buffer, [`adaptive`] a parameter turned state variable,

@@ -1,4 +1,4 @@
-//! Second periodic torque (paper §9 (2), equation (9.1), MODEL.md §5): u = γ2 sin(Ωτ) with
+//! Second periodic torque (paper §9 (2), equation (9.1), docs/model.md §5): u = γ2 sin(Ωτ) with
 //! Ω ≠ η, a non-feedback control; the paper scans γ2 over [1, 5] (its Figure 8(b)).
 
 use crate::integrate::Torque;

@@ -1,6 +1,6 @@
 //! Variable-structure (sliding-mode) control (Slotine & Li, *Applied Nonlinear Control*, ch. 7;
-//! paper §12 with the sign typo of MODEL.md §2 item 6 corrected). With the tracking error
-//! e = βd − β (wrapped to (−π, π] by default, MODEL.md §5) and the surface s = e' + λe,
+//! paper §12 with the sign typo of docs/model.md §2 item 6 corrected). With the tracking error
+//! e = βd − β (wrapped to (−π, π] by default, docs/model.md §5) and the surface s = e' + λe,
 //!
 //! ```text
 //! u = βd'' − f̂(τ, β, v) + λ e' + (F + η) sat(s/Φ)      (sgn(s) when Φ = 0)
@@ -150,7 +150,7 @@ impl SlidingMode {
 }
 
 impl Torque for SlidingMode {
-    /// u = βd'' − f̂ + λe' + (F + η) sat(s/Φ) (MODEL.md §2 item 6).
+    /// u = βd'' − f̂ + λe' + (F + η) sat(s/Φ) (docs/model.md §2 item 6).
     #[inline]
     fn torque(&self, tau: f64, beta: f64, v: f64) -> f64 {
         let (_e, ed, s, ad) = self.surface(tau, beta, v);

@@ -1,12 +1,12 @@
 //! The `[control]` table of a preset and the `--set control.KEY=VALUE` overrides: which scheme is
-//! on (MODEL.md §5) and every scheme's parameters. Each key is checked as it is set, so a TOML
+//! on (docs/model.md §5) and every scheme's parameters. Each key is checked as it is set, so a TOML
 //! error can name the file, line and column of the offending value.
 
 use std::collections::BTreeMap;
 
 use crate::error::{Error, Result};
 
-/// Which control law is on (MODEL.md §5).
+/// Which control law is on (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SchemeKind {
@@ -21,7 +21,7 @@ pub enum SchemeKind {
     Delayed,
     /// μ' = −ζ (β − βs) on a chosen parameter μ (paper §11, equation (11.2)).
     Adaptive,
-    /// Sliding mode to a target βd(τ) (paper §12, MODEL.md §2 item 6).
+    /// Sliding mode to a target βd(τ) (paper §12, docs/model.md §2 item 6).
     Sliding,
 }
 
@@ -195,7 +195,7 @@ impl Delay {
     }
 }
 
-/// How an angle difference (delayed feedback, target errors) is formed (MODEL.md §5).
+/// How an angle difference (delayed feedback, target errors) is formed (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Difference {
     /// Wrapped to (−π, π]: vanishes on rotating orbits too (default).

@@ -1,4 +1,4 @@
-//! Targets for adaptive and sliding-mode control (MODEL.md §5): a constant level, a sinusoid
+//! Targets for adaptive and sliding-mode control (docs/model.md §5): a constant level, a sinusoid
 //! A sin(ωτ + φ) + offset, or a periodic orbit recorded from the uncontrolled system at other
 //! parameters (e.g. the period-2 orbit at γ = 1.9 as the target inside the chaotic regime).
 
@@ -29,7 +29,7 @@ pub struct RecordedOrbit {
 
 impl RecordedOrbit {
     /// Integrate the uncontrolled `model` from `x0` for `transient` section periods, detect the
-    /// period p of the attractor on the section (MODEL.md §3), and record one orbit period.
+    /// period p of the attractor on the section (docs/model.md §3), and record one orbit period.
     /// Errors when the attractor is not periodic (period ≤ 64).
     pub fn record(
         model: Model,

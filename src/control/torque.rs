@@ -1,4 +1,4 @@
-//! Constant torque (paper §9 (1), MODEL.md §5): u = T0, a non-feedback control that shifts the
+//! Constant torque (paper §9 (1), docs/model.md §5): u = T0, a non-feedback control that shifts the
 //! potential's symmetry; the paper finds T0 = 0.8 turns its chaotic motion into period 8.
 
 use crate::integrate::Torque;

@@ -5,7 +5,7 @@
 //! Every lane does exactly the arithmetic of the scalar [`Rk4::step`] with [`NoTorque`]: the same
 //! step grid, the same drive coefficients (copied from each lane's own [`Rk4`], tabulated once
 //! per period when the drive is Ts-periodic, refilled every period otherwise), the same operation
-//! order in f(τ, β, v) (MODEL.md §1) and in the RK4 combination, no fused multiply–adds. The only
+//! order in f(τ, β, v) (docs/model.md §1) and in the RK4 combination, no fused multiply–adds. The only
 //! difference is sin/cos of β, computed by [`simd_math::sin_cos`] instead of `std` (≲ 2 ulp), so
 //! lanes agree with the scalar integrator to rounding level on regular orbits and for the first
 //! periods of chaotic ones. Lanes are independent: a lane's result does not depend on which other

@@ -22,7 +22,7 @@ pub enum Integrator {
     Dopri,
 }
 
-/// The first-order system x' = (v, f(τ, β, v)) for the adaptive integrator (MODEL.md §1).
+/// The first-order system x' = (v, f(τ, β, v)) for the adaptive integrator (docs/model.md §1).
 pub fn state_rhs(model: &Model) -> impl Fn(f64, &[f64; 2]) -> [f64; 2] + '_ {
     move |t, x| [x[1], model.f(t, x[0], x[1])]
 }

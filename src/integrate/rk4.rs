@@ -9,7 +9,7 @@ use crate::model::{Drive, Model};
 /// Bound on |v| beyond which a run is declared divergent.
 pub const V_LIMIT: f64 = 1e6;
 
-/// A control torque u(τ, β, v) that depends only on the instantaneous state (MODEL.md §5).
+/// A control torque u(τ, β, v) that depends only on the instantaneous state (docs/model.md §5).
 /// Schemes with memory (delay, adaptation) are integrated by `control` itself.
 pub trait Torque {
     fn torque(&self, tau: f64, beta: f64, v: f64) -> f64;
@@ -26,7 +26,7 @@ impl Torque for NoTorque {
     }
 }
 
-/// Which period the stroboscopic section (and the step grid) uses (MODEL.md §3).
+/// Which period the stroboscopic section (and the step grid) uses (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Section {

@@ -26,7 +26,7 @@ use crate::periodic::ihb::{fit_series, HarmonicBalance, HbConfig, HbOrbit};
 /// Settings of a continuation run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContinuationConfig {
-    /// The parameter continued, by its MODEL.md name (`gamma`, `eta`, `rho`, `d`, `c`, …).
+    /// The parameter continued, by its docs/model.md name (`gamma`, `eta`, `rho`, `d`, `c`, …).
     pub param: String,
     /// The branch starts at the orbit's value and runs towards `to`; it stops when the
     /// parameter leaves [min(from, to), max(from, to)].

@@ -1,8 +1,8 @@
-//! Floquet stability of a periodic orbit (MODEL.md §4; Nayfeh & Balachandran, *Applied
+//! Floquet stability of a periodic orbit (docs/model.md §4; Nayfeh & Balachandran, *Applied
 //! Nonlinear Dynamics*, §7.1–7.4; Seydel, *Practical Bifurcation and Stability Analysis*, §7.4).
 //!
 //! The monodromy matrix Φ(T) solves the variational equation W' = A(τ) W, W(0) = I along the
-//! orbit, A = [[0, 1], [∂f/∂β(τ, β(τ)), −c]] (MODEL.md §1, "Jacobian"). Its eigenvalues are the
+//! orbit, A = [[0, 1], [∂f/∂β(τ, β(τ)), −c]] (docs/model.md §1, "Jacobian"). Its eigenvalues are the
 //! Floquet multipliers. Liouville's formula fixes det Φ(T) = exp(∫ tr A) = e^{−c T}: a check of
 //! the integration. A real multiplier through +1 is a fold (cyclic fold), through −1 a period
 //! doubling, a complex pair through the unit circle a Neimark–Sacker bifurcation. Here the

@@ -1,4 +1,4 @@
-//! Incremental harmonic balance (IHB) for periodic solutions of period q·T_c (MODEL.md §4,
+//! Incremental harmonic balance (IHB) for periodic solutions of period q·T_c (docs/model.md §4,
 //! paper §4; Lau & Cheung, "Amplitude incremental variational principle for nonlinear
 //! vibration of elastic systems", J. Appl. Mech. 48 (1981); the alternating frequency–time
 //! scheme of Cameron & Griffin, J. Appl. Mech. 56 (1989)).

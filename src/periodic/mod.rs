@@ -1,4 +1,4 @@
-//! Periodic solutions (MODEL.md §4, paper §4 and Figure 2): incremental harmonic balance
+//! Periodic solutions (docs/model.md §4, paper §4 and Figure 2): incremental harmonic balance
 //! ([`ihb`]), pseudo-arclength continuation ([`continuation`]), Floquet stability
 //! ([`floquet`]) and shooting as an independent check ([`shooting`]).
 

@@ -231,7 +231,7 @@ pub enum SweepStatus {
 /// The Bifurcation view's state.
 #[derive(Debug)]
 pub struct BifurcationView {
-    /// MODEL.md name of the swept parameter.
+    /// docs/model.md name of the swept parameter.
     pub param: &'static str,
     /// Its value when the sweep started (marked by a vertical line).
     pub current: f64,

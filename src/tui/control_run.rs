@@ -1,4 +1,4 @@
-//! The dashboard's integration with a control law on (paper §§9–12, MODEL.md §5): the
+//! The dashboard's integration with a control law on (paper §§9–12, docs/model.md §5): the
 //! controlled state, its trajectory samples and section points, and the running Lyapunov
 //! exponents of the controlled system, one section period at a time.
 //!

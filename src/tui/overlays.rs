@@ -1,10 +1,10 @@
 //! State of the two analysis overlays, terminal-free like the rest of [`App`](super::app::App):
 //!
-//! - the IHB orbit on the phase portrait (key `o`, issue 6; the paper's Figure 2 "○ IHB, — RK4"
+//! - the IHB orbit on the phase portrait (key `o`; the paper's Figure 2 "○ IHB, — RK4"
 //!   comparison): [`periodic::ihb_overlay`](crate::periodic::ihb_overlay) computed on a
 //!   short-lived thread ([`OrbitJob`]) so that the UI never waits for Newton's iterations, and
 //!   forgotten when the parameters change (the orbit belongs to the old ones);
-//! - the analysis popup (key `a`, issue 7): [`analytic::summary`](crate::analytic::summary) —
+//! - the analysis popup (key `a`): [`analytic::summary`](crate::analytic::summary) —
 //!   relative equilibria by Lyapunov's direct method, the upright criterion −aρ² > 1 and the
 //!   Melnikov threshold — recomputed once per parameter change while it is open.
 

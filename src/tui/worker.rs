@@ -1,5 +1,5 @@
 //! The integrator behind the dashboard: a [`Worker`] owns the state and a [`Benettin`]
-//! estimator (RK4 with the variational equation, one QR per section period, MODEL.md §4) and
+//! estimator (RK4 with the variational equation, one QR per section period, docs/model.md §4) and
 //! turns section periods into decimated [`Snapshot`]s: new trajectory samples, section points,
 //! running exponents and, every few seconds, a power spectrum.
 //!

@@ -7,7 +7,7 @@ use pendulab::model::{Model, Params};
 use pendulab::preset::Preset;
 
 /// Body with a = (j22 − j33)/j11 = 0.8, no products of inertia, no vibration, no modulation:
-/// the relative equilibria of MODEL.md §4, heavily damped.
+/// the relative equilibria of docs/model.md §4, heavily damped.
 pub fn spinning_equilibria(rho: f64, c: f64) -> Rk4 {
     let params = Params {
         j11: 1.0,

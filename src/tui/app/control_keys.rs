@@ -1,4 +1,4 @@
-//! The dashboard's chaos-control keys (MODEL.md §5): `1`–`6` select a scheme, `t` switches it
+//! The dashboard's chaos-control keys (docs/model.md §5): `1`–`6` select a scheme, `t` switches it
 //! on and off, and the active scheme's parameters (from [`ControlSpec::entries`]) sit below the
 //! model parameters in the panel, selected and edited with the same keys. Every change is
 //! checked on a copy first ([`ControlSpec::set`] for the key's own rule, then

@@ -1,6 +1,6 @@
-//! The analysis popup (key `a`, issue 7) over the plots: the relative equilibria of the
+//! The analysis popup (key `a`) over the plots: the relative equilibria of the
 //! autonomous system with their stability by Lyapunov's direct method and their linearised
-//! eigenvalues (paper §3, MODEL.md §4), the upright condition −aρ² > 1 with ρ* (paper (3.9)),
+//! eigenvalues (paper §3, docs/model.md §4), the upright condition −aρ² > 1 with ρ* (paper (3.9)),
 //! and the Melnikov threshold γ_crit = c·(γ/c)_crit at the current η next to the current γ
 //! (paper §5), or why it does not apply. It draws the [`AnalysisView`] the App computed when
 //! the parameters last changed; nothing is computed per frame.

@@ -1,4 +1,4 @@
-//! What the dashboard shows of the chaos control (MODEL.md §5): the scheme's parameters under
+//! What the dashboard shows of the chaos control (docs/model.md §5): the scheme's parameters under
 //! the model parameters, the effort in the status bar, and in the Lyapunov pane the line
 //! λ1 + λ2 must follow under control (−c + ⟨∂u/∂v⟩, the mean divergence of the controlled
 //! flow), the moment the control came on, and which exponent is shown for the schemes whose

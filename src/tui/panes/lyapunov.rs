@@ -1,4 +1,4 @@
-//! Running Lyapunov exponents (Benettin, MODEL.md §4) against the periods averaged: λ1, λ2,
+//! Running Lyapunov exponents (Benettin, docs/model.md §4) against the periods averaged: λ1, λ2,
 //! their sum and the line −c the sum must follow (the flow's divergence is −c everywhere).
 
 use ratatui::buffer::Buffer;

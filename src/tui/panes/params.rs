@@ -1,6 +1,6 @@
 //! Parameters panel: every model parameter with its step, the selected one highlighted and the
 //! ones changed from the preset marked; derived quantities a, −aρ² and the verdict of
-//! Lyapunov's direct method on the upright position (MODEL.md §4: with j23 = 0, γ = d = 0 the
+//! Lyapunov's direct method on the upright position (docs/model.md §4: with j23 = 0, γ = d = 0 the
 //! upright β = 0 is stable iff −aρ² > 1); the active control scheme.
 
 use ratatui::buffer::Buffer;
@@ -12,7 +12,7 @@ use ratatui::widgets::{Paragraph, Widget};
 use super::pane_block;
 use crate::tui::app::{fmt_value, App, Mode, PARAM_ORDER, STEP_LADDER};
 
-/// The symbol of a parameter as MODEL.md writes it.
+/// The symbol of a parameter as docs/model.md writes it.
 pub fn symbol(name: &str) -> &'static str {
     match name {
         "gamma" => "γ",
@@ -31,7 +31,7 @@ pub fn symbol(name: &str) -> &'static str {
     }
 }
 
-/// "upright β=0: stable" when −aρ² > 1 (for γ = d = 0, j23 = 0) — MODEL.md §4, paper
+/// "upright β=0: stable" when −aρ² > 1 (for γ = d = 0, j23 = 0) — docs/model.md §4, paper
 /// (3.9)/(3.13).
 pub fn upright_verdict(app: &App) -> String {
     let p = &app.params;

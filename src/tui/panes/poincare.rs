@@ -1,4 +1,4 @@
-//! Poincaré map: the stroboscopic section points (MODEL.md §3) accumulated since the last
+//! Poincaré map: the stroboscopic section points (docs/model.md §3) accumulated since the last
 //! parameter change, β wrapped to (−π, π].
 
 use std::f64::consts::PI;
