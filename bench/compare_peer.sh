@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs the issue-5 sweep benchmark side by side: the numba peer (../shared/bench/peer_sweep.sh,
-# relative to the repository root as in the CI layout; override with PEER_SWEEP=path) and
+# Runs the sweep benchmark side by side: the numba reference bench/peer_sweep.sh (override with
+# PEER_SWEEP=path to run another peer that takes the same arguments and prints the same line) and
 # `pendulab bench sweep`, both on all cores, then prints the speed ratio and compares the section
 # points of the γ values where both runs are periodic (tolerance 1e-6, β modulo 2π, orbits
 # compared as point sets so a different phase of the same periodic orbit counts as the same).
@@ -9,7 +9,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 count=${1:-400}
-peer=${PEER_SWEEP:-../shared/bench/peer_sweep.sh}
+peer=${PEER_SWEEP:-bench/peer_sweep.sh}
 if [ ! -f "$peer" ]; then
   echo "peer script not found at $peer (set PEER_SWEEP=/path/to/peer_sweep.sh)" >&2
   exit 2
