@@ -47,17 +47,25 @@ cpu = lambda line: sum(float(x) for x in line.split())
 c_small = cpu(open(small_cpu).read().strip().splitlines()[-1])
 c_full = min(cpu(l) for l in open(full_cpu).read().strip().splitlines())
 steps = count * 400 * 100
-peer_cpu_ns = (c_full - c_small) / (1 - small / count) / steps * 1e9
-print(f"peer (numba, best of 3):     {peer_s:.3f} s wall, {peer_cpu_ns:.1f} ns CPU time per step "
-      f"(start-up and JIT compile removed)")
+# The peer's start-up (interpreter, imports, JIT compile) costs seconds of CPU time. When the
+# sweep's own share of the run is below a fifth, the noise of that start-up swamps it and no
+# CPU time per step is given.
+sweep_cpu = c_full - c_small
+peer_cpu_ns = (sweep_cpu / (1 - small / count) / steps * 1e9
+               if sweep_cpu > 0.2 * c_full else None)
+peer_cpu_text = (f"{peer_cpu_ns:.1f} ns CPU time per step (start-up and JIT compile removed)"
+                 if peer_cpu_ns else
+                 f"CPU time per step not measurable at {count} values (start-up dominates)")
+print(f"peer (numba, best of 3):     {peer_s:.3f} s wall, {peer_cpu_text}")
 print(f"pendulab (best of 3):        {ours['wall_seconds']:.3f} s wall, "
       f"{ours['ns_per_step_per_core']:.1f} ns per RK4 step per core (wall x threads), "
       f"{ours['cpu_ns_per_step'] or float('nan'):.1f} ns CPU time per step "
       f"({ours['threads']} threads, {ours['lanes']} SIMD lanes)")
 print(f"machine load (1-min average): {open('/proc/loadavg').read().split()[0]} on "
       f"{ours['threads']} threads")
-print(f"speed-up over the peer:      {peer_s / ours['wall_seconds']:.2f}x wall time, "
-      f"{peer_cpu_ns / ours['cpu_ns_per_step']:.2f}x CPU time per step")
+cpu_ratio = (f"{peer_cpu_ns / ours['cpu_ns_per_step']:.2f}x CPU time per step"
+             if peer_cpu_ns and ours['cpu_ns_per_step'] else "CPU-time ratio not measured")
+print(f"speed-up over the peer:      {peer_s / ours['wall_seconds']:.2f}x wall time, {cpu_ratio}")
 
 def load(path):
     d = {}
