@@ -37,6 +37,7 @@ BETA0, V0 = math.pi + 0.5, 0.0
 TRANSIENT, RECORDED, STEPS_PER_PERIOD = 300, 100, 100
 
 
+# fastmath stays off everywhere: the floating-point operations run in the order written.
 @njit(fastmath=False)
 def accel(beta, v, mod, spin, grav):
     """f(τ, β, v) of docs/model.md §1 from the drive at τ: mod = ρ η_s d cos(η_s τ),
@@ -51,7 +52,8 @@ def accel(beta, v, mod, spin, grav):
 @njit(fastmath=False)
 def drive_table(h, n):
     """The γ-independent drive at the 2n + 1 step and half-step times τ = k h/2 of one period:
-    rows (ρ η_s d cos η_s τ, α1(τ), sin ητ)."""
+    rows (ρ η_s d cos η_s τ, α1(τ), sin ητ). One table serves every period because the drive
+    is 2π/η-periodic here (η_s = η)."""
     tab = np.empty((2 * n + 1, 3))
     half = 0.5 * h
     for k in range(2 * n + 1):
