@@ -3,7 +3,7 @@
 //! section period (200 steps) on the attractor.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use pendulab::control::{ControlledTrajectory, SchemeKind};
+use pendulab::control::SchemeKind;
 use pendulab::preset::Preset;
 
 fn bench(c: &mut Criterion) {
@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
         let mut p = Preset::bundled(name).unwrap();
         p.control.scheme = scheme;
         p.control.start = 0.0;
-        let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+        let mut t = p.controlled_trajectory().unwrap();
         t.skip_periods(50).unwrap();
         g.bench_function(format!("{} (ControlledTrajectory)", scheme.name()), |b| {
             b.iter(|| t.advance_period().unwrap())
@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
     let mut p = Preset::bundled("control-delayed").unwrap();
     p.control.k = 0.0;
     p.control.start = 0.0;
-    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
     t.skip_periods(50).unwrap();
     g.bench_function("delayed K=0, chaotic (ControlledTrajectory)", |b| {
         b.iter(|| t.advance_period().unwrap())

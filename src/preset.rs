@@ -366,6 +366,16 @@ impl Preset {
         ))
     }
 
+    /// The preset's run with its `[control]` (and overrides) applied.
+    pub fn controlled_trajectory(&self) -> Result<crate::control::ControlledTrajectory> {
+        crate::control::ControlledTrajectory::new(
+            self.rk4()?,
+            self.run.section,
+            self.x0,
+            &self.control,
+        )
+    }
+
     /// A trajectory from the preset's initial state.
     pub fn trajectory(&self) -> Result<Trajectory> {
         Ok(Trajectory::new(self.rk4()?, self.x0))

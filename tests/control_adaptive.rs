@@ -3,13 +3,13 @@
 //! period.
 
 use pendulab::analysis::classify::{detect_period, PERIOD_TOL};
-use pendulab::control::{ControlledTrajectory, Law, Target};
+use pendulab::control::{Law, Target};
 use pendulab::preset::Preset;
 
 #[test]
 fn mu_converges_and_the_attractor_has_the_targets_period() {
     let p = Preset::bundled("control-adaptive").unwrap();
-    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
     let Law::Adaptive(a) = t.law().clone() else {
         panic!("not adaptive")
     };
@@ -52,7 +52,7 @@ fn mu_converges_and_the_attractor_has_the_targets_period() {
 #[test]
 fn adaptation_is_off_before_start() {
     let p = Preset::bundled("control-adaptive").unwrap();
-    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
     t.skip_periods(90).unwrap();
     assert_eq!(t.mu(), Some(p.params.gamma));
     t.skip_periods(20).unwrap();
@@ -62,7 +62,7 @@ fn adaptation_is_off_before_start() {
 #[test]
 fn recorded_orbit_is_a_smooth_periodic_solution() {
     let p = Preset::bundled("control-adaptive").unwrap();
-    let t = ControlledTrajectory::from_preset(&p).unwrap();
+    let t = p.controlled_trajectory().unwrap();
     let Law::Adaptive(a) = t.law().clone() else {
         panic!("not adaptive")
     };

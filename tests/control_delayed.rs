@@ -2,9 +2,10 @@
 //! solution, the non-invasive locking on an unstable periodic orbit, the window of gains where
 //! it works, and the delay system's largest exponent.
 
-use pendulab::control::delayed::{rk4_delay_step, DelayHistory, DelayStencil};
-use pendulab::control::{controlled_lyapunov, ControlledTrajectory, Delay, SchemeKind};
-use pendulab::integrate::Trajectory;
+use pendulab::analysis::controlled_lyapunov;
+use pendulab::control::delayed::{DelayHistory, DelayStencil, WithDelayed};
+use pendulab::control::{ControlledTrajectory, Delay, SchemeKind};
+use pendulab::integrate::{Rk4, Stage, Trajectory};
 use pendulab::model::wrap_angle;
 use pendulab::preset::Preset;
 
@@ -25,9 +26,18 @@ fn method_of_steps(t: f64) -> f64 {
     sum
 }
 
+/// The RK4 grid of `steps` steps over [t0, t0 + span] (the pendulum's drive is not used by the
+/// scalar test equations).
+fn grid(t0: f64, span: f64, steps: usize) -> Rk4 {
+    let model = Preset::bundled("chaos").unwrap().model().unwrap();
+    Rk4::over(model, t0, span, steps)
+}
+
 /// Largest error of RK4 + Hermite history against the exact solution over t ∈ [0, 5].
 fn dde_error(h: f64) -> f64 {
     let steps = (5.0 / h).round() as u64;
+    let rk = grid(0.0, 5.0, steps as usize);
+    assert_eq!(rk.h, h);
     let mut hist = DelayHistory::new(0.0, h, 1.0, 1.0);
     hist.push(0, 1.0, -1.0);
     let stencil = DelayStencil::new(h, 1.0);
@@ -41,7 +51,9 @@ fn dde_error(h: f64) -> f64 {
             let general = hist.eval(t + st.stage * h - 1.0);
             assert!((a - general).abs() < 1e-13, "stencil {a} vs eval {general}");
         }
-        let xn = rk4_delay_step(h, t, x, delayed, |_, _, _, yd| [-yd, 0.0]);
+        assert_eq!(rk.tau(j), t);
+        let f = |_: &Stage, _: [f64; 2], yd: f64| [-yd, 0.0];
+        let xn = rk.step_with(j, x, &WithDelayed { delayed, f });
         let t1 = (j + 1) as f64 * h;
         // x'(t1) = −x(t1 − 1), the end-stage delayed value
         let dx = -delayed[2];
@@ -81,12 +93,16 @@ fn off_grid_delay_matches_exponential_solution() {
     }
     let stencil = DelayStencil::new(h, tau_d);
     assert!(stencil.stages.iter().all(|st| st.weights[2] != 0.0));
+    let rk = grid(t_first, 6.0, 600);
+    assert_eq!(rk.h, h);
     let mut x = [exact(0.0), 0.0];
     let mut worst = 0.0f64;
     for j in j0..j0 + 500 {
         let t = t_first + j as f64 * h;
         let delayed = hist.delayed_at_stages(j, &stencil);
-        let xn = rk4_delay_step(h, t, x, delayed, |_, _, _, yd| [a * yd, 0.0]);
+        assert!((rk.tau(j) - t).abs() < 1e-15);
+        let f = |_: &Stage, _: [f64; 2], yd: f64| [a * yd, 0.0];
+        let xn = rk.step_with(j, x, &WithDelayed { delayed, f });
         hist.push(j + 1, xn[0], a * delayed[2]);
         x = xn;
         worst = worst.max((x[0] - exact(t + h)).abs());
@@ -98,7 +114,7 @@ fn off_grid_delay_matches_exponential_solution() {
 fn locked(k: f64, transient: usize) -> ControlledTrajectory {
     let mut p = Preset::bundled("control-delayed").unwrap();
     p.control.k = k;
-    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
     t.skip_periods(transient).unwrap();
     t
 }

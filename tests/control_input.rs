@@ -1,7 +1,7 @@
 //! Bad control input gives clear errors naming the key (and, in preset files, the line and
 //! column), never a panic.
 
-use pendulab::control::{ControlSpec, ControlledTrajectory, SchemeKind};
+use pendulab::control::{ControlSpec, SchemeKind};
 use pendulab::preset::{bundled_names, Preset};
 
 const BASE: &str = "description = \"t\"\nj11 = 1.0\nj22 = 1.0\nj33 = 0.2\nj12 = 0.0\nj13 = 0.0\n\
@@ -69,9 +69,7 @@ fn delay_not_positive() {
     // a delay shorter than one RK4 step cannot be interpolated from the past
     let mut p = Preset::bundled("control-delayed").unwrap();
     p.apply_overrides(&["control.tau_d=0.001"]).unwrap();
-    let e = ControlledTrajectory::from_preset(&p)
-        .unwrap_err()
-        .to_string();
+    let e = p.controlled_trajectory().unwrap_err().to_string();
     assert!(e.contains("control.tau_d must be >= the RK4 step"), "{e}");
 }
 
@@ -102,9 +100,7 @@ fn missing_target() {
     // a target orbit at parameters where the motion is chaotic
     let mut p = Preset::bundled("control-sliding").unwrap();
     p.apply_overrides(&["control.orbit_set=gamma=2.1"]).unwrap();
-    let e = ControlledTrajectory::from_preset(&p)
-        .unwrap_err()
-        .to_string();
+    let e = p.controlled_trajectory().unwrap_err().to_string();
     assert!(e.contains("is not periodic"), "{e}");
 }
 

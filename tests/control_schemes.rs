@@ -2,8 +2,9 @@
 //! with control it settles on a periodic attractor of the asserted period with λ1 < 0
 //! (docs/model.md §5: "a control is judged by what it does").
 
+use pendulab::analysis::controlled_lyapunov;
 use pendulab::analysis::lyapunov_spectrum;
-use pendulab::control::{controlled_lyapunov, ControlledTrajectory, SchemeKind};
+use pendulab::control::SchemeKind;
 use pendulab::preset::Preset;
 
 fn preset(name: &str, periods: usize) -> Preset {
@@ -102,7 +103,7 @@ fn two_trajectory_without_control_agrees_with_benettin() {
 fn control_is_off_before_start() {
     // before `start` the controlled run is the uncontrolled one, step for step
     let p = Preset::bundled("control-torque").unwrap();
-    let mut on = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut on = p.controlled_trajectory().unwrap();
     let mut free = p.trajectory().unwrap();
     // the last whole period that ends before `start` (a stage at τ = start already has u on)
     let before = (p.control.start / on.rk.period).floor() as usize - 1;
@@ -123,7 +124,7 @@ fn benettin_with_the_control_jacobian_agrees_with_two_trajectories() {
     // λ1 agrees with the two-trajectory estimate
     for name in ["control-torque", "control-periodic", "control-sliding"] {
         let p = preset(name, 800);
-        let s = pendulab::control::controlled_lyapunov_spectrum(&p)
+        let s = pendulab::analysis::controlled_lyapunov_spectrum(&p)
             .unwrap()
             .unwrap();
         let e = &s.estimate;
@@ -146,14 +147,14 @@ fn benettin_with_the_control_jacobian_agrees_with_two_trajectories() {
         );
     }
     let p = preset("control-delayed", 10);
-    assert!(pendulab::control::controlled_lyapunov_spectrum(&p)
+    assert!(pendulab::analysis::controlled_lyapunov_spectrum(&p)
         .unwrap()
         .is_none());
 }
 
 #[test]
 fn control_scan_rows_match_single_runs_in_order() {
-    use pendulab::control::scan::{control_scan, scan_values};
+    use pendulab::analysis::control_scan::{control_scan, scan_values};
     let mut base = preset("chaos", 300);
     base.run.transient = 300;
     let values = scan_values(0.1, 0.3, 3).unwrap();

@@ -21,7 +21,7 @@ struct Run {
 fn run(model_error: f64) -> Run {
     let mut p = Preset::bundled("control-sliding").unwrap();
     p.control.model_error = model_error;
-    let mut t = ControlledTrajectory::from_preset(&p).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
     while !t.is_on() {
         t.advance(1).unwrap();
     }
@@ -128,7 +128,7 @@ fn tabulated_step_agrees_with_the_torque_form() {
     // SlidingMode::step (f̂'s drive tabulated, one sin/cos of β) against the generic
     // Rk4::step with the law as a Torque (f̂ evaluated from scratch)
     let p = Preset::bundled("control-sliding").unwrap();
-    let t = ControlledTrajectory::from_preset(&p).unwrap();
+    let t = p.controlled_trajectory().unwrap();
     let Law::Sliding(g) = t.law().clone() else {
         panic!("not sliding")
     };

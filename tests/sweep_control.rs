@@ -1,7 +1,7 @@
 //! Sweeps honour the preset's control scheme and can vary its parameters.
 
 use pendulab::analysis::bifurcation::{run_sweep, Seeding, SweepOptions, SweepSpec};
-use pendulab::control::controlled_section_points;
+use pendulab::analysis::controlled_section_points;
 use pendulab::preset::Preset;
 
 fn torque_preset() -> Preset {

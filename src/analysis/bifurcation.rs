@@ -23,9 +23,9 @@ use rayon::prelude::*;
 
 use crate::analysis::bench_sweep::linspace;
 use crate::analysis::classify::{classify, detect_period, Attractor, MAX_PERIOD, PERIOD_TOL};
+use crate::analysis::controlled::controlled_lyapunov;
+use crate::analysis::controlled::controlled_section_points;
 use crate::analysis::lyapunov::lyapunov_spectrum;
-use crate::control::controlled_section_points;
-use crate::control::lyapunov::controlled_lyapunov;
 use crate::control::spec::CONTROL_KEYS;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};

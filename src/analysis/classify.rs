@@ -3,15 +3,7 @@
 //! are recognised, with their rotation number), otherwise `chaotic` when λ1 > 0 beyond its
 //! error bar, otherwise `quasi-periodic`.
 
-use std::f64::consts::TAU;
-
-use crate::model::wrap_angle;
-
-/// Largest period looked for.
-pub const MAX_PERIOD: usize = 64;
-
-/// Default closeness of P^p(x) to x on the section (β mod 2π and v).
-pub const PERIOD_TOL: f64 = 1e-5;
+pub use crate::integrate::section::{detect_period, section_distance, MAX_PERIOD, PERIOD_TOL};
 
 /// What the motion settles on.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -46,29 +38,6 @@ impl Attractor {
     }
 }
 
-/// Distance of two section points with β compared modulo 2π.
-pub fn section_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
-    wrap_angle(a[0] - b[0]).hypot(a[1] - b[1])
-}
-
-/// The smallest p ≤ `max_p` such that the last points repeat with period p (each of the last
-/// max(2p, 16) points within `tol` of the one p later), with the rotation number.
-pub fn detect_period(points: &[[f64; 2]], max_p: usize, tol: f64) -> Option<(usize, f64)> {
-    let n = points.len();
-    for p in 1..=max_p {
-        let pairs = (2 * p).max(16);
-        if n < p + pairs {
-            break;
-        }
-        let ok = (n - p - pairs..n - p).all(|i| section_distance(points[i], points[i + p]) < tol);
-        if ok {
-            let turns = ((points[n - 1][0] - points[n - 1 - p][0]) / TAU).round();
-            return Some((p, turns / p as f64 + 0.0));
-        }
-    }
-    None
-}
-
 /// Classify from section points and λ1 with its error bar.
 pub fn classify(points: &[[f64; 2]], lambda1: f64, lambda1_error: f64, tol: f64) -> Attractor {
     if let Some((period, rotation)) = detect_period(points, MAX_PERIOD, tol) {
@@ -88,6 +57,8 @@ pub fn is_chaotic(lambda1: f64, lambda1_error: f64) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::TAU;
+
     use super::*;
 
     #[test]

@@ -7,7 +7,8 @@
 use nalgebra::Matrix2;
 
 use crate::analysis::poincare::dopri_advance;
-use crate::error::Result;
+use crate::control::ControlledTrajectory;
+use crate::error::{Error, Result};
 use crate::integrate::{check_finite, dopri5, tangent_rhs, DopriOptions, Rk4, Trajectory};
 use crate::model::Model;
 
@@ -78,24 +79,110 @@ impl RunningMean {
     }
 }
 
-/// Benettin's method on the RK4 grid, one QR per section period; read the running estimate
-/// at any time (the TUI plots it while it converges).
+/// A flow whose tangent frame is stepped together with its state on the RK4 grid: what
+/// Benettin's method needs. The uncontrolled [`Trajectory`] and a [`ControlledTrajectory`]
+/// under a stateless law are such flows.
+pub trait TangentFlow {
+    /// The stepper (its period and steps per period set the sampling).
+    fn stepper(&self) -> &Rk4;
+    /// Current time τ and state (β unwrapped, v).
+    fn tau(&self) -> f64;
+    fn state(&self) -> [f64; 2];
+    /// One grid step of the state with the frame `w` (columns): the new frame and the
+    /// divergence of the flow (trace of the Jacobian) at the start of the step.
+    fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<([[f64; 2]; 2], f64)>;
+}
+
+impl TangentFlow for Trajectory {
+    fn stepper(&self) -> &Rk4 {
+        &self.rk
+    }
+
+    fn tau(&self) -> f64 {
+        Trajectory::tau(self)
+    }
+
+    fn state(&self) -> [f64; 2] {
+        self.x
+    }
+
+    /// The uncontrolled flow: divergence −c everywhere. Divergence of the state is checked
+    /// once per period by [`Benettin`], not per step.
+    #[inline(always)]
+    fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<([[f64; 2]; 2], f64)> {
+        let (x, w) = self.rk.step_tangent(self.k, self.x, w);
+        self.k += 1;
+        self.x = x;
+        Ok((w, -self.rk.model.params.c))
+    }
+}
+
+impl TangentFlow for ControlledTrajectory {
+    fn stepper(&self) -> &Rk4 {
+        &self.rk
+    }
+
+    fn tau(&self) -> f64 {
+        ControlledTrajectory::tau(self)
+    }
+
+    fn state(&self) -> [f64; 2] {
+        ControlledTrajectory::state(self)
+    }
+
+    fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<([[f64; 2]; 2], f64)> {
+        ControlledTrajectory::step_tangent(self, w)?.ok_or_else(|| {
+            Error::Input(format!(
+                "control.scheme: Benettin's method needs a stateless law (torque, periodic, \
+                 sliding), not {}",
+                self.spec().scheme.name()
+            ))
+        })
+    }
+}
+
+/// Benettin's method (Benettin, Galgani, Giorgilli & Strelcyn 1980; docs/model.md §4): the
+/// tangent frame integrated with the state and re-orthonormalised by QR every `reorth` steps,
+/// λi the mean growth rate of diag(R). The one implementation, with and without control; read
+/// the running estimate at any time (the dashboard plots it while it converges).
 #[derive(Debug, Clone)]
-pub struct Benettin {
-    pub traj: Trajectory,
+pub struct Benettin<F = Trajectory> {
+    pub traj: F,
     /// Orthonormal tangent frame (columns).
     w: [[f64; 2]; 2],
     log_sums: [f64; 2],
+    /// Product of |r_ii| since the last logarithm (one ln per 16 QRs).
+    prod: [f64; 2],
+    qrs: u64,
+    /// Steps between QRs: a section period without control; 1 step with a law whose
+    /// boundary layer contracts fast (λ2 ≈ −(F + η)/Φ), where the columns would become parallel
+    /// to round-off within a period.
+    reorth: usize,
+    divergence_sum: f64,
+    steps: u64,
     pub history: RunningMean,
 }
 
-impl Benettin {
-    /// Start from the trajectory's current state with the identity frame.
+impl Benettin<Trajectory> {
+    /// The uncontrolled flow from the trajectory's current state, one QR per section period.
     pub fn new(traj: Trajectory) -> Self {
+        let n = traj.rk.steps_per_period;
+        Benettin::with_reorth(traj, n)
+    }
+}
+
+impl<F: TangentFlow> Benettin<F> {
+    /// Start from the flow's current state with the identity frame, a QR every `reorth` steps.
+    pub fn with_reorth(traj: F, reorth: usize) -> Self {
         Benettin {
             traj,
             w: [[1.0, 0.0], [0.0, 1.0]],
             log_sums: [0.0; 2],
+            prod: [1.0; 2],
+            qrs: 0,
+            reorth: reorth.max(1),
+            divergence_sum: 0.0,
+            steps: 0,
             history: RunningMean::default(),
         }
     }
@@ -103,26 +190,53 @@ impl Benettin {
     /// Forget the accumulated sums (e.g. after a parameter change), keeping state and frame.
     pub fn clear(&mut self) {
         self.log_sums = [0.0; 2];
+        self.prod = [1.0; 2];
+        self.divergence_sum = 0.0;
+        self.steps = 0;
         self.history.running.clear();
     }
 
-    /// Integrate one section period with the tangent frame, re-orthonormalise, and return the
-    /// section point.
+    /// Integrate one section period with the tangent frame, re-orthonormalising on the way,
+    /// and return the section point.
     pub fn advance_period(&mut self) -> Result<[f64; 2]> {
-        let rk = &self.traj.rk;
-        let mut x = self.traj.x;
-        let mut w = self.w;
-        for _ in 0..rk.steps_per_period {
-            (x, w) = rk.step_tangent(self.traj.k, x, w);
-            self.traj.k += 1;
+        self.advance_period_sampled(None, |_, _| {})
+    }
+
+    /// [`Self::advance_period`], handing (τ, state) to `sample` every `stride` steps when a
+    /// stride is given.
+    pub fn advance_period_sampled(
+        &mut self,
+        stride: Option<usize>,
+        mut sample: impl FnMut(f64, [f64; 2]),
+    ) -> Result<[f64; 2]> {
+        let rk = self.traj.stepper();
+        let (n, period) = (rk.steps_per_period, rk.period);
+        let stride = stride.map_or(usize::MAX, |s| s.max(1));
+        for j in 0..n {
+            let (w, div) = self.traj.step_tangent(self.w)?;
+            self.w = w;
+            self.divergence_sum += div;
+            self.steps += 1;
+            let last = j + 1 == n;
+            if (j + 1) % self.reorth == 0 || last {
+                let (q, r) = qr(self.w);
+                self.w = q;
+                self.prod[0] *= r[0].abs();
+                self.prod[1] *= r[1].abs();
+                self.qrs += 1;
+                if self.qrs % 16 == 0 || last {
+                    self.log_sums[0] += self.prod[0].ln();
+                    self.log_sums[1] += self.prod[1].ln();
+                    self.prod = [1.0; 2];
+                }
+            }
+            if (j + 1) % stride == 0 {
+                sample(self.traj.tau(), self.traj.state());
+            }
         }
+        let x = self.traj.state();
         check_finite(self.traj.tau(), x)?;
-        self.traj.x = x;
-        let (q, r) = qr(w);
-        self.w = q;
-        self.log_sums[0] += r[0].abs().ln();
-        self.log_sums[1] += r[1].abs().ln();
-        let t = (self.history.running.len() + 1) as f64 * rk.period;
+        let t = (self.history.running.len() + 1) as f64 * period;
         self.history
             .running
             .push([self.log_sums[0] / t, self.log_sums[1] / t]);
@@ -141,6 +255,12 @@ impl Benettin {
             error: self.history.error(),
             periods: self.history.running.len(),
         }
+    }
+
+    /// The mean divergence of the flow over the accumulated steps, what λ1 + λ2 must equal:
+    /// −c without control, −c + ⟨∂u/∂v⟩ with a law (None before the first step).
+    pub fn mean_divergence(&self) -> Option<f64> {
+        (self.steps > 0).then(|| self.divergence_sum / self.steps as f64)
     }
 }
 

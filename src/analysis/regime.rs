@@ -14,9 +14,9 @@ use rayon::prelude::*;
 
 use crate::analysis::bifurcation::{sweep_values, SweptParameter};
 use crate::analysis::classify::{detect_period, is_chaotic, MAX_PERIOD, PERIOD_TOL};
+use crate::analysis::controlled::controlled_lyapunov;
+use crate::analysis::controlled::controlled_section_points;
 use crate::analysis::lyapunov::lyapunov_spectrum;
-use crate::control::controlled_section_points;
-use crate::control::lyapunov::controlled_lyapunov;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, LANES};
 use crate::model::Model;

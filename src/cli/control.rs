@@ -3,12 +3,14 @@
 
 use clap::Args;
 
+use crate::analysis::control_scan::{control_scan, scan_values, ScanRow};
+use crate::analysis::controlled::{
+    controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov,
+};
 use crate::analysis::{power_spectrum, Attractor, Spectrum};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::spectrum::{choose_observable, Observable};
 use crate::cli::{CommonArgs, IntegratorArg};
-use crate::control::lyapunov::{controlled_lyapunov, controlled_lyapunov_spectrum};
-use crate::control::scan::{control_scan, scan_values, ScanRow};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
@@ -28,7 +30,7 @@ pub fn require_rk4(p: &Preset, integrator: IntegratorArg) -> Result<()> {
 /// Time history (τ, β, v, u, μ) of a controlled run after its transient, every `every` steps.
 pub fn controlled_time_history(p: &Preset, every: usize) -> Result<Vec<[f64; 5]>> {
     let every = every.max(1);
-    let mut traj = ControlledTrajectory::from_preset(p)?;
+    let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
     let n = p.run.periods * p.run.steps_per_period / every + 1;
     let mut out = Vec::with_capacity(n);
@@ -84,7 +86,7 @@ pub fn simulate(
     )
 }
 
-pub use crate::control::controlled_section_points;
+pub use crate::analysis::controlled::controlled_section_points;
 
 /// Spectrum of a controlled run (the same sampling as the uncontrolled `spectrum`).
 pub fn controlled_spectrum(
@@ -94,7 +96,7 @@ pub fn controlled_spectrum(
 ) -> Result<(Observable, Spectrum)> {
     let n = p.run.steps_per_period;
     let stride = crate::cli::spectrum::sample_stride(n, samples_per_period);
-    let mut traj = ControlledTrajectory::from_preset(p)?;
+    let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
     let count = p.run.periods * (n / stride);
     let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
@@ -161,7 +163,7 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
                 "two trajectories (Wolf), renormalised every section period"
             },
             "lambda1_two_trajectory": {"value": num(l.exponents[0]), "error": num(l.error[0])},
-            "control": r.control_json(),
+            "control": control_json(&r),
         }));
     }
     println!("preset            {}", p.name);
@@ -292,5 +294,22 @@ fn row_json(r: &ScanRow) -> serde_json::Value {
         "rms_u": num(r.rms_u),
         "max_u": num(r.max_u),
         "mu": r.mu.map(num),
+    })
+}
+
+/// The `"control"` object of `lyapunov --json`.
+fn control_json(r: &ControlledLyapunov) -> serde_json::Value {
+    serde_json::json!({
+        "scheme": r.scheme.name(),
+        "rms_u": num(r.effort.rms),
+        "max_u": num(r.effort.max),
+        "effort_periods": r.effort.periods,
+        "initial_max_u": r.initial_max_u.map(num),
+        "mu": r.mu.map(num),
+        "lambda1_of": if r.is_delay_system() {
+            "the delay system (separation over the whole history segment)"
+        } else {
+            "the controlled flow"
+        },
     })
 }

@@ -14,8 +14,8 @@
 
 use crate::control::spec::{AdaptedParam, Difference};
 use crate::control::target::Target;
-use crate::integrate::Rk4;
-use crate::model::Drive;
+use crate::integrate::{Rhs, Rk4, Stage};
+use crate::model::{Drive, Model};
 
 /// The adaptive law and its state μ.
 #[derive(Debug, Clone)]
@@ -36,27 +36,28 @@ pub struct AdaptiveControl {
 }
 
 impl AdaptiveControl {
-    /// f(τ, β, v) with the adapted parameter at μ instead of μ0: the c term is −μ v and the
-    /// vibration term (1 + μ sin ητ) sin β (docs/model.md §1).
+    /// f(μ) − f(μ0) given sin β: the c term is −(μ − μ0) v, the vibration term
+    /// (μ − μ0) sin ητ sin β (docs/model.md §1); sin ητ comes from the drive's g = 1 + γ0 sin ητ
+    /// when γ0 ≠ 0.
     #[inline(always)]
-    pub fn accel(&self, rk: &Rk4, dr: &Drive, tau: f64, beta: f64, v: f64, mu: f64) -> f64 {
-        let (sb, cb) = beta.sin_cos();
-        let base = rk.model.accel_sc(dr, sb, cb, v);
-        base + self.torque_equivalent(rk, dr, tau, sb, v, mu)
-    }
-
-    /// f(μ) − f(μ0) given sin β; sin ητ comes from the drive's g = 1 + γ0 sin ητ when γ0 ≠ 0.
-    #[inline(always)]
-    fn torque_equivalent(&self, rk: &Rk4, dr: &Drive, tau: f64, sb: f64, v: f64, mu: f64) -> f64 {
+    fn torque_equivalent(
+        &self,
+        model: &Model,
+        dr: &Drive,
+        tau: f64,
+        sb: f64,
+        v: f64,
+        mu: f64,
+    ) -> f64 {
         let dmu = mu - self.nominal;
         match self.parameter {
             AdaptedParam::C => -dmu * v,
             AdaptedParam::Gamma => {
-                let gamma0 = rk.model.params.gamma;
+                let gamma0 = model.params.gamma;
                 let s_eta = if gamma0 != 0.0 {
                     (dr.g - 1.0) / gamma0
                 } else {
-                    (rk.model.params.eta * tau).sin()
+                    (model.params.eta * tau).sin()
                 };
                 dmu * s_eta * sb
             }
@@ -76,27 +77,34 @@ impl AdaptiveControl {
     /// One RK4 step of (β, v, μ) from grid step `k`; μ is then kept within its bounds.
     /// Returns the new state and the equivalent torque at the step start.
     pub fn step(&mut self, rk: &Rk4, k: u64, x: [f64; 2]) -> ([f64; 2], f64) {
-        let [d0, d1, d2] = rk.drives(k);
-        let (h, t) = (rk.h, rk.tau(k));
-        let deriv = |dr: &Drive, tt: f64, s: [f64; 3]| -> [f64; 3] {
-            [
-                s[1],
-                self.accel(rk, dr, tt, s[0], s[1], s[2]),
-                self.mu_rate(tt, s[0]),
-            ]
-        };
-        let y = [x[0], x[1], self.mu];
-        let add = |s: f64, k: [f64; 3]| [y[0] + s * k[0], y[1] + s * k[1], y[2] + s * k[2]];
-        let k1 = deriv(&d0, t, y);
-        let k2 = deriv(&d1, t + 0.5 * h, add(0.5 * h, k1));
-        let k3 = deriv(&d1, t + 0.5 * h, add(0.5 * h, k2));
-        let k4 = deriv(&d2, t + h, add(h, k3));
-        let mut yn = [0.0; 3];
-        for i in 0..3 {
-            yn[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        let u0 = self.torque_equivalent(rk, &d0, t, x[0].sin(), x[1], self.mu);
+        let model = &rk.model;
+        let system = AdaptiveSystem { law: self, model };
+        let yn = rk.step_with(k, [x[0], x[1], self.mu], &system);
+        let (d0, t) = (rk.drives(k)[0], rk.tau(k));
+        let u0 = self.torque_equivalent(model, &d0, t, x[0].sin(), x[1], self.mu);
         self.mu = yn[2].clamp(self.mu_min, self.mu_max);
         ([yn[0], yn[1]], u0)
+    }
+}
+
+/// The pendulum with the adapted parameter as a third state variable, y = (β, v, μ):
+/// β' = v, v' = f(τ, β, v; μ), μ' = −ζ (β − βs) (equation (11.2), docs/model.md §5).
+struct AdaptiveSystem<'a> {
+    law: &'a AdaptiveControl,
+    model: &'a Model,
+}
+
+impl Rhs for AdaptiveSystem<'_> {
+    type State = [f64; 3];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, y: &[f64; 3]) -> [f64; 3] {
+        let (b, v, mu) = (y[0], y[1], y[2]);
+        let (sb, cb) = b.sin_cos();
+        let f = self.model.accel_sc(s.drive, sb, cb, v)
+            + self
+                .law
+                .torque_equivalent(self.model, s.drive, s.tau, sb, v, mu);
+        [v, f, self.law.mu_rate(s.tau, b)]
     }
 }

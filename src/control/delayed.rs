@@ -9,7 +9,7 @@
 //! for Delay Differential Equations*, §4.1). Before the history starts, β is the initial β0.
 
 use crate::control::spec::Difference;
-use crate::integrate::Rk4;
+use crate::integrate::{Rhs, Rk4, Stage};
 
 /// Cubic Hermite interpolation on [t_i, t_i + h] at θ = (t − t_i)/h ∈ [0, 1] from the values
 /// y0, y1 and derivatives d0, d1 at the ends.
@@ -221,28 +221,22 @@ impl DelayHistory {
     }
 }
 
-/// One RK4 step of a two-component system x' = rhs(stage, t, x, y(t − τd)) given the delayed
-/// values `delayed` = y(t − τd), y(t + h/2 − τd), y(t + h − τd) (from
-/// [`DelayHistory::delayed_at_stages`]); stage 0, 1, 2 is the start, middle and end of the
-/// step, so the caller can use tabulated drive values.
-#[inline(always)]
-pub fn rk4_delay_step<F>(h: f64, t: f64, x: [f64; 2], delayed: [f64; 3], rhs: F) -> [f64; 2]
-where
-    F: Fn(usize, f64, [f64; 2], f64) -> [f64; 2],
-{
-    let [y_start, y_mid, y_end] = delayed;
-    let k1 = rhs(0, t, x, y_start);
-    let x2 = [x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]];
-    let k2 = rhs(1, t + 0.5 * h, x2, y_mid);
-    let x3 = [x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]];
-    let k3 = rhs(1, t + 0.5 * h, x3, y_mid);
-    let x4 = [x[0] + h * k3[0], x[1] + h * k3[1]];
-    let k4 = rhs(2, t + h, x4, y_end);
-    let s = h / 6.0;
-    [
-        x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-        x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-    ]
+/// One RK4 step of a two-component delay system x' = F(stage, x, y(τ − τd)), with the delayed
+/// values at the start, middle and end of the step taken from the history before the step
+/// ([`DelayHistory::delayed_at_stages`]).
+pub struct WithDelayed<F> {
+    /// y(τ − τd) at the three stage times.
+    pub delayed: [f64; 3],
+    pub f: F,
+}
+
+impl<F: Fn(&Stage, [f64; 2], f64) -> [f64; 2]> Rhs for WithDelayed<F> {
+    type State = [f64; 2];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, x: &[f64; 2]) -> [f64; 2] {
+        (self.f)(s, *x, self.delayed[s.index])
+    }
 }
 
 /// Pyragas control with its history of β.
@@ -298,18 +292,21 @@ impl DelayedFeedback {
     /// u at the step start.
     #[inline(always)]
     pub fn step(&mut self, rk: &Rk4, k: u64, j: u64, x: [f64; 2]) -> ([f64; 2], f64) {
-        let drives = rk.drives(k);
-        let m = &rk.model;
-        let t = rk.tau(k);
         let delayed = self.history.delayed_at_stages(j, &self.stencil);
-        let xn = rk4_delay_step(rk.h, t, x, delayed, |stage, tt, s, yd| {
-            [
-                s[1],
-                m.accel(&drives[stage], s[0], s[1]) + self.torque(tt, yd, s[0]),
-            ]
-        });
+        let m = &rk.model;
+        let system = WithDelayed {
+            delayed,
+            // x' = (v, f + K diff(β(τ − τd) − β)) (equation (10.1))
+            f: |s: &Stage, x: [f64; 2], yd: f64| {
+                [
+                    x[1],
+                    m.accel(s.drive, x[0], x[1]) + self.torque(s.tau, yd, x[0]),
+                ]
+            },
+        };
+        let xn = rk.step_with(k, x, &system);
         self.history.push(j + 1, xn[0], xn[1]);
-        (xn, self.torque(t, delayed[0], x[0]))
+        (xn, self.torque(rk.tau(k), delayed[0], x[0]))
     }
 }
 

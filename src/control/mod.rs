@@ -7,15 +7,14 @@
 //!
 //! Every scheme is driven through ONE stepping interface, [`ControlledTrajectory`]: advance by
 //! steps or section periods, read τ, the state, μ (adaptive) and the control effort (RMS and
-//! max |u| over the last periods), switch the control on at `start` or change it live.
-//! [`lyapunov`] has the largest exponent by two trajectories (with the whole history segment in
-//! the separation for delayed feedback) and [`scan`] the parameter scans of `control-scan`.
+//! max |u| over the last periods), switch the control on at `start` or change it live, step a
+//! tangent frame with a stateless law, and measure and rescale the separation of two runs over
+//! the whole controlled state (the history segment, μ). The laws know the model and the
+//! integrator only; the analyses of controlled runs (exponents, scans) live in `analysis`.
 
 pub mod adaptive;
 pub mod delayed;
-pub mod lyapunov;
 pub mod periodic;
-pub mod scan;
 pub mod sliding;
 pub mod spec;
 pub mod target;
@@ -25,10 +24,6 @@ use std::collections::VecDeque;
 
 pub use adaptive::AdaptiveControl;
 pub use delayed::{DelayHistory, DelayedFeedback};
-pub use lyapunov::{
-    controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov, ControlledSpectrum,
-    ControlledTwoTrajectory,
-};
 pub use periodic::PeriodicTorque;
 pub use sliding::SlidingMode;
 pub use spec::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
@@ -36,9 +31,9 @@ pub use target::{RecordedOrbit, Target};
 pub use torque::ConstantTorque;
 
 use crate::error::{Error, Result};
-use crate::integrate::{check_finite, Rk4, Section, Torque};
+use crate::integrate::rhs::{pack_tangent, unpack_tangent};
+use crate::integrate::{check_finite, Rk4, Section, Tangent, Torque, TorqueGradient};
 use crate::model::Model;
-use crate::preset::Preset;
 
 /// Periods over which the control effort is reported by default.
 pub const EFFORT_WINDOW: usize = 50;
@@ -57,6 +52,17 @@ impl<T: Torque> Torque for Gated<T> {
             self.law.torque(tau, beta, v)
         } else {
             0.0
+        }
+    }
+}
+
+impl<T: TorqueGradient> TorqueGradient for Gated<T> {
+    #[inline(always)]
+    fn gradient(&self, tau: f64, beta: f64, v: f64) -> [f64; 2] {
+        if tau >= self.start {
+            self.law.gradient(tau, beta, v)
+        } else {
+            [0.0, 0.0]
         }
     }
 }
@@ -359,11 +365,6 @@ impl ControlledTrajectory {
         })
     }
 
-    /// The preset's run with its `[control]` (and overrides) applied.
-    pub fn from_preset(p: &Preset) -> Result<Self> {
-        Self::new(p.rk4()?, p.run.section, p.x0, &p.control)
-    }
-
     /// Replace the control at the current state (the TUI's scheme keys): a new delay history
     /// (β = the current β before now), μ back to the nominal value, the effort meter cleared.
     pub fn set_control(&mut self, spec: &ControlSpec) -> Result<()> {
@@ -478,6 +479,49 @@ impl ControlledTrajectory {
         Ok(self.run.x)
     }
 
+    /// Whether the law is stateless, so that the controlled flow lives in (β, v) and a tangent
+    /// frame can be stepped with it ([`Self::step_tangent`]).
+    pub fn is_stateless(&self) -> bool {
+        matches!(
+            self.law,
+            Law::None | Law::Torque(_) | Law::Periodic(_) | Law::Sliding(_)
+        )
+    }
+
+    /// Advance one grid step together with the tangent frame `w` (columns) of the controlled
+    /// flow, W' = [[0, 1], [∂f/∂β + ∂u/∂β, −c + ∂u/∂v]] W ([`Tangent`]). Returns the new frame
+    /// and the divergence −c + ∂u/∂v at the start of the step; `None` (nothing advanced) for
+    /// laws with a state of their own (delayed feedback, adaptive control).
+    pub fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<Option<([[f64; 2]; 2], f64)>> {
+        let (rk, run) = (&self.rk, &mut self.run);
+        fn one<T: TorqueGradient>(
+            rk: &Rk4,
+            run: &mut RunState,
+            law: &T,
+            start: f64,
+            w: [[f64; 2]; 2],
+        ) -> Result<([[f64; 2]; 2], f64)> {
+            let (k, x) = (run.k, run.x);
+            let t = rk.tau(k);
+            let [_, grad_v] = law.gradient(t, x[0], x[1]);
+            let u0 = law.torque(t, x[0], x[1]);
+            let rhs = Tangent {
+                model: &rk.model,
+                law,
+            };
+            let (xn, wn) = unpack_tangent(rk.step_with(k, pack_tangent(x, w), &rhs));
+            run.accept(rk, xn, u0, t >= start)?;
+            Ok((wn, -rk.model.params.c + grad_v))
+        }
+        Ok(Some(match &self.law {
+            Law::None => one(rk, run, &crate::integrate::NoTorque, f64::INFINITY, w)?,
+            Law::Torque(l) => one(rk, run, l, l.start, w)?,
+            Law::Periodic(l) => one(rk, run, l, l.start, w)?,
+            Law::Sliding(l) => one(rk, run, l, l.start, w)?,
+            Law::Delayed(_) | Law::Adaptive(_) => return Ok(None),
+        }))
+    }
+
     /// Advance `periods` section periods, discarding the states.
     pub fn skip_periods(&mut self, periods: usize) -> Result<()> {
         self.advance(periods * self.rk.steps_per_period)
@@ -519,11 +563,4 @@ impl ControlledTrajectory {
             d.history.set_newest(x[0], x[1]);
         }
     }
-}
-
-/// Section points of a preset's controlled run after its transient (β unwrapped).
-pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
-    let mut traj = ControlledTrajectory::from_preset(p)?;
-    traj.skip_periods(p.run.transient)?;
-    (0..p.run.periods).map(|_| traj.advance_period()).collect()
 }

@@ -11,10 +11,12 @@
 //! |e| ≤ Φ/λ up to a transient decaying like e^{−λτ}. f̂ is the model's own right-hand side
 //! with c, γ and ρ all off by the relative `model_error`, so the robustness is real.
 
+use std::cell::Cell;
+
 use crate::control::spec::{ControlSpec, Difference};
 use crate::control::target::Target;
 use crate::error::Result;
-use crate::integrate::{Rk4, Section, Torque};
+use crate::integrate::{Rhs, Rk4, Section, Stage, Torque, TorqueGradient};
 use crate::model::{Drive, Model, Params};
 
 /// The sliding-mode law.
@@ -89,40 +91,19 @@ impl SlidingMode {
     }
 
     /// One RK4 step of the controlled pendulum from grid step `k` of `rk`, the control on for
-    /// τ ≥ `start` (the same arithmetic as [`Rk4::step`] with this law as the torque, but with
-    /// f̂'s drive tabulated). Returns the new state and u at the step start.
+    /// τ ≥ `start` (the pendulum with this law as the torque, but with f̂'s drive tabulated
+    /// too). Returns the new state and u at the step start.
     #[inline(always)]
     pub fn step(&self, rk: &Rk4, k: u64, x: [f64; 2], start: f64) -> ([f64; 2], f64) {
-        let d = rk.drives(k);
-        let dh = self.fhat_grid.drives(k);
-        let (h, t) = (rk.h, rk.tau(k));
-        let deriv = |i: usize, tt: f64, b: f64, v: f64| -> ([f64; 2], f64) {
-            let (f, u) = self.accel_and_torque(&rk.model, &d[i], &dh[i], tt, b, v);
-            let u = if tt >= start { u } else { 0.0 };
-            ([v, f + u], u)
+        let system = SlidingStep {
+            law: self,
+            model: &rk.model,
+            drive_hat: self.fhat_grid.drives(k),
+            start,
+            u0: Cell::new(0.0),
         };
-        let (k1, u0) = deriv(0, t, x[0], x[1]);
-        let (k2, _) = deriv(
-            1,
-            t + 0.5 * h,
-            x[0] + 0.5 * h * k1[0],
-            x[1] + 0.5 * h * k1[1],
-        );
-        let (k3, _) = deriv(
-            1,
-            t + 0.5 * h,
-            x[0] + 0.5 * h * k2[0],
-            x[1] + 0.5 * h * k2[1],
-        );
-        let (k4, _) = deriv(2, t + h, x[0] + h * k3[0], x[1] + h * k3[1]);
-        let s = h / 6.0;
-        (
-            [
-                x[0] + s * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-                x[1] + s * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            ],
-            u0,
-        )
+        let xn = rk.step_with(k, x, &system);
+        (xn, system.u0.get())
     }
 
     /// (e, e', s) at (τ, β, v): e = βd − β, s = e' + λe (equation (12.6)).
@@ -149,6 +130,34 @@ impl SlidingMode {
     }
 }
 
+/// One step of the pendulum under sliding-mode control: x' = (v, f + u) with u from f̂'s own
+/// tabulated drive; u at the start of the step is kept for the effort meter.
+struct SlidingStep<'a> {
+    law: &'a SlidingMode,
+    model: &'a Model,
+    drive_hat: [Drive; 3],
+    start: f64,
+    u0: Cell<f64>,
+}
+
+impl Rhs for SlidingStep<'_> {
+    type State = [f64; 2];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, x: &[f64; 2]) -> [f64; 2] {
+        let (b, v) = (x[0], x[1]);
+        let dh = &self.drive_hat[s.index];
+        let (f, u) = self
+            .law
+            .accel_and_torque(self.model, s.drive, dh, s.tau, b, v);
+        let u = if s.tau >= self.start { u } else { 0.0 };
+        if s.index == 0 {
+            self.u0.set(u);
+        }
+        [v, f + u]
+    }
+}
+
 impl Torque for SlidingMode {
     /// u = βd'' − f̂ + λe' + (F + η) sat(s/Φ) (docs/model.md §2 item 6).
     #[inline]
@@ -157,5 +166,23 @@ impl Torque for SlidingMode {
         ad - self.fhat.f(tau, beta, v)
             + self.lambda * ed
             + (self.f_bound + self.eta) * self.switching(s)
+    }
+}
+
+impl TorqueGradient for SlidingMode {
+    /// With e = βd − β (∂e/∂β = −1) and s = e' + λe: ∂u/∂β = −∂f̂/∂β − λ K/Φ and
+    /// ∂u/∂v = ĉ − λ − K/Φ inside the boundary layer (K = F + η); outside it (and for sgn)
+    /// the switching term is locally constant.
+    fn gradient(&self, tau: f64, beta: f64, v: f64) -> [f64; 2] {
+        let (_e, _ed, s, _ad) = self.surface(tau, beta, v);
+        let layer = if self.phi > 0.0 && s.abs() < self.phi {
+            (self.f_bound + self.eta) / self.phi
+        } else {
+            0.0
+        };
+        [
+            -self.fhat.df_dbeta(tau, beta) - self.lambda * layer,
+            self.fhat.params.c - self.lambda - layer,
+        ]
     }
 }

@@ -2,9 +2,9 @@
 //! A sin(ωτ + φ) + offset, or a periodic orbit recorded from the uncontrolled system at other
 //! parameters (e.g. the period-2 orbit at γ = 1.9 as the target inside the chaotic regime).
 
-use crate::analysis::classify::{detect_period, MAX_PERIOD, PERIOD_TOL};
 use crate::control::delayed::hermite;
 use crate::error::{Error, Result};
+use crate::integrate::section::{detect_period, MAX_PERIOD, PERIOD_TOL};
 use crate::integrate::{Rk4, Section, Trajectory};
 use crate::model::Model;
 

@@ -3,9 +3,10 @@
 //! the out-of-order core overlaps their dependency chains).
 //!
 //! Every lane does exactly the arithmetic of the scalar [`Rk4::step`] with [`NoTorque`]: the same
-//! step grid, the same drive coefficients (copied from each lane's own [`Rk4`], tabulated once
-//! per period when the drive is Ts-periodic, refilled every period otherwise), the same operation
-//! order in f(τ, β, v) (docs/model.md §1) and in the RK4 combination, no fused multiply–adds. The only
+//! step grid, the same drive coefficients (copied from each lane's own [`Rk4`]: filled once when
+//! every lane's stepper tabulates the drive, by the one rule [`drive_is_tabulated`], refilled
+//! every period otherwise), the same operation order in f(τ, β, v) (docs/model.md §1) and in
+//! the RK4 combination, no fused multiply–adds. The only
 //! difference is sin/cos of β, computed by [`simd_math::sin_cos`] instead of `std` (≲ 2 ulp), so
 //! lanes agree with the scalar integrator to rounding level on regular orbits and for the first
 //! periods of chaotic ones. Lanes are independent: a lane's result does not depend on which other
@@ -17,6 +18,7 @@
 //!
 //! [`NoTorque`]: crate::integrate::NoTorque
 //! [`check_finite`]: crate::integrate::check_finite
+//! [`drive_is_tabulated`]: crate::integrate::drive_is_tabulated
 
 use wide::f64x4;
 
@@ -50,16 +52,6 @@ struct LaneConstants {
     h: f64x4,
     half_h: f64x4,
     sixth_h: f64x4,
-}
-
-/// Whether the drive is periodic with the section period, so one period of drive values serves
-/// for all (the rule of [`Rk4::new`]).
-fn drive_is_periodic(model: &Model, section: Section) -> bool {
-    let p = model.params;
-    match section {
-        Section::Eta => p.eta_s == p.eta || p.d == 0.0,
-        Section::EtaS => p.eta_s == p.eta || p.gamma == 0.0,
-    }
 }
 
 /// Up to [`LANES`] trajectories on a common step grid (same steps per period and τ0; the step
@@ -110,7 +102,7 @@ impl Ensemble {
         let rks: Vec<Rk4> = (0..LANES)
             .map(|i| Rk4::new(models[lane(i)], section, steps_per_period, tau0))
             .collect();
-        let periodic = (0..active).all(|i| drive_is_periodic(&models[i], section));
+        let periodic = rks[..active].iter().all(Rk4::is_tabulated);
         let consts = std::array::from_fn(|b| {
             let f = |g: &dyn Fn(&Rk4) -> f64| {
                 f64x4::from(std::array::from_fn::<f64, 4, _>(|i| g(&rks[4 * b + i])))

@@ -3,11 +3,14 @@
 
 pub mod dopri;
 pub mod ensemble;
+pub mod rhs;
 pub mod rk4;
+pub mod section;
 pub mod simd_math;
 
 pub use dopri::{dopri5, dopri5_sampled, DenseStep, DopriOptions};
-pub use rk4::{check_finite, NoTorque, Rk4, Section, Torque, Trajectory, V_LIMIT};
+pub use rhs::{NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque, TorqueGradient};
+pub use rk4::{check_finite, drive_is_tabulated, Rk4, Section, Trajectory, V_LIMIT};
 
 use crate::model::Model;
 
@@ -22,26 +25,25 @@ pub enum Integrator {
     Dopri,
 }
 
-/// The first-order system x' = (v, f(τ, β, v)) for the adaptive integrator (docs/model.md §1).
+/// The first-order system x' = (v, f(τ, β, v)) for the adaptive integrator ([`Pendulum`]).
 pub fn state_rhs(model: &Model) -> impl Fn(f64, &[f64; 2]) -> [f64; 2] + '_ {
-    move |t, x| [x[1], model.f(t, x[0], x[1])]
+    move |t, x| {
+        let rhs = Pendulum {
+            model,
+            torque: NoTorque,
+        };
+        rhs.deriv(&Stage::at(t, &model.drive(t)), x)
+    }
 }
 
 /// State and tangent matrix (row-major δβ, δv rows of two tangent columns) for the adaptive
-/// integrator: x' = (v, f), W' = J W.
+/// integrator: x' = (v, f), W' = J W ([`Tangent`]).
 pub fn tangent_rhs(model: &Model) -> impl Fn(f64, &[f64; 6]) -> [f64; 6] + '_ {
     move |t, y| {
-        let dr = model.drive(t);
-        let (sb, cb) = y[0].sin_cos();
-        let fb = model.df_dbeta_sc(&dr, sb, cb);
-        let c = model.params.c;
-        [
-            y[1],
-            model.accel_sc(&dr, sb, cb, y[1]),
-            y[4],
-            y[5],
-            fb * y[2] - c * y[4],
-            fb * y[3] - c * y[5],
-        ]
+        let rhs = Tangent {
+            model,
+            law: NoTorque,
+        };
+        rhs.deriv(&Stage::at(t, &model.drive(t)), y)
     }
 }

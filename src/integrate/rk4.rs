@@ -4,27 +4,13 @@
 //! every stage.
 
 use crate::error::{Error, Result};
+use crate::integrate::rhs::{
+    pack_tangent, unpack_tangent, NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque,
+};
 use crate::model::{Drive, Model};
 
 /// Bound on |v| beyond which a run is declared divergent.
 pub const V_LIMIT: f64 = 1e6;
-
-/// A control torque u(τ, β, v) that depends only on the instantaneous state (docs/model.md §5).
-/// Schemes with memory (delay, adaptation) are integrated by `control` itself.
-pub trait Torque {
-    fn torque(&self, tau: f64, beta: f64, v: f64) -> f64;
-}
-
-/// No control: u = 0.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoTorque;
-
-impl Torque for NoTorque {
-    #[inline(always)]
-    fn torque(&self, _tau: f64, _beta: f64, _v: f64) -> f64 {
-        0.0
-    }
-}
 
 /// Which period the stroboscopic section (and the step grid) uses (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -55,21 +41,11 @@ pub struct Rk4 {
 impl Rk4 {
     /// A stepper with `steps_per_period` steps per section period, the grid starting at `tau0`.
     pub fn new(model: Model, section: Section, steps_per_period: usize, tau0: f64) -> Self {
-        let p = model.params;
         let n = steps_per_period.max(1);
-        // The drive is periodic on the section grid when the other frequency is a whole
-        // multiple of the section's (or its term is switched off).
-        let multiple = |other: f64, omega: f64| {
-            let r = other / omega;
-            r >= 0.5 && (r - r.round()).abs() <= 1e-12 * r
-        };
-        let (omega, periodic) = match section {
-            Section::Eta => (p.eta, p.d == 0.0 || multiple(p.eta_s, p.eta)),
-            Section::EtaS => (p.eta_s, p.gamma == 0.0 || multiple(p.eta, p.eta_s)),
-        };
+        let omega = section.omega(&model.params);
         let period = std::f64::consts::TAU / omega;
         let h = period / n as f64;
-        let table = periodic.then(|| {
+        let table = drive_is_tabulated(&model.params, section).then(|| {
             (0..=2 * n)
                 .map(|i| model.drive(tau0 + 0.5 * h * i as f64))
                 .collect()
@@ -81,6 +57,20 @@ impl Rk4 {
             period,
             tau0,
             table,
+        }
+    }
+
+    /// A grid of `steps` equal steps over [τ0, τ0 + span] with the drive computed at every
+    /// stage (for integrations along an orbit whose period is not a section period).
+    pub fn over(model: Model, tau0: f64, span: f64, steps: usize) -> Self {
+        let n = steps.max(1);
+        Rk4 {
+            model,
+            steps_per_period: n,
+            h: span / n as f64,
+            period: span,
+            tau0,
+            table: None,
         }
     }
 
@@ -109,82 +99,79 @@ impl Rk4 {
         }
     }
 
-    /// One RK4 step of x' = (v, f + u) from grid step `k`.
+    /// Whether the drive is tabulated (periodic on the section grid, [`drive_is_tabulated`]).
+    pub fn is_tabulated(&self) -> bool {
+        self.table.is_some()
+    }
+
+    /// One classical RK4 step of any system from grid step `k`: the one stepper of pendulab.
+    /// The drive of each stage comes from the table (or is computed) and is handed to `rhs`.
     #[inline(always)]
-    pub fn step<T: Torque>(&self, k: u64, x: [f64; 2], u: &T) -> [f64; 2] {
-        let [d0, d1, d2] = self.drives(k);
+    pub fn step_with<R: Rhs>(&self, k: u64, y: R::State, rhs: &R) -> R::State {
+        let d = self.drives(k);
         let h = self.h;
-        let m = &self.model;
         let t0 = self.tau(k);
         let (t1, t2) = (t0 + 0.5 * h, t0 + h);
-        let (b, v) = (x[0], x[1]);
-        let k1b = v;
-        let k1v = m.accel(&d0, b, v) + u.torque(t0, b, v);
-        let (b2, v2) = (b + 0.5 * h * k1b, v + 0.5 * h * k1v);
-        let k2b = v2;
-        let k2v = m.accel(&d1, b2, v2) + u.torque(t1, b2, v2);
-        let (b3, v3) = (b + 0.5 * h * k2b, v + 0.5 * h * k2v);
-        let k3b = v3;
-        let k3v = m.accel(&d1, b3, v3) + u.torque(t1, b3, v3);
-        let (b4, v4) = (b + h * k3b, v + h * k3v);
-        let k4b = v4;
-        let k4v = m.accel(&d2, b4, v4) + u.torque(t2, b4, v4);
-        [
-            b + h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b),
-            v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-        ]
+        let stage = |index: usize, tau: f64| Stage {
+            k,
+            index,
+            tau,
+            drive: &d[index],
+        };
+        let k1 = rhs.deriv(&stage(0, t0), &y);
+        let k2 = rhs.deriv(&stage(1, t1), &y.axpy(0.5 * h, &k1));
+        let k3 = rhs.deriv(&stage(1, t1), &y.axpy(0.5 * h, &k2));
+        let k4 = rhs.deriv(&stage(2, t2), &y.axpy(h, &k3));
+        y.rk4_combine(h / 6.0, [&k1, &k2, &k3, &k4])
+    }
+
+    /// One RK4 step of x' = (v, f + u) from grid step `k` ([`Pendulum`]).
+    #[inline(always)]
+    pub fn step<T: Torque>(&self, k: u64, x: [f64; 2], u: &T) -> [f64; 2] {
+        self.step_with(
+            k,
+            x,
+            &Pendulum {
+                model: &self.model,
+                torque: u,
+            },
+        )
     }
 
     /// One RK4 step of the state with its tangent matrix `w` (columns are tangent vectors):
-    /// x' = (v, f), W' = J(τ, β) W with J = [[0, 1], [∂f/∂β, −c]] (variational equation).
+    /// x' = (v, f), W' = J(τ, β) W with J = [[0, 1], [∂f/∂β, −c]] ([`Tangent`] without control).
     #[inline(always)]
     pub fn step_tangent(&self, k: u64, x: [f64; 2], w: [[f64; 2]; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
-        let [d0, d1, d2] = self.drives(k);
-        let h = self.h;
-        let m = &self.model;
-        let c = m.params.c;
-        // derivative of (β, v, W) given the drive
-        let deriv = |dr: &Drive, b: f64, v: f64, w: &[[f64; 2]; 2]| {
-            let (sb, cb) = b.sin_cos();
-            let fb = m.df_dbeta_sc(dr, sb, cb);
-            let a = m.accel_sc(dr, sb, cb, v);
-            // W = [[w00, w01], [w10, w11]]: row 0 is δβ, row 1 is δv for the two columns
-            let dw = [
-                [w[1][0], w[1][1]],
-                [fb * w[0][0] - c * w[1][0], fb * w[0][1] - c * w[1][1]],
-            ];
-            (v, a, dw)
+        let rhs = Tangent {
+            model: &self.model,
+            law: NoTorque,
         };
-        let add = |x: [f64; 2], w: &[[f64; 2]; 2], s: f64, kb: f64, kv: f64, kw: &[[f64; 2]; 2]| {
-            (
-                [x[0] + s * kb, x[1] + s * kv],
-                [
-                    [w[0][0] + s * kw[0][0], w[0][1] + s * kw[0][1]],
-                    [w[1][0] + s * kw[1][0], w[1][1] + s * kw[1][1]],
-                ],
-            )
-        };
-        let (k1b, k1v, k1w) = deriv(&d0, x[0], x[1], &w);
-        let (x2, w2) = add(x, &w, 0.5 * h, k1b, k1v, &k1w);
-        let (k2b, k2v, k2w) = deriv(&d1, x2[0], x2[1], &w2);
-        let (x3, w3) = add(x, &w, 0.5 * h, k2b, k2v, &k2w);
-        let (k3b, k3v, k3w) = deriv(&d1, x3[0], x3[1], &w3);
-        let (x4, w4) = add(x, &w, h, k3b, k3v, &k3w);
-        let (k4b, k4v, k4w) = deriv(&d2, x4[0], x4[1], &w4);
-        let s = h / 6.0;
-        let mut wn = w;
-        for i in 0..2 {
-            for j in 0..2 {
-                wn[i][j] += s * (k1w[i][j] + 2.0 * k2w[i][j] + 2.0 * k3w[i][j] + k4w[i][j]);
-            }
+        unpack_tangent(self.step_with(k, pack_tangent(x, w), &rhs))
+    }
+}
+
+impl Section {
+    /// The angular frequency whose period is the section period: η or η_s.
+    pub fn omega(self, p: &crate::model::Params) -> f64 {
+        match self {
+            Section::Eta => p.eta,
+            Section::EtaS => p.eta_s,
         }
-        (
-            [
-                x[0] + s * (k1b + 2.0 * k2b + 2.0 * k3b + k4b),
-                x[1] + s * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-            ],
-            wn,
-        )
+    }
+}
+
+/// Whether the drive is periodic on the section grid, so that one period of drive values
+/// (tabulated at the step and half-step times) serves for the whole run: the other frequency
+/// is a whole multiple of the section's, or its term is switched off (d = 0 for η_s, γ = 0 for
+/// η). The one rule every stepper and the SIMD ensemble follow.
+pub fn drive_is_tabulated(p: &crate::model::Params, section: Section) -> bool {
+    let multiple = |other: f64, omega: f64| {
+        let r = other / omega;
+        r >= 0.5 && (r - r.round()).abs() <= 1e-12 * r
+    };
+    match section {
+        Section::Eta => p.d == 0.0 || multiple(p.eta_s, p.eta),
+        Section::EtaS => p.gamma == 0.0 || multiple(p.eta, p.eta_s),
     }
 }
 

@@ -548,7 +548,7 @@ pub fn switch_period_doubling(
     for i in 0..m2 {
         dbeta.push(x[0]);
         let t0 = i as f64 * substeps as f64 * h;
-        let w = monodromy_along(&model, |tau| beta(t0 + tau), h * substeps as f64, substeps);
+        let w = monodromy_along(&model, beta, t0, h * substeps as f64, substeps);
         x = [
             w[0][0] * x[0] + w[0][1] * x[1],
             w[1][0] * x[0] + w[1][1] * x[1],

@@ -12,6 +12,7 @@
 
 use rustfft::num_complex::Complex64;
 
+use crate::integrate::{Rhs, Rk4, Stage};
 use crate::model::Model;
 use crate::periodic::ihb::HbOrbit;
 
@@ -146,53 +147,46 @@ fn classify(mu: &[Complex64; 2]) -> Stability {
 /// Default RK4 steps per drive period Ts for the variational equation.
 pub const FLOQUET_STEPS_PER_PERIOD: usize = 1000;
 
-/// Monodromy matrix of the variational equation along β(τ) (any function of τ giving β),
-/// integrated by classical RK4 with `steps` equal steps over [0, T]:
-/// W' = [[0, 1], [∂f/∂β(τ, β(τ)), −c]] W, W(0) = I.
+/// The variational equation along a given orbit β(τ): W' = [[0, 1], [∂f/∂β(τ, β(τ)), −c]] W,
+/// W row-major (w00, w01, w10, w11). sin β and cos β of the orbit are tabulated on the
+/// half-step grid of the stepper that integrates it (the orbit is evaluated twice per step).
+struct AlongOrbit<'a> {
+    model: &'a Model,
+    /// (sin β, cos β) at τ0 + i h/2.
+    sc: Vec<(f64, f64)>,
+}
+
+impl Rhs for AlongOrbit<'_> {
+    type State = [f64; 4];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, w: &[f64; 4]) -> [f64; 4] {
+        let (sb, cb) = self.sc[2 * s.k as usize + s.index];
+        let p = self.model.df_dbeta_sc(s.drive, sb, cb);
+        let c = self.model.params.c;
+        [w[2], w[3], p * w[0] - c * w[2], p * w[1] - c * w[3]]
+    }
+}
+
+/// Monodromy matrix of the variational equation along β(τ) (any function of τ giving β) over
+/// [τ0, τ0 + T], integrated by the RK4 stepper with `steps` equal steps, W(τ0) = I.
 pub fn monodromy_along(
     model: &Model,
     beta: impl Fn(f64) -> f64,
+    tau0: f64,
     period: f64,
     steps: usize,
 ) -> Monodromy {
-    let steps = steps.max(1);
-    let h = period / steps as f64;
-    let c = model.params.c;
-    let fb = |tau: f64| {
-        let (sb, cb) = beta(tau).sin_cos();
-        model.df_dbeta_sc(&model.drive(tau), sb, cb)
-    };
-    // linear W' = A W with A = [[0,1],[p,−c]]: dW = [[w10, w11], [p w00 − c w10, p w01 − c w11]]
-    let rhs = |p: f64, w: &Monodromy| -> Monodromy {
-        [
-            [w[1][0], w[1][1]],
-            [p * w[0][0] - c * w[1][0], p * w[0][1] - c * w[1][1]],
-        ]
-    };
-    let axpy = |w: &Monodromy, s: f64, k: &Monodromy| -> Monodromy {
-        [
-            [w[0][0] + s * k[0][0], w[0][1] + s * k[0][1]],
-            [w[1][0] + s * k[1][0], w[1][1] + s * k[1][1]],
-        ]
-    };
-    let mut w: Monodromy = [[1.0, 0.0], [0.0, 1.0]];
-    let mut p0 = fb(0.0);
-    for k in 0..steps {
-        let t = k as f64 * h;
-        let p1 = fb(t + 0.5 * h);
-        let p2 = fb(t + h);
-        let k1 = rhs(p0, &w);
-        let k2 = rhs(p1, &axpy(&w, 0.5 * h, &k1));
-        let k3 = rhs(p1, &axpy(&w, 0.5 * h, &k2));
-        let k4 = rhs(p2, &axpy(&w, h, &k3));
-        for i in 0..2 {
-            for j in 0..2 {
-                w[i][j] += h / 6.0 * (k1[i][j] + 2.0 * k2[i][j] + 2.0 * k3[i][j] + k4[i][j]);
-            }
-        }
-        p0 = p2;
+    let rk = Rk4::over(*model, tau0, period, steps);
+    let sc = (0..=2 * rk.steps_per_period)
+        .map(|i| beta(tau0 + 0.5 * rk.h * i as f64).sin_cos())
+        .collect();
+    let rhs = AlongOrbit { model, sc };
+    let mut w = [1.0, 0.0, 0.0, 1.0];
+    for k in 0..rk.steps_per_period as u64 {
+        w = rk.step_with(k, w, &rhs);
     }
-    w
+    [[w[0], w[1]], [w[2], w[3]]]
 }
 
 /// Floquet multipliers of a harmonic-balance orbit: the variational equation integrated along
@@ -202,6 +196,7 @@ pub fn floquet_hb(model: &Model, orbit: &HbOrbit, steps_per_period: usize) -> Fl
     let m = monodromy_along(
         model,
         |tau| orbit.state(tau)[0],
+        0.0,
         orbit.period,
         steps_per_period * periods,
     );

@@ -321,8 +321,8 @@ impl Worker {
             periods_since_spectrum: 0,
             control_on: control
                 .as_ref()
-                .filter(|c| c.traj.is_on())
-                .map(|c| (0, c.traj.tau())),
+                .filter(|c| c.traj().is_on())
+                .map(|c| (0, c.traj().tau())),
             control,
             epoch_start_total: 0,
             accumulation_start_total: 0,
@@ -332,7 +332,7 @@ impl Worker {
     /// The stepper in use.
     pub fn rk4(&self) -> &Rk4 {
         match &self.control {
-            Some(c) => &c.traj.rk,
+            Some(c) => &c.traj().rk,
             None => &self.benettin.traj.rk,
         }
     }
@@ -340,7 +340,7 @@ impl Worker {
     /// Current τ and state (β unwrapped, v).
     pub fn tau_state(&self) -> (f64, [f64; 2]) {
         match &self.control {
-            Some(c) => (c.traj.tau(), c.traj.state()),
+            Some(c) => (c.traj().tau(), c.traj().state()),
             None => (self.benettin.traj.tau(), self.benettin.traj.x),
         }
     }
@@ -348,7 +348,7 @@ impl Worker {
     /// The control spec in use (scheme `none` without control).
     pub fn control_spec(&self) -> ControlSpec {
         match &self.control {
-            Some(c) => c.traj.spec().clone(),
+            Some(c) => c.traj().spec().clone(),
             None => ControlSpec::default(),
         }
     }
@@ -396,7 +396,7 @@ impl Worker {
         };
         self.control_on = control
             .as_ref()
-            .filter(|c| c.traj.is_on())
+            .filter(|c| c.traj().is_on())
             .map(|_| (self.periods_total, tau0));
         self.control = control;
         self.benettin = Benettin::new(Trajectory::new(rk, x));
@@ -411,7 +411,7 @@ impl Worker {
         let (tau, x) = self.tau_state();
         if spec.is_active() {
             match &mut self.control {
-                Some(c) => c.traj.set_control(spec)?,
+                Some(c) => c.traj_mut().set_control(spec)?,
                 None => {
                     let rk = Rk4::new(
                         Model::new(self.params)?,
@@ -435,7 +435,7 @@ impl Worker {
         self.control_on = self
             .control
             .as_ref()
-            .filter(|c| c.traj.is_on())
+            .filter(|c| c.traj().is_on())
             .map(|_| (self.periods_total, tau));
         self.divergence = None;
         Ok(())
@@ -625,7 +625,7 @@ impl Worker {
             run.stop_accumulating();
         }
         let accumulate = run.accumulating();
-        let was_on = run.traj.is_on();
+        let was_on = run.traj().is_on();
         let cap = config.sample_capacity;
         let record = record || window.is_some();
         let result = run.step_period(self.stride, record, |tau, x| {
@@ -646,10 +646,10 @@ impl Worker {
                 return;
             }
         };
-        if !was_on && run.traj.is_on() {
-            self.control_on = Some((self.periods_total, run.traj.spec().start));
+        if !was_on && run.traj().is_on() {
+            self.control_on = Some((self.periods_total, run.traj().spec().start));
         }
-        let n = run.traj.rk.steps_per_period;
+        let n = run.traj().rk.steps_per_period;
         let last = run.running.last().copied();
         let averaged = run.running.len() as u64;
         self.periods_total += 1;
@@ -670,13 +670,13 @@ impl Worker {
 
     /// Whether a control is on at the current τ.
     fn control_status_on(&self) -> bool {
-        self.control.as_ref().is_some_and(|c| c.traj.is_on())
+        self.control.as_ref().is_some_and(|c| c.traj().is_on())
     }
 
     /// The control as the snapshot reports it.
     fn control_status(&self) -> Option<ControlStatus> {
         let run = self.control.as_ref()?;
-        let on = run.traj.is_on();
+        let on = run.traj().is_on();
         let on_at = self
             .control_on
             .filter(|(total, _)| on && *total >= self.epoch_start_total);
@@ -684,7 +684,7 @@ impl Worker {
             scheme: run.scheme(),
             on,
             effort: run.effort(),
-            mu: run.traj.mu(),
+            mu: run.traj().mu(),
             mean_divergence: run.mean_divergence(),
             on_at_period: on_at
                 .map(|(total, _)| total.saturating_sub(self.accumulation_start_total))

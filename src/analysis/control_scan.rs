@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use crate::control::lyapunov::controlled_lyapunov;
+use crate::analysis::controlled::controlled_lyapunov;
 use crate::control::spec::{is_control_key, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;

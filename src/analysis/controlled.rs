@@ -1,0 +1,184 @@
+//! Lyapunov exponents under control (docs/model.md §4–5): the largest from two nearby
+//! trajectories renormalised once per section period (Wolf, Swift, Swinney & Vastano 1985), in
+//! natural-log units per unit τ, for every law; the full spectrum by [`Benettin`] for the
+//! stateless laws.
+//!
+//! The separation is taken in the controlled system's whole state: with delayed feedback that
+//! state is the history segment of one delay, so the distance includes the mean squared
+//! difference of (β, v) over [τ − τd, τ] and the renormalisation rescales the whole segment (as
+//! jitcdde does for delay equations); the result is the largest exponent of the delay system.
+//! With adaptive control μ is part of the state.
+
+use crate::analysis::classify::{classify, PERIOD_TOL};
+use crate::analysis::lyapunov::Benettin;
+use crate::analysis::{Attractor, LyapunovEstimate};
+use crate::control::{ControlledTrajectory, Effort, SchemeKind};
+use crate::error::Result;
+use crate::preset::Preset;
+
+/// Two controlled trajectories a distance d0 apart.
+#[derive(Debug, Clone)]
+pub struct ControlledTwoTrajectory {
+    pub fiducial: ControlledTrajectory,
+    pub other: ControlledTrajectory,
+    pub d0: f64,
+    log_sum: f64,
+    /// Running estimate after each period.
+    pub running: Vec<f64>,
+}
+
+impl ControlledTwoTrajectory {
+    /// Start with the second trajectory displaced by `d0` along (1, 1)/√2 in (β, v).
+    pub fn new(traj: ControlledTrajectory, d0: f64) -> Self {
+        let mut other = traj.clone();
+        let s = d0 / std::f64::consts::SQRT_2;
+        other.displace([s, s]);
+        let d0 = other.separation_sq(&traj).sqrt();
+        ControlledTwoTrajectory {
+            fiducial: traj,
+            other,
+            d0,
+            log_sum: 0.0,
+            running: Vec::new(),
+        }
+    }
+
+    /// Advance both one section period, accumulate ln(d/d0) and renormalise the separation of
+    /// the whole state. Returns the fiducial section point.
+    pub fn advance_period(&mut self) -> Result<[f64; 2]> {
+        self.advance_period_sampled(None, |_, _| {})
+    }
+
+    /// [`Self::advance_period`], handing the fiducial (τ, state) to `sample` every `stride`
+    /// steps when a stride is given.
+    pub fn advance_period_sampled(
+        &mut self,
+        stride: Option<usize>,
+        mut sample: impl FnMut(f64, [f64; 2]),
+    ) -> Result<[f64; 2]> {
+        let n = self.fiducial.rk.steps_per_period;
+        match stride {
+            Some(s) => {
+                let s = s.max(1);
+                for _ in 0..n / s {
+                    self.fiducial.advance(s)?;
+                    sample(self.fiducial.tau(), self.fiducial.state());
+                }
+                self.fiducial.advance(n % s)?;
+            }
+            None => self.fiducial.advance(n)?,
+        }
+        let a = self.fiducial.state();
+        self.other.advance_period()?;
+        let d = self.other.separation_sq(&self.fiducial).sqrt().max(1e-300);
+        self.log_sum += (d / self.d0).ln();
+        self.other.rescale_towards(&self.fiducial, self.d0 / d);
+        let t = (self.running.len() + 1) as f64 * self.fiducial.rk.period;
+        self.running.push(self.log_sum / t);
+        Ok(a)
+    }
+
+    /// The current estimate (λ2 NaN); the error bar is the largest deviation of the running
+    /// value from the final one over the last quarter of the run (the engine's rule).
+    pub fn estimate(&self) -> LyapunovEstimate {
+        let n = self.running.len();
+        let last = self.running.last().copied().unwrap_or(f64::NAN);
+        let from = n.saturating_sub((n / 4).max(1));
+        let err = self.running[from..]
+            .iter()
+            .fold(0.0f64, |e, r| e.max((r - last).abs()));
+        LyapunovEstimate {
+            exponents: [last, f64::NAN],
+            error: [if n == 0 { f64::NAN } else { err }, f64::NAN],
+            periods: n,
+        }
+    }
+}
+
+/// Initial (and renormalised) separation of the two trajectories. Larger than the engine's 1e-8:
+/// strongly contracting controls (sliding mode, λ1 ≈ −λ = −2) shrink the separation by
+/// e^{λ1 Ts} ≈ 2e-3 per period, and with β unwrapped to |β| ~ 1e3 on a rotation the
+/// separation must stay well above the round-off of β (~1e-13); 1e-6 keeps it at ~1e-9.
+pub const TWO_TRAJECTORY_D0: f64 = 1e-6;
+
+/// What a controlled run reports.
+#[derive(Debug, Clone)]
+pub struct ControlledLyapunov {
+    pub scheme: SchemeKind,
+    /// λ1 of the controlled system (of the delay system for delayed feedback).
+    pub lambda1: LyapunovEstimate,
+    pub attractor: Attractor,
+    /// Effort over the last periods.
+    pub effort: Effort,
+    /// Max |u| in the first period with the control on.
+    pub initial_max_u: Option<f64>,
+    /// Final μ (adaptive).
+    pub mu: Option<f64>,
+    /// The section points of the averaged periods.
+    pub points: Vec<[f64; 2]>,
+}
+
+impl ControlledLyapunov {
+    /// Whether λ1 is that of a delay system.
+    pub fn is_delay_system(&self) -> bool {
+        self.scheme == SchemeKind::Delayed
+    }
+}
+
+/// λ1 by two trajectories, the classification and the effort of the preset's controlled run:
+/// `transient` periods discarded (the control switches on at its `start`), then `periods`
+/// averaged.
+pub fn controlled_lyapunov(p: &Preset) -> Result<ControlledLyapunov> {
+    let mut traj = p.controlled_trajectory()?;
+    traj.skip_periods(p.run.transient)?;
+    let mut two = ControlledTwoTrajectory::new(traj, TWO_TRAJECTORY_D0);
+    let points = (0..p.run.periods)
+        .map(|_| two.advance_period())
+        .collect::<Result<Vec<_>>>()?;
+    let est = two.estimate();
+    let f = &two.fiducial;
+    Ok(ControlledLyapunov {
+        scheme: p.control.scheme,
+        attractor: classify(&points, est.exponents[0], est.error[0], PERIOD_TOL),
+        lambda1: est,
+        effort: f.effort(),
+        initial_max_u: f.initial_max_u(),
+        mu: f.mu(),
+        points,
+    })
+}
+
+/// The full spectrum (λ1, λ2) of the controlled flow by Benettin's method with the law's
+/// Jacobian (QR after every step), and the mean divergence −c + ⟨∂u/∂v⟩ that λ1 + λ2 must equal.
+#[derive(Debug, Clone)]
+pub struct ControlledSpectrum {
+    pub estimate: LyapunovEstimate,
+    pub mean_divergence: f64,
+}
+
+/// Benettin's spectrum of the preset's controlled flow when the law is stateless (none, torque,
+/// periodic, sliding); `None` for delayed and adaptive control, whose state is larger.
+pub fn controlled_lyapunov_spectrum(p: &Preset) -> Result<Option<ControlledSpectrum>> {
+    let mut traj = p.controlled_trajectory()?;
+    if !traj.is_stateless() {
+        return Ok(None);
+    }
+    traj.skip_periods(p.run.transient)?;
+    // re-orthonormalise every step: inside a sliding boundary layer λ2 ≈ −(F + η)/Φ, and over
+    // a whole period the two columns would become parallel to round-off
+    let mut b = Benettin::with_reorth(traj, 1);
+    for _ in 0..p.run.periods {
+        b.advance_period()?;
+    }
+    Ok(Some(ControlledSpectrum {
+        estimate: b.estimate(),
+        mean_divergence: b.mean_divergence().unwrap_or(f64::NAN),
+    }))
+}
+
+/// Section points of a preset's controlled run after its transient (β unwrapped).
+pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
+    let mut traj = p.controlled_trajectory()?;
+    traj.skip_periods(p.run.transient)?;
+    (0..p.run.periods).map(|_| traj.advance_period()).collect()
+}
