@@ -16,7 +16,7 @@ use crate::analysis::classify::{
     classify, detect_period, section_distance, Attractor, MAX_PERIOD, PERIOD_TOL,
 };
 use crate::analysis::lyapunov_spectrum;
-use crate::basins::micm::section_map;
+use crate::basins::interpolated::section_map;
 use crate::basins::{wrap_point, SINK};
 use crate::error::{Error, Result};
 use crate::integrate::Rk4;

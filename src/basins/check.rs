@@ -12,7 +12,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::basins::attractors::distance_to_set;
-use crate::basins::micm::section_map;
+use crate::basins::interpolated::section_map;
 use crate::basins::{seconds, BasinAttractor, BasinMap, SINK};
 use crate::error::{Error, Result};
 use crate::integrate::Rk4;

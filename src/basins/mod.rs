@@ -4,10 +4,10 @@
 //!
 //! The pipeline ([`compute_basins`]):
 //! 1. grid a window of the section plane (β, v) into N1 × N2 cells and map every grid node
-//!    exactly through one section period by RK4 ([`micm::map_nodes`], rayon) — the only
+//!    exactly through one section period by RK4 ([`interpolated::map_nodes`], rayon) — the only
 //!    integrations of the whole map;
 //! 2. approximate the section map anywhere by bilinear interpolation of the four node images of
-//!    the enclosing cell (paper (8.1)), seam-correct in β ([`micm::InterpolatedMap`]);
+//!    the enclosing cell (paper (8.1)), seam-correct in β ([`interpolated::InterpolatedMap`]);
 //! 3. sort the cells in Hsu's manner on the interpolated map ([`micm`]): paths that
 //!    meet a processed cell inherit its label, paths that return into themselves form periodic
 //!    groups (candidate attractors);
@@ -27,6 +27,7 @@
 pub mod attractors;
 pub mod boundary;
 pub mod check;
+pub mod interpolated;
 pub mod micm;
 pub mod settle;
 
@@ -40,7 +41,7 @@ use crate::model::{wrap_angle, Model};
 pub use attractors::{BasinAttractor, RefineSettings};
 pub use boundary::{boundary_cells, box_counting_dimension, uncertainty_dimension, DimensionFit};
 pub use check::{brute_force_labels, check_against_brute_force, CaptureSettings, CheckReport};
-pub use micm::{map_nodes, InterpolatedMap};
+pub use interpolated::{map_nodes, InterpolatedMap};
 pub use settle::{SettleSettings, Settler};
 
 /// Label of a cell whose path left the v range of the outermost window ("sink" cell).

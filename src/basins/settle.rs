@@ -11,7 +11,7 @@
 //! and goes to the sink otherwise.
 
 use crate::analysis::classify::section_distance;
-use crate::basins::micm::InterpolatedMap;
+use crate::basins::interpolated::InterpolatedMap;
 use crate::basins::{cell_centre, cell_size, BasinAttractor, SINK};
 
 /// No attractor's core.
