@@ -1,4 +1,7 @@
 //! The `pendulab` binary: parse arguments, dispatch, report errors.
+//!
+//! Exit status: 0 on success, 1 for bad input or a failed run, 2 for a usage error (clap's own
+//! for the command lines it rejects, [`pendulab::Error::exit_code`] for the rest).
 
 use clap::Parser;
 
@@ -17,11 +20,11 @@ fn main() {
              .cargo/config.toml) but this CPU lacks them; rebuild with\n  \
              RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
         );
-        std::process::exit(2);
+        std::process::exit(1);
     }
     let cli = pendulab::cli::Cli::parse();
     if let Err(e) = pendulab::cli::run(cli) {
         eprintln!("pendulab: {e}");
-        std::process::exit(2);
+        std::process::exit(e.exit_code());
     }
 }

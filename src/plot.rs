@@ -30,8 +30,9 @@ pub fn register_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(Error::Io(
-            "the embedded DejaVu Sans font could not be loaded".into(),
+        Err(Error::draw(
+            "the embedded DejaVu Sans font could not be loaded",
+            "ab_glyph rejected the font data",
         ))
     }
 }
@@ -70,7 +71,7 @@ fn is_svg(path: &Path) -> bool {
 }
 
 fn plot_err<E: std::fmt::Display>(e: E) -> Error {
-    Error::Io(format!("drawing the image failed: {e}"))
+    Error::draw("drawing the image failed", e)
 }
 
 /// Write a bifurcation diagram (with a λ1 panel when the columns carry λ1) to a PNG or SVG file

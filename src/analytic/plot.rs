@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::plot::register_font;
 
 fn draw_err(path: &str, e: impl std::fmt::Display) -> Error {
-    Error::Io(format!("cannot draw {path}: {e}"))
+    Error::draw(format!("cannot draw {path}"), e)
 }
 
 /// Distinct colours for the chart's categories.

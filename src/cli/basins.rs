@@ -103,7 +103,7 @@ pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
 
 pub fn run(a: &BasinsArgs) -> Result<()> {
     if a.common.integrator != IntegratorArg::Rk4 {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
         ));
     }
@@ -392,7 +392,9 @@ fn print_summary(
 fn write_stdout(text: &str) -> Result<()> {
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Error::io("cannot write to standard output", e))
+        }
         _ => Ok(()),
     }
 }
@@ -428,7 +430,7 @@ fn write_png(map: &BasinMap, path: &str) -> Result<()> {
     let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
     let scale = (800 / nb.max(nv)).max(1);
     let (w, h) = ((nb * scale) as u32, (nv * scale) as u32);
-    let err = |e: &dyn std::fmt::Display| Error::Io(format!("cannot write {path}: {e}"));
+    let err = |e: &dyn std::fmt::Display| Error::draw(format!("cannot write {path}"), e);
     {
         let root = BitMapBackend::new(path, (w + LEGEND_WIDTH, h.max(200))).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;

@@ -61,7 +61,7 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Error::Input(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| Error::thread_pool(format!("cannot start {threads} threads"), e))?;
     let mut best: Option<BenchRun> = None;
     for _ in 0..a.repeat {
         let run = pool.install(|| run_bench_sweep(a.count))?;
@@ -88,7 +88,10 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
         )?;
     }
     if a.json {
-        return print_json(&serde_json::to_value(&report).map_err(|e| Error::Io(e.to_string()))?);
+        return print_json(
+            &serde_json::to_value(&report)
+                .map_err(|e| Error::json("cannot encode the report as JSON", e))?,
+        );
     }
     let cpu = report
         .cpu_ns_per_step

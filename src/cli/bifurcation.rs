@@ -106,7 +106,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
 /// The validated sweep of a command line (every check before any work).
 pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
     if a.common.integrator == IntegratorArg::Dopri {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--integrator dopri: sweeps use fixed-step RK4 (the ensemble integrator)".into(),
         ));
     }

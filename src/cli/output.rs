@@ -13,26 +13,40 @@ pub fn write_csv(
     let mut w: Box<dyn Write> = match out {
         Some(path) => Box::new(std::io::BufWriter::new(
             std::fs::File::create(path)
-                .map_err(|e| Error::Io(format!("cannot create {path}: {e}")))?,
+                .map_err(|e| Error::io(format!("cannot create {path}"), e))?,
         )),
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
-    writeln!(w, "{header}")?;
-    for r in rows {
-        writeln!(w, "{r}")?;
-    }
-    w.flush()?;
+    write_lines(&mut w, header, rows).map_err(|e| {
+        Error::io(
+            format!("cannot write {}", out.unwrap_or("standard output")),
+            e,
+        )
+    })?;
     if let Some(path) = out {
         eprintln!("wrote {path}");
     }
     Ok(())
 }
 
+/// The header line, then each row on its own line.
+fn write_lines(
+    w: &mut dyn Write,
+    header: &str,
+    rows: impl Iterator<Item = String>,
+) -> std::io::Result<()> {
+    writeln!(w, "{header}")?;
+    for r in rows {
+        writeln!(w, "{r}")?;
+    }
+    w.flush()
+}
+
 /// Print one JSON value on stdout.
 pub fn print_json(v: &serde_json::Value) -> Result<()> {
     println!(
         "{}",
-        serde_json::to_string(v).map_err(|e| Error::Io(e.to_string()))?
+        serde_json::to_string(v).map_err(|e| Error::json("cannot encode JSON", e))?
     );
     Ok(())
 }

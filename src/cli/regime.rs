@@ -63,7 +63,7 @@ pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
 
 pub fn run(a: &RegimeArgs) -> Result<()> {
     if a.common.integrator == IntegratorArg::Dopri {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--integrator dopri: regime maps use fixed-step RK4 (the ensemble integrator)".into(),
         ));
     }

@@ -60,7 +60,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     preset.validate()?;
     let params = preset.params;
     if a.chart.is_none() && (a.png.is_some() || a.csv.is_some()) {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--png and --csv write the stability chart: give its axes with --chart X:A:B:N,Y:A:B:N"
                 .into(),
         ));

@@ -92,9 +92,10 @@ impl SweepThread {
                 };
                 let outcome = match pool {
                     Ok(pool) => pool.install(|| run_sweep(&spec, on_column, Some(&flag))),
-                    Err(e) => Err(crate::error::Error::Io(format!(
-                        "cannot start the sweep's thread pool: {e}"
-                    ))),
+                    Err(e) => Err(crate::error::Error::thread_pool(
+                        "cannot start the sweep's thread pool",
+                        e,
+                    )),
                 };
                 let finished = match outcome {
                     Ok(d) => SweepEvent::Finished {

@@ -161,12 +161,12 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
         Ok(t) => t,
         Err(e) => {
             ratatui::restore();
-            return Err(Error::Io(format!("cannot set up the terminal: {e}")));
+            return Err(Error::io("cannot set up the terminal", e));
         }
     };
     install_panic_hook();
     let outcome = WorkerHandle::spawn(worker)
-        .map_err(|e| Error::Io(format!("cannot start the integrator thread: {e}")))
+        .map_err(|e| Error::io("cannot start the integrator thread", e))
         .and_then(|handle| {
             let r = event_loop(&mut terminal, &mut app, &handle, &opts);
             let joined = handle.shutdown();
@@ -180,14 +180,16 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
             .ok()
             .and_then(|mut s| s.take())
             .unwrap_or(payload);
-        return Err(Error::Input(format!(
-            "the integrator thread panicked: {msg}"
-        )));
+        return Err(Error::Panicked {
+            thread: "integrator",
+            message: msg,
+        });
     }
     if let crate::tui::app::RunState::Panicked(msg) = &app.run_state {
-        return Err(Error::Input(format!(
-            "the integrator thread panicked: {msg}"
-        )));
+        return Err(Error::Panicked {
+            thread: "integrator",
+            message: msg.clone(),
+        });
     }
     match (opts.bench, stats) {
         (Some(d), Some(mut report)) => {
@@ -259,7 +261,7 @@ fn event_loop(
             let t = Instant::now();
             terminal
                 .draw(|f| panes::render(app, f))
-                .map_err(|e| Error::Io(format!("drawing failed: {e}")))?;
+                .map_err(|e| Error::io("drawing failed", e))?;
             let dt = t.elapsed();
             // At unlimited speed the integrator wants every cycle: drawing gets at most a
             // tenth of the time (on a busy machine the two threads share one CPU budget).
@@ -298,7 +300,7 @@ fn event_loop(
                 frame_interval.saturating_sub(t.elapsed())
             })
             .max(Duration::from_millis(1));
-        let ev = |e: std::io::Error| Error::Io(format!("reading the terminal failed: {e}"));
+        let ev = |e: std::io::Error| Error::io("reading the terminal failed", e);
         if event::poll(wait).map_err(ev)? {
             loop {
                 match event::read().map_err(ev)? {

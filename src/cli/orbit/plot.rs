@@ -14,7 +14,7 @@ use crate::periodic::{Branch, EventKind, Floquet, HbOrbit};
 use crate::plot::register_font;
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
-    Error::Io(format!("cannot draw {path}: {e}"))
+    Error::draw(format!("cannot draw {path}"), e)
 }
 
 fn with_backend(
