@@ -11,8 +11,8 @@ use crate::basins::{
     uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit, Grid, Settle,
     Window, SINK,
 };
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
 

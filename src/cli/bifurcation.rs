@@ -9,9 +9,9 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec,
 };
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};

@@ -1,12 +1,11 @@
-//! The controlled forms of `simulate`, `poincare`, `spectrum` and `lyapunov` (used when the
-//! preset's `[control]` or `--control` turns a scheme on), and `pendulab control-scan`.
+//! The controlled forms of `simulate`, `poincare` and `lyapunov` (used when the preset's
+//! `[control]` or `--control` turns a scheme on), and `pendulab control-scan`.
 
 use clap::Args;
 
-use crate::analysis::{power_spectrum, Attractor, Spectrum};
+use crate::analysis::Attractor;
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::spectrum::{choose_observable, Observable};
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::control::lyapunov::{controlled_lyapunov, controlled_lyapunov_spectrum};
 use crate::control::scan::{control_scan, scan_values, ScanRow};
 use crate::control::{ControlledTrajectory, SchemeKind};
@@ -85,35 +84,6 @@ pub fn simulate(
 }
 
 pub use crate::control::controlled_section_points;
-
-/// Spectrum of a controlled run (the same sampling as the uncontrolled `spectrum`).
-pub fn controlled_spectrum(
-    p: &Preset,
-    samples_per_period: usize,
-    observable: Observable,
-) -> Result<(Observable, Spectrum)> {
-    let n = p.run.steps_per_period;
-    let stride = crate::cli::spectrum::sample_stride(n, samples_per_period);
-    let mut traj = ControlledTrajectory::from_preset(p)?;
-    traj.skip_periods(p.run.transient)?;
-    let count = p.run.periods * (n / stride);
-    let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
-    for _ in 0..count {
-        traj.advance(stride)?;
-        let x = traj.state();
-        beta.push(x[0]);
-        v.push(x[1]);
-    }
-    let obs = match observable {
-        Observable::Auto => choose_observable(&beta),
-        o => o,
-    };
-    let signal = if obs == Observable::V { &v } else { &beta };
-    Ok((
-        obs,
-        power_spectrum(signal, traj.rk.h * stride as f64, p.params.eta),
-    ))
-}
 
 /// `lyapunov` under control: λ1 by two trajectories (of the delay system for delayed
 /// feedback), the classification and the effort.

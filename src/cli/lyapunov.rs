@@ -8,8 +8,8 @@ use crate::analysis::{
     largest_lyapunov_two_trajectory, lyapunov_spectrum, lyapunov_spectrum_dopri, Attractor,
     LyapunovEstimate,
 };
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json};
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::integrate::DopriOptions;
 use crate::preset::Preset;

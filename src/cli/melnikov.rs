@@ -11,8 +11,8 @@ use crate::analytic::melnikov::{
 use crate::analytic::onset::{chaos_onset, separatrix_initial_states, OnsetOptions, OnsetScan};
 use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
+use crate::cli::common::CommonArgs;
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::CommonArgs;
 use crate::error::{Error, Result};
 
 #[derive(Debug, Args)]

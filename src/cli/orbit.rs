@@ -9,8 +9,8 @@ use std::f64::consts::TAU;
 use clap::{Args, ValueEnum};
 use rustfft::num_complex::Complex64;
 
+use crate::cli::common::CommonArgs;
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::CommonArgs;
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::Model;

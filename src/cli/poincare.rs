@@ -3,8 +3,8 @@
 use clap::Args;
 
 use crate::analysis::{poincare_points, poincare_points_dopri};
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{csv_num, num, print_json, write_csv};
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::integrate::DopriOptions;
 use crate::model::wrap_angle;

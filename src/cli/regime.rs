@@ -8,9 +8,9 @@ use clap::{Args, ValueEnum};
 
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
 use crate::cli::bifurcation::{parse_size, DEFAULT_SWEEP_PERIODS};
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::plot::regime_image;
 

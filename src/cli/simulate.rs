@@ -2,8 +2,8 @@
 
 use clap::Args;
 
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{csv_num, num, print_json, write_csv};
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
 use crate::preset::Preset;

@@ -3,9 +3,10 @@
 use clap::{Args, ValueEnum};
 
 use crate::analysis::{power_spectrum, Spectrum};
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{csv_num, num, print_json, write_csv};
 use crate::cli::simulate::time_history;
-use crate::cli::{CommonArgs, IntegratorArg};
+use crate::control::ControlledTrajectory;
 use crate::error::Result;
 use crate::preset::Preset;
 
@@ -83,11 +84,40 @@ pub fn preset_spectrum(
     Ok((obs, power_spectrum(&signal, dt, p.params.eta)))
 }
 
+/// Spectrum of a controlled run (the same sampling as the uncontrolled `spectrum`).
+pub fn controlled_spectrum(
+    p: &Preset,
+    samples_per_period: usize,
+    observable: Observable,
+) -> Result<(Observable, Spectrum)> {
+    let n = p.run.steps_per_period;
+    let stride = sample_stride(n, samples_per_period);
+    let mut traj = ControlledTrajectory::from_preset(p)?;
+    traj.skip_periods(p.run.transient)?;
+    let count = p.run.periods * (n / stride);
+    let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
+    for _ in 0..count {
+        traj.advance(stride)?;
+        let x = traj.state();
+        beta.push(x[0]);
+        v.push(x[1]);
+    }
+    let obs = match observable {
+        Observable::Auto => choose_observable(&beta),
+        o => o,
+    };
+    let signal = if obs == Observable::V { &v } else { &beta };
+    Ok((
+        obs,
+        power_spectrum(signal, traj.rk.h * stride as f64, p.params.eta),
+    ))
+}
+
 pub fn run(a: &SpectrumArgs) -> Result<()> {
     let p = a.common.preset()?;
     let (obs, sp) = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;
-        crate::cli::control::controlled_spectrum(&p, a.samples_per_period, a.observable)?
+        controlled_spectrum(&p, a.samples_per_period, a.observable)?
     } else {
         preset_spectrum(&p, a.common.integrator, a.samples_per_period, a.observable)?
     };

@@ -56,12 +56,12 @@ fn locale_lacks_utf8() -> bool {
 pub const NOT_A_TERMINAL: &str = "standard output is not a terminal, so the dashboard cannot \
     start. Run pendulab in a terminal, or use a subcommand that prints results (pendulab --help).";
 
-/// Bare `pendulab`: the dashboard on the chaos preset, or the help when there is no terminal.
-pub fn run_default() -> Result<()> {
+/// Bare `pendulab`: the dashboard on the chaos preset, or the program's help (`help` renders
+/// it) when there is no terminal.
+pub fn run_default(help: impl FnOnce() -> String) -> Result<()> {
     if !std::io::stdout().is_terminal() {
-        use clap::CommandFactory;
         eprintln!("pendulab: {NOT_A_TERMINAL}\n");
-        eprintln!("{}", crate::cli::Cli::command().render_help());
+        eprintln!("{}", help());
         return Err(Error::Input(
             "no terminal for the dashboard (see the help above)".into(),
         ));
