@@ -123,11 +123,50 @@ fn dopri_and_rk4_sections_agree_on_a_periodic_preset() {
 #[test]
 fn bad_input_exits_with_a_message() {
     let out = pendulab(&["lyapunov", "--set", "d=1.5"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("d must be in [0, 1), got 1.5"), "{err}");
     let out = pendulab(&["lyapunov", "--set", "gamma=1e6", "--steps-per-period", "4"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("diverged at tau"), "{err}");
+}
+
+#[test]
+fn usage_errors_exit_2_and_bad_values_exit_1_with_one_line() {
+    // clap rejects an unknown option
+    let out = pendulab(&["lyapunov", "--no-such-flag"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--no-such-flag"), "{err}");
+    // our own check of options that do not go together
+    let out = pendulab(&["stability", "--png", "chart.png"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("pendulab: ") && err.contains("--chart"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // a value out of range: one line naming the field
+    let out = pendulab(&["lyapunov", "--set", "gamma=-1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err, "pendulab: gamma must be >= 0, got -1\n");
+    // a file that cannot be created: the path and the system's reason
+    let out = pendulab(&[
+        "simulate",
+        "--periods",
+        "1",
+        "--out",
+        "/nonexistent-dir/x.csv",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("pendulab: cannot create /nonexistent-dir/x.csv: "),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
