@@ -1,14 +1,14 @@
 //! One error type for the engine: every message names the field or the cause, and the
 //! underlying error (file system, JSON encoder, thread pool) stays attached as its source.
 
+use std::fmt;
 use std::sync::Arc;
 
 /// Everything that can go wrong in pendulab, with a message a user can act on.
 ///
 /// `Clone` and `PartialEq` because the dashboard keeps the error that stopped a run in its
-/// state and compares it with the next one; the sources are shared (`Arc`) for that, and
-/// compare by their text.
-#[derive(Debug, Clone, thiserror::Error)]
+/// state and compares it with the next one; the sources are shared ([`Source`]) for that.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// A parameter broke its rule: `field`, the rule, and the value given.
     #[error("{field} must be {rule}, got {value}")]
@@ -40,21 +40,21 @@ pub enum Error {
     Io {
         context: String,
         #[source]
-        source: Arc<std::io::Error>,
+        source: Source<std::io::Error>,
     },
     /// A value could not be encoded as JSON.
     #[error("{context}: {source}")]
     Json {
         context: String,
         #[source]
-        source: Arc<serde_json::Error>,
+        source: Source<serde_json::Error>,
     },
     /// A rayon thread pool could not be built.
     #[error("{context}: {source}")]
     ThreadPool {
         context: String,
         #[source]
-        source: Arc<rayon::ThreadPoolBuildError>,
+        source: Source<rayon::ThreadPoolBuildError>,
     },
     /// Drawing a figure failed (plotters' errors are generic over the backend: their text is
     /// kept).
@@ -73,7 +73,7 @@ impl Error {
     pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
         Error::Io {
             context: context.into(),
-            source: Arc::new(source),
+            source: source.into(),
         }
     }
 
@@ -81,7 +81,7 @@ impl Error {
     pub fn json(context: impl Into<String>, source: serde_json::Error) -> Self {
         Error::Json {
             context: context.into(),
-            source: Arc::new(source),
+            source: source.into(),
         }
     }
 
@@ -89,7 +89,7 @@ impl Error {
     pub fn thread_pool(context: impl Into<String>, source: rayon::ThreadPoolBuildError) -> Self {
         Error::ThreadPool {
             context: context.into(),
-            source: Arc::new(source),
+            source: source.into(),
         }
     }
 
@@ -111,67 +111,45 @@ impl Error {
     }
 }
 
-impl PartialEq for Error {
+/// The underlying error of a variant, shared so that [`Error`] stays `Clone`; two are equal
+/// when their messages are. Derefs to the error itself.
+#[derive(Debug)]
+pub struct Source<E>(Arc<E>);
+
+impl<E> Clone for Source<E> {
+    fn clone(&self) -> Self {
+        Source(Arc::clone(&self.0))
+    }
+}
+
+impl<E> std::ops::Deref for Source<E> {
+    type Target = E;
+    fn deref(&self) -> &E {
+        &self.0
+    }
+}
+
+impl<E: fmt::Display> fmt::Display for Source<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl<E: std::error::Error> std::error::Error for Source<E> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl<E: fmt::Display> PartialEq for Source<E> {
     fn eq(&self, other: &Self) -> bool {
-        use Error::*;
-        match (self, other) {
-            (
-                InvalidParameter { field, rule, value },
-                InvalidParameter {
-                    field: f,
-                    rule: r,
-                    value: x,
-                },
-            ) => (field, rule, value) == (f, r, x),
-            (
-                Divergence { tau, beta, v },
-                Divergence {
-                    tau: t,
-                    beta: b,
-                    v: w,
-                },
-            ) => (tau, beta, v) == (t, b, w),
-            (Preset(a), Preset(b))
-            | (Input(a), Input(b))
-            | (NoConvergence(a), NoConvergence(b))
-            | (Usage(a), Usage(b)) => a == b,
-            (
-                Io { context, source },
-                Io {
-                    context: c,
-                    source: s,
-                },
-            ) => context == c && source.kind() == s.kind() && source.to_string() == s.to_string(),
-            (
-                Json { context, source },
-                Json {
-                    context: c,
-                    source: s,
-                },
-            ) => context == c && source.to_string() == s.to_string(),
-            (
-                ThreadPool { context, source },
-                ThreadPool {
-                    context: c,
-                    source: s,
-                },
-            ) => context == c && source.to_string() == s.to_string(),
-            (
-                Draw { context, cause },
-                Draw {
-                    context: c,
-                    cause: k,
-                },
-            ) => (context, cause) == (c, k),
-            (
-                Panicked { thread, message },
-                Panicked {
-                    thread: t,
-                    message: m,
-                },
-            ) => (thread, message) == (t, m),
-            _ => false,
-        }
+        self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl<E> From<E> for Source<E> {
+    fn from(e: E) -> Self {
+        Source(Arc::new(e))
     }
 }
 
