@@ -9,9 +9,9 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec,
 };
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};
@@ -106,7 +106,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
 /// The validated sweep of a command line (every check before any work).
 pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
     if a.common.integrator == IntegratorArg::Dopri {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--integrator dopri: sweeps use fixed-step RK4 (the ensemble integrator)".into(),
         ));
     }

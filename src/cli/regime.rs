@@ -8,9 +8,9 @@ use clap::{Args, ValueEnum};
 
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
 use crate::cli::bifurcation::{parse_size, DEFAULT_SWEEP_PERIODS};
+use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
-use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::plot::regime_image;
 
@@ -63,7 +63,7 @@ pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
 
 pub fn run(a: &RegimeArgs) -> Result<()> {
     if a.common.integrator == IntegratorArg::Dopri {
-        return Err(Error::Input(
+        return Err(Error::Usage(
             "--integrator dopri: regime maps use fixed-step RK4 (the ensemble integrator)".into(),
         ));
     }
