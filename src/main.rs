@@ -3,7 +3,9 @@
 //! Exit status: 0 on success, 1 for bad input or a failed run, 2 for a usage error (clap's own
 //! for the command lines it rejects, [`pendulab::Error::exit_code`] for the rest).
 
-use clap::Parser;
+use clap::{CommandFactory, Parser};
+use pendulab::cli::{tui::TuiArgs, Cli, Command};
+use pendulab::tui::launch::{self, LaunchArgs};
 
 fn main() {
     // Behave like other Unix filters when the reader of our output goes away (`| head`):
@@ -22,9 +24,26 @@ fn main() {
         );
         std::process::exit(1);
     }
-    let cli = pendulab::cli::Cli::parse();
-    if let Err(e) = pendulab::cli::run(cli) {
+    let result = match Cli::parse().command {
+        // bare `pendulab`: the dashboard on the chaos preset, or the help without a terminal
+        None => launch::run_default(|| Cli::command().render_help().to_string()),
+        Some(Command::Tui(a)) => launch::run(&launch_args(a)),
+        Some(command) => pendulab::cli::run(command),
+    };
+    if let Err(e) = result {
         eprintln!("pendulab: {e}");
         std::process::exit(e.exit_code());
+    }
+}
+
+/// The dashboard's settings from the `pendulab tui` flags (the binary joins the two front ends).
+fn launch_args(a: TuiArgs) -> LaunchArgs {
+    LaunchArgs {
+        preset: a.preset,
+        sets: a.sets,
+        fps: a.fps,
+        ascii: a.ascii,
+        bench: a.bench.then_some(a.bench_seconds),
+        json: a.json,
     }
 }

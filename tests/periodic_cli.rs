@@ -7,7 +7,7 @@ use pendulab::cli::{run, Cli};
 
 fn run_cli(args: &[&str]) {
     let cli = Cli::try_parse_from(std::iter::once("pendulab").chain(args.iter().copied())).unwrap();
-    run(cli).unwrap();
+    run(cli.command.expect("a subcommand")).unwrap();
 }
 
 #[test]

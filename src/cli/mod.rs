@@ -18,11 +18,11 @@ pub mod spectrum;
 pub mod stability;
 pub mod tui;
 
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 
 pub use common::{CommonArgs, IntegratorArg};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// pendulab — non-linear dynamics and chaos control of a physical pendulum on a spinning,
 /// vibrating support.
@@ -111,24 +111,25 @@ pub enum Command {
     Basins(basins::BasinsArgs),
 }
 
-/// Run a parsed command line. `None` (bare `pendulab`) opens the dashboard on the chaos
-/// preset (or prints the help when standard output is not a terminal).
-pub fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        None => tui::run_default(|| Cli::command().render_help().to_string()),
-        Some(Command::Presets(a)) => presets::run(&a),
-        Some(Command::Simulate(a)) => simulate::run(&a),
-        Some(Command::Poincare(a)) => poincare::run(&a),
-        Some(Command::Spectrum(a)) => spectrum::run(&a),
-        Some(Command::Lyapunov(a)) => lyapunov::run(&a),
-        Some(Command::Stability(a)) => stability::run(&a),
-        Some(Command::Melnikov(a)) => melnikov::run(&a),
-        Some(Command::Orbit(a)) => orbit::run(&a),
-        Some(Command::ControlScan(a)) => control::control_scan_run(&a),
-        Some(Command::Bench(a)) => bench::run(&a),
-        Some(Command::Bifurcation(a)) => bifurcation::run(&a),
-        Some(Command::Regime(a)) => regime::run(&a),
-        Some(Command::Tui(a)) => tui::run(&a),
-        Some(Command::Basins(a)) => basins::run(&a),
+/// Run a parsed subcommand that prints results. The dashboard (`tui`, and bare `pendulab`) is
+/// the other front end: the binary starts it.
+pub fn run(command: Command) -> Result<()> {
+    match command {
+        Command::Tui(_) => Err(Error::Usage(
+            "the dashboard is started by the pendulab binary: run `pendulab tui`".into(),
+        )),
+        Command::Presets(a) => presets::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Poincare(a) => poincare::run(&a),
+        Command::Spectrum(a) => spectrum::run(&a),
+        Command::Lyapunov(a) => lyapunov::run(&a),
+        Command::Stability(a) => stability::run(&a),
+        Command::Melnikov(a) => melnikov::run(&a),
+        Command::Orbit(a) => orbit::run(&a),
+        Command::ControlScan(a) => control::control_scan_run(&a),
+        Command::Bench(a) => bench::run(&a),
+        Command::Bifurcation(a) => bifurcation::run(&a),
+        Command::Regime(a) => regime::run(&a),
+        Command::Basins(a) => basins::run(&a),
     }
 }

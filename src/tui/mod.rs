@@ -15,6 +15,7 @@ pub mod bifurcation;
 pub mod control_run;
 pub mod glyphs;
 pub mod keys;
+pub mod launch;
 pub mod overlays;
 pub mod panes;
 pub mod ring;
