@@ -1,6 +1,7 @@
 //! Images of bifurcation and regime diagrams (PNG and SVG) with plotters, labelled in the paper's
 //! notation (γ, β, v, λ1). Text uses DejaVu Sans (Bitstream Vera licence, `assets/fonts/`),
-//! embedded in the binary and registered with plotters' ab_glyph backend.
+//! embedded in the binary and registered with plotters' ab_glyph backend. The palette of basin
+//! maps ([`label_colour`]) is shared with the dashboard.
 
 use std::path::Path;
 use std::sync::Once;
@@ -11,8 +12,8 @@ use plotters::style::FontStyle;
 
 use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding};
 use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
+use crate::basins::SINK;
 use crate::error::{Error, Result};
-use crate::model::wrap_angle;
 
 /// The embedded font.
 static DEJAVU_SANS: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
@@ -36,30 +37,13 @@ pub fn register_font() -> Result<()> {
     }
 }
 
-/// Which section coordinate a bifurcation diagram shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Observable {
-    /// β wrapped to (−π, π].
-    #[default]
-    Beta,
-    V,
-}
+pub use crate::analysis::Observable;
 
-impl Observable {
-    /// The coordinate of a section point.
-    pub fn of(&self, p: [f64; 2]) -> f64 {
-        match self {
-            Observable::Beta => wrap_angle(p[0]),
-            Observable::V => p[1],
-        }
-    }
-
-    /// The axis label.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Observable::Beta => "β (section, wrapped to (−π, π])",
-            Observable::V => "v = β′ (section)",
-        }
+/// The axis label of a section coordinate.
+fn observable_label(o: Observable) -> &'static str {
+    match o {
+        Observable::Beta => "β (section, wrapped to (−π, π])",
+        Observable::V => "v = β′ (section)",
     }
 }
 
@@ -165,7 +149,7 @@ where
         } else {
             symbol.to_string()
         })
-        .y_desc(obs.label())
+        .y_desc(observable_label(obs))
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 17))
         .light_line_style(WHITE.mix(0.0))
@@ -430,4 +414,26 @@ where
         }
     }
     Ok(())
+}
+
+/// A distinct colour per attractor label of a basin map; the sink is black (the PNG of
+/// `pendulab basins` and the dashboard's basin view share it).
+pub fn label_colour(label: u32) -> RGBColor {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    if label == SINK {
+        return RGBColor(0, 0, 0);
+    }
+    let (r, g, b) = PALETTE[label as usize % PALETTE.len()];
+    RGBColor(r, g, b)
 }

@@ -32,7 +32,7 @@ fn split_preset() -> Preset {
 fn split_map(grid: Grid) -> BasinMap {
     let p = split_preset();
     let key = MapKey::new(&p, p.params);
-    let full = key.full_window(&p);
+    let full = key.full_window();
     let s = settings(full, full, grid, p.run.steps_per_period);
     let mut map = compute_basins(&key.rk4().unwrap(), p.run.section, &s).unwrap();
     map.timing = Timing::default();

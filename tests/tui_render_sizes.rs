@@ -66,7 +66,7 @@ fn basins_view_renders(t: &mut Terminal<TestBackend>) {
     use pendulab::tui::basins_view::{settings, MapKey};
     let p = common::preset("chaos", &["gamma=0", "d=0", "c=3", "rho=1.5"]);
     let key = MapKey::new(&p, p.params);
-    let full = key.full_window(&p);
+    let full = key.full_window();
     let grid = Grid {
         n_beta: 24,
         n_v: 16,

@@ -32,6 +32,9 @@ use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
 use crate::model::{Model, PARAM_NAMES};
 use crate::preset::Preset;
 
+/// Section periods recorded per value when a sweep does not say.
+pub const DEFAULT_SWEEP_PERIODS: usize = 100;
+
 /// A parameter that a sweep can vary, looked up by name. Model parameters use their docs/model.md
 /// names; control parameters their `[control]` key, as `control.K` or bare (`K`, `T0`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,6 +4,7 @@ pub mod bench_sweep;
 pub mod bifurcation;
 pub mod classify;
 pub mod lyapunov;
+pub mod observable;
 pub mod poincare;
 pub mod regime;
 pub mod spectrum;
@@ -13,5 +14,6 @@ pub use lyapunov::{
     kaplan_yorke_flow, kaplan_yorke_map, largest_lyapunov_two_trajectory, lyapunov_spectrum,
     lyapunov_spectrum_dopri, Benettin, LyapunovEstimate, TwoTrajectory,
 };
+pub use observable::{choose_observable, Observable};
 pub use poincare::{poincare_points, poincare_points_dopri};
-pub use spectrum::{power_spectrum, Spectrum};
+pub use spectrum::{power_spectrum, sample_stride, Spectrum};

@@ -67,9 +67,28 @@ pub fn power_spectrum(signal: &[f64], dt: f64, eta: f64) -> Spectrum {
     spec
 }
 
+/// Steps between samples: the divisor of `steps_per_period` that gives the number of samples
+/// per period nearest `samples_per_period` (1 for an empty period).
+pub fn sample_stride(steps_per_period: usize, samples_per_period: usize) -> usize {
+    let n = steps_per_period;
+    let want = samples_per_period.clamp(1, n.max(1));
+    (1..=n)
+        .filter(|s| n.is_multiple_of(*s))
+        .min_by_key(|s| (n / s).abs_diff(want))
+        .unwrap_or(1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stride_divides_the_period() {
+        assert_eq!(sample_stride(200, 20), 10);
+        assert_eq!(sample_stride(7, 20), 1);
+        assert_eq!(sample_stride(64, 20), 4); // 16 samples (nearest divisor to 20)
+        assert_eq!(sample_stride(0, 20), 1);
+    }
 
     #[test]
     fn sinusoid_peaks_at_its_frequency() {

@@ -35,7 +35,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section};
-use crate::model::{wrap_angle, Model};
+use crate::model::{wrap_angle, Model, Params};
 
 pub use attractors::{BasinAttractor, RefineSettings};
 pub use boundary::{boundary_cells, box_counting_dimension, uncertainty_dimension, DimensionFit};
@@ -53,6 +53,12 @@ pub struct Window {
     pub beta_max: f64,
     pub v_min: f64,
     pub v_max: f64,
+}
+
+/// The v range of the default window for `params`: ±(1.5 η + 1), since rotations run at v ≈ ±η.
+pub fn default_v_range(params: &Params) -> (f64, f64) {
+    let v = 1.5 * params.eta + 1.0;
+    (-v, v)
 }
 
 impl Window {

@@ -8,12 +8,13 @@ use plotters::prelude::*;
 
 use crate::basins::{
     box_counting_dimension, brute_force_labels, check_against_brute_force, compute_basins,
-    uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit, Grid, Settle,
-    Window, SINK,
+    default_v_range, uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit,
+    Grid, Settle, Window, SINK,
 };
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
+use crate::plot::label_colour;
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -66,12 +67,6 @@ pub struct BasinsArgs {
     pub bench: bool,
 }
 
-/// Default v half-range of the window for a preset: rotations run at v ≈ ±η.
-pub fn default_v_range(p: &Preset) -> (f64, f64) {
-    let v = 1.5 * p.params.eta + 1.0;
-    (-v, v)
-}
-
 /// The settings a command line asks for.
 pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
     let grid = Grid::parse(&a.grid)?;
@@ -80,7 +75,7 @@ pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
             let w = Window::parse(&format!("-pi:pi:{t}"))?;
             (w.v_min, w.v_max)
         }
-        None => default_v_range(p),
+        None => default_v_range(&p.params),
     };
     let window = match &a.window {
         Some(t) => Window::parse(t)?,
@@ -395,27 +390,6 @@ fn write_stdout(text: &str) -> Result<()> {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
         _ => Ok(()),
     }
-}
-
-/// A distinct colour per attractor label; the sink is black.
-pub fn label_colour(label: u32) -> RGBColor {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    if label == SINK {
-        return RGBColor(0, 0, 0);
-    }
-    let (r, g, b) = PALETTE[label as usize % PALETTE.len()];
-    RGBColor(r, g, b)
 }
 
 /// Width in pixels of the legend beside the map.

@@ -7,7 +7,7 @@ use std::path::Path;
 use clap::{Args, ValueEnum};
 
 use crate::analysis::bifurcation::{
-    run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec,
+    run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
@@ -15,9 +15,6 @@ use crate::cli::{CommonArgs, IntegratorArg};
 use crate::error::{Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};
-
-/// Section periods recorded per value when `--periods` is not given.
-pub const DEFAULT_SWEEP_PERIODS: usize = 100;
 
 #[derive(Debug, Args)]
 pub struct BifurcationArgs {

@@ -3,9 +3,9 @@
 
 use clap::Args;
 
-use crate::analysis::{power_spectrum, Attractor, Spectrum};
+use crate::analysis::{power_spectrum, sample_stride, Attractor, Observable, Spectrum};
 use crate::cli::output::{num, print_json, write_csv};
-use crate::cli::spectrum::{choose_observable, Observable};
+use crate::cli::spectrum::ObservableChoice;
 use crate::cli::{CommonArgs, IntegratorArg};
 use crate::control::lyapunov::{controlled_lyapunov, controlled_lyapunov_spectrum};
 use crate::control::scan::{control_scan, scan_values, ScanRow};
@@ -90,10 +90,10 @@ pub use crate::control::controlled_section_points;
 pub fn controlled_spectrum(
     p: &Preset,
     samples_per_period: usize,
-    observable: Observable,
+    observable: ObservableChoice,
 ) -> Result<(Observable, Spectrum)> {
     let n = p.run.steps_per_period;
-    let stride = crate::cli::spectrum::sample_stride(n, samples_per_period);
+    let stride = sample_stride(n, samples_per_period);
     let mut traj = ControlledTrajectory::from_preset(p)?;
     traj.skip_periods(p.run.transient)?;
     let count = p.run.periods * (n / stride);
@@ -104,10 +104,7 @@ pub fn controlled_spectrum(
         beta.push(x[0]);
         v.push(x[1]);
     }
-    let obs = match observable {
-        Observable::Auto => choose_observable(&beta),
-        o => o,
-    };
+    let obs = observable.resolve(&beta);
     let signal = if obs == Observable::V { &v } else { &beta };
     Ok((
         obs,

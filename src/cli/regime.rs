@@ -6,8 +6,9 @@ use std::path::Path;
 
 use clap::{Args, ValueEnum};
 
+use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
-use crate::cli::bifurcation::{parse_size, DEFAULT_SWEEP_PERIODS};
+use crate::cli::bifurcation::parse_size;
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::progress::Progress;
 use crate::cli::{CommonArgs, IntegratorArg};

@@ -2,7 +2,7 @@
 
 use clap::{Args, ValueEnum};
 
-use crate::analysis::{power_spectrum, Spectrum};
+use crate::analysis::{choose_observable, power_spectrum, sample_stride, Observable, Spectrum};
 use crate::cli::output::{csv_num, num, print_json, write_csv};
 use crate::cli::simulate::time_history;
 use crate::cli::{CommonArgs, IntegratorArg};
@@ -17,8 +17,8 @@ pub struct SpectrumArgs {
     #[arg(long, default_value_t = 20)]
     pub samples_per_period: usize,
     /// Signal: β, v, or auto (v when β rotates by more than a turn over the window).
-    #[arg(long, value_enum, default_value_t = Observable::Auto)]
-    pub observable: Observable,
+    #[arg(long, value_enum, default_value_t = ObservableChoice::Auto)]
+    pub observable: ObservableChoice,
     /// Write CSV here instead of standard output.
     #[arg(long)]
     pub out: Option<String>,
@@ -27,36 +27,23 @@ pub struct SpectrumArgs {
     pub json: bool,
 }
 
-/// Which signal the spectrum is taken of.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Observable {
+/// `--observable` values: which signal the spectrum is taken of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObservableChoice {
     Beta,
     V,
     Auto,
 }
 
-/// β for oscillations, v when β spans more than 2π (rotation) over the samples.
-pub fn choose_observable(beta: &[f64]) -> Observable {
-    let (lo, hi) = beta
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(l, h), &b| (l.min(b), h.max(b)));
-    if hi - lo > std::f64::consts::TAU {
-        Observable::V
-    } else {
-        Observable::Beta
+impl ObservableChoice {
+    /// The signal for a run whose β samples are `beta` (auto: [`choose_observable`]).
+    pub fn resolve(self, beta: &[f64]) -> Observable {
+        match self {
+            ObservableChoice::Beta => Observable::Beta,
+            ObservableChoice::V => Observable::V,
+            ObservableChoice::Auto => choose_observable(beta),
+        }
     }
-}
-
-/// Steps between spectrum samples: the divisor of `steps_per_period` that gives the number of
-/// samples per period nearest `samples_per_period`.
-pub fn sample_stride(steps_per_period: usize, samples_per_period: usize) -> usize {
-    let n = steps_per_period;
-    let want = samples_per_period.clamp(1, n.max(1));
-    (1..=n)
-        .filter(|s| n.is_multiple_of(*s))
-        .min_by_key(|s| (n / s).abs_diff(want))
-        .unwrap_or(1)
 }
 
 /// The spectrum of a preset after its transient, over `periods` section periods, sampled
@@ -66,18 +53,15 @@ pub fn preset_spectrum(
     p: &Preset,
     integrator: IntegratorArg,
     samples_per_period: usize,
-    observable: Observable,
+    observable: ObservableChoice,
 ) -> Result<(Observable, Spectrum)> {
     let stride = sample_stride(p.run.steps_per_period, samples_per_period);
     let rows = time_history(p, integrator, stride)?;
     let beta: Vec<f64> = rows.iter().map(|r| r[1]).collect();
-    let obs = match observable {
-        Observable::Auto => choose_observable(&beta),
-        o => o,
-    };
+    let obs = observable.resolve(&beta);
     let signal: Vec<f64> = match obs {
         Observable::V => rows.iter().map(|r| r[2]).collect(),
-        _ => beta,
+        Observable::Beta => beta,
     };
     let dt = p.rk4()?.h * stride as f64;
     Ok((obs, power_spectrum(&signal, dt, p.params.eta)))

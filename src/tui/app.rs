@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 
 use crate::analysis::classify::{classify, PERIOD_TOL};
+use crate::analysis::Observable;
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::control::ControlSpec;
 use crate::error::Error;
 use crate::model::{wrap_angle, Params};
-use crate::plot::Observable;
 use crate::preset::{bundled_names, Preset};
 use crate::tui::basins_view::{BasinsView, Outcome};
 use crate::tui::bifurcation::{default_half_width, BifurcationView, SweepThread};
@@ -204,10 +204,7 @@ impl SpectrumPlot {
             db_range: [top - 85.0, top],
             peak: if flat { None } else { s.spectrum.peak() },
             flat,
-            observable: match s.observable {
-                crate::cli::spectrum::Observable::V => "v",
-                _ => "β",
-            },
+            observable: s.observable.symbol(),
         }
     }
 }

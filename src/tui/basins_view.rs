@@ -78,10 +78,8 @@ impl MapKey {
     }
 
     /// β over a full turn, v in ±(1.5 η + 1) (`pendulab basins`' default window).
-    pub fn full_window(&self, preset: &Preset) -> Window {
-        let mut p = preset.clone();
-        p.params = self.params;
-        let (v0, v1) = crate::cli::basins::default_v_range(&p);
+    pub fn full_window(&self) -> Window {
+        let (v0, v1) = crate::basins::default_v_range(&self.params);
         Window::full_turn(v0, v1)
     }
 }
@@ -284,7 +282,7 @@ impl BasinsView {
         }
         self.key = Some(key);
         self.full = None;
-        self.full_window = key.full_window(preset);
+        self.full_window = key.full_window();
         let Some(grid) = self.screen_grid() else {
             self.discard();
             self.shown = None;

@@ -16,13 +16,12 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::analysis::bifurcation::{
-    paper_symbol, run_sweep, Column, Seeding, SweepOptions, SweepSpec,
+    paper_symbol, run_sweep, Column, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
 use crate::analysis::Attractor;
-use crate::cli::bifurcation::DEFAULT_SWEEP_PERIODS;
+use crate::analysis::Observable;
 use crate::error::Result;
 use crate::model::{wrap_angle, Params};
-use crate::plot::Observable;
 use crate::preset::Preset;
 
 /// Values of a sweep in the view.

@@ -14,8 +14,10 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryR
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::analysis::{power_spectrum, Benettin, LyapunovEstimate, Spectrum};
-use crate::cli::spectrum::{choose_observable, Observable};
+use crate::analysis::{
+    choose_observable, power_spectrum, sample_stride, Benettin, LyapunovEstimate, Observable,
+    Spectrum,
+};
 use crate::control::{ControlSpec, Effort, SchemeKind};
 use crate::error::{Error, Result};
 use crate::integrate::{NoTorque, Rk4, Trajectory};
@@ -270,15 +272,6 @@ pub struct Worker {
     epoch_start_total: u64,
     accumulation_start_total: u64,
     control_on: Option<(u64, f64)>,
-}
-
-/// The divisor of `steps` nearest to `steps / want` steps between samples.
-fn sample_stride(steps: usize, want: usize) -> usize {
-    let want = want.clamp(1, steps.max(1));
-    (1..=steps.max(1))
-        .filter(|s| steps.is_multiple_of(*s))
-        .min_by_key(|s| (steps / s).abs_diff(want))
-        .unwrap_or(1)
 }
 
 impl Worker {
@@ -1027,12 +1020,5 @@ mod tests {
             Speed::PeriodsPerSecond(300).faster(),
             Speed::PeriodsPerSecond(500)
         );
-    }
-
-    #[test]
-    fn stride_divides_the_period() {
-        assert_eq!(sample_stride(200, 20), 10);
-        assert_eq!(sample_stride(7, 20), 1);
-        assert_eq!(sample_stride(64, 20), 4); // 16 samples (nearest divisor to 20)
     }
 }

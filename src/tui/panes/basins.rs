@@ -69,7 +69,7 @@ pub fn layout(area: Rect) -> BasinsLayout {
 
 /// The terminal colour of a label (`pendulab basins --png`'s palette).
 pub fn colour(label: u32) -> Color {
-    let c = crate::cli::basins::label_colour(label);
+    let c = crate::plot::label_colour(label);
     Color::Rgb(c.0, c.1, c.2)
 }
 

@@ -17,7 +17,7 @@ use super::phase::beta_labels;
 use super::{axis_label, fit_title, nice_ceil, pane_block};
 use crate::analysis::bifurcation::paper_symbol;
 use crate::analysis::Attractor;
-use crate::plot::Observable;
+use crate::analysis::Observable;
 use crate::tui::app::{fmt_value, App};
 use crate::tui::bifurcation::{BifurcationView, SweepStatus, ViewColumn};
 
