@@ -7,7 +7,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use pendulab::control::ControlSpec;
 use pendulab::preset::Preset;
-use pendulab::tui::worker::{records_at_unlimited, Worker, WorkerConfig};
+use pendulab::tui::worker::thread::records_at_unlimited;
+use pendulab::tui::worker::{Worker, WorkerConfig};
 
 fn run_320(w: &mut Worker, cycle: &mut u64) {
     for _ in 0..320 {

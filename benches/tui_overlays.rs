@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use pendulab::analytic::summary;
 use pendulab::periodic::ihb_overlay;
 use pendulab::preset::Preset;
-use pendulab::tui::overlays::circle_count;
+use pendulab::tui::orbit::circle_count;
 
 fn preset(name: &str, sets: &[&str]) -> Preset {
     let mut p = Preset::load(name).unwrap();

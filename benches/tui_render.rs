@@ -5,7 +5,6 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use pendulab::preset::Preset;
 use pendulab::tui::app::{App, AppOptions};
-use pendulab::tui::panes;
 use pendulab::tui::worker::{Worker, WorkerConfig};
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
@@ -36,8 +35,8 @@ fn loaded_app(ascii: bool) -> App {
         w.step_periods(502);
         app.apply(w.take_snapshot());
     }
-    assert_eq!(app.phase.len(), 20_000);
-    assert_eq!(app.section.len(), 5_000);
+    assert_eq!(app.live().traces().phase.len(), 20_000);
+    assert_eq!(app.live().traces().section.len(), 5_000);
     app
 }
 
@@ -54,7 +53,7 @@ fn frame(c: &mut Criterion) {
     let mut t = Terminal::new(TestBackend::new(200, 60)).unwrap();
     c.bench_function("terminal.draw 200x60 (render + diff)", |b| {
         b.iter(|| {
-            t.draw(|f| panes::render(&app, f)).unwrap();
+            t.draw(|f| f.render_widget(&app, f.area())).unwrap();
         })
     });
     let ascii = loaded_app(true);
@@ -71,7 +70,7 @@ fn frame(c: &mut Criterion) {
 /// Benettin periods, interleaved by criterion on the same machine.
 fn worker_overhead(c: &mut Criterion) {
     use pendulab::analysis::Benettin;
-    use pendulab::tui::worker::records_at_unlimited;
+    use pendulab::tui::worker::thread::records_at_unlimited;
     let p = Preset::load("chaos").unwrap();
     let mut g = c.benchmark_group("320 periods, chaos");
     g.sample_size(20);

@@ -13,9 +13,11 @@ use common::{insta_settings, screen};
 use pendulab::basins::{compute_basins, BasinMap, Grid, Timing, SINK};
 use pendulab::preset::Preset;
 use pendulab::tui::app::{App, AppOptions, Mode};
-use pendulab::tui::basins_view::{settings, MapKey, Status};
-use pendulab::tui::panes::basins::colour;
-use pendulab::tui::worker::{Command, Worker};
+use pendulab::tui::basins_map::{cell_of_pixel, layout, settings, MapKey};
+use pendulab::tui::basins_view::render::colour;
+use pendulab::tui::basins_view::Status;
+use pendulab::tui::protocol::Command;
+use pendulab::tui::worker::Worker;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::layout::Rect;
@@ -44,8 +46,8 @@ fn split_map(grid: Grid) -> BasinMap {
 fn app_with_map(grid: Grid, options: AppOptions) -> App {
     let p = split_preset();
     let mut app = App::new(p.clone(), options);
-    app.basins.note_screen(Rect::new(0, 0, 48, 16));
-    app.basins.show_map(&p, p.params, split_map(grid));
+    app.resize(48, 16);
+    app.basins_mut().show_map(&p, p.params, split_map(grid));
     app
 }
 
@@ -54,7 +56,7 @@ fn press(app: &mut App, code: KeyCode) {
 }
 
 fn ready(app: &App) -> Option<&BasinMap> {
-    match app.basins.status() {
+    match app.basins().status() {
         Status::Ready(m) => Some(m),
         _ => None,
     }
@@ -70,24 +72,24 @@ fn enter_and_leave() {
         AppOptions::default(),
     );
     press(&mut app, KeyCode::Char('B'));
-    assert_eq!(app.mode, Mode::Basins);
+    assert_eq!(app.mode(), Mode::Basins);
     // the same parameters: the cached map, nothing recomputed
-    assert!(!app.basins.is_computing());
+    assert!(!app.basins().is_computing());
     assert_eq!(ready(&app).unwrap().attractors.len(), 2);
     press(&mut app, KeyCode::Esc);
-    assert_eq!(app.mode, Mode::Dashboard);
+    assert_eq!(app.mode(), Mode::Dashboard);
     press(&mut app, KeyCode::Char('B'));
-    assert_eq!(app.mode, Mode::Basins);
+    assert_eq!(app.mode(), Mode::Basins);
     press(&mut app, KeyCode::Char('B'));
-    assert_eq!(app.mode, Mode::Dashboard);
+    assert_eq!(app.mode(), Mode::Dashboard);
     // dashboard keys do nothing in the view: ← moves the cursor, not γ
     press(&mut app, KeyCode::Char('B'));
-    let gamma = app.params.gamma;
+    let gamma = app.params().gamma;
     press(&mut app, KeyCode::Left);
-    assert_eq!(app.params.gamma, gamma);
+    assert_eq!(app.params().gamma, gamma);
     assert!(app.take_commands().is_empty());
     press(&mut app, KeyCode::Char('q'));
-    assert!(app.quit);
+    assert!(app.should_quit());
 }
 
 #[test]
@@ -100,25 +102,25 @@ fn cursor_moves_by_display_pixels_and_stays_inside() {
         AppOptions::default(),
     );
     press(&mut app, KeyCode::Char('B'));
-    let (i0, j0) = app.basins.cursor;
+    let (i0, j0) = app.basins().cursor();
     press(&mut app, KeyCode::Right);
     press(&mut app, KeyCode::Up);
-    let (i1, j1) = app.basins.cursor;
+    let (i1, j1) = app.basins().cursor();
     assert!(i1 > i0 && j1 > j0, "{:?} -> {:?}", (i0, j0), (i1, j1));
     press(&mut app, KeyCode::Left);
     press(&mut app, KeyCode::Down);
-    assert_eq!(app.basins.cursor, (i0, j0));
+    assert_eq!(app.basins().cursor(), (i0, j0));
     for _ in 0..200 {
         press(&mut app, KeyCode::Left);
         app.handle_key(KeyEvent::new(KeyCode::Down, KeyModifiers::SHIFT));
     }
-    let (i, j) = app.basins.cursor;
+    let (i, j) = app.basins().cursor();
     assert!(i <= 1 && j <= 1, "{i}, {j}");
     for _ in 0..200 {
         press(&mut app, KeyCode::Char('L'));
         press(&mut app, KeyCode::Char('K'));
     }
-    let (i, j) = app.basins.cursor;
+    let (i, j) = app.basins().cursor();
     assert!(i >= 38 && j >= 28 && i < 40 && j < 30, "{i}, {j}");
 }
 
@@ -139,7 +141,7 @@ fn enter_starts_the_live_panes_from_the_cell() {
         press(&mut app, KeyCode::Right);
     }
     press(&mut app, KeyCode::Up);
-    let (i, j) = app.basins.cursor;
+    let (i, j) = app.basins().cursor();
     let map = ready(&app).unwrap().clone();
     let label = map.label_at(i, j);
     assert!(
@@ -148,10 +150,10 @@ fn enter_starts_the_live_panes_from_the_cell() {
     );
     let x = map.cell_centre(i, j);
     press(&mut app, KeyCode::Enter);
-    assert_eq!(app.mode, Mode::Dashboard);
+    assert_eq!(app.mode(), Mode::Dashboard);
     let cmds = app.take_commands();
     assert_eq!(cmds, vec![Command::ResetTo(x)]);
-    assert_eq!(app.params, split_preset().params, "parameters kept");
+    assert_eq!(*app.params(), split_preset().params, "parameters kept");
     assert!(!cmds.iter().any(|c| matches!(c, Command::SetParams(_))));
 
     let mut w = Worker::new(split_preset(), common::config()).unwrap();
@@ -179,54 +181,54 @@ fn zoom_in_out_and_back() {
         AppOptions::default(),
     );
     press(&mut app, KeyCode::Char('B'));
-    let full = app.basins.window;
+    let full = app.basins().window();
     for _ in 0..5 {
         press(&mut app, KeyCode::Right);
     }
-    let point = app.basins.cursor_state();
+    let point = app.basins().cursor_state();
     press(&mut app, KeyCode::Char('+'));
-    let w = app.basins.window;
+    let w = app.basins().window();
     assert!((w.beta_max - w.beta_min - 0.5 * (full.beta_max - full.beta_min)).abs() < 1e-12);
     assert!((w.v_max - w.v_min - 0.5 * (full.v_max - full.v_min)).abs() < 1e-12);
     assert!(w.beta_min >= full.beta_min && w.beta_max <= full.beta_max);
     assert!(w.v_min >= full.v_min && w.v_max <= full.v_max);
     assert!((0.5 * (w.beta_min + w.beta_max) - point[0]).abs() < 1e-12);
-    assert!(app.basins.is_computing());
+    assert!(app.basins().is_computing());
     assert!(
-        app.basins.wait(Duration::from_secs(120)),
+        app.wait_background(Duration::from_secs(120)),
         "zoom never finished"
     );
     let zoomed = ready(&app).expect("zoom computed").clone();
     assert_eq!(zoomed.window, w);
     // the zoom's attractors carry the full map's labels (same colours on screen)
-    let full_map = app.basins.full_map().unwrap().clone();
+    let full_map = app.basins().full_map().unwrap().clone();
     for (a, b) in zoomed.attractors.iter().zip(&full_map.attractors) {
         assert_eq!(a.name(), b.name());
         let d = pendulab::analysis::classify::section_distance(a.points[0], b.points[0]);
         assert!(d < 1e-3);
     }
     // the cursor's point keeps its basin at the finer resolution (it is off the boundary)
-    let (i, j) = app.basins.cursor;
-    let c = full_map.cell_of(app.basins.cursor_state()).unwrap();
+    let (i, j) = app.basins().cursor();
+    let c = full_map.cell_of(app.basins().cursor_state()).unwrap();
     assert_eq!(zoomed.label_at(i, j), full_map.label_at(c.0, c.1));
     // = zooms again (a quarter), - back out to a half, - to the full map without recomputing
     press(&mut app, KeyCode::Char('='));
-    let w4 = app.basins.window;
+    let w4 = app.basins().window();
     assert!((w4.beta_max - w4.beta_min - 0.25 * (full.beta_max - full.beta_min)).abs() < 1e-12);
     press(&mut app, KeyCode::Char('-'));
-    let w2 = app.basins.window;
+    let w2 = app.basins().window();
     assert!((w2.beta_max - w2.beta_min - 0.5 * (full.beta_max - full.beta_min)).abs() < 1e-12);
     press(&mut app, KeyCode::Char('-'));
-    assert_eq!(app.basins.window, full);
-    assert!(!app.basins.is_computing());
+    assert_eq!(app.basins().window(), full);
+    assert!(!app.basins().is_computing());
     assert_eq!(ready(&app).unwrap().window, full);
     // 0 from a zoom: the full map at once
     press(&mut app, KeyCode::Char('+'));
-    assert_ne!(app.basins.window, full);
+    assert_ne!(app.basins().window(), full);
     press(&mut app, KeyCode::Char('0'));
-    assert_eq!(app.basins.window, full);
+    assert_eq!(app.basins().window(), full);
     assert!(ready(&app).is_some());
-    assert!(app.basins.wait(Duration::from_secs(120)));
+    assert!(app.wait_background(Duration::from_secs(120)));
 }
 
 /// `B` on fresh parameters computes on a background thread; the view says so meanwhile, a
@@ -235,19 +237,22 @@ fn zoom_in_out_and_back() {
 fn computes_in_the_background() {
     let p = split_preset();
     let mut app = App::new(p, AppOptions::default());
-    app.basins.note_screen(Rect::new(0, 0, 48, 16));
+    app.resize(48, 16);
     press(&mut app, KeyCode::Char('B'));
-    assert_eq!(app.mode, Mode::Basins);
-    assert!(matches!(app.basins.status(), Status::Computing(_)));
-    let grid = app.basins.grid;
+    assert_eq!(app.mode(), Mode::Basins);
+    assert!(matches!(app.basins().status(), Status::Computing(_)));
+    let grid = app.basins().grid();
     insta_settings().bind(|| {
         insta::assert_snapshot!("basins_computing_80x24", screen(&app, 80, 24));
     });
-    let window = app.basins.window;
+    let window = app.basins().window();
     press(&mut app, KeyCode::Char('+'));
-    assert_eq!(app.basins.window, window);
-    assert!(app.basins.note.as_deref().unwrap().contains("full map"));
-    assert!(app.basins.wait(Duration::from_secs(120)), "never finished");
+    assert_eq!(app.basins().window(), window);
+    assert!(app.basins().note().unwrap().contains("full map"));
+    assert!(
+        app.wait_background(Duration::from_secs(120)),
+        "never finished"
+    );
     let map = ready(&app).expect("map computed");
     assert_eq!(map.grid, grid);
     assert_eq!(map.attractors.len(), 2);
@@ -271,16 +276,16 @@ fn computes_in_the_background() {
     press(&mut app, KeyCode::Char('j')); // c
     press(&mut app, KeyCode::Right);
     press(&mut app, KeyCode::Char('B'));
-    assert!(app.basins.is_computing());
-    assert!(app.basins.wait(Duration::from_secs(120)));
+    assert!(app.basins().is_computing());
+    assert!(app.wait_background(Duration::from_secs(120)));
 }
 
 /// The colour of each half of every map character is the colour of the cell it shows.
 fn assert_map_colours(app: &App, width: u16, height: u16) {
     let mut t = Terminal::new(TestBackend::new(width, height)).unwrap();
-    t.draw(|f| pendulab::tui::panes::render(app, f)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
     let buf = t.backend().buffer();
-    let l = pendulab::tui::panes::basins::layout(Rect::new(0, 0, width, height));
+    let l = layout(Rect::new(0, 0, width, height));
     let map = ready(app).unwrap();
     let (w, h) = (l.map.width as usize, 2 * l.map.height as usize);
     let mut seen = std::collections::BTreeSet::new();
@@ -291,8 +296,8 @@ fn assert_map_colours(app: &App, width: u16, height: u16) {
                 continue; // section point or cursor
             }
             for (py, got) in [(2 * cy as usize, cell.fg), (2 * cy as usize + 1, cell.bg)] {
-                let i = pendulab::tui::basins_view::cell_of_pixel(cx as usize, w, map.grid.n_beta);
-                let j = pendulab::tui::basins_view::cell_of_pixel(h - 1 - py, h, map.grid.n_v);
+                let i = cell_of_pixel(cx as usize, w, map.grid.n_beta);
+                let j = cell_of_pixel(h - 1 - py, h, map.grid.n_v);
                 let label = map.label_at(i, j);
                 assert_eq!(got, colour(label), "pixel ({cx}, {py})");
                 seen.insert(label);

@@ -7,7 +7,8 @@ mod common;
 use pendulab::analysis::Attractor;
 use pendulab::control::{ControlSpec, SchemeKind};
 use pendulab::tui::app::{App, AppOptions, Mode};
-use pendulab::tui::worker::{Command, Worker};
+use pendulab::tui::protocol::Command;
+use pendulab::tui::worker::Worker;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 fn press(app: &mut App, code: KeyCode) {
@@ -30,37 +31,37 @@ fn last_control(cmds: &[Command]) -> Option<ControlSpec> {
 /// Select the control key `key` by moving down from the first model parameter.
 fn select_control_key(app: &mut App, key: &str) {
     for _ in 0..40 {
-        if app.selected_control_key() == Some(key) {
+        if app.editor().selected_control_key() == Some(key) {
             return;
         }
         press(app, KeyCode::Down);
     }
     panic!(
         "control key {key} not reachable; keys {:?}",
-        app.control_keys()
+        app.editor().control_keys()
     );
 }
 
 #[test]
 fn scheme_keys_select_and_toggle() {
     let mut a = App::new(common::preset("chaos", &[]), AppOptions::default());
-    assert!(!a.control.is_active());
+    assert!(!a.editor().control().is_active());
     // t with nothing selected says what to do and sends nothing
     press(&mut a, KeyCode::Char('t'));
-    assert!(a.message.as_ref().unwrap().error);
+    assert!(a.message().unwrap().error);
     assert!(a.take_commands().is_empty());
     // 2 = constant torque, on at once
     press(&mut a, KeyCode::Char('2'));
     let spec = last_control(&a.take_commands()).expect("a SetControl command");
     assert_eq!(spec.scheme, SchemeKind::Torque);
-    assert!(a.control_on);
+    assert!(a.editor().control_on());
     // t switches it off (the worker gets scheme none, the panel keeps torque's values) and on
     press(&mut a, KeyCode::Char('t'));
     assert_eq!(
         last_control(&a.take_commands()).unwrap().scheme,
         SchemeKind::None
     );
-    assert_eq!(a.control.scheme, SchemeKind::Torque);
+    assert_eq!(a.editor().control().scheme, SchemeKind::Torque);
     press(&mut a, KeyCode::Char('t'));
     assert_eq!(
         last_control(&a.take_commands()).unwrap().scheme,
@@ -76,35 +77,38 @@ fn scheme_keys_select_and_toggle() {
         last_control(&a.take_commands()).unwrap().scheme,
         SchemeKind::None
     );
-    assert!(!a.control_on);
+    assert!(!a.editor().control_on());
 }
 
 #[test]
 fn control_parameters_are_edited_like_model_parameters() {
     let mut a = App::new(common::preset("control-torque", &[]), AppOptions::default());
     // the preset starts with its control
-    assert_eq!(a.control.scheme, SchemeKind::Torque);
-    assert!(a.control_on);
-    assert_eq!(a.control_keys(), vec!["start", "T0"]);
+    assert_eq!(a.editor().control().scheme, SchemeKind::Torque);
+    assert!(a.editor().control_on());
+    assert_eq!(a.editor().control_keys(), vec!["start", "T0"]);
     select_control_key(&mut a, "T0");
-    assert_eq!(a.selected_label(), "control.T0");
-    let t0 = a.control.t0;
+    assert_eq!(a.editor().selected_label(), "control.T0");
+    let t0 = a.editor().control().t0;
     // → adds one step (0.01), ] makes the step larger
     press(&mut a, KeyCode::Right);
-    assert!((a.control.t0 - (t0 + 0.01)).abs() < 1e-12);
-    assert_eq!(last_control(&a.take_commands()).unwrap().t0, a.control.t0);
+    assert!((a.editor().control().t0 - (t0 + 0.01)).abs() < 1e-12);
+    assert_eq!(
+        last_control(&a.take_commands()).unwrap().t0,
+        a.editor().control().t0
+    );
     press(&mut a, KeyCode::Char(']'));
-    assert_eq!(a.control_step("T0"), 0.1);
+    assert_eq!(a.editor().control_step("T0"), 0.1);
     // Enter, type a value, Enter
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "0.5");
     press(&mut a, KeyCode::Enter);
-    assert_eq!(a.mode, Mode::Dashboard);
-    assert_eq!(a.control.t0, 0.5);
+    assert_eq!(a.mode(), Mode::Dashboard);
+    assert_eq!(a.editor().control().t0, 0.5);
     assert_eq!(last_control(&a.take_commands()).unwrap().t0, 0.5);
     // the selection wraps from the last control key to the first model parameter
     press(&mut a, KeyCode::Down);
-    assert_eq!(a.selected_control_key(), None);
+    assert_eq!(a.editor().selected_control_key(), None);
     assert_eq!(a.selected_name(), "gamma");
 }
 
@@ -115,45 +119,46 @@ fn bad_control_values_change_nothing() {
         AppOptions::default(),
     );
     select_control_key(&mut a, "tau_d");
-    let before = a.control.clone();
+    let before = a.editor().control().clone();
     // τd = 0 is refused with the field named, and the typing stays open
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "0");
     press(&mut a, KeyCode::Enter);
-    let m = a.message.clone().unwrap();
+    let m = a.message().cloned().unwrap();
     assert!(m.error && m.text.contains("tau_d"), "{}", m.text);
-    assert!(matches!(a.mode, Mode::Input { .. }));
-    assert_eq!(a.control, before);
+    assert!(a.mode() == Mode::Input);
+    assert_eq!(*a.editor().control(), before);
     assert!(a.take_commands().is_empty());
     // a word is fine for τd: 2T
     press(&mut a, KeyCode::Esc);
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "2T");
     press(&mut a, KeyCode::Enter);
-    assert_eq!(a.control.tau_d, pendulab::control::Delay::Periods(2.0));
+    assert_eq!(
+        a.editor().control().tau_d,
+        pendulab::control::Delay::Periods(2.0)
+    );
     // K = nan is refused
     select_control_key(&mut a, "K");
-    let before = a.control.clone();
+    let before = a.editor().control().clone();
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "nan");
     press(&mut a, KeyCode::Enter);
-    assert!(a.message.as_ref().unwrap().error);
-    assert_eq!(a.control, before);
+    assert!(a.message().unwrap().error);
+    assert_eq!(*a.editor().control(), before);
 }
 
 #[test]
 fn loading_a_control_preset_starts_with_its_control() {
-    let mut a = App::new(common::preset("chaos", &[]), AppOptions::default());
-    let i = a
-        .presets
-        .iter()
-        .position(|n| n == "control-sliding")
-        .unwrap();
-    a.preset_index = i - 1;
+    // started on the preset listed just before control-sliding, `n` loads it
+    let names = pendulab::preset::bundled_names();
+    let i = names.iter().position(|n| *n == "control-sliding").unwrap();
+    let mut a = App::new(common::preset(names[i - 1], &[]), AppOptions::default());
+    assert_eq!(a.picker().current(), i - 1);
     press(&mut a, KeyCode::Char('n'));
-    assert_eq!(a.preset.name, "control-sliding");
-    assert_eq!(a.control.scheme, SchemeKind::Sliding);
-    assert!(a.control_on);
+    assert_eq!(a.preset().name, "control-sliding");
+    assert_eq!(a.editor().control().scheme, SchemeKind::Sliding);
+    assert!(a.editor().control_on());
     let load = a.take_commands().into_iter().find_map(|c| match c {
         Command::LoadPreset(p) => Some(p),
         _ => None,
@@ -167,7 +172,7 @@ fn classify_after(w: &mut Worker, app: &mut App, periods: usize) -> Option<Attra
         w.step_periods(periods / 5);
         app.apply(w.take_snapshot());
     }
-    app.attractor.clone()
+    app.live().traces().attractor.clone()
 }
 
 #[test]
@@ -179,22 +184,26 @@ fn torque_switched_on_turns_chaos_periodic() {
     let mut w = Worker::new(uncontrolled.clone(), common::config()).unwrap();
     let mut app = App::new(uncontrolled, AppOptions::default());
     let before = classify_after(&mut w, &mut app, 600);
-    assert_eq!(before, Some(Attractor::Chaotic), "{:?}", app.estimate);
-    assert!(app.estimate.clone().unwrap().exponents[0] > 0.05);
+    assert_eq!(
+        before,
+        Some(Attractor::Chaotic),
+        "{:?}",
+        app.live().traces().estimate
+    );
+    assert!(app.live().traces().estimate.clone().unwrap().exponents[0] > 0.05);
     // the torque scheme of the preset, switched on at the current state
     w.apply(Command::SetControl(Box::new(p.control.clone())));
     let status = w.take_snapshot().control.expect("control status");
     assert!(status.on && status.scheme == SchemeKind::Torque);
-    app.control_status = None;
     let after = classify_after(&mut w, &mut app, 800);
-    let e = app.estimate.clone().unwrap();
+    let e = app.live().traces().estimate.clone().unwrap();
     assert!(
         matches!(after, Some(Attractor::Periodic { .. })),
         "{after:?} {e:?}"
     );
     assert!(e.exponents[0] < 0.0 && e.exponents[1] < 0.0, "{e:?}");
     // with a constant torque ∂u/∂v = 0: λ1 + λ2 = −c
-    let s = app.control_status.clone().unwrap();
+    let s = app.live().control_status().cloned().unwrap();
     let c = p.params.c;
     assert!((s.mean_divergence.unwrap() + c).abs() < 1e-12);
     assert!((e.exponents[0] + e.exponents[1] + c).abs() < 1e-3, "{e:?}");
@@ -210,8 +219,14 @@ fn sliding_mode_sum_follows_the_controlled_divergence() {
     let mut w = Worker::new(p.clone(), common::config()).unwrap();
     let mut app = App::new(p.clone(), AppOptions::default());
     classify_after(&mut w, &mut app, 300);
-    let e = app.estimate.clone().unwrap();
-    let d = app.control_status.clone().unwrap().mean_divergence.unwrap();
+    let e = app.live().traces().estimate.clone().unwrap();
+    let d = app
+        .live()
+        .control_status()
+        .cloned()
+        .unwrap()
+        .mean_divergence
+        .unwrap();
     assert!(d < -p.params.c - 1.0, "divergence {d}");
     // to RK4's own error on the stiff direction: λ2 h ≈ −0.3 per step, R(λ2 h) differs from
     // e^{λ2 h} by ~4e-5, 2.6e-3 per unit τ (the sum without the law's Jacobian would be −c)
@@ -227,10 +242,13 @@ fn delayed_feedback_reports_lambda1_only() {
     let mut w = Worker::new(p.clone(), common::config()).unwrap();
     let mut app = App::new(p, AppOptions::default());
     classify_after(&mut w, &mut app, 400);
-    let e = app.estimate.clone().unwrap();
+    let e = app.live().traces().estimate.clone().unwrap();
     assert!(e.exponents[0].is_finite() && e.exponents[1].is_nan());
-    assert!(app.lyapunov.lambda2.is_empty() && !app.lyapunov.lambda1.is_empty());
-    let s = app.control_status.clone().unwrap();
+    assert!(
+        app.live().traces().lyapunov.lambda2.is_empty()
+            && !app.live().traces().lyapunov.lambda1.is_empty()
+    );
+    let s = app.live().control_status().cloned().unwrap();
     // on at τ = start (100 periods in), marked inside the accumulated range
     let marked = s.on_at_period.expect("switch-on marked");
     assert!(marked > 50 && marked < 100, "{marked}");
@@ -247,7 +265,10 @@ fn controlled_screens() {
         600,
         AppOptions::default(),
     );
-    assert!(matches!(torque.attractor, Some(Attractor::Periodic { .. })));
+    assert!(matches!(
+        torque.live().traces().attractor,
+        Some(Attractor::Periodic { .. })
+    ));
     let delayed = app_after(
         "control-delayed",
         &["control.start=0"],

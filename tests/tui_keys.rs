@@ -4,8 +4,10 @@
 mod common;
 
 use pendulab::tui::app::{App, AppOptions, Mode};
-use pendulab::tui::keys::{hints, KEYMAP};
-use pendulab::tui::worker::{Command, Speed};
+use pendulab::tui::keys::{KeyTable, GLOBAL_KEYS};
+use pendulab::tui::protocol::Command;
+use pendulab::tui::speed::Speed;
+use pendulab::tui::{basins_view, bifurcation, dashboard, editor, help, picker};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 fn app() -> App {
@@ -34,13 +36,13 @@ fn select_and_adjust() {
     let mut a = app();
     assert_eq!(a.selected_name(), "gamma");
     press(&mut a, KeyCode::Right);
-    assert!((a.params.gamma - 2.11).abs() < 1e-12);
-    assert_eq!(a.params.gamma, 2.11, "no float noise");
+    assert!((a.params().gamma - 2.11).abs() < 1e-12);
+    assert_eq!(a.params().gamma, 2.11, "no float noise");
     // Shift-← and H take ten steps
     a.handle_key(KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT));
-    assert_eq!(a.params.gamma, 2.01);
+    assert_eq!(a.params().gamma, 2.01);
     press(&mut a, KeyCode::Char('L'));
-    assert_eq!(a.params.gamma, 2.11);
+    assert_eq!(a.params().gamma, 2.11);
     let cmds = a.take_commands();
     assert_eq!(cmds.len(), 3);
     assert_eq!(last_params(&cmds).unwrap().gamma, 2.11);
@@ -58,7 +60,7 @@ fn select_and_adjust() {
     press(&mut a, KeyCode::Char('['));
     assert_eq!(a.selected_step(), 0.001);
     press(&mut a, KeyCode::Char('h'));
-    assert_eq!(a.params.gamma, 2.109);
+    assert_eq!(a.params().gamma, 2.109);
 }
 
 #[test]
@@ -73,9 +75,9 @@ fn invalid_step_changes_nothing() {
     for _ in 0..8 {
         press(&mut a, KeyCode::Char('l'));
     }
-    assert!(a.params.d < 1.0);
-    assert!((a.params.d - 0.9).abs() < 1e-12);
-    let msg = a.message.clone().unwrap();
+    assert!(a.params().d < 1.0);
+    assert!((a.params().d - 0.9).abs() < 1e-12);
+    let msg = a.message().cloned().unwrap();
     assert!(
         msg.error && msg.text.contains("d must be in [0, 1)"),
         "{}",
@@ -88,43 +90,35 @@ fn invalid_step_changes_nothing() {
 fn type_a_value() {
     let mut a = app();
     press(&mut a, KeyCode::Enter);
-    assert!(matches!(a.mode, Mode::Input { .. }));
+    assert!(a.mode() == Mode::Input);
     chars(&mut a, "2.02x"); // the x is ignored
     press(&mut a, KeyCode::Backspace);
     chars(&mut a, "5");
     press(&mut a, KeyCode::Enter);
-    assert_eq!(a.mode, Mode::Dashboard);
-    assert_eq!(a.params.gamma, 2.05);
+    assert_eq!(a.mode(), Mode::Dashboard);
+    assert_eq!(a.params().gamma, 2.05);
     assert_eq!(last_params(&a.take_commands()).unwrap().gamma, 2.05);
 }
 
 #[test]
 fn bad_typed_values_change_nothing() {
     let mut a = app();
-    let before = a.params;
+    let before = *a.params();
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "..");
     press(&mut a, KeyCode::Enter);
-    assert!(a.message.as_ref().unwrap().error);
-    assert!(a.message.as_ref().unwrap().text.contains("not a number"));
-    assert!(
-        matches!(a.mode, Mode::Input { .. }),
-        "stays open to fix the value"
-    );
+    assert!(a.message().unwrap().error);
+    assert!(a.message().unwrap().text.contains("not a number"));
+    assert!(a.mode() == Mode::Input, "stays open to fix the value");
     press(&mut a, KeyCode::Esc);
-    assert_eq!(a.mode, Mode::Dashboard);
+    assert_eq!(a.mode(), Mode::Dashboard);
     // a number that breaks a rule: gamma >= 0
     press(&mut a, KeyCode::Enter);
     chars(&mut a, "-1");
     press(&mut a, KeyCode::Enter);
-    assert!(a
-        .message
-        .as_ref()
-        .unwrap()
-        .text
-        .contains("gamma must be >= 0"));
+    assert!(a.message().unwrap().text.contains("gamma must be >= 0"));
     press(&mut a, KeyCode::Esc);
-    assert_eq!(a.params, before);
+    assert_eq!(*a.params(), before);
     assert!(a.take_commands().is_empty());
 }
 
@@ -132,17 +126,17 @@ fn bad_typed_values_change_nothing() {
 fn pause_reset_clear_speed() {
     let mut a = app();
     press(&mut a, KeyCode::Char(' '));
-    assert!(a.paused);
+    assert!(a.paused());
     press(&mut a, KeyCode::Char(' '));
-    assert!(!a.paused);
+    assert!(!a.paused());
     press(&mut a, KeyCode::Char('r'));
     press(&mut a, KeyCode::Char('c'));
     for _ in 0..20 {
         press(&mut a, KeyCode::Char('+'));
     }
-    assert_eq!(a.speed, Speed::Unlimited);
+    assert_eq!(a.speed(), Speed::Unlimited);
     press(&mut a, KeyCode::Char('-'));
-    assert_eq!(a.speed, Speed::PeriodsPerSecond(5000));
+    assert_eq!(a.speed(), Speed::PeriodsPerSecond(5000));
     let cmds = a.take_commands();
     assert_eq!(
         &cmds[..4],
@@ -163,18 +157,18 @@ fn pause_reset_clear_speed() {
 fn preset_switching() {
     let mut a = app();
     press(&mut a, KeyCode::Char('n'));
-    assert_eq!(a.preset.name, a.presets[1]);
-    let loaded = pendulab::preset::Preset::load(&a.presets[1]).unwrap();
-    assert_eq!(a.params, loaded.params);
+    assert_eq!(a.preset().name, a.picker().presets()[1]);
+    let loaded = pendulab::preset::Preset::load(&a.picker().presets()[1]).unwrap();
+    assert_eq!(*a.params(), loaded.params);
     press(&mut a, KeyCode::Char('N'));
     press(&mut a, KeyCode::Char('N'));
-    assert_eq!(a.preset.name, *a.presets.last().unwrap());
+    assert_eq!(a.preset().name, *a.picker().presets().last().unwrap());
     // the picker
     press(&mut a, KeyCode::Char('p'));
-    assert!(matches!(a.mode, Mode::Picker { .. }));
+    assert!(a.mode() == Mode::Picker);
     press(&mut a, KeyCode::Down);
     press(&mut a, KeyCode::Enter);
-    assert_eq!(a.preset.name, "chaos");
+    assert_eq!(a.preset().name, "chaos");
     let names: Vec<String> = a
         .take_commands()
         .into_iter()
@@ -205,19 +199,19 @@ fn control_keys_send_the_scheme() {
 fn help_quit_and_ctrl_c() {
     let mut a = app();
     press(&mut a, KeyCode::Char('?'));
-    assert!(matches!(a.mode, Mode::Help { .. }));
+    assert!(a.mode() == Mode::Help);
     press(&mut a, KeyCode::Esc);
-    assert_eq!(a.mode, Mode::Dashboard);
-    assert!(!a.quit);
+    assert_eq!(a.mode(), Mode::Dashboard);
+    assert!(!a.should_quit());
     // in the input line q is not quit, Ctrl-C is
     press(&mut a, KeyCode::Enter);
     press(&mut a, KeyCode::Char('q'));
-    assert!(!a.quit);
+    assert!(!a.should_quit());
     a.handle_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
-    assert!(a.quit);
+    assert!(a.should_quit());
     let mut b = app();
     press(&mut b, KeyCode::Char('q'));
-    assert!(b.quit);
+    assert!(b.should_quit());
 }
 
 #[test]
@@ -237,12 +231,7 @@ fn save_never_overwrites() {
     press(&mut a, KeyCode::Char('s'));
     let first = dir.join("chaos-saved.toml");
     let second = dir.join("chaos-saved-2.toml");
-    assert!(a
-        .message
-        .as_ref()
-        .unwrap()
-        .text
-        .contains("chaos-saved-2.toml"));
+    assert!(a.message().unwrap().text.contains("chaos-saved-2.toml"));
     for path in [&first, &second] {
         let p = pendulab::preset::Preset::load(path.to_str().unwrap()).unwrap();
         assert_eq!(p.params.gamma, 2.11);
@@ -255,19 +244,96 @@ fn save_never_overwrites() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The description and the keys of every binding of `table`.
+fn bindings<A: Copy>(
+    table: &KeyTable<A>,
+) -> Vec<(&'static str, &'static [pendulab::tui::keys::Key])> {
+    table
+        .bindings
+        .iter()
+        .map(|b| (b.description, b.keys))
+        .collect()
+}
+
+/// Every key table of the dashboard with its heading.
+fn all_tables() -> Vec<(
+    &'static str,
+    Vec<(&'static str, &'static [pendulab::tui::keys::Key])>,
+)> {
+    vec![
+        (dashboard::KEYS.title, bindings(&dashboard::KEYS)),
+        (basins_view::KEYS.title, bindings(&basins_view::KEYS)),
+        (bifurcation::KEYS.title, bindings(&bifurcation::KEYS)),
+        (GLOBAL_KEYS.title, bindings(&GLOBAL_KEYS)),
+        (editor::INPUT_KEYS.title, bindings(&editor::INPUT_KEYS)),
+        (picker::KEYS.title, bindings(&picker::KEYS)),
+        (help::KEYS.title, bindings(&help::KEYS)),
+    ]
+}
+
 #[test]
 fn help_and_hints_come_from_the_keymap() {
     // every hint names a key that is in the table, and the help lists every binding
-    let help: Vec<String> = pendulab::tui::panes::help::lines()
-        .iter()
-        .map(|l| l.to_string())
-        .collect();
-    for b in KEYMAP {
+    let help: Vec<String> = help::lines().iter().map(|l| l.to_string()).collect();
+    for (title, table) in all_tables() {
         assert!(
-            help.iter().any(|l| l.contains(b.description)),
-            "{} missing from the help",
-            b.description
+            help.iter().any(|l| l == title),
+            "{title} missing from the help"
         );
+        for (description, _) in table {
+            assert!(
+                help.iter().any(|l| l.contains(description)),
+                "{description} missing from the help"
+            );
+        }
     }
-    assert!(hints()[0].starts_with("q quit"));
+    assert!(dashboard::KEYS.hints()[0].starts_with("q quit"));
+}
+
+fn ev(code: KeyCode, m: KeyModifiers) -> KeyEvent {
+    KeyEvent::new(code, m)
+}
+
+#[test]
+fn ctrl_c_quits_but_c_clears() {
+    use dashboard::DashboardAction;
+    let c = ev(KeyCode::Char('c'), KeyModifiers::NONE);
+    let cc = ev(KeyCode::Char('c'), KeyModifiers::CONTROL);
+    assert_eq!(dashboard::action_for(&c), Some(DashboardAction::Clear));
+    assert_eq!(GLOBAL_KEYS.action_for(&c), None);
+    assert_eq!(
+        GLOBAL_KEYS.action_for(&cc),
+        Some(pendulab::tui::keys::GlobalAction::Quit)
+    );
+    // Ctrl-C is not c: it clears nothing on the dashboard and types nothing
+    assert_eq!(dashboard::action_for(&cc), None);
+    assert_eq!(editor::INPUT_KEYS.action_for(&cc), None);
+}
+
+#[test]
+fn shift_arrows_and_capitals_take_big_steps() {
+    use dashboard::DashboardAction as D;
+    use editor::EditorAction as E;
+    let sl = ev(KeyCode::Left, KeyModifiers::SHIFT);
+    let cap = ev(KeyCode::Char('L'), KeyModifiers::SHIFT);
+    assert_eq!(dashboard::action_for(&sl), Some(D::Edit(E::DecreaseBig)));
+    assert_eq!(dashboard::action_for(&cap), Some(D::Edit(E::IncreaseBig)));
+    let l = ev(KeyCode::Left, KeyModifiers::NONE);
+    assert_eq!(dashboard::action_for(&l), Some(D::Edit(E::Decrease)));
+    // the scheme keys carry their digit
+    let five = ev(KeyCode::Char('5'), KeyModifiers::NONE);
+    assert_eq!(dashboard::action_for(&five), Some(D::Edit(E::Scheme(5))));
+}
+
+#[test]
+fn every_key_is_bound_once_per_table() {
+    for (title, table) in all_tables() {
+        let mut seen = Vec::new();
+        for (_, keys) in table {
+            for k in keys {
+                assert!(!seen.contains(k), "{k:?} bound twice in {title}");
+                seen.push(*k);
+            }
+        }
+    }
 }

@@ -9,7 +9,7 @@ use std::time::Duration;
 use common::{app_after, insta_settings, screen};
 use pendulab::model::wrap_angle;
 use pendulab::tui::app::{App, AppOptions};
-use pendulab::tui::overlays::OrbitState;
+use pendulab::tui::orbit::OrbitState;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 const PERIOD_TWO: &[&str] = &["gamma=1.9"];
@@ -27,9 +27,16 @@ fn key(app: &mut App, c: char) {
 /// The period-2 state of the chaos preset at γ = 1.9 with its IHB orbit computed.
 fn period_two_with_orbit(options: AppOptions) -> App {
     let mut app = app_after("chaos", PERIOD_TWO, 1500, options);
-    assert_eq!(app.attractor.as_ref().and_then(|a| a.period()), Some(2));
+    assert_eq!(
+        app.live()
+            .traces()
+            .attractor
+            .as_ref()
+            .and_then(|a| a.period()),
+        Some(2)
+    );
     key(&mut app, 'o');
-    assert_eq!(app.orbit.order(), Some(2), "q from the classification");
+    assert_eq!(app.orbit().order(), Some(2), "q from the classification");
     assert!(app.wait_background(WAIT), "the IHB thread did not answer");
     app
 }
@@ -37,17 +44,17 @@ fn period_two_with_orbit(options: AppOptions) -> App {
 #[test]
 fn orbit_key_follows_the_classification_and_toggles() {
     let mut app = period_two_with_orbit(AppOptions::default());
-    let overlay = app.orbit.overlay().expect("a converged orbit");
+    let overlay = app.orbit().overlay().expect("a converged orbit");
     assert!(overlay.stability.is_stable(), "{}", overlay.status());
     assert_eq!(overlay.samples.len(), 24);
-    let item = app.orbit.status_item().unwrap();
+    let item = app.orbit().status_item().unwrap();
     assert!(item.contains("p2 stable"), "{item}");
-    let msg = app.message.clone().unwrap();
+    let msg = app.message().cloned().unwrap();
     assert!(!msg.error && msg.text.contains("IHB period-2"), "{msg:?}");
     // the same key hides it and sends nothing to the worker
     app.take_commands();
     key(&mut app, 'o');
-    assert!(matches!(app.orbit, OrbitState::Off));
+    assert!(matches!(app.orbit(), OrbitState::Off));
     assert!(app.take_commands().is_empty());
 }
 
@@ -58,13 +65,13 @@ fn shift_o_cycles_the_subharmonic_order() {
     let mut orders = Vec::new();
     for _ in 0..5 {
         key(&mut app, 'O');
-        orders.push(app.orbit.order().unwrap());
+        orders.push(app.orbit().order().unwrap());
     }
     assert_eq!(orders, [2, 4, 8, 1, 2]);
     assert!(app.wait_background(WAIT));
     // from the preset's initial state the period-2 orbit converges
     assert_eq!(
-        app.orbit.overlay().map(|o| o.orbit.config.subharmonic),
+        app.orbit().overlay().map(|o| o.orbit.config.subharmonic),
         Some(2)
     );
 }
@@ -75,10 +82,10 @@ fn shift_o_cycles_the_subharmonic_order() {
 #[test]
 fn ihb_orbit_matches_the_rk4_trajectory_it_is_drawn_on() {
     let app = period_two_with_orbit(AppOptions::default());
-    let orbit = &app.orbit.overlay().unwrap().orbit;
+    let orbit = &app.orbit().overlay().unwrap().orbit;
     let ts = app.section_period();
-    let taus: Vec<f64> = app.phase_tau.iter().copied().collect();
-    let points: Vec<(f64, f64)> = app.phase.iter().copied().collect();
+    let taus: Vec<f64> = app.live().traces().phase_tau.iter().copied().collect();
+    let points: Vec<(f64, f64)> = app.live().traces().phase.iter().copied().collect();
     let recent = taus.len() - 400;
     // a period-2 orbit found from a state at an odd section time is the other phase
     let best = (0..2)
@@ -99,32 +106,32 @@ fn ihb_orbit_matches_the_rk4_trajectory_it_is_drawn_on() {
 #[test]
 fn orbit_is_cleared_when_the_parameters_change() {
     let mut app = period_two_with_orbit(AppOptions::default());
-    assert!(app.orbit.overlay().is_some());
+    assert!(app.orbit().overlay().is_some());
     press(&mut app, KeyCode::Right); // γ 1.9 → 1.91
-    assert_eq!(app.params.gamma, 1.91);
-    assert!(matches!(app.orbit, OrbitState::Off));
+    assert_eq!(app.params().gamma, 1.91);
+    assert!(matches!(app.orbit(), OrbitState::Off));
     // a computation still running when the parameters change is dropped, and its result
     // never shows up
     key(&mut app, 'o');
-    assert!(matches!(app.orbit, OrbitState::Computing { .. }));
+    assert!(matches!(app.orbit(), OrbitState::Computing { .. }));
     press(&mut app, KeyCode::Left);
-    assert!(matches!(app.orbit, OrbitState::Off));
+    assert!(matches!(app.orbit(), OrbitState::Off));
     std::thread::sleep(Duration::from_millis(200));
-    app.poll_background();
-    assert!(matches!(app.orbit, OrbitState::Off));
+    app.pump();
+    assert!(matches!(app.orbit(), OrbitState::Off));
     // an unchanged value (typed again) is no change: the orbit stays
     key(&mut app, 'o');
     assert!(app.wait_background(WAIT));
-    assert!(app.orbit.overlay().is_some());
+    assert!(app.orbit().overlay().is_some());
     press(&mut app, KeyCode::Enter);
     for c in "1.9".chars() {
         key(&mut app, c);
     }
     press(&mut app, KeyCode::Enter);
-    assert!(app.orbit.overlay().is_some());
+    assert!(app.orbit().overlay().is_some());
     // a preset load is a change
     key(&mut app, 'n');
-    assert!(matches!(app.orbit, OrbitState::Off));
+    assert!(matches!(app.orbit(), OrbitState::Off));
 }
 
 /// A period-8 guess taken from the chaotic attractor of chaos-two-frequencies does not
@@ -139,12 +146,12 @@ fn non_convergence_shows_the_residual() {
     for _ in 0..3 {
         key(&mut app, 'O');
     }
-    assert_eq!(app.orbit.order(), Some(8));
+    assert_eq!(app.orbit().order(), Some(8));
     assert!(app.wait_background(WAIT));
-    let failure = app.orbit.failure().expect("no convergence").to_string();
+    let failure = app.orbit().failure().expect("no convergence").to_string();
     assert!(failure.contains("||R|| = "), "{failure}");
-    assert!(app.orbit.overlay().is_none());
-    let msg = app.message.clone().unwrap();
+    assert!(app.orbit().overlay().is_none());
+    let msg = app.message().cloned().unwrap();
     assert!(
         msg.error
             && msg
@@ -158,20 +165,20 @@ fn non_convergence_shows_the_residual() {
     assert!(s.contains("IHB period-8 failed: harmonic balance"), "{s}");
     assert!(s.contains("||R|| = "), "{s}");
     key(&mut app, 'o');
-    assert!(matches!(app.orbit, OrbitState::Off));
+    assert!(matches!(app.orbit(), OrbitState::Off));
 }
 
 #[test]
 fn analysis_key_opens_recomputes_and_closes() {
     let mut app = App::new(common::preset("chaos", &["d=0"]), AppOptions::default());
     key(&mut app, 'a');
-    let s = app.analysis.as_ref().unwrap().summary.clone().unwrap();
+    let s = app.analysis().unwrap().summary.clone().unwrap();
     assert_eq!(s.gamma, 2.1);
     let g = s.gamma_crit.expect("d = 0: Melnikov applies");
     assert!((g - s.c * s.gamma_over_c_crit.unwrap()).abs() < 1e-12);
     // the dashboard keys still work while it is open, and it follows the parameters
     press(&mut app, KeyCode::Right);
-    let s = app.analysis.as_ref().unwrap().summary.clone().unwrap();
+    let s = app.analysis().unwrap().summary.clone().unwrap();
     assert_eq!(s.gamma, 2.11);
     // d ≠ 0: no Melnikov threshold, and the popup says why
     for _ in 0..4 {
@@ -179,7 +186,7 @@ fn analysis_key_opens_recomputes_and_closes() {
     }
     assert_eq!(app.selected_name(), "d");
     press(&mut app, KeyCode::Right);
-    let s = app.analysis.as_ref().unwrap().summary.clone().unwrap();
+    let s = app.analysis().unwrap().summary.clone().unwrap();
     assert!(s.gamma_crit.is_none());
     assert!(
         s.notes.iter().any(|n| n.contains("d must be 0")),
@@ -188,14 +195,17 @@ fn analysis_key_opens_recomputes_and_closes() {
     );
     // the same key closes it; Esc closes it before it dismisses the message
     key(&mut app, 'a');
-    assert!(app.analysis.is_none());
+    assert!(app.analysis().is_none());
     key(&mut app, 'a');
-    assert!(app.message.is_some());
+    assert!(app.message().is_some());
     press(&mut app, KeyCode::Esc);
-    assert!(app.analysis.is_none());
-    assert!(app.message.is_some(), "the first Esc only closes the popup");
+    assert!(app.analysis().is_none());
+    assert!(
+        app.message().is_some(),
+        "the first Esc only closes the popup"
+    );
     press(&mut app, KeyCode::Esc);
-    assert!(app.message.is_none());
+    assert!(app.message().is_none());
 }
 
 #[test]

@@ -5,7 +5,6 @@ mod common;
 
 use common::app_after;
 use pendulab::tui::app::{App, AppOptions, Mode};
-use pendulab::tui::panes;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
@@ -21,10 +20,14 @@ fn sizes() -> Vec<(u16, u16)> {
         .collect()
 }
 
+fn press(app: &mut App, code: KeyCode) {
+    app.handle_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
 fn render_all(app: &App, t: &mut Terminal<TestBackend>) {
     for (w, h) in sizes() {
         t.backend_mut().resize(w, h);
-        t.draw(|f| panes::render(app, f)).unwrap();
+        t.draw(|f| f.render_widget(app, f.area())).unwrap();
     }
 }
 
@@ -34,18 +37,36 @@ fn any_size_renders() {
     let empty = App::new(common::preset("chaos", &[]), AppOptions::default());
     render_all(&empty, &mut t);
     let mut app = app_after("chaos", &[], 400, AppOptions::default());
-    for mode in [
-        Mode::Dashboard,
-        Mode::Help { scroll: 99 },
-        Mode::Picker { index: 3 },
-        Mode::Input {
-            buffer: "2.0".into(),
-        },
-    ] {
-        app.mode = mode;
-        app.show_history = !app.show_history;
-        render_all(&app, &mut t);
+    // the dashboard with the time history, the help scrolled past its end without it, the
+    // picker three entries down with it, typing "2.0" without it
+    press(&mut app, KeyCode::Char('b'));
+    assert!(app.dashboard().show_history());
+    render_all(&app, &mut t);
+    press(&mut app, KeyCode::Char('b'));
+    press(&mut app, KeyCode::Char('?'));
+    for _ in 0..99 {
+        press(&mut app, KeyCode::Down);
     }
+    assert_eq!((app.mode(), app.help().scroll()), (Mode::Help, 99));
+    render_all(&app, &mut t);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('b'));
+    press(&mut app, KeyCode::Char('p'));
+    for _ in 0..3 {
+        press(&mut app, KeyCode::Down);
+    }
+    assert_eq!(app.mode(), Mode::Picker);
+    render_all(&app, &mut t);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('b'));
+    press(&mut app, KeyCode::Enter);
+    for c in "2.0".chars() {
+        press(&mut app, KeyCode::Char(c));
+    }
+    assert_eq!(app.mode(), Mode::Input);
+    assert_eq!(app.editor().typing(), Some("2.0"));
+    assert!(!app.dashboard().show_history());
+    render_all(&app, &mut t);
     let ascii = app_after(
         "chaos",
         &["gamma=1e12"],
@@ -63,7 +84,7 @@ fn any_size_renders() {
 /// the computing state and a failed computation.
 fn basins_view_renders(t: &mut Terminal<TestBackend>) {
     use pendulab::basins::{compute_basins, Grid};
-    use pendulab::tui::basins_view::{settings, MapKey};
+    use pendulab::tui::basins_map::{settings, MapKey};
     let p = common::preset("chaos", &["gamma=0", "d=0", "c=3", "rho=1.5"]);
     let key = MapKey::new(&p, p.params);
     let full = key.full_window();
@@ -81,31 +102,31 @@ fn basins_view_renders(t: &mut Terminal<TestBackend>) {
                 ..AppOptions::default()
             },
         );
-        app.basins.show_map(&p, p.params, map.clone());
-        app.mode = Mode::Basins;
+        app.basins_mut().show_map(&p, p.params, map.clone());
+        press(&mut app, KeyCode::Char('B'));
+        assert_eq!(app.mode(), Mode::Basins);
+        assert!(
+            !app.basins().is_computing(),
+            "the map shown is of these parameters"
+        );
         render_all(&app, t);
-        app.basins.cursor = (grid.n_beta - 1, grid.n_v - 1);
+        app.basins_mut().set_cursor((grid.n_beta - 1, grid.n_v - 1));
         render_all(&app, t);
     }
     // computing (a zoom on a 1×1 screen has no grid: the view says so instead)
     let mut app = App::new(p.clone(), AppOptions::default());
-    app.basins
-        .note_screen(ratatui::layout::Rect::new(0, 0, 48, 16));
-    app.handle_key(ratatui::crossterm::event::KeyEvent::new(
-        ratatui::crossterm::event::KeyCode::Char('B'),
-        ratatui::crossterm::event::KeyModifiers::NONE,
-    ));
+    app.resize(48, 16);
+    press(&mut app, KeyCode::Char('B'));
     render_all(&app, t);
     // parameters the section map cannot use (eta_s ≠ eta with d ≠ 0): an error in the view
     let bad = common::preset("chaos", &["eta_s=3"]);
     let mut app = App::new(bad.clone(), AppOptions::default());
-    app.basins
-        .note_screen(ratatui::layout::Rect::new(0, 0, 48, 16));
-    app.basins.open(&bad, bad.params);
-    app.mode = Mode::Basins;
-    assert!(app.basins.wait(std::time::Duration::from_secs(60)));
+    app.resize(48, 16);
+    press(&mut app, KeyCode::Char('B'));
+    assert_eq!(app.mode(), Mode::Basins);
+    assert!(app.wait_background(std::time::Duration::from_secs(60)));
     assert!(matches!(
-        app.basins.status(),
+        app.basins().status(),
         pendulab::tui::basins_view::Status::Failed(_)
     ));
     render_all(&app, t);
@@ -122,20 +143,20 @@ fn bifurcation_view_renders_at_any_size() {
             ..AppOptions::default()
         },
     );
-    app.handle_key(KeyEvent::new(KeyCode::Char('D'), KeyModifiers::NONE));
-    assert_eq!(app.mode, Mode::Bifurcation);
+    press(&mut app, KeyCode::Char('D'));
+    assert_eq!(app.mode(), Mode::Bifurcation);
     // empty, then with every column, then with a column of non-finite points
     render_all(&app, &mut t);
-    let spec = app.bifurcation.as_ref().unwrap().spec.clone().unwrap();
+    let spec = app.bifurcation().unwrap().spec().cloned().unwrap();
     let cols = std::sync::Mutex::new(Vec::new());
     run_sweep(&spec, |c| cols.lock().unwrap().push(c.clone()), None).unwrap();
-    let view = app.bifurcation.as_mut().unwrap();
+    let view = app.bifurcation_mut().unwrap();
     for c in cols.into_inner().unwrap() {
         view.accept(&c);
     }
     view.accept(&Column {
         index: 3,
-        value: view.values[3],
+        value: view.values()[3],
         direction: Direction::Up,
         points: vec![[f64::NAN, 1.0], [1.0, f64::INFINITY], [0.5, 0.5]],
         lambda1: None,
@@ -143,23 +164,43 @@ fn bifurcation_view_renders_at_any_size() {
         diverged: None,
     });
     for obs in [
-        pendulab::plot::Observable::Beta,
-        pendulab::plot::Observable::V,
+        pendulab::analysis::Observable::Beta,
+        pendulab::analysis::Observable::V,
     ] {
-        app.bifurcation.as_mut().unwrap().observable = obs;
-        app.options.ascii = !app.options.ascii;
+        if app.bifurcation().unwrap().observable() != obs {
+            press(&mut app, KeyCode::Char('o'));
+        }
+        assert_eq!(app.bifurcation().unwrap().observable(), obs);
+        app.set_ascii(!app.options().ascii);
         render_all(&app, &mut t);
     }
-    // a range that cannot be swept shows the reason, at any size too
-    let mut bad = App::new(common::preset("chaos", &[]), AppOptions::default());
-    bad.bifurcation = Some(pendulab::tui::bifurcation::BifurcationView::start(
-        &bad.preset,
-        &bad.params,
-        "d",
-        5.0,
-        pendulab::plot::Observable::Beta,
-        false,
+    // a range that cannot be swept shows the reason, at any size too: d = 0.2, its range
+    // widened until neither side stays in 0 ≤ d < 1
+    let mut bad = App::new(
+        common::preset("chaos", &[]),
+        AppOptions {
+            background_sweeps: false,
+            ..AppOptions::default()
+        },
+    );
+    for _ in 0..4 {
+        press(&mut bad, KeyCode::Down);
+    }
+    assert_eq!(bad.selected_name(), "d");
+    press(&mut bad, KeyCode::Char('D'));
+    for _ in 0..20 {
+        if matches!(
+            bad.bifurcation().unwrap().status(),
+            pendulab::tui::bifurcation::SweepStatus::Failed(_)
+        ) {
+            break;
+        }
+        press(&mut bad, KeyCode::Char('+'));
+    }
+    assert!(matches!(
+        bad.bifurcation().unwrap().status(),
+        pendulab::tui::bifurcation::SweepStatus::Failed(_)
     ));
-    bad.mode = Mode::Bifurcation;
+    assert_eq!(bad.mode(), Mode::Bifurcation);
     render_all(&bad, &mut t);
 }

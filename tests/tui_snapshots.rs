@@ -7,7 +7,12 @@
 mod common;
 
 use common::{app_after, insta_settings, screen};
-use pendulab::tui::app::{AppOptions, Mode};
+use pendulab::tui::app::{App, AppOptions, Mode};
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+fn press(app: &mut App, code: KeyCode) {
+    app.handle_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
 
 const PERIOD_TWO: &[&str] = &["gamma=1.9"];
 
@@ -15,7 +20,14 @@ const PERIOD_TWO: &[&str] = &["gamma=1.9"];
 fn dashboard_at_three_sizes() {
     let app = app_after("chaos", PERIOD_TWO, 1500, AppOptions::default());
     // the state is what the frames claim: classified period-2 from the section points
-    assert_eq!(app.attractor.as_ref().and_then(|a| a.period()), Some(2));
+    assert_eq!(
+        app.live()
+            .traces()
+            .attractor
+            .as_ref()
+            .and_then(|a| a.period()),
+        Some(2)
+    );
     insta_settings().bind(|| {
         insta::assert_snapshot!("dashboard_120x40", screen(&app, 120, 40));
         insta::assert_snapshot!("dashboard_80x24", screen(&app, 80, 24));
@@ -26,12 +38,15 @@ fn dashboard_at_three_sizes() {
 #[test]
 fn help_overlay_and_time_history() {
     let mut app = app_after("chaos", PERIOD_TWO, 600, AppOptions::default());
-    app.mode = Mode::Help { scroll: 0 };
+    press(&mut app, KeyCode::Char('?'));
+    assert_eq!(app.mode(), Mode::Help);
     insta_settings().bind(|| {
         insta::assert_snapshot!("help_overlay_120x40", screen(&app, 120, 40));
     });
-    app.mode = Mode::Dashboard;
-    app.show_history = true;
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(app.mode(), Mode::Dashboard);
+    press(&mut app, KeyCode::Char('b'));
+    assert!(app.dashboard().show_history());
     insta_settings().bind(|| {
         insta::assert_snapshot!("time_history_120x40", screen(&app, 120, 40));
     });
@@ -50,8 +65,8 @@ fn divergence_message() {
     // a support acceleration of 1e12 g: RK4 at 200 steps per period blows up in the first period
     let app = app_after("chaos", &["gamma=1e12"], 5, AppOptions::default());
     assert!(matches!(
-        app.run_state,
-        pendulab::tui::app::RunState::Diverged(_)
+        app.live().run_state(),
+        pendulab::tui::live::RunState::Diverged(_)
     ));
     insta_settings().bind(|| insta::assert_snapshot!("divergence_80x24", screen(&app, 80, 24)));
 }

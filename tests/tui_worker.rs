@@ -3,18 +3,43 @@
 
 mod common;
 
+use std::sync::mpsc::{self, Receiver};
 use std::time::Duration;
 
-use pendulab::tui::worker::{Command, Speed, Worker, WorkerHandle};
+use pendulab::tui::job::{Event, JobEvent, Report};
+use pendulab::tui::protocol::{Command, Snapshot};
+use pendulab::tui::speed::Speed;
+use pendulab::tui::worker::thread::WorkerHandle;
+use pendulab::tui::worker::Worker;
 
 const PATIENCE: Duration = Duration::from_secs(20);
+
+/// The snapshot of an event from the worker (taking it gives its place in the queue back).
+fn snapshot_of(e: Event) -> Option<Snapshot> {
+    match e {
+        Event::Job(_, JobEvent::Progress(Report::Snapshot(s, _ticket))) => Some(*s),
+        _ => None,
+    }
+}
+
+/// The next snapshot within `timeout`.
+fn recv_snapshot(events: &Receiver<Event>, timeout: Duration) -> Option<Snapshot> {
+    let deadline = std::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        if let Some(s) = snapshot_of(events.recv_timeout(left).ok()?) {
+            return Some(s);
+        }
+    }
+}
 
 #[test]
 fn commands_in_order_and_snapshots_while_busy() {
     let p = common::preset("chaos", &[]);
     let mut worker = Worker::new(p.clone(), common::config()).unwrap();
     worker.apply(Command::SetSpeed(Speed::Unlimited));
-    let handle = WorkerHandle::spawn(worker).unwrap();
+    let (tx, events) = mpsc::channel();
+    let handle = WorkerHandle::spawn(worker, &tx).unwrap();
     let gammas: Vec<f64> = (0..10).map(|i| 1.9 + 0.01 * i as f64).collect();
     for g in &gammas {
         let mut q = p.params;
@@ -24,7 +49,7 @@ fn commands_in_order_and_snapshots_while_busy() {
     // every snapshot's parameters are those of the last command it has applied
     let mut seen_applied = 0;
     loop {
-        let s = handle.recv_timeout(PATIENCE).expect("a snapshot");
+        let s = recv_snapshot(&events, PATIENCE).expect("a snapshot");
         assert!(
             s.commands_applied >= seen_applied,
             "applied count went back"
@@ -42,17 +67,15 @@ fn commands_in_order_and_snapshots_while_busy() {
     // the UI is busy: nothing is read for a while; the worker keeps integrating
     std::thread::sleep(Duration::from_millis(300));
     let mut queued = Vec::new();
-    while let Ok(s) = handle.try_recv() {
-        queued.push(s);
+    while let Ok(e) = events.try_recv() {
+        queued.extend(snapshot_of(e));
     }
     assert!(
         !queued.is_empty(),
         "snapshots were queued while the UI was busy"
     );
     let before = queued.last().unwrap().periods_total;
-    let later = handle
-        .recv_timeout(PATIENCE)
-        .expect("snapshots keep coming");
+    let later = recv_snapshot(&events, PATIENCE).expect("snapshots keep coming");
     assert!(later.periods_total > before);
     // the data held back while the queue was full arrives with the later snapshots
     assert!(queued.iter().chain([&later]).any(|s| !s.section.is_empty()));
@@ -91,7 +114,7 @@ fn synchronous_step_function_accumulates_after_the_transient() {
 
 #[test]
 fn a_worker_panic_is_reported_with_its_message() {
-    use pendulab::tui::worker::panic_message;
+    use pendulab::tui::job::panic_message;
     let literal = std::panic::catch_unwind(|| panic!("boom")).unwrap_err();
     assert_eq!(panic_message(literal.as_ref()), "boom");
     let formatted = std::panic::catch_unwind(|| panic!("step {} failed", 7)).unwrap_err();

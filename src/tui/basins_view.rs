@@ -1,130 +1,140 @@
-//! State of the full-screen basin map (`B`): the basin map of the current parameters computed
-//! by MICM ([`crate::basins::compute_basins`], paper §8) on a background thread, zooms
-//! recomputed by [`crate::basins::zoom`] with the full map as context, and a cursor whose cell
-//! centre becomes the live panes' initial state.
+//! The full-screen basin map (`B`): the basin map of the current parameters computed by MICM
+//! ([`crate::basins::compute_basins`], paper §8) as a basins [`Job`], zooms recomputed by
+//! [`crate::basins::zoom`] with the full map as context, and a cursor whose cell centre becomes
+//! the live panes' initial state.
 //!
-//! Nothing here blocks the UI: a computation runs on its own thread and [`BasinsView::poll`]
-//! (called by the event loop every frame) picks the result up. `compute_basins` has no cancel
-//! hook, so a computation nobody wants any more (the parameters changed, a newer zoom was asked
-//! for) runs to completion and its result is dropped; a new one waits until it has finished,
-//! so at most one computation uses the CPU at a time. Leaving the view keeps a computation of
-//! the current parameters running, so coming back shows its map without starting over.
+//! Nothing here blocks the UI: a computation runs on its own thread and its result arrives as
+//! an event ([`BasinsView::finished`]). `compute_basins` has no cancel hook, so a computation
+//! nobody wants any more (the parameters changed, a newer zoom was asked for) runs to completion
+//! and its result is dropped; a new one waits until it has finished, so at most one computation
+//! uses the CPU at a time. Leaving the view keeps a computation of the current parameters
+//! running, so coming back shows its map without starting over.
 //!
-//! The grid follows the pane: the map is drawn with half-blocks, one display pixel per column
-//! and two per row, and the grid has [`oversample`] × that many cells along each axis (the
-//! pixel shows the cell at its centre), within [`MAX_CELLS`].
+//! The grid follows the screen ([`BasinsView::set_screen`]): the map is drawn with half-blocks,
+//! one display pixel per column and two per row, and the grid has
+//! [`oversample`](crate::tui::basins_map::oversample) × that many cells along each axis (the
+//! pixel shows the cell at its centre), within
+//! [`MAX_CELLS`](crate::tui::basins_map::MAX_CELLS). Drawn by `basins_view/render.rs`.
 
-use std::cell::Cell;
-use std::sync::mpsc::{self, Receiver, TryRecvError};
+pub mod render;
+
+use std::sync::mpsc::Sender;
 use std::sync::Arc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use ratatui::crossterm::event::KeyCode;
 use ratatui::layout::Rect;
 
-use crate::basins::{compute_basins, zoom, BasinMap, BasinSettings, Grid, Window};
-use crate::error::Result;
-use crate::integrate::{Rk4, Section};
-use crate::model::{Model, Params};
+use crate::basins::{compute_basins, zoom, BasinMap, Grid, Window};
+use crate::model::Params;
 use crate::preset::Preset;
-use crate::tui::keys::Action;
+use crate::tui::basins_map::{
+    align_labels, cell_containing, cell_of_pixel, fit, grid_for_pane, layout, pixel_of, settings,
+    MapKey,
+};
+use crate::tui::job::{Event, Job, JobError, JobId, JobKind, Output};
+use crate::tui::keys::{bind, ch, hint, hint_keys, key, shift, KeyTable};
 
-/// Most cells of a map computed for the screen (node images dominate the time: about
-/// 1 µs × steps per period per cell and core).
-pub const MAX_CELLS: usize = 100_000;
-
-/// Largest number of grid cells per display pixel along each axis.
-pub const MAX_OVERSAMPLE: usize = 4;
-
-/// RK4 steps per period of the node images (the refinement of the attractors uses the
-/// preset's): docs/basins.md measured the same agreement with brute force at 50 as at 200.
-pub const NODE_STEPS: usize = 50;
-
-/// Name of the computing thread.
-pub const BASINS_THREAD_NAME: &str = "pendulab-basins";
-
-/// Screen size assumed before the first frame is drawn.
+/// Screen size assumed until the dashboard is told its size.
 const DEFAULT_SCREEN: (u16, u16) = (120, 40);
 
-/// What a basin map depends on besides its window and grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MapKey {
-    pub params: Params,
-    pub section: Section,
-    pub steps_per_period: usize,
-    pub tau0: f64,
+/// Keys of the basin view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BasinsAction {
+    /// Back to the dashboard.
+    Back,
+    Quit,
+    /// Move the cursor by (dβ, dv) display pixels.
+    Move(i8, i8),
+    /// Start the live panes from the cell under the cursor.
+    Start,
+    /// Zoom in ×2 around the cursor / out ×2 / back to the full window.
+    ZoomIn,
+    ZoomOut,
+    ZoomFull,
 }
 
-impl MapKey {
-    /// The current parameters with the preset's run settings.
-    pub fn new(preset: &Preset, params: Params) -> Self {
-        MapKey {
-            params,
-            section: preset.run.section,
-            steps_per_period: preset.run.steps_per_period,
-            tau0: preset.run.tau0,
-        }
-    }
+use BasinsAction as A;
 
-    /// The stepper of the section map.
-    pub fn rk4(&self) -> Result<Rk4> {
-        let model = Model::new(self.params)?;
-        Ok(Rk4::new(
-            model,
-            self.section,
-            self.steps_per_period,
-            self.tau0,
-        ))
-    }
-
-    /// β over a full turn, v in ±(1.5 η + 1) (`pendulab basins`' default window).
-    pub fn full_window(&self) -> Window {
-        let (v0, v1) = crate::basins::default_v_range(&self.params);
-        Window::full_turn(v0, v1)
-    }
-}
-
-/// The MICM settings the view computes with on `window` (full turn `full`) at `grid`.
-pub fn settings(
-    full: Window,
-    window: Window,
-    grid: Grid,
-    steps_per_period: usize,
-) -> BasinSettings {
-    let mut s = BasinSettings::new(window, grid);
-    s.context_v = (full.v_min, full.v_max);
-    s.node_steps_per_period = Some(NODE_STEPS.min(steps_per_period.max(4)));
-    s
-}
-
-/// Grid cells per display pixel along each axis for a map of `pixels` display pixels.
-pub fn oversample(pixels: usize) -> usize {
-    (1..=MAX_OVERSAMPLE)
-        .rev()
-        .find(|s| pixels * s * s <= MAX_CELLS)
-        .unwrap_or(1)
-}
-
-/// The grid for a map pane of `width` × `height` characters (two pixels per character
-/// vertically), or None when the pane is too small to hold a map.
-pub fn grid_for_pane(width: u16, height: u16) -> Option<Grid> {
-    let (w, h) = (width as usize, 2 * height as usize);
-    if w < 2 || h < 2 {
-        return None;
-    }
-    let pixels = w * h;
-    let s = oversample(pixels);
-    let shrink = if pixels > MAX_CELLS {
-        (MAX_CELLS as f64 / pixels as f64).sqrt()
-    } else {
-        1.0
-    };
-    let n = |p: usize| (((p * s) as f64 * shrink) as usize).max(2);
-    Some(Grid {
-        n_beta: n(w),
-        n_v: n(h),
-    })
-}
+pub const KEYS: KeyTable<BasinsAction> = KeyTable {
+    title: "basins of attraction (B)",
+    bindings: &[
+        bind(
+            &[key(KeyCode::Esc), ch('B')],
+            "back to the dashboard",
+            A::Back,
+            hint_keys(0, "Esc", "back"),
+        ),
+        bind(&[ch('q')], "quit", A::Quit, hint(1, "quit")),
+        bind(
+            &[key(KeyCode::Left), ch('h')],
+            "cursor left (smaller β)",
+            A::Move(-1, 0),
+            hint_keys(2, "←↑↓→", "cursor"),
+        ),
+        bind(
+            &[key(KeyCode::Right), ch('l')],
+            "cursor right (larger β)",
+            A::Move(1, 0),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Up), ch('k')],
+            "cursor up (larger v)",
+            A::Move(0, 1),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Down), ch('j')],
+            "cursor down (smaller v)",
+            A::Move(0, -1),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Left), ch('H')],
+            "cursor 8 pixels left",
+            A::Move(-8, 0),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Right), ch('L')],
+            "cursor 8 pixels right",
+            A::Move(8, 0),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Up), ch('K')],
+            "cursor 8 pixels up",
+            A::Move(0, 8),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Down), ch('J')],
+            "cursor 8 pixels down",
+            A::Move(0, -8),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Enter)],
+            "start the live panes from the cell under the cursor (parameters kept)",
+            A::Start,
+            hint(3, "start here"),
+        ),
+        bind(
+            &[ch('+'), ch('=')],
+            "zoom in ×2 around the cursor (recomputed at full resolution)",
+            A::ZoomIn,
+            hint_keys(4, "+-", "zoom"),
+        ),
+        bind(&[ch('-')], "zoom out ×2", A::ZoomOut, None),
+        bind(
+            &[ch('0')],
+            "back to the full window",
+            A::ZoomFull,
+            hint(5, "full"),
+        ),
+    ],
+};
 
 /// Which map a computation produces.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,23 +155,23 @@ struct Request {
     grid: Grid,
 }
 
-/// A computation running on its thread.
+/// The computation running.
 #[derive(Debug)]
-struct Job {
+struct Running {
     request: Request,
     started: Instant,
-    rx: Receiver<Result<BasinMap>>,
-    handle: JoinHandle<()>,
+    job: Job,
 }
 
-/// What a key in the view asks the App to do.
+/// What a key in the view asks of the dashboard.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outcome {
+pub enum BasinsOutcome {
     Stay,
     /// Back to the dashboard.
     Leave,
     /// Start the live panes from this state (β, v), back on the dashboard.
     Start([f64; 2]),
+    Quit,
 }
 
 /// What the view shows.
@@ -185,62 +195,57 @@ pub struct BasinsView {
     full_window: Window,
     full: Option<Arc<BasinMap>>,
     /// The window and grid on screen (or being computed) and its map once computed.
-    pub window: Window,
-    pub grid: Grid,
+    window: Window,
+    grid: Grid,
     shown: Option<Arc<BasinMap>>,
     /// Cell (i along β, j along v, j = 0 at v_min) under the cursor, in `grid`.
-    pub cursor: (usize, usize),
-    job: Option<Job>,
+    cursor: (usize, usize),
+    running: Option<Running>,
     /// A request waiting for superseded computations to finish.
     queued: Option<Request>,
-    /// Threads of superseded computations still running (their results are dropped).
-    stale: Vec<JoinHandle<()>>,
+    /// Superseded computations still running (their results are dropped).
+    stale: Vec<Job>,
     error: Option<String>,
-    /// Time the current computation has run, as of the last [`BasinsView::poll`].
+    /// Time the current computation has run, as of the last [`BasinsView::tick`].
     elapsed: Duration,
     /// A one-line note for the view's status line (zoom refused, …).
-    pub note: Option<String>,
-    /// Size of the last frame drawn (for the grid of the next computation).
-    screen: Cell<(u16, u16)>,
+    note: Option<String>,
+    /// Size of the screen (for the grid of the next computation and the cursor's pixels).
+    screen: (u16, u16),
 }
 
 impl Default for BasinsView {
     fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl BasinsView {
-    pub fn new() -> Self {
         let window = Window::full_turn(-1.0, 1.0);
-        let grid = Grid { n_beta: 2, n_v: 2 };
         BasinsView {
             key: None,
             full_window: window,
             full: None,
             window,
-            grid,
+            grid: Grid { n_beta: 2, n_v: 2 },
             shown: None,
             cursor: (0, 0),
-            job: None,
+            running: None,
             queued: None,
             stale: Vec::new(),
             error: None,
             elapsed: Duration::ZERO,
             note: None,
-            screen: Cell::new(DEFAULT_SCREEN),
+            screen: DEFAULT_SCREEN,
         }
     }
+}
 
-    /// Remember the size of the frame being drawn.
-    pub fn note_screen(&self, area: Rect) {
-        self.screen.set((area.width, area.height));
+impl BasinsView {
+    /// The screen is `width` × `height` characters.
+    pub fn set_screen(&mut self, width: u16, height: u16) {
+        self.screen = (width, height);
     }
 
-    /// The map pane (in characters) for the last frame's size.
+    /// The map pane (in characters) for the screen's size.
     fn pane(&self) -> Rect {
-        let (w, h) = self.screen.get();
-        crate::tui::panes::basins::layout(Rect::new(0, 0, w, h)).map
+        let (w, h) = self.screen;
+        layout(Rect::new(0, 0, w, h)).map
     }
 
     /// What the view shows now.
@@ -251,7 +256,7 @@ impl BasinsView {
         if let Some(m) = &self.shown {
             return Status::Ready(m);
         }
-        if self.job.is_some() || self.queued.is_some() {
+        if self.is_computing() {
             return Status::Computing(self.elapsed);
         }
         Status::Idle
@@ -267,14 +272,42 @@ impl BasinsView {
         self.full_window
     }
 
+    /// The window on screen (or being computed).
+    pub fn window(&self) -> Window {
+        self.window
+    }
+
+    /// The grid of the window on screen.
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+
+    /// Cell (i along β, j along v) under the cursor.
+    pub fn cursor(&self) -> (usize, usize) {
+        self.cursor
+    }
+
+    /// Put the cursor on cell (i, j) of the grid (clamped to it).
+    pub fn set_cursor(&mut self, (i, j): (usize, usize)) {
+        self.cursor = (
+            i.min(self.grid.n_beta.saturating_sub(1)),
+            j.min(self.grid.n_v.saturating_sub(1)),
+        );
+    }
+
+    /// The note of the status line (a zoom refused, …).
+    pub fn note(&self) -> Option<&str> {
+        self.note.as_deref()
+    }
+
     /// Is a computation running or waiting?
     pub fn is_computing(&self) -> bool {
-        self.job.is_some() || self.queued.is_some()
+        self.running.is_some() || self.queued.is_some()
     }
 
     /// Open the view on `params`: the cached map when it is of these parameters, otherwise
     /// a new computation of the full window.
-    pub fn open(&mut self, preset: &Preset, params: Params) {
+    pub fn open(&mut self, preset: &Preset, params: Params, events: &Sender<Event>) {
         let key = MapKey::new(preset, params);
         self.note = None;
         if self.key == Some(key) && (self.shown.is_some() || self.is_computing()) {
@@ -289,7 +322,7 @@ impl BasinsView {
             self.error = Some("the window is too small for a basin map".into());
             return;
         };
-        self.request(Kind::Full, self.full_window, grid);
+        self.request(Kind::Full, self.full_window, grid, events);
         self.cursor = (grid.n_beta / 2, grid.n_v / 2);
     }
 
@@ -316,13 +349,13 @@ impl BasinsView {
 
     /// Move the running computation to the stale list (its result will be dropped).
     fn discard(&mut self) {
-        if let Some(job) = self.job.take() {
-            self.stale.push(job.handle);
+        if let Some(r) = self.running.take() {
+            self.stale.push(r.job);
         }
     }
 
     /// Show `window` at `grid`: start its computation (after superseded ones have finished).
-    fn request(&mut self, kind: Kind, window: Window, grid: Grid) {
+    fn request(&mut self, kind: Kind, window: Window, grid: Grid, events: &Sender<Event>) {
         let Some(key) = self.key else { return };
         self.discard();
         self.shown = None;
@@ -337,88 +370,78 @@ impl BasinsView {
             window,
             grid,
         });
-        self.launch_queued();
+        self.launch_queued(events);
     }
 
     /// Start the queued request if no superseded computation is still running.
-    fn launch_queued(&mut self) {
-        self.stale.retain(|h| !h.is_finished());
-        if !self.stale.is_empty() || self.job.is_some() {
+    fn launch_queued(&mut self, events: &Sender<Event>) {
+        if !self.stale.is_empty() || self.running.is_some() {
             return;
         }
         let Some(request) = self.queued.take() else {
             return;
         };
         let context = self.full.clone();
-        let (tx, rx) = mpsc::channel();
-        let spawned = std::thread::Builder::new()
-            .name(BASINS_THREAD_NAME.into())
-            .spawn(move || {
-                let _ = tx.send(compute(&request, context.as_deref()));
-            });
+        let spawned = Job::spawn(JobKind::Basins, events, move |_| {
+            compute(&request, context.as_deref())
+                .map(|m| Output::Basins(Box::new(m)))
+                .map_err(|e| e.to_string())
+        });
         match spawned {
-            Ok(handle) => {
-                self.job = Some(Job {
+            Ok(job) => {
+                self.running = Some(Running {
                     request,
                     started: Instant::now(),
-                    rx,
-                    handle,
+                    job,
                 })
             }
             Err(e) => self.error = Some(format!("cannot start the basins thread: {e}")),
         }
     }
 
-    /// Pick up a finished computation, start a queued one, update the elapsed time. True when
-    /// the view changed (a redraw is due).
-    pub fn poll(&mut self) -> bool {
-        let mut changed = false;
-        if self.queued.is_some() {
-            self.launch_queued();
-            changed |= self.job.is_some();
+    /// Take in the end of basins job `id`: the map (or why there is none) of the computation
+    /// running, or a superseded one finished (which lets the queued request start). True when
+    /// the view changed.
+    pub fn finished(
+        &mut self,
+        id: JobId,
+        result: Result<Output, JobError>,
+        events: &Sender<Event>,
+    ) -> bool {
+        let before = self.stale.len();
+        self.stale.retain(|j| j.id() != id);
+        if self.stale.len() != before {
+            self.launch_queued(events);
+            return self.running.is_some();
         }
-        let Some(job) = &self.job else {
-            return changed;
+        let Some(running) = self.running.take_if(|r| r.job.id() == id) else {
+            return false;
         };
-        match job.rx.try_recv() {
-            Ok(result) => {
-                let job = self.job.take().expect("job present");
-                self.stale.push(job.handle);
-                match result {
-                    Ok(map) => {
-                        let map = Arc::new(map);
-                        if job.request.kind == Kind::Full {
-                            self.full = Some(map.clone());
-                        }
-                        self.shown = Some(map);
-                    }
-                    Err(e) => self.error = Some(e.to_string()),
+        match result {
+            Ok(Output::Basins(map)) => {
+                let map: Arc<BasinMap> = Arc::from(map);
+                if running.request.kind == Kind::Full {
+                    self.full = Some(map.clone());
                 }
-                self.stale.retain(|h| !h.is_finished());
-                true
+                self.shown = Some(map);
             }
-            Err(TryRecvError::Empty) => {
-                let before = self.elapsed.as_millis() / 100;
-                self.elapsed = job.started.elapsed();
-                changed || self.elapsed.as_millis() / 100 != before
-            }
-            Err(TryRecvError::Disconnected) => {
-                let job = self.job.take().expect("job present");
-                self.stale.push(job.handle);
-                self.error = Some("the basins computation stopped unexpectedly".into());
-                true
+            Ok(_) => self.error = Some("the basins computation stopped without a map".into()),
+            Err(JobError::Failed(e)) => self.error = Some(e),
+            Err(JobError::Panicked(m)) => {
+                self.error = Some(format!("the basins computation panicked: {m}"))
             }
         }
+        true
     }
 
-    /// Wait for the running computation (tests and the measurement; the UI never calls this).
-    pub fn wait(&mut self, timeout: Duration) -> bool {
-        let start = Instant::now();
-        while self.is_computing() && start.elapsed() < timeout {
-            self.poll();
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        !self.is_computing()
+    /// Update the time the computation has run; true when the shown tenth of a second changed.
+    pub fn tick(&mut self) -> bool {
+        let Some(running) = &self.running else {
+            return false;
+        };
+        let before = self.elapsed.as_millis() / 100;
+        self.elapsed = running.started.elapsed();
+        self.elapsed.as_millis() / 100 != before
     }
 
     /// Centre of the cursor's cell: the initial state Enter starts from.
@@ -427,29 +450,18 @@ impl BasinsView {
     }
 
     /// Handle a key of the view.
-    pub fn action(&mut self, action: Action) -> Outcome {
+    pub fn action(&mut self, action: BasinsAction, events: &Sender<Event>) -> BasinsOutcome {
         self.note = None;
         match action {
-            Action::ToggleBasins => Outcome::Leave,
-            Action::BasinsStart => Outcome::Start(self.cursor_state()),
-            Action::BasinsMove(dx, dy) => {
-                self.move_cursor(dx as i64, dy as i64);
-                Outcome::Stay
-            }
-            Action::BasinsZoomIn => {
-                self.zoom_by(0.5);
-                Outcome::Stay
-            }
-            Action::BasinsZoomOut => {
-                self.zoom_by(2.0);
-                Outcome::Stay
-            }
-            Action::BasinsZoomFull => {
-                self.zoom_full();
-                Outcome::Stay
-            }
-            _ => Outcome::Stay,
+            A::Back => return BasinsOutcome::Leave,
+            A::Quit => return BasinsOutcome::Quit,
+            A::Start => return BasinsOutcome::Start(self.cursor_state()),
+            A::Move(dx, dy) => self.move_cursor(dx as i64, dy as i64),
+            A::ZoomIn => self.zoom_by(0.5, events),
+            A::ZoomOut => self.zoom_by(2.0, events),
+            A::ZoomFull => self.zoom_full(),
         }
+        BasinsOutcome::Stay
     }
 
     /// Move the cursor by display pixels of the current pane.
@@ -469,7 +481,7 @@ impl BasinsView {
 
     /// Zoom by `factor` (0.5 in, 2 out) around the cursor (in) or the window's centre (out),
     /// kept inside the full window.
-    fn zoom_by(&mut self, factor: f64) {
+    fn zoom_by(&mut self, factor: f64, events: &Sender<Event>) {
         if self.full.is_none() {
             self.note = Some(match self.status() {
                 Status::Failed(_) => "no map to zoom into".into(),
@@ -509,7 +521,7 @@ impl BasinsView {
             self.note = Some("the window is too small for a basin map".into());
             return;
         };
-        self.request(Kind::Zoom, target, grid);
+        self.request(Kind::Zoom, target, grid, events);
         self.cursor = cell_containing(&target, &grid, point);
     }
 
@@ -530,42 +542,8 @@ impl BasinsView {
     }
 }
 
-/// The interval of half-width `half` centred at `c` as far as it fits into [lo, hi].
-fn fit(c: f64, half: f64, lo: f64, hi: f64) -> (f64, f64) {
-    let c = c.clamp(lo + half, hi - half);
-    (c - half, c + half)
-}
-
-/// The cell of `grid` on `window` containing `x` (clamped to the grid).
-pub fn cell_containing(window: &Window, grid: &Grid, x: [f64; 2]) -> (usize, usize) {
-    let h = crate::basins::cell_size(window, grid);
-    let idx = |x: f64, lo: f64, h: f64, n: usize| {
-        let k = ((x - lo) / h).floor();
-        if k.is_finite() {
-            (k.max(0.0) as usize).min(n - 1)
-        } else {
-            0
-        }
-    };
-    (
-        idx(x[0], window.beta_min, h[0], grid.n_beta),
-        idx(x[1], window.v_min, h[1], grid.n_v),
-    )
-}
-
-/// The cell (along one axis of `n` cells) a display pixel of `pixels` shows: the one at the
-/// pixel's centre.
-pub fn cell_of_pixel(pixel: usize, pixels: usize, n: usize) -> usize {
-    (((pixel as f64 + 0.5) * n as f64 / pixels.max(1) as f64) as usize).min(n.saturating_sub(1))
-}
-
-/// The display pixel (along one axis of `pixels`) that cell `cell` of `n` falls in.
-pub fn pixel_of(cell: usize, n: usize, pixels: usize) -> usize {
-    (((cell as f64 + 0.5) * pixels as f64 / n.max(1) as f64) as usize).min(pixels.saturating_sub(1))
-}
-
 /// Run one request (on the basins thread).
-fn compute(r: &Request, context: Option<&BasinMap>) -> Result<BasinMap> {
+fn compute(r: &Request, context: Option<&BasinMap>) -> crate::error::Result<BasinMap> {
     let rk = r.key.rk4()?;
     let s = settings(r.full, r.window, r.grid, r.key.steps_per_period);
     match (r.kind, context) {
@@ -576,60 +554,4 @@ fn compute(r: &Request, context: Option<&BasinMap>) -> Result<BasinMap> {
         }
         _ => compute_basins(&rk, r.key.section, &s),
     }
-}
-
-/// Two section points closer than this (β mod 2π) put two attractors of the same period and
-/// rotation on the same orbit.
-const SAME_ORBIT_TOL: f64 = 0.05;
-
-/// Renumber the attractors of `map` (a zoom) like the ones of `reference` (the full map) they
-/// match — same period and rotation number and a common section point within
-/// [`SAME_ORBIT_TOL`] — so a basin keeps its colour and letter when zooming. An attractor of
-/// the reference missing from the zoom is listed with no cells; unmatched ones come after.
-pub fn align_labels(map: &mut BasinMap, reference: &BasinMap) {
-    let same = |a: &crate::basins::BasinAttractor, b: &crate::basins::BasinAttractor| {
-        a.period() == b.period()
-            && (a.rotation - b.rotation).abs() < 1e-6
-            && a.points.iter().any(|p| {
-                b.points
-                    .iter()
-                    .any(|q| crate::analysis::classify::section_distance(*p, *q) < SAME_ORBIT_TOL)
-            })
-    };
-    let n_ref = reference.attractors.len();
-    let mut slots: Vec<Option<crate::basins::BasinAttractor>> = vec![None; n_ref];
-    let mut new_label = vec![0u32; map.attractors.len()];
-    let mut extra = Vec::new();
-    for (k, a) in map.attractors.iter().enumerate() {
-        let found = (0..n_ref).find(|&r| slots[r].is_none() && same(a, &reference.attractors[r]));
-        match found {
-            Some(r) => {
-                slots[r] = Some(a.clone());
-                new_label[k] = r as u32;
-            }
-            None => {
-                new_label[k] = (n_ref + extra.len()) as u32;
-                extra.push(a.clone());
-            }
-        }
-    }
-    let mut attractors: Vec<_> = slots
-        .into_iter()
-        .zip(&reference.attractors)
-        .map(|(slot, r)| {
-            slot.unwrap_or_else(|| {
-                let mut empty = r.clone();
-                empty.cells = 0;
-                empty.basin_fraction = 0.0;
-                empty
-            })
-        })
-        .collect();
-    attractors.extend(extra);
-    for l in &mut map.labels {
-        if *l != crate::basins::SINK {
-            *l = new_label[*l as usize];
-        }
-    }
-    map.attractors = attractors;
 }

@@ -1,28 +1,29 @@
-//! The dashboard's Bifurcation view: a sweep of the selected parameter around its current
-//! value ([`crate::analysis::bifurcation`], fresh seeding, the SIMD ensemble), run on a thread of
-//! its own and drawn as its columns arrive.
-//!
-//! - [`SweepThread`]: `run_sweep` on a dedicated thread (with its own rayon pool, one core less
-//!   than the machine has, so the live integrator keeps a core), columns sent over an mpsc
-//!   channel, stopped through the sweep's cancel flag when dropped;
-//! - [`BifurcationView`]: the view's state — the range, the columns received so far (non-finite
-//!   points filtered), the cursor, the observable — with no terminal in it. The App owns it; the
-//!   pane `panes/bifurcation.rs` draws it.
+//! The dashboard's bifurcation view (`D`): a sweep of the selected parameter around its current
+//! value ([`crate::analysis::bifurcation`], fresh seeding, the SIMD ensemble) run as a sweep
+//! [`Job`] — with its own rayon pool, one core less than the machine has, so the live
+//! integrator keeps a core — and drawn as its columns arrive (`bifurcation/render.rs`): the
+//! range, the columns received so far (non-finite points filtered), the cursor, the observable.
+//! Leaving the view or changing a parameter cancels the sweep (it stops after the batch of
+//! columns it is integrating; what it still sends is dropped).
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{channel, Receiver, TryRecvError};
-use std::sync::Arc;
-use std::thread::JoinHandle;
+pub mod render;
+
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::Sender;
 use std::time::Instant;
+
+use ratatui::crossterm::event::KeyCode;
 
 use crate::analysis::bifurcation::{
     paper_symbol, run_sweep, Column, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
-use crate::analysis::Attractor;
-use crate::analysis::Observable;
+use crate::analysis::{Attractor, Observable};
 use crate::error::Result;
 use crate::model::{wrap_angle, Params};
 use crate::preset::Preset;
+use crate::tui::editor::fmt_value;
+use crate::tui::job::{Event, Job, JobError, JobEvent, JobId, JobKind, Output, Report};
+use crate::tui::keys::{bind, ch, hint, hint_keys, key, shift, KeyTable};
 
 /// Values of a sweep in the view.
 pub const SWEEP_COLUMNS: usize = 200;
@@ -30,36 +31,108 @@ pub const SWEEP_COLUMNS: usize = 200;
 pub const DEFAULT_RELATIVE_HALF_WIDTH: f64 = 0.1;
 /// Half-width used for a parameter whose value is 0 (j12, j13, j23 of a symmetric body).
 pub const ZERO_VALUE_HALF_WIDTH: f64 = 0.1;
-/// Name of the sweep thread.
-pub const SWEEP_THREAD_NAME: &str = "pendulab-tui-sweep";
 
-/// What the sweep thread sends.
-#[derive(Debug, Clone)]
-pub enum SweepEvent {
-    Column(Column),
-    /// The sweep ended: ran to completion, was cancelled, or failed.
-    Finished {
-        complete: bool,
-        error: Option<String>,
+/// Keys of the bifurcation view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BifurcationAction {
+    /// Back to the dashboard (stops the sweep).
+    Back,
+    /// Move the column cursor by this many columns.
+    Cursor(i64),
+    /// Jump the live panes to the cursor's value.
+    Jump,
+    /// Double / halve the swept range and sweep again.
+    Widen,
+    Narrow,
+    /// Show β or v.
+    ToggleObservable,
+    /// Sweep again.
+    Restart,
+    Quit,
+}
+
+use BifurcationAction as A;
+
+pub const KEYS: KeyTable<BifurcationAction> = KeyTable {
+    title: "bifurcation view (D)",
+    bindings: &[
+        bind(
+            &[ch('D'), key(KeyCode::Esc)],
+            "back to the dashboard (stops the sweep)",
+            A::Back,
+            hint_keys(1, "B/Esc", "back"),
+        ),
+        bind(
+            &[key(KeyCode::Left), ch('h')],
+            "move the column cursor left",
+            A::Cursor(-1),
+            hint_keys(2, "←→", "cursor"),
+        ),
+        bind(
+            &[key(KeyCode::Right), ch('l')],
+            "move the column cursor right",
+            A::Cursor(1),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Left), ch('H')],
+            "move the cursor 10 columns left",
+            A::Cursor(-10),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Right), ch('L')],
+            "move the cursor 10 columns right",
+            A::Cursor(10),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Enter)],
+            "jump the live panes to the cursor's value (back to the dashboard)",
+            A::Jump,
+            hint(3, "jump"),
+        ),
+        bind(
+            &[ch('+'), ch('=')],
+            "widen the range 2× and sweep again",
+            A::Widen,
+            hint_keys(4, "+-", "range"),
+        ),
+        bind(
+            &[ch('-')],
+            "narrow the range 2× and sweep again",
+            A::Narrow,
+            None,
+        ),
+        bind(
+            &[ch('o')],
+            "show β (wrapped) or v on the section",
+            A::ToggleObservable,
+            hint(5, "β/v"),
+        ),
+        bind(&[ch('r')], "sweep again", A::Restart, hint(6, "restart")),
+        bind(&[ch('q')], "quit", A::Quit, hint(0, "quit")),
+    ],
+};
+
+/// What a key of the view asks of the dashboard.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BifurcationOutcome {
+    Stay,
+    /// Back to the dashboard.
+    Leave,
+    /// Sweep `param` again over ± `half_width`.
+    Sweep {
+        param: &'static str,
+        half_width: f64,
+        observable: Observable,
     },
-}
-
-/// `run_sweep` on its own thread. Dropping it raises the cancel flag (the thread stops after
-/// the batch of columns it is integrating) without waiting for it.
-#[derive(Debug)]
-pub struct SweepThread {
-    cancel: Arc<AtomicBool>,
-    rx: Receiver<SweepEvent>,
-    handle: Option<JoinHandle<()>>,
-}
-
-/// What [`SweepThread::wait`] found after the thread ended.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct SweepOutcome {
-    /// Columns sent and not yet received.
-    pub columns: usize,
-    /// The sweep's end: completed (true) or cancelled / failed (false); None if not sent.
-    pub complete: Option<bool>,
+    /// Back to the dashboard with `param` set to `value` (when the cursor has one).
+    Jump {
+        param: &'static str,
+        value: Option<f64>,
+    },
+    Quit,
 }
 
 /// Rayon threads of the sweep: all cores but one (the live integrator's), at least one.
@@ -70,95 +143,36 @@ pub fn sweep_pool_threads() -> usize {
         .max(1)
 }
 
-impl SweepThread {
-    /// Start `spec` on a new thread with a rayon pool of `threads` threads.
-    pub fn spawn(spec: SweepSpec, threads: usize) -> std::io::Result<Self> {
-        let cancel = Arc::new(AtomicBool::new(false));
-        let (tx, rx) = channel();
-        let flag = Arc::clone(&cancel);
-        let handle = std::thread::Builder::new()
-            .name(SWEEP_THREAD_NAME.into())
-            .spawn(move || {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.max(1))
-                    .thread_name(|i| format!("{SWEEP_THREAD_NAME}-{i}"))
-                    .build();
-                let on_column = |c: &Column| {
-                    // the receiver is gone only when the view was dropped: stop then too
-                    if tx.send(SweepEvent::Column(c.clone())).is_err() {
-                        flag.store(true, Ordering::Relaxed);
-                    }
-                };
-                let outcome = match pool {
-                    Ok(pool) => pool.install(|| run_sweep(&spec, on_column, Some(&flag))),
-                    Err(e) => Err(crate::error::Error::Io(format!(
-                        "cannot start the sweep's thread pool: {e}"
-                    ))),
-                };
-                let finished = match outcome {
-                    Ok(d) => SweepEvent::Finished {
-                        complete: d.complete,
-                        error: None,
-                    },
-                    Err(e) => SweepEvent::Finished {
-                        complete: false,
-                        error: Some(e.to_string()),
-                    },
-                };
-                let _ = tx.send(finished);
-            })?;
-        Ok(SweepThread {
-            cancel,
-            rx,
-            handle: Some(handle),
-        })
-    }
-
-    /// Raise the cancel flag.
-    pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
-
-    /// The cancel flag (for tests and the event loop).
-    pub fn cancel_flag(&self) -> Arc<AtomicBool> {
-        Arc::clone(&self.cancel)
-    }
-
-    /// Has the thread ended?
-    pub fn is_finished(&self) -> bool {
-        self.handle.as_ref().is_none_or(JoinHandle::is_finished)
-    }
-
-    /// Wait for the thread to end and read what it sent that was not received yet: the
-    /// columns and whether the sweep completed. Err with the panic message if it panicked.
-    pub fn wait(mut self) -> std::result::Result<SweepOutcome, String> {
-        if let Some(h) = self.handle.take() {
-            h.join().map_err(|p| {
-                p.downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "the sweep thread panicked".into())
-            })?;
-        }
-        let mut out = SweepOutcome::default();
-        while let Ok(ev) = self.rx.try_recv() {
-            match ev {
-                SweepEvent::Column(_) => out.columns += 1,
-                SweepEvent::Finished { complete, .. } => out.complete = Some(complete),
+/// Start `spec` as a sweep job with a rayon pool of `threads` threads: each column is
+/// reported as it finishes, the job ends with whether the sweep completed.
+pub fn spawn_sweep(
+    spec: SweepSpec,
+    threads: usize,
+    events: &Sender<Event>,
+) -> std::io::Result<Job> {
+    Job::spawn(JobKind::Sweep, events, move |job| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .thread_name(|i| format!("{}-{i}", JobKind::Sweep.thread_name()))
+            .build();
+        let on_column = |c: &Column| {
+            // nobody receives only once the dashboard has closed: stop then too
+            if !job.report(Report::Column(Box::new(c.clone()))) {
+                job.cancel_flag().store(true, Ordering::Relaxed);
             }
-        }
-        Ok(out)
-    }
-
-    fn try_recv(&self) -> std::result::Result<SweepEvent, TryRecvError> {
-        self.rx.try_recv()
-    }
-}
-
-impl Drop for SweepThread {
-    fn drop(&mut self) {
-        self.cancel();
-    }
+        };
+        let outcome = match pool {
+            Ok(pool) => pool.install(|| run_sweep(&spec, on_column, Some(job.cancel_flag()))),
+            Err(e) => Err(crate::error::Error::Io(format!(
+                "cannot start the sweep's thread pool: {e}"
+            ))),
+        };
+        outcome
+            .map(|d| Output::Sweep {
+                complete: d.complete,
+            })
+            .map_err(|e| e.to_string())
+    })
 }
 
 /// One finished column as the view draws it: the observables of its finite section points.
@@ -227,32 +241,34 @@ pub enum SweepStatus {
     Failed(String),
 }
 
-/// The Bifurcation view's state.
+/// The bifurcation view's state.
 #[derive(Debug)]
 pub struct BifurcationView {
     /// docs/model.md name of the swept parameter.
-    pub param: &'static str,
+    param: &'static str,
     /// Its value when the sweep started (marked by a vertical line).
-    pub current: f64,
+    current: f64,
     /// Half-width of the range around `current`.
-    pub half_width: f64,
+    half_width: f64,
     /// The swept values (empty when the range could not be swept).
-    pub values: Vec<f64>,
+    values: Vec<f64>,
     /// Column `i` once it has arrived.
-    pub columns: Vec<Option<ViewColumn>>,
-    pub received: usize,
+    columns: Vec<Option<ViewColumn>>,
+    received: usize,
     /// Index into `values`.
-    pub cursor: usize,
-    pub observable: Observable,
-    pub status: SweepStatus,
+    cursor: usize,
+    observable: Observable,
+    status: SweepStatus,
     /// The sweep (None for a sweep fed by hand, as the tests do, or after it ended).
-    pub thread: Option<SweepThread>,
+    job: Option<Job>,
     /// The validated sweep this view shows (None when the range could not be swept).
-    pub spec: Option<SweepSpec>,
+    spec: Option<SweepSpec>,
     started: Instant,
+    /// Columns per second, as of the last column (None for a sweep fed by hand).
+    rate: Option<f64>,
     /// The sweep starts every value from the live state (else from the preset's x0).
-    pub from_live_state: bool,
-    /// Run by the thread (rates are shown) rather than fed by hand.
+    from_live_state: bool,
+    /// Run by a job (rates are shown) rather than fed by hand.
     timed: bool,
 }
 
@@ -301,15 +317,17 @@ pub fn sweep_around(
 }
 
 impl BifurcationView {
-    /// The view of a sweep of `param` around its value in `params`; `background` starts the
-    /// sweep thread (otherwise columns are fed through [`BifurcationView::accept`]).
+    /// The view of a sweep of `param` around its value in `params`, every value starting from
+    /// `base.x0` (`from_live_state`: the live state); with `events` the sweep runs as a job
+    /// reporting there, otherwise columns are fed through [`BifurcationView::accept`].
     pub fn start(
         base: &Preset,
         params: &Params,
         param: &'static str,
         half_width: f64,
         observable: Observable,
-        background: bool,
+        from_live_state: bool,
+        events: Option<&Sender<Event>>,
     ) -> Self {
         let current = params.get(param).unwrap_or(f64::NAN);
         let mut view = BifurcationView {
@@ -322,20 +340,21 @@ impl BifurcationView {
             cursor: 0,
             observable,
             status: SweepStatus::Running,
-            thread: None,
+            job: None,
             spec: None,
             started: Instant::now(),
-            timed: background,
-            from_live_state: false,
+            rate: None,
+            from_live_state,
+            timed: events.is_some(),
         };
         match sweep_around(base, params, param, current, half_width) {
             Ok(spec) => {
                 view.values = spec.values.clone();
                 view.columns = vec![None; spec.values.len()];
                 view.cursor = view.nearest_index(current);
-                if background {
-                    match SweepThread::spawn(spec.clone(), sweep_pool_threads()) {
-                        Ok(t) => view.thread = Some(t),
+                if let Some(events) = events {
+                    match spawn_sweep(spec.clone(), sweep_pool_threads(), events) {
+                        Ok(job) => view.job = Some(job),
                         Err(e) => {
                             view.status =
                                 SweepStatus::Failed(format!("cannot start the sweep thread: {e}"))
@@ -348,11 +367,59 @@ impl BifurcationView {
                 view.status = SweepStatus::Failed(format!(
                     "{} cannot be swept around {}: {e}",
                     paper_symbol(param),
-                    crate::tui::app::fmt_value(current)
+                    fmt_value(current)
                 ))
             }
         }
         view
+    }
+
+    /// docs/model.md name of the swept parameter.
+    pub fn param(&self) -> &'static str {
+        self.param
+    }
+
+    /// The swept values.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Column `i` of `values`, once it has arrived.
+    pub fn columns(&self) -> &[Option<ViewColumn>] {
+        &self.columns
+    }
+
+    /// Columns received so far.
+    pub fn received(&self) -> usize {
+        self.received
+    }
+
+    /// Index of the cursor into `values`.
+    pub fn cursor(&self) -> usize {
+        self.cursor
+    }
+
+    pub fn observable(&self) -> Observable {
+        self.observable
+    }
+
+    pub fn status(&self) -> &SweepStatus {
+        &self.status
+    }
+
+    /// The validated sweep (None when the range could not be swept).
+    pub fn spec(&self) -> Option<&SweepSpec> {
+        self.spec.as_ref()
+    }
+
+    /// Does every value start from the live state (else from the preset's x0)?
+    pub fn from_live_state(&self) -> bool {
+        self.from_live_state
+    }
+
+    /// The sweep job while it runs.
+    pub fn job(&self) -> Option<&Job> {
+        self.job.as_ref()
     }
 
     /// Index of the swept value nearest `x`.
@@ -366,13 +433,16 @@ impl BifurcationView {
         best
     }
 
-    /// Take in one column (from the thread or a test).
+    /// Take in one column (from the job or a test).
     pub fn accept(&mut self, c: &Column) {
         if let Some(slot) = self.columns.get_mut(c.index) {
             if slot.is_none() {
                 self.received += 1;
             }
             *slot = Some(ViewColumn::from_column(c));
+        }
+        if self.timed && self.status == SweepStatus::Running {
+            self.rate = Some(self.received as f64 / self.started.elapsed().as_secs_f64().max(1e-9));
         }
     }
 
@@ -385,43 +455,44 @@ impl BifurcationView {
             },
             None => SweepStatus::Cancelled,
         };
+        self.rate = match self.status {
+            SweepStatus::Complete { seconds } if self.timed && self.received > 0 => {
+                Some(self.received as f64 / seconds.max(1e-9))
+            }
+            _ => None,
+        };
     }
 
-    /// Drain the sweep thread's channel; true when anything arrived.
-    pub fn poll(&mut self) -> bool {
-        let mut changed = false;
-        loop {
-            let ev = match &self.thread {
-                Some(t) => t.try_recv(),
-                None => return changed,
-            };
-            match ev {
-                Ok(SweepEvent::Column(c)) => self.accept(&c),
-                Ok(SweepEvent::Finished { complete, error }) => {
-                    self.finish(complete, error);
-                    self.thread = None;
-                }
-                Err(TryRecvError::Empty) => return changed,
-                Err(TryRecvError::Disconnected) => {
-                    self.finish(false, Some("the sweep thread stopped unexpectedly".into()));
-                    self.thread = None;
+    /// Take in a message of sweep job `id`; false (nothing changes) for a job no longer wanted.
+    pub fn on_job_event(&mut self, id: JobId, event: JobEvent) -> bool {
+        if self.job.as_ref().is_none_or(|j| j.id() != id) {
+            return false;
+        }
+        match event {
+            JobEvent::Progress(Report::Column(c)) => self.accept(&c),
+            JobEvent::Progress(Report::Snapshot(..)) => return false,
+            JobEvent::Done(result) => {
+                self.job = None;
+                match result {
+                    Ok(Output::Sweep { complete }) => self.finish(complete, None),
+                    Ok(_) => self.finish(false, Some("the sweep stopped without a result".into())),
+                    Err(JobError::Failed(e)) => self.finish(false, Some(e)),
+                    Err(JobError::Panicked(m)) => {
+                        self.finish(false, Some(format!("the sweep thread panicked: {m}")))
+                    }
                 }
             }
-            changed = true;
         }
+        true
     }
 
-    /// Stop the sweep (the thread ends after its current batch); returns the thread so a caller
-    /// can wait for it.
-    pub fn cancel(&mut self) -> Option<SweepThread> {
-        let t = self.thread.take();
-        if let Some(t) = &t {
-            t.cancel();
-        }
+    /// Stop the sweep: the job is cancelled (it ends after its current batch; what it still
+    /// sends is dropped).
+    pub fn stop(&mut self) {
+        self.job = None;
         if self.status == SweepStatus::Running {
             self.status = SweepStatus::Cancelled;
         }
-        t
     }
 
     /// Fraction of the columns received.
@@ -432,18 +503,10 @@ impl BifurcationView {
         self.received as f64 / self.values.len() as f64
     }
 
-    /// Columns per second since the sweep started: None before the first column and for a
-    /// sweep fed by hand (no clock: the test snapshots stay deterministic).
+    /// Columns per second: None before the first column and for a sweep fed by hand (no
+    /// clock: the test snapshots stay deterministic).
     pub fn columns_per_second(&self) -> Option<f64> {
-        if self.received == 0 || !self.timed {
-            return None;
-        }
-        let secs = match self.status {
-            SweepStatus::Complete { seconds } => seconds,
-            SweepStatus::Running => self.started.elapsed().as_secs_f64(),
-            _ => return None,
-        };
-        Some(self.received as f64 / secs.max(1e-9))
+        self.rate
     }
 
     /// Move the cursor by `delta` columns (clamped to the range).
@@ -468,5 +531,39 @@ impl BifurcationView {
     /// First and last swept value.
     pub fn range(&self) -> Option<(f64, f64)> {
         Some((*self.values.first()?, *self.values.last()?))
+    }
+
+    /// Handle a key of the view.
+    pub fn action(&mut self, action: BifurcationAction) -> BifurcationOutcome {
+        match action {
+            A::Back => return BifurcationOutcome::Leave,
+            A::Quit => return BifurcationOutcome::Quit,
+            A::Cursor(delta) => self.move_cursor(delta),
+            A::ToggleObservable => {
+                self.observable = match self.observable {
+                    Observable::Beta => Observable::V,
+                    Observable::V => Observable::Beta,
+                }
+            }
+            A::Widen | A::Narrow | A::Restart => {
+                let factor = match action {
+                    A::Widen => 2.0,
+                    A::Narrow => 0.5,
+                    _ => 1.0,
+                };
+                return BifurcationOutcome::Sweep {
+                    param: self.param,
+                    half_width: self.half_width * factor,
+                    observable: self.observable,
+                };
+            }
+            A::Jump => {
+                return BifurcationOutcome::Jump {
+                    param: self.param,
+                    value: self.cursor_value(),
+                }
+            }
+        }
+        BifurcationOutcome::Stay
     }
 }

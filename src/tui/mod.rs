@@ -2,35 +2,57 @@
 //! spectrum, running Lyapunov exponents, parameters and status, driven by a background
 //! integrator.
 //!
-//! - [`worker`]: the integrator thread (a `Benettin` estimator) and its channels;
-//! - [`app`]: the state and the key handling, terminal-free;
-//! - [`keys`]: the one keymap table behind the handler, the help overlay and the hints;
-//! - [`panes`]: `impl Widget for &App`, one file per pane;
+//! - [`app`]: the dashboard as a whole, terminal-free: its components and what connects them;
+//! - the components, each with its state, its key table ([`keys`]) and its drawing:
+//!   [`dashboard`] (with the [`orbit`] overlay and the [`analysis_popup`]), [`editor`] (the
+//!   parameters), [`basins_view`], [`bifurcation`], [`help`], [`picker`]; [`live`] and
+//!   [`traces`] hold what the integrator reported;
+//! - [`job`]: the background jobs and the one event channel they report into; [`worker`] is
+//!   the integrator ([`protocol`] what it is told and what it sends);
+//! - [`panes`]: the drawing helpers and the dashboard's plots;
 //! - this module: the terminal's lifecycle (`ratatui::try_init` / `ratatui::restore`, restored
-//!   on exit, Ctrl-C and panics), the event loop and the hidden `--bench` measurement.
+//!   on exit, Ctrl-C and panics), the terminal reader, the event loop and the hidden `--bench`
+//!   measurement.
 
+pub mod analysis_popup;
 pub mod app;
+pub mod basins_map;
 pub mod basins_view;
 pub mod bifurcation;
 pub mod control_run;
+pub mod dashboard;
+pub mod editor;
 pub mod glyphs;
+pub mod help;
+pub mod job;
 pub mod keys;
-pub mod overlays;
+pub mod live;
+pub mod message;
+pub mod orbit;
 pub mod panes;
+pub mod picker;
+pub mod protocol;
 pub mod ring;
+pub mod speed;
+pub mod traces;
 pub mod worker;
 
-use std::sync::Mutex;
+use std::sync::mpsc::Sender;
 use std::time::{Duration, Instant};
 
-use ratatui::crossterm::event::{self, Event};
+use ratatui::crossterm::event::{self as terminal_event, Event as TerminalEvent};
 use ratatui::DefaultTerminal;
 
 use crate::analysis::Benettin;
 use crate::error::{Error, Result};
 use crate::preset::Preset;
-use app::{App, AppOptions, Rates};
-use worker::{Command, Speed, Worker, WorkerConfig, WorkerHandle, WORKER_THREAD_NAME};
+use app::{App, AppOptions};
+use job::{Event, Job, JobError, JobEvent, JobKind, Output};
+use live::{Rates, RunState};
+use protocol::Command;
+use speed::Speed;
+use worker::thread::WorkerHandle;
+use worker::{Worker, WorkerConfig};
 
 /// How the dashboard is started.
 #[derive(Debug, Clone)]
@@ -72,26 +94,41 @@ impl BenchReport {
     }
 }
 
-/// The worker thread's panic, recorded by the panic hook (the dashboard shows it, the command
-/// reports it on exit).
-static WORKER_PANIC: Mutex<Option<String>> = Mutex::new(None);
-
 /// After `ratatui::try_init` (whose hook restores the terminal before printing): panics of the
-/// integrator thread are recorded for the dashboard instead of being printed over it; any
-/// other panic goes to ratatui's hook.
+/// job threads are kept for their jobs, which report them (the dashboard shows them, the
+/// command reports the integrator's on exit) instead of printing over the screen; any other
+/// panic goes to ratatui's hook.
 fn install_panic_hook() {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().name() == Some(WORKER_THREAD_NAME) {
-            if let Ok(mut slot) = WORKER_PANIC.lock() {
-                *slot = Some(info.to_string());
-            }
-        } else if std::thread::current().name() == Some(overlays::ORBIT_THREAD_NAME) {
-            // caught in the thread and shown in the status bar
+        if job::is_job_thread() {
+            job::record_panic(info);
         } else {
             previous(info);
         }
     }));
+}
+
+/// How long the terminal reader waits for input before it looks at its cancel flag.
+const INPUT_POLL: Duration = Duration::from_millis(50);
+
+/// The terminal reader: keys and resizes into the event channel until cancelled.
+fn spawn_input(events: &Sender<Event>) -> std::io::Result<Job> {
+    Job::spawn(JobKind::Input, events, |job| {
+        while !job.is_cancelled() {
+            if terminal_event::poll(INPUT_POLL).map_err(|e| e.to_string())? {
+                let delivered = match terminal_event::read().map_err(|e| e.to_string())? {
+                    TerminalEvent::Key(k) => job.send(Event::Key(k)),
+                    TerminalEvent::Resize(w, h) => job.send(Event::Resize(w, h)),
+                    _ => true,
+                };
+                if !delivered {
+                    break;
+                }
+            }
+        }
+        Ok(Output::Stopped)
+    })
 }
 
 /// Throughput and frame rate over one-second windows.
@@ -155,7 +192,7 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
     );
     if opts.bench.is_some() {
         worker.apply(Command::SetSpeed(Speed::Unlimited));
-        app.speed = Speed::Unlimited;
+        app.started_at_speed(Speed::Unlimited);
     }
     let mut terminal = match ratatui::try_init() {
         Ok(t) => t,
@@ -165,26 +202,34 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
         }
     };
     install_panic_hook();
-    let outcome = WorkerHandle::spawn(worker)
+    if let Ok(size) = terminal.size() {
+        app.resize(size.width, size.height);
+    }
+    let outcome = WorkerHandle::spawn(worker, app.inbox().sender())
         .map_err(|e| Error::Io(format!("cannot start the integrator thread: {e}")))
         .and_then(|handle| {
-            let r = event_loop(&mut terminal, &mut app, &handle, &opts);
+            let r = spawn_input(app.inbox().sender())
+                .map_err(|e| Error::Io(format!("cannot start the terminal reader: {e}")))
+                .and_then(|input| {
+                    let r = event_loop(&mut terminal, &mut app, &handle, &opts);
+                    input.cancel();
+                    // the reader looks at its flag every INPUT_POLL
+                    let _ = input.join();
+                    r
+                });
             let joined = handle.shutdown();
             r.map(|stats| (stats, joined))
         });
     ratatui::restore();
     let (stats, joined) = outcome?;
     if let Err(payload) = joined {
-        let msg = WORKER_PANIC
-            .lock()
-            .ok()
-            .and_then(|mut s| s.take())
-            .unwrap_or(payload);
         return Err(Error::Input(format!(
-            "the integrator thread panicked: {msg}"
+            "the integrator thread panicked: {payload}"
         )));
     }
-    if let crate::tui::app::RunState::Panicked(msg) = &app.run_state {
+    // a panic of the integrator the loop had not taken in yet
+    app.pump();
+    if let RunState::Panicked(msg) = app.live().run_state() {
         return Err(Error::Input(format!(
             "the integrator thread panicked: {msg}"
         )));
@@ -216,6 +261,21 @@ fn headless_rate(preset: &Preset, d: Duration) -> Result<f64> {
 /// At unlimited speed a frame is followed by at least this many times its draw time.
 const DRAW_SHARE_DIVISOR: u32 = 9;
 
+/// Take in one event; the terminal reader's failure ends the dashboard.
+fn take_in(app: &mut App, event: Event) -> Result<()> {
+    match event {
+        Event::Job(id, JobEvent::Done(Err(JobError::Failed(e) | JobError::Panicked(e))))
+            if id.kind == JobKind::Input =>
+        {
+            Err(Error::Io(format!("reading the terminal failed: {e}")))
+        }
+        e => {
+            app.handle_event(e);
+            Ok(())
+        }
+    }
+}
+
 fn event_loop(
     terminal: &mut DefaultTerminal,
     app: &mut App,
@@ -226,44 +286,34 @@ fn event_loop(
     let mut frame_interval = min_interval;
     let mut last_draw: Option<Instant> = None;
     let mut meter = Meter::new();
-    let mut alive = true;
     let loop_start = Instant::now();
     let mut first_frame = None;
     let mut first_data_frame = None;
     let (mut frames, mut draw_total, mut draw_max) = (0u64, Duration::ZERO, Duration::ZERO);
     let mut bench_base: Option<(Instant, u64, u64)> = None;
     loop {
-        while alive {
-            match worker.try_recv() {
-                Ok(s) => app.apply(s),
-                Err(std::sync::mpsc::TryRecvError::Empty) => break,
-                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                    alive = false;
-                    let msg = WORKER_PANIC
-                        .lock()
-                        .ok()
-                        .and_then(|s| s.clone())
-                        .unwrap_or_else(|| "the integrator thread stopped unexpectedly".into());
-                    app.worker_panicked(msg);
-                }
-            }
+        // everything that arrived: snapshots, keys, the jobs' columns and results
+        while let Some(e) = app.inbox().try_recv() {
+            take_in(app, e)?;
         }
-        app.poll_basins();
-        app.poll_background();
-        app.poll_sweep();
-        if let Some((rates, fps)) = meter.tick(app.periods_total, app.steps_total) {
+        for c in app.take_commands() {
+            worker.send(c);
+        }
+        app.tick();
+        let (periods, steps) = (app.live().periods_total(), app.live().steps_total());
+        if let Some((rates, fps)) = meter.tick(periods, steps) {
             app.set_measurements(Some(rates), Some(fps));
         }
         let due = last_draw.is_none_or(|t| t.elapsed() >= frame_interval);
         if app.is_dirty() && due {
             let t = Instant::now();
             terminal
-                .draw(|f| panes::render(app, f))
+                .draw(|f| f.render_widget(&*app, f.area()))
                 .map_err(|e| Error::Io(format!("drawing failed: {e}")))?;
             let dt = t.elapsed();
             // At unlimited speed the integrator wants every cycle: drawing gets at most a
             // tenth of the time (on a busy machine the two threads share one CPU budget).
-            frame_interval = if app.speed == Speed::Unlimited && first_data_frame.is_some() {
+            frame_interval = if app.speed() == Speed::Unlimited && first_data_frame.is_some() {
                 min_interval.max(dt * DRAW_SHARE_DIVISOR)
             } else {
                 min_interval
@@ -274,20 +324,20 @@ fn event_loop(
             if first_frame.is_none() {
                 first_frame = Some(opts.started.elapsed());
             }
-            if first_data_frame.is_none() && !app.phase.is_empty() {
+            if first_data_frame.is_none() && !app.live().traces().phase.is_empty() {
                 first_data_frame = Some(opts.started.elapsed());
             }
             frames += 1;
             draw_total += dt;
             draw_max = draw_max.max(dt);
         }
-        if app.quit {
+        if app.should_quit() {
             break;
         }
         if let Some(d) = opts.bench {
             // measure from the first snapshot so thread start-up is not counted
-            if bench_base.is_none() && app.periods_total > 0 {
-                bench_base = Some((Instant::now(), app.periods_total, app.steps_total));
+            if bench_base.is_none() && periods > 0 {
+                bench_base = Some((Instant::now(), periods, steps));
             }
             if loop_start.elapsed() >= d + Duration::from_millis(200) {
                 break;
@@ -298,23 +348,11 @@ fn event_loop(
                 frame_interval.saturating_sub(t.elapsed())
             })
             .max(Duration::from_millis(1));
-        let ev = |e: std::io::Error| Error::Io(format!("reading the terminal failed: {e}"));
-        if event::poll(wait).map_err(ev)? {
-            loop {
-                match event::read().map_err(ev)? {
-                    Event::Key(k) => app.handle_key(k),
-                    Event::Resize(..) => app.mark_dirty(),
-                    _ => {}
-                }
-                if !event::poll(Duration::ZERO).map_err(ev)? {
-                    break;
-                }
-            }
-            for c in app.take_commands() {
-                worker.send(c);
-            }
+        if let Some(e) = app.inbox().recv_timeout(wait) {
+            take_in(app, e)?;
         }
     }
+    let (periods, steps) = (app.live().periods_total(), app.live().steps_total());
     Ok(opts.bench.map(|_| {
         let (t0, p0, s0) = bench_base.unwrap_or((loop_start, 0, 0));
         let secs = t0.elapsed().as_secs_f64().max(1e-9);
@@ -322,8 +360,8 @@ fn event_loop(
             first_frame: first_frame.unwrap_or_default(),
             first_data_frame: first_data_frame.unwrap_or_default(),
             seconds: secs,
-            tui_periods_per_second: (app.periods_total - p0) as f64 / secs,
-            tui_steps_per_second: (app.steps_total - s0) as f64 / secs,
+            tui_periods_per_second: (periods - p0) as f64 / secs,
+            tui_steps_per_second: (steps - s0) as f64 / secs,
             frames,
             mean_draw: draw_total / frames.max(1) as u32,
             max_draw: draw_max,

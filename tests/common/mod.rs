@@ -4,7 +4,6 @@
 
 use pendulab::preset::Preset;
 use pendulab::tui::app::{App, AppOptions};
-use pendulab::tui::panes;
 use pendulab::tui::worker::{Worker, WorkerConfig};
 use ratatui::backend::TestBackend;
 use ratatui::Terminal;
@@ -41,7 +40,7 @@ pub fn app_after(name: &str, sets: &[&str], periods: usize, options: AppOptions)
 /// The screen as text, one line per row.
 pub fn screen(app: &App, width: u16, height: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(width, height)).unwrap();
-    t.draw(|f| panes::render(app, f)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
     let buf = t.backend().buffer();
     let mut out = String::new();
     for y in 0..buf.area.height {

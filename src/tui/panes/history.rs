@@ -8,19 +8,19 @@ use ratatui::style::Color;
 use ratatui::widgets::canvas::Points;
 
 use super::phase::beta_labels;
-use super::plot;
-use crate::tui::app::App;
+use super::{plot, Look};
+use crate::tui::traces::Traces;
 
 /// Section periods shown.
 pub const HISTORY_PERIODS: f64 = 10.0;
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let (a, b) = app.history.as_slices();
-    let period = app.section_period();
-    let t1 = app.history.last().map_or(0.0, |p| p.0);
+/// The pane; `period` is the section period Ts.
+pub fn render(traces: &Traces, period: f64, look: Look, area: Rect, buf: &mut Buffer) {
+    let (a, b) = traces.history.as_slices();
+    let t1 = traces.history.last().map_or(0.0, |p| p.0);
     let t0 = t1 - HISTORY_PERIODS * period;
     plot(
-        app,
+        look,
         area,
         buf,
         &[
@@ -30,7 +30,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         [t0, t1.max(t0 + 1e-9)],
         [-PI, PI],
         &[format!("τ = {t0:.1}"), format!("{t1:.1}")],
-        &beta_labels(app.options.ascii),
+        &beta_labels(look.ascii),
         |ctx| {
             ctx.draw(&Points::new(a, Color::LightYellow));
             ctx.draw(&Points::new(b, Color::LightYellow));

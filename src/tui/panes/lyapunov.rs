@@ -1,5 +1,8 @@
 //! Running Lyapunov exponents (Benettin, docs/model.md §4) against the periods averaged: λ1, λ2,
 //! their sum and the line −c the sum must follow (the flow's divergence is −c everywhere).
+//! Under control (docs/model.md §5) the sum follows −c + ⟨∂u/∂v⟩, the mean divergence of the
+//! controlled flow, the moment the control came on is marked, and the schemes whose state is
+//! larger than (β, v) show λ1 only, saying which exponent it is.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -7,15 +10,17 @@ use ratatui::style::{Color, Style};
 use ratatui::text::Line;
 
 use super::axes::Path;
-use super::{axis_label, plot};
+use super::{axis_label, plot, pm, Look};
 use crate::analysis::LyapunovEstimate;
-use crate::tui::app::{App, RunState};
+use crate::control::SchemeKind;
+use crate::tui::live::{Live, RunState};
+use crate::tui::protocol::ControlStatus;
+use crate::tui::traces::LyapunovSeries;
 use crate::tui::worker::LYAPUNOV_CAP;
 
 /// y range covering the latter four fifths of the curves, 0 and the line λ1 + λ2 follows
 /// (`reference`: −c, or −c + ⟨∂u/∂v⟩ under control), with a margin.
-fn y_range(app: &App, reference: f64) -> [f64; 2] {
-    let s = &app.lyapunov;
+fn y_range(s: &LyapunovSeries, reference: f64) -> [f64; 2] {
     let (from1, from2) = (s.lambda1.len() / 5, s.lambda2.len() / 5);
     let mut lo: f64 = reference.min(0.0);
     let mut hi: f64 = reference.max(0.0);
@@ -27,42 +32,26 @@ fn y_range(app: &App, reference: f64) -> [f64; 2] {
     [lo - pad, hi + pad]
 }
 
-/// "+0.2170±0.0040" with `d` decimals.
-pub fn pm(value: f64, error: f64, d: usize) -> String {
-    if error.is_finite() {
-        format!("{value:+.d$}±{error:.d$}")
-    } else {
-        format!("{value:+.d$}")
-    }
-}
-
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let c = app.params.c;
-    let s = &app.lyapunov;
-    let titles = match (&app.control_status, &app.estimate) {
-        (Some(cs), e) if e.as_ref().is_none_or(|e| e.periods < LYAPUNOV_CAP) => {
-            super::control::lyapunov_titles(app, cs)
-        }
-        (_, e) => plain_titles(app, e.as_ref(), c),
+/// The pane; `c` is the damping of the current parameters.
+pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
+    let s = &live.traces().lyapunov;
+    let estimate = live.traces().estimate.as_ref();
+    let status = live.control_status();
+    let titles = match (status, estimate) {
+        (Some(cs), e) if e.is_none_or(|e| e.periods < LYAPUNOV_CAP) => lyapunov_titles(live, c, cs),
+        (_, e) => plain_titles(live, e, c),
     };
-    let (reference, reference_label) = super::control::reference_line(app);
-    let marker = app
-        .control_status
-        .as_ref()
-        .and_then(|cs| cs.on_at_period)
-        .map(|p| p as f64);
-    let two_trajectories = app
-        .control_status
-        .as_ref()
-        .is_some_and(super::control::lambda1_only);
+    let (reference, reference_label) = reference_line(status, c);
+    let marker = status.and_then(|cs| cs.on_at_period).map(|p| p as f64);
+    let two_trajectories = status.is_some_and(lambda1_only);
     let x_max = s.lambda1.last().map_or(1.0, |p| p.0.max(1.0));
     let minus_c = [(0.0, reference), (x_max, reference)];
     let zero = [(0.0, 0.0), (x_max, 0.0)];
-    let [lo, hi] = y_range(app, reference);
+    let [lo, hi] = y_range(s, reference);
     let marker_line = marker.map(|x| [(x, lo), (x, hi)]);
     let round = |x: f64| axis_label((x * 100.0).round() / 100.0);
     plot(
-        app,
+        look,
         area,
         buf,
         &titles,
@@ -85,18 +74,14 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
                 });
                 ctx.layer();
             }
-            if app.control_status.is_some() && !two_trajectories {
+            if status.is_some() && !two_trajectories {
                 ctx.print(
                     0.0,
                     reference,
                     Line::styled(reference_label, Style::default().fg(Color::Magenta)),
                 );
             }
-            if let Some(label) = app
-                .control_status
-                .as_ref()
-                .and_then(super::control::exponent_label)
-            {
+            if let Some(label) = status.and_then(exponent_label) {
                 for (y, text) in [(lo + 0.2 * (hi - lo), label[0]), (lo, label[1])] {
                     ctx.print(
                         0.0,
@@ -121,7 +106,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
 }
 
 /// Titles without control (the uncontrolled Benettin estimate), longest first.
-fn plain_titles(app: &App, estimate: Option<&LyapunovEstimate>, c: f64) -> Vec<String> {
+fn plain_titles(live: &Live, estimate: Option<&LyapunovEstimate>, c: f64) -> Vec<String> {
     match estimate {
         Some(e) if e.periods >= LYAPUNOV_CAP => vec![
             format!(
@@ -147,10 +132,84 @@ fn plain_titles(app: &App, estimate: Option<&LyapunovEstimate>, c: f64) -> Vec<S
                 format!("λ1 {}", pm(l[0], er[0], 3)),
             ]
         }
-        None if app.settling > 0 && matches!(app.run_state, RunState::Running) => vec![
-            format!("Lyapunov exponents · settling, {} periods", app.settling),
-            format!("λ · settling {}", app.settling),
+        None if live.settling() > 0 && matches!(live.run_state(), RunState::Running) => vec![
+            format!("Lyapunov exponents · settling, {} periods", live.settling()),
+            format!("λ · settling {}", live.settling()),
         ],
         None => vec!["Lyapunov exponents · waiting".into(), "λ".into()],
+    }
+}
+
+/// The line λ1 + λ2 follows and its label: −c, or −c + ⟨∂u/∂v⟩ with a Jacobian-carrying law.
+fn reference_line(status: Option<&ControlStatus>, c: f64) -> (f64, &'static str) {
+    match status.and_then(|s| s.mean_divergence) {
+        Some(d) => (d, "−c+⟨∂u/∂v⟩"),
+        None => (-c, "−c"),
+    }
+}
+
+/// Whether only λ1 is available (two trajectories: delayed, adaptive).
+fn lambda1_only(status: &ControlStatus) -> bool {
+    matches!(status.scheme, SchemeKind::Delayed | SchemeKind::Adaptive)
+}
+
+/// What λ1 is when it is the only exponent shown (drawn inside the Lyapunov pane, so narrow
+/// panes keep it).
+fn exponent_label(status: &ControlStatus) -> Option<[&'static str; 2]> {
+    match status.scheme {
+        SchemeKind::Delayed => Some(["λ1: largest exponent", "of the delay system"]),
+        SchemeKind::Adaptive => Some(["λ1: largest exponent", "of (β, v, μ)"]),
+        _ => None,
+    }
+}
+
+/// Titles of the Lyapunov pane under control, longest first.
+fn lyapunov_titles(live: &Live, c: f64, status: &ControlStatus) -> Vec<String> {
+    let name = status.scheme.name();
+    let on = match (status.on_at_period, status.on_at_tau) {
+        (Some(p), Some(t)) => format!(" · on at period {p} (τ={t:.1})"),
+        _ => String::new(),
+    };
+    let Some(e) = &live.traces().estimate else {
+        return vec![
+            format!("Lyapunov exponents · {name} · settling {}", live.settling()),
+            format!("λ · {name}"),
+        ];
+    };
+    let (l, er) = (e.exponents, e.error);
+    if lambda1_only(status) {
+        let what = if status.scheme == SchemeKind::Delayed {
+            "largest exponent of the delay system"
+        } else {
+            "largest exponent (β, v, μ)"
+        };
+        vec![
+            format!("λ1 {} · {what} · {name}{on}", pm(l[0], er[0], 4)),
+            format!("λ1 {} · {what}", pm(l[0], er[0], 4)),
+            format!("λ1 {} ({name})", pm(l[0], er[0], 3)),
+        ]
+    } else {
+        let (r, label) = reference_line(Some(status), c);
+        vec![
+            format!(
+                "λ1 {}  λ2 {}  Σ {:+.4} ({label} = {r:+.3}) · {name}{on}",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4),
+                l[0] + l[1],
+            ),
+            format!(
+                "λ1 {}  λ2 {}  Σ {:+.4} ({label} = {r:+.3})",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4),
+                l[0] + l[1],
+            ),
+            format!(
+                "λ1 {}  λ2 {} · {name}",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4)
+            ),
+            format!("λ1 {} λ2 {}", pm(l[0], er[0], 3), pm(l[1], er[1], 3)),
+            format!("λ1 {}", pm(l[0], er[0], 3)),
+        ]
     }
 }

@@ -1,111 +1,39 @@
-//! Drawing the dashboard: `impl Widget for &App` lays the panes out and each pane (one file
-//! each) draws straight from the App's buffers — nothing is copied per frame beyond a few
-//! labels. Nothing here knows about the terminal; the tests render into a `TestBackend`.
+//! Drawing helpers the views share (pane blocks, titles that fit, plot axes, the run-state
+//! message, centring) and the dashboard's plot panes, one file each. The panes draw straight
+//! from the buffers they are given — nothing is copied per frame beyond a few labels — and
+//! nothing here knows about the terminal; the tests render into a `TestBackend`.
 
-pub mod analysis;
 pub mod axes;
-pub mod basins;
-pub mod bifurcation;
-pub mod control;
 pub mod dots;
-pub mod help;
 pub mod history;
 pub mod lyapunov;
 pub mod orbit;
-pub mod params;
 pub mod phase;
-pub mod picker;
 pub mod poincare;
 pub mod spectrum;
 pub mod status;
 
 use ratatui::buffer::Buffer;
-use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::canvas::{Canvas, Context};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget, Wrap};
-use ratatui::Frame;
 
-use crate::tui::app::{App, Mode, RunState};
-use crate::tui::glyphs;
+use crate::tui::editor::fmt_value;
+use crate::tui::live::RunState;
 
 /// Below this the dashboard shows "terminal too small".
 pub const MIN_WIDTH: u16 = 48;
 pub const MIN_HEIGHT: u16 = 16;
 
-/// Draw the whole dashboard into the frame.
-pub fn render(app: &App, frame: &mut Frame) {
-    frame.render_widget(app, frame.area());
-}
-
-impl Widget for &App {
-    fn render(self, area: Rect, buf: &mut Buffer) {
-        self.basins.note_screen(area);
-        if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-            too_small(area, buf);
-        } else if self.mode == Mode::Basins {
-            basins::render(self, area, buf);
-        } else {
-            dashboard(self, area, buf);
-        }
-        if self.options.ascii {
-            glyphs::asciify(area, buf);
-        }
-    }
-}
-
-fn dashboard(app: &App, area: Rect, buf: &mut Buffer) {
-    let [body, status_area] =
-        Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
-    if app.mode == Mode::Bifurcation {
-        bifurcation::render(app, body, buf);
-        status::render(app, status_area, buf);
-        return;
-    }
-    let side_width = if area.width >= 110 {
-        34
-    } else if area.width >= 76 {
-        26
-    } else {
-        0
-    };
-    let plots = if side_width > 0 {
-        let [plots, side] =
-            Layout::horizontal([Constraint::Min(0), Constraint::Length(side_width)]).areas(body);
-        params::render(app, side, buf);
-        plots
-    } else {
-        let [line, plots] =
-            Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(body);
-        params::render_line(app, line, buf);
-        plots
-    };
-    let grid = if app.show_history {
-        let [grid, hist] =
-            Layout::vertical([Constraint::Percentage(72), Constraint::Percentage(28)]).areas(plots);
-        history::render(app, hist, buf);
-        grid
-    } else {
-        plots
-    };
-    let [top, bottom] =
-        Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(grid);
-    let halves = Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]);
-    let [phase_area, section_area] = halves.areas(top);
-    let [spectrum_area, lyapunov_area] = halves.areas(bottom);
-    phase::render(app, phase_area, buf);
-    poincare::render(app, section_area, buf);
-    spectrum::render(app, spectrum_area, buf);
-    lyapunov::render(app, lyapunov_area, buf);
-    status::render(app, status_area, buf);
-    analysis::render(app, plots, buf);
-    match app.mode {
-        Mode::Help { scroll } => help::render(scroll, area, buf),
-        Mode::Picker { index } => picker::render(app, index, area, buf),
-        _ => {}
-    }
+/// What every plot pane needs besides its data: the glyph set and whether the run stopped.
+#[derive(Debug, Clone, Copy)]
+pub struct Look<'a> {
+    /// Non-braille markers and ASCII-only glyphs.
+    pub ascii: bool,
+    pub run_state: &'a RunState,
 }
 
 /// "terminal too small (need W×H)", centred, at any size down to 1×1.
@@ -148,8 +76,8 @@ pub fn pane_block(title: String) -> Block<'static> {
 }
 
 /// Braille dots, or `*` with `--ascii`.
-pub fn marker(app: &App) -> Marker {
-    if app.options.ascii {
+pub fn marker(ascii: bool) -> Marker {
+    if ascii {
         Marker::Custom('*')
     } else {
         Marker::Braille
@@ -170,7 +98,7 @@ pub fn fit_title(candidates: &[String], width: u16) -> String {
 /// `paint`, then the run-state message if the run stopped.
 #[allow(clippy::too_many_arguments)]
 pub fn plot<F: Fn(&mut Context)>(
-    app: &App,
+    look: Look,
     area: Rect,
     buf: &mut Buffer,
     titles: &[String],
@@ -186,13 +114,13 @@ pub fn plot<F: Fn(&mut Context)>(
     if !inner.is_empty() {
         let graph = axes::axes(inner, buf, x_labels, y_labels);
         Canvas::default()
-            .marker(marker(app))
+            .marker(marker(look.ascii))
             .x_bounds(x_bounds)
             .y_bounds(y_bounds)
             .paint(paint)
             .render(graph, buf);
     }
-    run_state_overlay(app, area, buf);
+    run_state_overlay(look.run_state, area, buf);
 }
 
 /// The smallest of 1, 2, 2.5, 5 × 10^k that is ≥ x (x > 0), for stable axis ranges.
@@ -211,7 +139,7 @@ pub fn nice_ceil(x: f64) -> f64 {
 
 /// Axis label of a number: short, no float noise.
 pub fn axis_label(x: f64) -> String {
-    crate::tui::app::fmt_value(if x.abs() < 1e-12 { 0.0 } else { x })
+    fmt_value(if x.abs() < 1e-12 { 0.0 } else { x })
 }
 
 /// Largest |v| of points, for a symmetric axis.
@@ -224,8 +152,8 @@ pub fn max_abs_y<'a>(parts: impl IntoIterator<Item = &'a [(f64, f64)]>) -> f64 {
 }
 
 /// If the run diverged or the worker died, say so over the pane (inside its border).
-pub fn run_state_overlay(app: &App, area: Rect, buf: &mut Buffer) {
-    let text = match &app.run_state {
+pub fn run_state_overlay(run_state: &RunState, area: Rect, buf: &mut Buffer) {
+    let text = match run_state {
         RunState::Diverged(crate::error::Error::Divergence { tau, .. }) => format!(
             "diverged at τ = {tau:.2}: integration stopped. Press r to reset or change a parameter"
         ),
@@ -260,6 +188,15 @@ pub fn run_state_overlay(app: &App, area: Rect, buf: &mut Buffer) {
                 .border_style(Style::default().fg(Color::Red)),
         )
         .render(rect, buf);
+}
+
+/// "+0.2170±0.0040" with `d` decimals.
+pub fn pm(value: f64, error: f64, d: usize) -> String {
+    if error.is_finite() {
+        format!("{value:+.d$}±{error:.d$}")
+    } else {
+        format!("{value:+.d$}")
+    }
 }
 
 /// A rectangle of `width`×`height` centred in `area` (clamped to it).

@@ -9,15 +9,15 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget, Wrap};
 
 use super::dots::DotGrid;
-use crate::tui::app::App;
+use crate::tui::orbit::OrbitState;
 
 /// Colour of the circles of a stable / unstable orbit.
 const STABLE: Color = Color::LightYellow;
 const UNSTABLE: Color = Color::LightRed;
 
 /// Largest |v| of the orbit's samples (0 without one), so the axis shows the whole orbit.
-pub fn max_abs_v(app: &App) -> f64 {
-    app.orbit.overlay().map_or(0.0, |o| {
+pub fn max_abs_v(orbit: &OrbitState) -> f64 {
+    orbit.overlay().map_or(0.0, |o| {
         o.samples
             .iter()
             .map(|s| s[1].abs())
@@ -27,8 +27,8 @@ pub fn max_abs_v(app: &App) -> f64 {
 }
 
 /// The title suffix: " · ○ IHB p2" while an orbit is shown.
-pub fn legend(app: &App) -> Option<String> {
-    app.orbit.overlay().map(|o| {
+pub fn legend(orbit: &OrbitState) -> Option<String> {
+    orbit.overlay().map(|o| {
         format!(
             " · ○ IHB p{} {}",
             o.orbit.config.subharmonic,
@@ -43,11 +43,17 @@ pub fn legend(app: &App) -> Option<String> {
 
 /// Write a circle into every cell of `graph` that holds a sample of the orbit (the same
 /// mapping as the trajectory's `grid`, so the circles sit on its line).
-pub fn draw_circles(app: &App, grid: &DotGrid, graph: Rect, buf: &mut Buffer) {
-    let Some(o) = app.orbit.overlay() else {
+pub fn draw_circles(
+    orbit: &OrbitState,
+    ascii: bool,
+    grid: &DotGrid,
+    graph: Rect,
+    buf: &mut Buffer,
+) {
+    let Some(o) = orbit.overlay() else {
         return;
     };
-    let glyph = if app.options.ascii { 'o' } else { '○' };
+    let glyph = if ascii { 'o' } else { '○' };
     let color = if o.stability.is_stable() {
         STABLE
     } else {
@@ -67,11 +73,11 @@ pub fn draw_circles(app: &App, grid: &DotGrid, graph: Rect, buf: &mut Buffer) {
 }
 
 /// Why the orbit could not be computed, wrapped in a box at the bottom of the pane.
-pub fn draw_failure(app: &App, area: Rect, buf: &mut Buffer) {
-    let Some(message) = app.orbit.failure() else {
+pub fn draw_failure(orbit: &OrbitState, area: Rect, buf: &mut Buffer) {
+    let Some(message) = orbit.failure() else {
         return;
     };
-    let q = app.orbit.order().unwrap_or(1);
+    let q = orbit.order().unwrap_or(1);
     let text = format!("IHB period-{q} failed: {message} · o dismisses, O tries another q");
     let inner = area.inner(ratatui::layout::Margin::new(1, 1));
     if inner.width < 6 || inner.height < 3 {

@@ -1,5 +1,5 @@
 //! Phase portrait: (β wrapped to (−π, π], v) of the recent trajectory as a polyline, drawn from
-//! the App's ring buffer in four age bands, the newest brightest. The line breaks where β wraps
+//! the trace buffers' ring in four age bands, the newest brightest. The line breaks where β wraps
 //! and where samples are missing (at unlimited speed only some periods are recorded).
 
 use std::f64::consts::PI;
@@ -12,8 +12,9 @@ use ratatui::widgets::Widget;
 use super::axes::axes;
 use super::dots::DotGrid;
 use super::orbit;
-use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay};
-use crate::tui::app::App;
+use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay, Look};
+use crate::tui::orbit::OrbitState;
+use crate::tui::traces::Traces;
 
 /// Colours of the age bands, oldest first.
 const BANDS: [Color; 4] = [Color::DarkGray, Color::Gray, Color::White, Color::LightCyan];
@@ -30,10 +31,10 @@ pub fn beta_labels(ascii: bool) -> Vec<String> {
 
 /// Draw the trajectory samples: consecutive ones joined unless β wrapped or time jumped by more
 /// than `max_dt`; band k of four (by age) in colour k.
-fn draw_trajectory(app: &App, grid: &mut DotGrid, max_dt: f64) {
-    let n = app.phase.len();
-    let pts = app.phase.iter();
-    let taus = app.phase_tau.iter();
+fn draw_trajectory(traces: &Traces, grid: &mut DotGrid, max_dt: f64) {
+    let n = traces.phase.len();
+    let pts = traces.phase.iter();
+    let taus = traces.phase_tau.iter();
     let mut prev: Option<(f64, f64, (usize, usize))> = None;
     let (mut band, mut next_band) = (0u8, n / 4);
     for (i, (&(b, v), &t)) in pts.zip(taus).enumerate() {
@@ -53,11 +54,12 @@ fn draw_trajectory(app: &App, grid: &mut DotGrid, max_dt: f64) {
     }
 }
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let n = app.phase.len();
-    let (a, b) = app.phase.as_slices();
-    let vmax = nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(app)).max(0.5));
-    let legend = orbit::legend(app);
+/// The pane, with the IHB `orbit` drawn over the trajectory.
+pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: &mut Buffer) {
+    let n = traces.phase.len();
+    let (a, b) = traces.phase.as_slices();
+    let vmax = nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(orbit)).max(0.5));
+    let legend = orbit::legend(orbit);
     let mut titles = vec![
         format!("Phase portrait (β, v) · {n} samples"),
         format!("Phase (β, v) · {n}"),
@@ -77,14 +79,14 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         let graph = axes(
             inner,
             buf,
-            &beta_labels(app.options.ascii),
+            &beta_labels(look.ascii),
             &[axis_label(-vmax), "0".into(), axis_label(vmax)],
         );
-        let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], app.options.ascii);
-        draw_trajectory(app, &mut grid, 1.5 * app.sample_dt);
+        let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], look.ascii);
+        draw_trajectory(traces, &mut grid, 1.5 * traces.sample_dt);
         grid.render(graph, buf, &BANDS);
-        orbit::draw_circles(app, &grid, graph, buf);
+        orbit::draw_circles(orbit, look.ascii, &grid, graph, buf);
     }
-    orbit::draw_failure(app, area, buf);
-    run_state_overlay(app, area, buf);
+    orbit::draw_failure(orbit, area, buf);
+    run_state_overlay(look.run_state, area, buf);
 }

@@ -9,17 +9,19 @@ use ratatui::style::Color;
 use ratatui::widgets::canvas::Points;
 
 use super::phase::beta_labels;
-use super::{axis_label, max_abs_y, nice_ceil, plot};
-use crate::tui::app::{App, RunState};
+use super::{axis_label, max_abs_y, nice_ceil, plot, Look};
+use crate::tui::live::RunState;
+use crate::tui::traces::Traces;
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let (a, b) = app.section.as_slices();
+/// The pane; `settling` is the transient left before points accumulate.
+pub fn render(traces: &Traces, settling: usize, look: Look, area: Rect, buf: &mut Buffer) {
+    let (a, b) = traces.section.as_slices();
     let vmax = nice_ceil(max_abs_y([a, b]).max(0.5));
-    let n = app.section.len();
-    let titles = if app.settling > 0 && matches!(app.run_state, RunState::Running) {
+    let n = traces.section.len();
+    let titles = if settling > 0 && matches!(look.run_state, RunState::Running) {
         vec![
-            format!("Poincaré map · settling, {} periods", app.settling),
-            format!("Poincaré · settling {}", app.settling),
+            format!("Poincaré map · settling, {settling} periods"),
+            format!("Poincaré · settling {settling}"),
         ]
     } else {
         vec![
@@ -28,13 +30,13 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         ]
     };
     plot(
-        app,
+        look,
         area,
         buf,
         &titles,
         [-PI, PI],
         [-vmax, vmax],
-        &beta_labels(app.options.ascii),
+        &beta_labels(look.ascii),
         &[axis_label(-vmax), "0".into(), axis_label(vmax)],
         |ctx| {
             ctx.draw(&Points::new(a, Color::Yellow));

@@ -7,8 +7,8 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 
 use super::axes::Path;
-use super::{axis_label, plot};
-use crate::tui::app::{App, SPECTRUM_LOG2_RANGE};
+use super::{axis_label, plot, Look};
+use crate::tui::traces::{SpectrumPlot, SPECTRUM_LOG2_RANGE};
 
 /// Tick labels over log2(ω/η) ∈ [−4, 2], evenly spaced: all seven when there is room.
 fn labels(graph_width: u16) -> Vec<String> {
@@ -20,11 +20,12 @@ fn labels(graph_width: u16) -> Vec<String> {
     l.iter().map(|s| s.to_string()).collect()
 }
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
+/// The pane (waiting until the first spectrum arrives).
+pub fn render(spectrum: Option<&SpectrumPlot>, look: Look, area: Rect, buf: &mut Buffer) {
     let labels = labels(area.width.saturating_sub(7));
-    let Some(sp) = &app.spectrum else {
+    let Some(sp) = spectrum else {
         plot(
-            app,
+            look,
             area,
             buf,
             &[
@@ -61,7 +62,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     };
     let [lo, hi] = sp.db_range;
     plot(
-        app,
+        look,
         area,
         buf,
         &titles,

@@ -7,10 +7,26 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
-use super::lyapunov::pm;
+use super::pm;
 use crate::analysis::Attractor;
-use crate::tui::app::{App, Mode, RunState};
-use crate::tui::keys::{hints, hints_for, Context};
+use crate::tui::editor::{fmt_value, ParamEditor};
+use crate::tui::keys::hint_line;
+use crate::tui::live::{Live, RunState};
+use crate::tui::message::Message;
+use crate::tui::orbit::OrbitState;
+
+/// What the status bar shows.
+#[derive(Debug, Clone, Copy)]
+pub struct StatusBar<'a> {
+    pub preset_name: &'a str,
+    pub live: &'a Live,
+    pub orbit: &'a OrbitState,
+    /// The control and, while typing, the selection and the typed text.
+    pub editor: &'a ParamEditor,
+    pub message: Option<&'a Message>,
+    /// The key hints of the view shown, in priority order.
+    pub hints: &'a [String],
+}
 
 /// 1234 → "1.23k", 2.4e6 → "2.40M".
 pub fn si(x: f64) -> String {
@@ -27,18 +43,18 @@ pub fn si(x: f64) -> String {
 }
 
 /// `period-4`, `chaotic λ1=0.2170±0.0040 D_KY=2.52`, `settling 12`.
-pub fn classification(app: &App) -> String {
-    if !matches!(app.run_state, RunState::Running | RunState::Paused) {
+pub fn classification(live: &Live) -> String {
+    if !matches!(live.run_state(), RunState::Running | RunState::Paused) {
         return "—".into();
     }
-    let Some(a) = &app.attractor else {
-        return if app.settling > 0 {
-            format!("settling {}", app.settling)
+    let Some(a) = &live.traces().attractor else {
+        return if live.settling() > 0 {
+            format!("settling {}", live.settling())
         } else {
             "classifying…".into()
         };
     };
-    let est = app.estimate.as_ref();
+    let est = live.traces().estimate.as_ref();
     match a {
         Attractor::Periodic { period, rotation } if *rotation != 0.0 => {
             format!("period-{period} (rotating {rotation:+})")
@@ -94,19 +110,20 @@ fn fit(items: Vec<(u8, Span<'static>)>, width: usize) -> Line<'static> {
     Line::from(spans)
 }
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
+pub fn render(bar: &StatusBar, area: Rect, buf: &mut Buffer) {
     if area.height == 0 {
         return;
     }
+    let live = bar.live;
     let dash = "–".to_string();
-    let (pps, sps) = match app.rates {
+    let (pps, sps) = match live.rates() {
         Some(r) => (si(r.periods_per_second), si(r.steps_per_second)),
         None => (dash.clone(), dash.clone()),
     };
-    let fps = app.fps.map_or(dash, |f| format!("{f:.0}"));
-    let (state_text, state_style) = match &app.run_state {
+    let fps = live.fps().map_or(dash, |f| format!("{f:.0}"));
+    let (state_text, state_style) = match live.run_state() {
         RunState::Running => (
-            format!("▶ running {}", app.speed.label()),
+            format!("▶ running {}", live.speed().label()),
             Style::default().fg(Color::LightGreen),
         ),
         RunState::Paused => ("paused".to_string(), Style::default().fg(Color::Yellow)),
@@ -120,24 +137,24 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
     let mut items = vec![
         (
             0,
-            Span::styled(app.preset.name.clone(), bold.fg(Color::LightCyan)),
+            Span::styled(bar.preset_name.to_string(), bold.fg(Color::LightCyan)),
         ),
-        (2, Span::raw(format!("τ {:.1}", app.tau))),
+        (2, Span::raw(format!("τ {:.1}", live.tau()))),
         (3, Span::raw(format!("{pps} periods/s"))),
         (4, Span::raw(format!("{sps} steps/s"))),
         (5, Span::raw(format!("{fps} fps"))),
-        (1, Span::styled(classification(app), bold)),
+        (1, Span::styled(classification(live), bold)),
         (0, Span::styled(state_text, state_style)),
     ];
-    if let Some(orbit) = app.orbit.status_item() {
-        let color = match app.orbit.overlay() {
+    if let Some(orbit) = bar.orbit.status_item() {
+        let color = match bar.orbit.overlay() {
             Some(o) if o.stability.is_stable() => Color::LightYellow,
-            None if app.orbit.failure().is_none() => Color::Gray,
+            None if bar.orbit.failure().is_none() => Color::Gray,
             _ => Color::LightRed,
         };
         items.insert(6, (1, Span::styled(orbit, bold.fg(color))));
     }
-    if let Some(text) = super::control::status_text(app) {
+    if let Some(text) = control_text(bar.editor, live) {
         items.insert(
             2,
             (
@@ -147,14 +164,14 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         );
     }
     let line1 = fit(items, area.width as usize);
-    let line2 = match (&app.mode, &app.message) {
-        (Mode::Input { buffer }, msg) => {
+    let line2 = match (bar.editor.typing(), bar.message) {
+        (Some(buffer), msg) => {
             let mut spans = vec![Span::styled(
-                format!(" {} = {buffer}_", app.selected_label()),
+                format!(" {} = {buffer}_", bar.editor.selected_label()),
                 Style::default().add_modifier(Modifier::REVERSED),
             )];
             spans.push(Span::raw("  Enter apply · Esc cancel"));
-            if let Some(m) = msg.as_ref().filter(|m| m.error) {
+            if let Some(m) = msg.filter(|m| m.error) {
                 spans.push(Span::styled(
                     format!("  {}", m.text),
                     Style::default().fg(Color::LightRed),
@@ -170,29 +187,48 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
                 Color::Gray
             }),
         ),
-        _ => {
-            let mut text = String::from(" ");
-            let hs = if app.mode == Mode::Bifurcation {
-                hints_for(Context::Bifurcation)
-            } else {
-                hints()
-            };
-            for h in hs {
-                let add = if text.len() > 1 {
-                    format!(" · {h}")
-                } else {
-                    h
-                };
-                if text.chars().count() + add.chars().count() > area.width as usize {
-                    break;
-                }
-                text.push_str(&add);
-            }
-            Line::styled(text, Style::default().fg(Color::DarkGray))
-        }
+        _ => Line::styled(
+            hint_line(bar.hints.to_vec(), area.width as usize),
+            Style::default().fg(Color::DarkGray),
+        ),
     };
-    let bar = Style::default().bg(Color::Black);
+    let style = Style::default().bg(Color::Black);
     Paragraph::new(vec![line1, line2])
-        .style(bar)
+        .style(style)
         .render(area, buf);
+}
+
+/// The status-bar item: "torque on · u rms 0.690 max 0.690" (μ for adaptive control).
+fn control_text(editor: &ParamEditor, live: &Live) -> Option<String> {
+    if !editor.control().is_active() {
+        return None;
+    }
+    let name = editor.control().scheme.name();
+    let word = editor.control_state_word(live.control_status());
+    let Some(s) = live.control_status().filter(|_| editor.control_on()) else {
+        return Some(format!("control {name} {word}"));
+    };
+    let mut text = format!("{name} {word}");
+    if s.on {
+        text.push_str(&format!(
+            " · |u| rms {} max {}",
+            sig3(s.effort.rms),
+            sig3(s.effort.max)
+        ));
+    }
+    if let Some(mu) = s.mu {
+        text.push_str(&format!(" · μ={}", fmt_value((mu * 1e4).round() / 1e4)));
+    }
+    Some(text)
+}
+
+/// 3 significant figures: 0.69, 0.0316, 2.41e-6.
+fn sig3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        format!("{x}")
+    } else if x.abs() >= 0.01 {
+        fmt_value(format!("{x:.3}").parse().unwrap_or(x))
+    } else {
+        format!("{x:.2e}")
+    }
 }

@@ -1,19 +1,30 @@
-//! The dashboard's chaos-control keys (docs/model.md §5): `1`–`6` select a scheme, `t` switches it
+//! The editor's chaos-control part (docs/model.md §5): `1`–`6` select a scheme, `t` switches it
 //! on and off, and the active scheme's parameters (from [`ControlSpec::entries`]) sit below the
 //! model parameters in the panel, selected and edited with the same keys. Every change is
 //! checked on a copy first ([`ControlSpec::set`] for the key's own rule, then
 //! [`ControlSpec::validate`] for the rules between keys): a bad value changes nothing and says
 //! why.
 
-use super::{fmt_value, tidy, App, PARAM_ORDER, STEP_LADDER};
-use crate::control::{ControlSpec, Delay, SchemeKind, TargetKind};
-use crate::tui::keys::Action;
-use crate::tui::worker::{Command, SETTLE_PERIODS};
+use super::{fmt_value, tidy, Edit, EditorAction, ParamEditor, PARAM_ORDER, STEP_LADDER};
+use crate::control::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
+use crate::tui::message::MessageLine;
+use crate::tui::protocol::ControlStatus;
+use crate::tui::worker::SETTLE_PERIODS;
 
 /// Step-ladder index control parameters start at (0.01).
 const DEFAULT_CONTROL_STEP: usize = 3;
 
-impl App {
+impl ParamEditor {
+    /// The selected control scheme with every scheme's parameters.
+    pub fn control(&self) -> &ControlSpec {
+        &self.control
+    }
+
+    /// Whether the selected scheme is switched on.
+    pub fn control_on(&self) -> bool {
+        self.control_on
+    }
+
     /// The editable keys of the selected scheme, in the panel's order (`start` first).
     pub fn control_keys(&self) -> Vec<&'static str> {
         self.control
@@ -22,6 +33,12 @@ impl App {
             .map(|(k, _)| k)
             .filter(|k| *k != "scheme")
             .collect()
+    }
+
+    /// Index into [`ParamEditor::control_keys`] of the selection, if a control parameter is
+    /// selected.
+    pub fn control_selected(&self) -> Option<usize> {
+        self.control_selected
     }
 
     /// The selected control key, if a control parameter is selected.
@@ -56,73 +73,83 @@ impl App {
         spec
     }
 
+    /// "on", "off" or "armed, on at τ ≥ start", from the worker's `status`.
+    pub fn control_state_word(&self, status: Option<&ControlStatus>) -> String {
+        if !self.control_on {
+            return "off".into();
+        }
+        match status {
+            Some(s) if s.on => "on".into(),
+            Some(_) => format!("armed, on at τ ≥ {}", fmt_value(self.control.start)),
+            None => "on".into(),
+        }
+    }
+
     /// Take the control of a freshly loaded preset (on when it has one).
     pub(super) fn load_control(&mut self, spec: &ControlSpec) {
         self.control = spec.clone();
         self.control_on = spec.is_active();
         self.control_selected = None;
-        self.control_status = None;
     }
 
-    fn send_control(&mut self) {
-        self.outbox
-            .push(Command::SetControl(Box::new(self.effective_control())));
-    }
-
-    /// Handle `action` if it concerns the control (scheme keys, or a control parameter
-    /// selected); false to let the model-parameter handling have it.
-    pub(super) fn control_action(&mut self, action: Action) -> bool {
+    /// Handle `action` if it concerns the control (scheme keys, the selection across model and
+    /// control parameters, or a control parameter selected); None to let the model-parameter
+    /// handling have it.
+    pub(super) fn control_action(
+        &mut self,
+        action: EditorAction,
+        tau: f64,
+        msg: &mut MessageLine,
+    ) -> Option<Edit> {
         let n_model = PARAM_ORDER.len();
         let n_control = self.control_keys().len();
         let total = n_model + n_control;
         // position in the combined list: model parameters, then control parameters
         let at = self.control_selected.map_or(self.selected, |i| n_model + i);
-        let select = |app: &mut App, pos: usize| {
+        let select = |editor: &mut ParamEditor, pos: usize| {
             if pos < n_model {
-                app.selected = pos;
-                app.control_selected = None;
+                editor.selected = pos;
+                editor.control_selected = None;
             } else {
-                app.control_selected = Some(pos - n_model);
+                editor.control_selected = Some(pos - n_model);
             }
+            Edit::None
         };
-        match action {
-            Action::ControlScheme(d) => self.select_scheme(d),
-            Action::ToggleControl => self.toggle_control(),
-            Action::SelectNext => select(self, (at + 1) % total),
-            Action::SelectPrev => select(self, (at + total - 1) % total),
+        Some(match action {
+            EditorAction::Scheme(d) => self.select_scheme(d, tau, msg),
+            EditorAction::ToggleControl => self.toggle_control(msg),
+            EditorAction::SelectNext => select(self, (at + 1) % total),
+            EditorAction::SelectPrev => select(self, (at + total - 1) % total),
             _ => {
-                let Some(key) = self.selected_control_key() else {
-                    return false;
-                };
+                let key = self.selected_control_key()?;
                 match action {
-                    Action::Decrease => self.nudge_control(key, -1.0),
-                    Action::Increase => self.nudge_control(key, 1.0),
-                    Action::DecreaseBig => self.nudge_control(key, -10.0),
-                    Action::IncreaseBig => self.nudge_control(key, 10.0),
-                    Action::StepSmaller | Action::StepLarger => {
+                    EditorAction::Decrease => self.nudge_control(key, -1.0, msg),
+                    EditorAction::Increase => self.nudge_control(key, 1.0, msg),
+                    EditorAction::DecreaseBig => self.nudge_control(key, -10.0, msg),
+                    EditorAction::IncreaseBig => self.nudge_control(key, 10.0, msg),
+                    EditorAction::StepSmaller | EditorAction::StepLarger => {
                         let i = self
                             .control_steps
                             .entry(key)
                             .or_insert(DEFAULT_CONTROL_STEP);
-                        *i = if action == Action::StepSmaller {
+                        *i = if action == EditorAction::StepSmaller {
                             i.saturating_sub(1)
                         } else {
                             (*i + 1).min(STEP_LADDER.len() - 1)
                         };
-                        let msg = format!("control.{key} step {}", fmt_value(STEP_LADDER[*i]));
-                        self.info(msg);
+                        msg.info(format!("control.{key} step {}", fmt_value(STEP_LADDER[*i])));
+                        Edit::None
                     }
-                    _ => return false,
+                    _ => return None,
                 }
             }
-        }
-        true
+        })
     }
 
     /// Key `d` (1–6): select scheme `SchemeKind::ALL[d − 1]` and switch it on (1 = none: off).
-    fn select_scheme(&mut self, d: u8) {
+    fn select_scheme(&mut self, d: u8, tau: f64, msg: &mut MessageLine) -> Edit {
         let Some(&scheme) = SchemeKind::ALL.get((d as usize).wrapping_sub(1)) else {
-            return;
+            return Edit::None;
         };
         let mut candidate = self.control.clone();
         candidate.scheme = scheme;
@@ -139,50 +166,53 @@ impl App {
             _ => "",
         };
         if let Err(e) = candidate.validate() {
-            return self.error(format!("{}: {e}; nothing changed", scheme.name()));
+            msg.error(format!("{}: {e}; nothing changed", scheme.name()));
+            return Edit::None;
         }
         self.control = candidate;
         self.control_on = scheme != SchemeKind::None;
         self.control_selected = None;
-        self.send_control();
         if self.control_on {
-            let when = if self.control.start > self.tau {
+            let when = if self.control.start > tau {
                 format!(" from τ ≥ {}", fmt_value(self.control.start))
             } else {
                 String::new()
             };
-            self.info(format!(
+            msg.info(format!(
                 "control {} on{when}{defaulted} · exponents restart after {SETTLE_PERIODS} periods",
                 scheme.name(),
             ));
         } else {
-            self.info("control off (none)");
+            msg.info("control off (none)");
         }
+        Edit::Control
     }
 
     /// `t`: switch the selected scheme on or off.
-    fn toggle_control(&mut self) {
+    fn toggle_control(&mut self, msg: &mut MessageLine) -> Edit {
         if !self.control.is_active() {
-            return self.error("no control scheme selected: press 2–6 to choose one");
+            msg.error("no control scheme selected: press 2–6 to choose one");
+            return Edit::None;
         }
         self.control_on = !self.control_on;
-        self.send_control();
         let name = self.control.scheme.name();
         if self.control_on {
-            self.info(format!("control {name} on"));
+            msg.info(format!("control {name} on"));
         } else {
-            self.info(format!(
+            msg.info(format!(
                 "control {name} off (parameters kept; t to switch back on)"
             ));
         }
+        Edit::Control
     }
 
-    /// Apply `key = text` to a copy; on success keep it and tell the worker (when on).
-    fn set_control_value(&mut self, key: &str, text: &str) -> bool {
+    /// Apply `key = text` to a copy; on success keep it (the worker is told when the control
+    /// is on).
+    fn set_control_value(&mut self, key: &str, text: &str, msg: &mut MessageLine) -> Option<Edit> {
         let mut candidate = self.control.clone();
         if let Err(e) = candidate.set(key, text).and_then(|()| candidate.validate()) {
-            self.error(format!("{e}; nothing changed"));
-            return false;
+            msg.error(format!("{e}; nothing changed"));
+            return None;
         }
         let keys_before = self.control_keys();
         self.control = candidate;
@@ -194,16 +224,13 @@ impl App {
                 .position(|k| *k == key)
                 .or(Some(0));
         }
-        if self.control_on {
-            self.send_control();
-        }
         let shown = self
             .control
             .entries()
             .into_iter()
             .find(|(k, _)| *k == key)
             .map_or_else(|| text.to_string(), |(_, v)| v);
-        self.info(format!(
+        msg.info(format!(
             "control.{key} = {shown}{}",
             if self.control_on {
                 format!(" · the section and the exponents restart after {SETTLE_PERIODS} periods")
@@ -211,12 +238,16 @@ impl App {
                 " (control off: t switches it on)".to_string()
             }
         ));
-        true
+        Some(if self.control_on {
+            Edit::Control
+        } else {
+            Edit::None
+        })
     }
 
     /// ←/→ on a control parameter: numbers move by the step, τd in its own unit (T or τ),
     /// the word-valued keys cycle through their choices.
-    fn nudge_control(&mut self, key: &'static str, steps: f64) {
+    fn nudge_control(&mut self, key: &'static str, steps: f64, msg: &mut MessageLine) -> Edit {
         let step = steps * self.control_step(key);
         let forward = steps > 0.0;
         let text = match key {
@@ -225,11 +256,11 @@ impl App {
                 Delay::Time(t) => format!("{}", tidy(t + step)),
             },
             "difference" => {
-                let raw = self.control.difference == crate::control::Difference::Raw;
+                let raw = self.control.difference == Difference::Raw;
                 (if raw { "wrapped" } else { "raw" }).into()
             }
             "parameter" => {
-                let c = self.control.parameter == crate::control::AdaptedParam::C;
+                let c = self.control.parameter == AdaptedParam::C;
                 (if c { "gamma" } else { "c" }).into()
             }
             "target" => {
@@ -260,25 +291,35 @@ impl App {
                 format!("{}", n.max(0.0).round() as u64)
             }
             "orbit_set" => {
-                return self.error(
+                msg.error(
                     "control.orbit_set: press Enter and type key=value pairs, e.g. gamma=1.9",
-                )
+                );
+                return Edit::None;
             }
             k => match self.control.get(k) {
                 Some(v) => format!("{}", tidy(v + step)),
-                None => return self.error(format!("control.{k}: press Enter to type a value")),
+                None => {
+                    msg.error(format!("control.{k}: press Enter to type a value"));
+                    return Edit::None;
+                }
             },
         };
-        self.set_control_value(key, &text);
+        self.set_control_value(key, &text, msg)
+            .unwrap_or(Edit::None)
     }
 
-    /// Enter on a control parameter: apply the typed text (checked first).
-    pub(super) fn commit_control_typed(&mut self, text: &str) {
+    /// Enter on a control parameter: apply the typed text (checked first); typing ends when
+    /// it applied.
+    pub(super) fn commit_control_typed(&mut self, text: &str, msg: &mut MessageLine) -> Edit {
         let Some(key) = self.selected_control_key() else {
-            return;
+            return Edit::None;
         };
-        if self.set_control_value(key, text.trim()) {
-            self.mode = super::Mode::Dashboard;
+        match self.set_control_value(key, text.trim(), msg) {
+            Some(edit) => {
+                self.typing = None;
+                edit
+            }
+            None => Edit::None,
         }
     }
 }

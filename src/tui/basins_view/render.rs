@@ -5,66 +5,25 @@
 //! With `--ascii` every character shows one letter per attractor instead.
 
 use ratatui::buffer::Buffer;
-use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
 
-use super::{fit_title, pane_block};
+use super::{BasinsView, Status, KEYS};
 use crate::basins::{BasinMap, Window, SINK};
-use crate::tui::app::{fmt_value, App};
-use crate::tui::basins_view::{cell_of_pixel, pixel_of, BasinsView, Status};
-use crate::tui::keys::{hints_for, Context};
+use crate::model::Params;
+use crate::tui::basins_map::{cell_of_pixel, layout, pixel_of, BasinsLayout};
+use crate::tui::editor::fmt_value;
+use crate::tui::keys::hint_line;
+use crate::tui::panes::{fit_title, pane_block};
 
-/// Width of the legend column (shown from [`LEGEND_FROM`] columns on).
-pub const LEGEND_WIDTH: u16 = 30;
-pub const LEGEND_FROM: u16 = 80;
-/// Width of the v labels left of the map.
-const V_LABEL_WIDTH: u16 = 7;
-
-/// Where the parts of the view go.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct BasinsLayout {
-    /// The bordered block around the map and its axes.
-    pub block: Rect,
-    /// The map itself (one character = one display pixel wide, two high).
-    pub map: Rect,
-    /// The v labels (left of the map) and the β labels (under it).
-    pub v_labels: Rect,
-    pub beta_labels: Rect,
-    pub legend: Rect,
-    /// Two lines: the cursor / state line and the key hints.
-    pub status: Rect,
-}
-
-/// The layout of the view in `area` (any size; parts may be empty).
-pub fn layout(area: Rect) -> BasinsLayout {
-    let [body, status] = Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
-    let legend_width = if area.width >= LEGEND_FROM {
-        LEGEND_WIDTH
-    } else {
-        0
-    };
-    let [block, legend] =
-        Layout::horizontal([Constraint::Min(0), Constraint::Length(legend_width)]).areas(body);
-    let inner = block.inner(ratatui::layout::Margin::new(1, 1));
-    let [upper, beta_labels] =
-        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
-    let [v_labels, map] =
-        Layout::horizontal([Constraint::Length(V_LABEL_WIDTH), Constraint::Min(0)]).areas(upper);
-    let beta_labels = Rect {
-        x: map.x,
-        width: map.width,
-        ..beta_labels
-    };
-    BasinsLayout {
-        block,
-        map,
-        v_labels,
-        beta_labels,
-        legend,
-        status,
-    }
+/// What the view shows besides its own state.
+#[derive(Debug, Clone, Copy)]
+pub struct BasinsFrame<'a> {
+    pub preset_name: &'a str,
+    pub params: &'a Params,
+    pub ascii: bool,
 }
 
 /// The terminal colour of a label (`pendulab basins --png`'s palette).
@@ -110,68 +69,70 @@ fn window_text(w: &Window) -> String {
     )
 }
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let view = &app.basins;
-    let l = layout(area);
-    let status = view.status();
-    let shown = match status {
-        Status::Ready(m) => Some(m),
-        _ => None,
-    };
-    let zoomed = view.window != view.full_window();
-    let titles = [
-        format!(
-            "Basins of attraction · {} · {}{} · {} · grid {}×{}",
-            app.preset.name,
-            window_text(&view.window),
-            if zoomed { " (zoom)" } else { "" },
-            params_text(app),
-            view.grid.n_beta,
-            view.grid.n_v
-        ),
-        format!(
-            "Basins · {}{} · {}",
-            window_text(&view.window),
-            if zoomed { " (zoom)" } else { "" },
-            params_text(app)
-        ),
-        format!("Basins · {}", window_text(&view.window)),
-        "Basins".to_string(),
-    ];
-    let block = pane_block(fit_title(&titles, l.block.width.saturating_sub(2)));
-    block.render(l.block, buf);
-    axes(&view.window, &l, buf);
-    match status {
-        Status::Ready(m) => draw_map(view, m, l.map, app.options.ascii, buf),
-        Status::Computing(elapsed) => centred_text(
-            &format!(
-                "computing the basins… {:.1} s  ({}×{} cells by MICM; Esc returns, the \
-                 computation finishes in the background)",
-                elapsed.as_secs_f64(),
+impl BasinsView {
+    /// Draw the view over the whole of `area`.
+    pub fn render(&self, frame: &BasinsFrame, area: Rect, buf: &mut Buffer) {
+        let view = self;
+        let l = layout(area);
+        let status = view.status();
+        let shown = match status {
+            Status::Ready(m) => Some(m),
+            _ => None,
+        };
+        let zoomed = view.window != view.full_window();
+        let titles = [
+            format!(
+                "Basins of attraction · {} · {}{} · {} · grid {}×{}",
+                frame.preset_name,
+                window_text(&view.window),
+                if zoomed { " (zoom)" } else { "" },
+                params_text(frame.params),
                 view.grid.n_beta,
                 view.grid.n_v
             ),
-            Style::default().fg(Color::Yellow),
-            l.map,
-            buf,
-        ),
-        Status::Failed(e) => centred_text(
-            &format!("no basin map: {e}"),
-            Style::default().fg(Color::LightRed),
-            l.map,
-            buf,
-        ),
-        Status::Idle => {}
+            format!(
+                "Basins · {}{} · {}",
+                window_text(&view.window),
+                if zoomed { " (zoom)" } else { "" },
+                params_text(frame.params)
+            ),
+            format!("Basins · {}", window_text(&view.window)),
+            "Basins".to_string(),
+        ];
+        let block = pane_block(fit_title(&titles, l.block.width.saturating_sub(2)));
+        block.render(l.block, buf);
+        axes(&view.window, &l, buf);
+        match status {
+            Status::Ready(m) => draw_map(view, m, l.map, frame.ascii, buf),
+            Status::Computing(elapsed) => centred_text(
+                &format!(
+                    "computing the basins… {:.1} s  ({}×{} cells by MICM; Esc returns, the \
+                 computation finishes in the background)",
+                    elapsed.as_secs_f64(),
+                    view.grid.n_beta,
+                    view.grid.n_v
+                ),
+                Style::default().fg(Color::Yellow),
+                l.map,
+                buf,
+            ),
+            Status::Failed(e) => centred_text(
+                &format!("no basin map: {e}"),
+                Style::default().fg(Color::LightRed),
+                l.map,
+                buf,
+            ),
+            Status::Idle => {}
+        }
+        if shown.is_some() {
+            draw_cursor(view, l.map, buf);
+        }
+        legend(shown, frame.ascii, l.legend, buf);
+        status_lines(view, shown, l.status, buf);
     }
-    if shown.is_some() {
-        draw_cursor(view, l.map, buf);
-    }
-    legend(shown, app.options.ascii, l.legend, buf);
-    status_lines(view, shown, l.status, buf);
 }
 
-fn params_text(app: &App) -> String {
-    let p = &app.params;
+fn params_text(p: &Params) -> String {
     format!(
         "γ {} ρ {} c {} d {}",
         fmt_value(p.gamma),
@@ -399,18 +360,7 @@ fn status_lines(view: &BasinsView, map: Option<&BasinMap>, area: Rect, buf: &mut
     if let Some(n) = &view.note {
         line1.push_str(&format!(" │ {n}"));
     }
-    let mut hints = String::from(" ");
-    for h in hints_for(Context::Basins) {
-        let add = if hints.len() > 1 {
-            format!(" · {h}")
-        } else {
-            h
-        };
-        if hints.chars().count() + add.chars().count() > area.width as usize {
-            break;
-        }
-        hints.push_str(&add);
-    }
+    let hints = hint_line(KEYS.hints(), area.width as usize);
     Paragraph::new(vec![
         Line::styled(line1, Style::default().add_modifier(Modifier::BOLD)),
         Line::styled(hints, Style::default().fg(Color::DarkGray)),

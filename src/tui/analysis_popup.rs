@@ -2,8 +2,9 @@
 //! autonomous system with their stability by Lyapunov's direct method and their linearised
 //! eigenvalues (paper §3, docs/model.md §4), the upright condition −aρ² > 1 with ρ* (paper (3.9)),
 //! and the Melnikov threshold γ_crit = c·(γ/c)_crit at the current η next to the current γ
-//! (paper §5), or why it does not apply. It draws the [`AnalysisView`] the App computed when
-//! the parameters last changed; nothing is computed per frame.
+//! (paper §5), or why it does not apply: [`analytic::summary`](crate::analytic::summary),
+//! computed when the popup opens and once per parameter change while it is open; nothing is
+//! computed per frame.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -11,10 +12,89 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget};
 
-use super::centered;
-use crate::analytic::{AnalysisSummary, EquilibriumLine};
-use crate::tui::app::{fmt_value, App};
-use crate::tui::overlays::AnalysisView;
+use crate::analytic::{summary, upright_criterion, AnalysisSummary, EquilibriumLine};
+use crate::model::Params;
+use crate::tui::editor::fmt_value;
+use crate::tui::panes::centered;
+
+/// The popup's content and the parameters it was computed for.
+#[derive(Debug, Clone)]
+pub struct AnalysisView {
+    pub params: Params,
+    /// The summary, or why it could not be computed.
+    pub summary: Result<AnalysisSummary, String>,
+    /// Which side of the upright condition −aρ² > 1 (paper (3.9)) the parameters are on.
+    pub upright: String,
+}
+
+impl AnalysisView {
+    /// Compute the summary of `params` (a few milliseconds: called once per parameter change).
+    pub fn of(params: &Params) -> Self {
+        AnalysisView {
+            params: *params,
+            summary: summary(params).map_err(|e| e.to_string()),
+            upright: upright_criterion(params).verdict,
+        }
+    }
+}
+
+/// The popup: open (with its content) or closed.
+#[derive(Debug, Clone, Default)]
+pub struct AnalysisPopup {
+    view: Option<AnalysisView>,
+}
+
+impl AnalysisPopup {
+    /// The content while open.
+    pub fn view(&self) -> Option<&AnalysisView> {
+        self.view.as_ref()
+    }
+
+    /// `a`: open on `params`, or close.
+    pub fn toggle(&mut self, params: &Params) {
+        self.view = match self.view {
+            Some(_) => None,
+            None => Some(AnalysisView::of(params)),
+        }
+    }
+
+    /// Close; false if it was not open.
+    pub fn close(&mut self) -> bool {
+        self.view.take().is_some()
+    }
+
+    /// The parameters changed to `params`: the open popup is recomputed.
+    pub fn params_changed(&mut self, params: &Params) {
+        if self.view.as_ref().is_some_and(|a| a.params != *params) {
+            self.view = Some(AnalysisView::of(params));
+        }
+    }
+
+    /// Draw the popup centred over `area` (the plots), if it is open.
+    pub fn render(&self, preset_name: &str, area: Rect, buf: &mut Buffer) {
+        let Some(view) = &self.view else {
+            return;
+        };
+        let width = area.width.min(MAX_WIDTH);
+        let all: Vec<Line> = lines(view)
+            .into_iter()
+            .flat_map(|l| wrap(l, width.saturating_sub(2) as usize))
+            .collect();
+        let rect = centered(area, width, all.len() as u16 + 2);
+        if rect.width < 10 || rect.height < 3 {
+            return;
+        }
+        Clear.render(rect, buf);
+        Paragraph::new(all)
+            .block(
+                Block::default()
+                    .borders(Borders::ALL)
+                    .border_style(Style::default().fg(Color::LightCyan))
+                    .title(format!("Analysis · {preset_name} · a or Esc closes")),
+            )
+            .render(rect, buf);
+    }
+}
 
 /// Widest the popup gets.
 const MAX_WIDTH: u16 = 96;
@@ -202,31 +282,6 @@ fn trim_row_end(row: &mut [Span<'static>]) {
         let trimmed = last.content.trim_end().to_string();
         last.content = trimmed.into();
     }
-}
-
-/// Draw the popup centred over `area` (the plots), if it is open.
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let Some(view) = &app.analysis else {
-        return;
-    };
-    let width = area.width.min(MAX_WIDTH);
-    let all: Vec<Line> = lines(view)
-        .into_iter()
-        .flat_map(|l| wrap(l, width.saturating_sub(2) as usize))
-        .collect();
-    let rect = centered(area, width, all.len() as u16 + 2);
-    if rect.width < 10 || rect.height < 3 {
-        return;
-    }
-    Clear.render(rect, buf);
-    Paragraph::new(all)
-        .block(
-            Block::default()
-                .borders(Borders::ALL)
-                .border_style(Style::default().fg(Color::LightCyan))
-                .title(format!("Analysis · {} · a or Esc closes", app.preset.name)),
-        )
-        .render(rect, buf);
 }
 
 #[cfg(test)]

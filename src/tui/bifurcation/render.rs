@@ -1,4 +1,4 @@
-//! The Bifurcation view (`B`): the section points (β wrapped to (−π, π], or v) of each swept
+//! The bifurcation view drawn: the section points (β wrapped to (−π, π], or v) of each swept
 //! value after the transient, as braille dots coloured by the column's period, drawn as the
 //! columns arrive; a progress gauge, the live value as a vertical line, the column cursor with
 //! its value, period and points count.
@@ -11,15 +11,14 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
 
-use super::axes::axes;
-use super::dots::DotGrid;
-use super::phase::beta_labels;
-use super::{axis_label, fit_title, nice_ceil, pane_block};
+use super::{BifurcationView, SweepStatus, ViewColumn};
 use crate::analysis::bifurcation::paper_symbol;
-use crate::analysis::Attractor;
-use crate::analysis::Observable;
-use crate::tui::app::{fmt_value, App};
-use crate::tui::bifurcation::{BifurcationView, SweepStatus, ViewColumn};
+use crate::analysis::{Attractor, Observable};
+use crate::tui::editor::fmt_value;
+use crate::tui::panes::axes::axes;
+use crate::tui::panes::dots::DotGrid;
+use crate::tui::panes::phase::beta_labels;
+use crate::tui::panes::{axis_label, fit_title, nice_ceil, pane_block};
 
 /// Colour indices of the dot grid.
 const LIVE_LINE: u8 = 0;
@@ -115,16 +114,13 @@ fn cursor_line(view: &BifurcationView) -> Line<'static> {
     ])
 }
 
-pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
-    let Some(view) = app.bifurcation.as_ref() else {
-        return;
-    };
-    let sym = paper_symbol(view.param);
-    let obs = match view.observable {
-        Observable::Beta => "β",
-        Observable::V => "v",
-    };
-    let titles = match view.range() {
+impl BifurcationView {
+    /// Draw the view in `area`.
+    pub fn render(&self, ascii: bool, area: Rect, buf: &mut Buffer) {
+        let view = self;
+        let sym = paper_symbol(view.param);
+        let obs = view.observable.symbol();
+        let titles = match view.range() {
         Some((a, b)) => vec![
             format!(
                 "Bifurcation · section {obs} vs {sym} from {} to {} · {} values from {} · {} periods each",
@@ -143,97 +139,97 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
         ],
         None => vec![format!("Bifurcation · {sym}"), "Bifurcation".into()],
     };
-    let block = pane_block(fit_title(&titles, area.width.saturating_sub(2)));
-    let inner = block.inner(area);
-    block.render(area, buf);
-    if inner.is_empty() {
-        return;
-    }
-    let ascii = app.options.ascii;
-    if let SweepStatus::Failed(e) = &view.status {
-        Paragraph::new(e.clone())
-            .style(Style::default().fg(Color::LightRed))
-            .wrap(Wrap { trim: true })
-            .render(inner, buf);
-        return;
-    }
-    let gauge_row = Rect { height: 1, ..inner };
-    gauge(view, ascii, inner.width).render(gauge_row, buf);
-    if inner.height < 3 {
-        return;
-    }
-    let cursor_row = Rect {
-        y: inner.bottom() - 1,
-        height: 1,
-        ..inner
-    };
-    cursor_line(view).render(cursor_row, buf);
-    let plot_area = Rect {
-        y: inner.y + 1,
-        height: inner.height - 2,
-        ..inner
-    };
-    let Some((from, to)) = view.range() else {
-        return;
-    };
-    let yb = y_bounds(view);
-    let x_labels = [
-        axis_label(from),
-        axis_label(0.5 * (from + to)),
-        axis_label(to),
-    ];
-    let y_labels = match view.observable {
-        Observable::Beta => beta_labels(ascii),
-        Observable::V => vec![axis_label(yb[0]), "0".into(), axis_label(yb[1])],
-    };
-    let graph = axes(plot_area, buf, &x_labels, &y_labels);
-    if graph.is_empty() {
-        return;
-    }
-    let mut grid = DotGrid::new(graph, [from, to], yb, ascii);
-    // the live value: dotted braille painted first, so the data over it keeps its colours;
-    // with --ascii a `|` in the cells the data leaves empty (a `*` would look like data)
-    let live = grid
-        .dot(view.current, yb[1])
-        .zip(grid.dot(view.current, yb[0]));
-    if let (Some((top, bottom)), false) = (live, ascii) {
-        for gy in (top.1..=bottom.1).step_by(2) {
-            grid.paint((top.0, gy), LIVE_LINE);
+        let block = pane_block(fit_title(&titles, area.width.saturating_sub(2)));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        if inner.is_empty() {
+            return;
         }
-    }
-    for c in view.columns.iter().flatten() {
-        let colour = period_colour(c);
-        for &y in c.of(view.observable) {
-            if let Some(d) = grid.dot(c.value, y) {
-                grid.paint(d, colour);
+        if let SweepStatus::Failed(e) = &view.status {
+            Paragraph::new(e.clone())
+                .style(Style::default().fg(Color::LightRed))
+                .wrap(Wrap { trim: true })
+                .render(inner, buf);
+            return;
+        }
+        let gauge_row = Rect { height: 1, ..inner };
+        gauge(view, ascii, inner.width).render(gauge_row, buf);
+        if inner.height < 3 {
+            return;
+        }
+        let cursor_row = Rect {
+            y: inner.bottom() - 1,
+            height: 1,
+            ..inner
+        };
+        cursor_line(view).render(cursor_row, buf);
+        let plot_area = Rect {
+            y: inner.y + 1,
+            height: inner.height - 2,
+            ..inner
+        };
+        let Some((from, to)) = view.range() else {
+            return;
+        };
+        let yb = y_bounds(view);
+        let x_labels = [
+            axis_label(from),
+            axis_label(0.5 * (from + to)),
+            axis_label(to),
+        ];
+        let y_labels = match view.observable {
+            Observable::Beta => beta_labels(ascii),
+            Observable::V => vec![axis_label(yb[0]), "0".into(), axis_label(yb[1])],
+        };
+        let graph = axes(plot_area, buf, &x_labels, &y_labels);
+        if graph.is_empty() {
+            return;
+        }
+        let mut grid = DotGrid::new(graph, [from, to], yb, ascii);
+        // the live value: dotted braille painted first, so the data over it keeps its colours;
+        // with --ascii a `|` in the cells the data leaves empty (a `*` would look like data)
+        let live = grid
+            .dot(view.current, yb[1])
+            .zip(grid.dot(view.current, yb[0]));
+        if let (Some((top, bottom)), false) = (live, ascii) {
+            for gy in (top.1..=bottom.1).step_by(2) {
+                grid.paint((top.0, gy), LIVE_LINE);
             }
         }
-    }
-    grid.render(graph, buf, &PALETTE);
-    if let (Some((top, _)), true) = (live, ascii) {
-        let col = graph.x + top.0 as u16;
-        if col < graph.right() {
-            for y in graph.y..graph.bottom() {
-                if buf[(col, y)].symbol() == " " {
-                    buf[(col, y)]
-                        .set_char('|')
-                        .set_fg(PALETTE[LIVE_LINE as usize]);
+        for c in view.columns.iter().flatten() {
+            let colour = period_colour(c);
+            for &y in c.of(view.observable) {
+                if let Some(d) = grid.dot(c.value, y) {
+                    grid.paint(d, colour);
                 }
             }
         }
-    }
-    // the cursor: its cell column highlighted, a mark on the axis row under it
-    if let Some(x) = view.cursor_value() {
-        if let Some((gx, _)) = grid.dot(x, yb[0]) {
-            let col = graph.x + (gx / if ascii { 1 } else { 2 }) as u16;
+        grid.render(graph, buf, &PALETTE);
+        if let (Some((top, _)), true) = (live, ascii) {
+            let col = graph.x + top.0 as u16;
             if col < graph.right() {
                 for y in graph.y..graph.bottom() {
-                    buf[(col, y)].set_bg(Color::DarkGray);
+                    if buf[(col, y)].symbol() == " " {
+                        buf[(col, y)]
+                            .set_char('|')
+                            .set_fg(PALETTE[LIVE_LINE as usize]);
+                    }
                 }
-                if graph.bottom() < plot_area.bottom() {
-                    buf[(col, graph.bottom())]
-                        .set_char(if ascii { '^' } else { '▲' })
-                        .set_fg(Color::LightCyan);
+            }
+        }
+        // the cursor: its cell column highlighted, a mark on the axis row under it
+        if let Some(x) = view.cursor_value() {
+            if let Some((gx, _)) = grid.dot(x, yb[0]) {
+                let col = graph.x + (gx / if ascii { 1 } else { 2 }) as u16;
+                if col < graph.right() {
+                    for y in graph.y..graph.bottom() {
+                        buf[(col, y)].set_bg(Color::DarkGray);
+                    }
+                    if graph.bottom() < plot_area.bottom() {
+                        buf[(col, graph.bottom())]
+                            .set_char(if ascii { '^' } else { '▲' })
+                            .set_fg(Color::LightCyan);
+                    }
                 }
             }
         }

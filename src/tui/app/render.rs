@@ -1,0 +1,69 @@
+//! `&App` drawn: the component that has the screen (the dashboard with the help or the picker
+//! over it, the basin view, or the bifurcation view above the status bar), from the
+//! components' state alone — drawing changes nothing. Below [`MIN_WIDTH`] × [`MIN_HEIGHT`] a
+//! "terminal too small" message; with `--ascii` every glyph is replaced by an ASCII one.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::widgets::Widget;
+
+use super::{App, Mode};
+use crate::tui::basins_view::render::BasinsFrame;
+use crate::tui::bifurcation;
+use crate::tui::dashboard::DashboardFrame;
+use crate::tui::glyphs;
+use crate::tui::panes::{too_small, MIN_HEIGHT, MIN_WIDTH};
+
+impl App {
+    fn dashboard_frame(&self) -> DashboardFrame<'_> {
+        DashboardFrame {
+            preset: &self.preset,
+            editor: &self.editor,
+            live: &self.live,
+            message: self.message.get(),
+            section_period: self.section_period(),
+            ascii: self.options.ascii,
+        }
+    }
+}
+
+impl Widget for &App {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let ascii = self.options.ascii;
+        if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+            too_small(area, buf);
+        } else {
+            match self.mode {
+                Mode::Basins => {
+                    let frame = BasinsFrame {
+                        preset_name: &self.preset.name,
+                        params: self.editor.params(),
+                        ascii,
+                    };
+                    self.basins.render(&frame, area, buf);
+                }
+                Mode::Bifurcation => {
+                    let [body, status] =
+                        Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
+                    if let Some(view) = &self.bifurcation {
+                        view.render(ascii, body, buf);
+                    }
+                    let hints = bifurcation::KEYS.hints();
+                    self.dashboard
+                        .render_status(&self.dashboard_frame(), &hints, status, buf);
+                }
+                Mode::Dashboard | Mode::Input | Mode::Help | Mode::Picker => {
+                    self.dashboard.render(&self.dashboard_frame(), area, buf);
+                    match self.mode {
+                        Mode::Help => self.help.render(area, buf),
+                        Mode::Picker => self.picker.render(area, buf),
+                        _ => {}
+                    }
+                }
+            }
+        }
+        if ascii {
+            glyphs::asciify(area, buf);
+        }
+    }
+}

@@ -1,0 +1,364 @@
+//! The dashboard view: phase portrait (with the IHB orbit overlay), Poincaré map, power
+//! spectrum, running Lyapunov exponents, the time history (`b`), the parameter panel, the status
+//! bar and the analysis popup (`a`). [`KEYS`] is every key the dashboard takes, in the order the
+//! help lists them: editing keys go to the parameter editor, the others to the components they
+//! name.
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::KeyCode;
+use ratatui::layout::{Constraint, Layout, Rect};
+
+use crate::preset::Preset;
+use crate::tui::analysis_popup::AnalysisPopup;
+use crate::tui::editor::{EditorAction, PanelInfo, ParamEditor};
+use crate::tui::keys::{bind, bind_labelled, ch, hint, hint_keys, key, shift, KeyTable};
+use crate::tui::live::Live;
+use crate::tui::message::Message;
+use crate::tui::orbit::OrbitState;
+use crate::tui::panes::status::StatusBar;
+use crate::tui::panes::{history, lyapunov, phase, poincare, spectrum, status, Look};
+
+/// What a dashboard key does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DashboardAction {
+    Quit,
+    Help,
+    /// Close the analysis popup, else dismiss the message.
+    Cancel,
+    /// A key of the parameter editor.
+    Edit(EditorAction),
+    /// Type an exact value for the selection.
+    EditValue,
+    TogglePause,
+    Reset,
+    Clear,
+    NextPreset,
+    PrevPreset,
+    PresetPicker,
+    Save,
+    Faster,
+    Slower,
+    ToggleHistory,
+    /// Open the full-screen basin map.
+    Basins,
+    /// Show / hide the IHB periodic orbit on the phase portrait.
+    ToggleOrbit,
+    /// Compute the IHB orbit of the next subharmonic order (1, 2, 4, 8).
+    CycleOrbitOrder,
+    ToggleAnalysis,
+    /// Open the bifurcation view.
+    Bifurcation,
+}
+
+use DashboardAction as A;
+use EditorAction as E;
+
+/// Every key of the dashboard.
+pub const KEYS: KeyTable<DashboardAction> = KeyTable {
+    title: "dashboard",
+    bindings: &[
+        bind(&[ch('q')], "quit", A::Quit, hint(0, "quit")),
+        bind(&[ch('?')], "show this help", A::Help, hint(1, "help")),
+        bind(
+            &[key(KeyCode::Esc)],
+            "close the analysis popup, else dismiss the message",
+            A::Cancel,
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Up), ch('k')],
+            "select the previous parameter",
+            A::Edit(E::SelectPrev),
+            hint_keys(3, "↑↓", "select"),
+        ),
+        bind(
+            &[key(KeyCode::Down), ch('j')],
+            "select the next parameter",
+            A::Edit(E::SelectNext),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Left), ch('h')],
+            "decrease the selected parameter by its step",
+            A::Edit(E::Decrease),
+            hint_keys(4, "←→", "adjust"),
+        ),
+        bind(
+            &[key(KeyCode::Right), ch('l')],
+            "increase the selected parameter by its step",
+            A::Edit(E::Increase),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Left), ch('H')],
+            "decrease by 10 steps",
+            A::Edit(E::DecreaseBig),
+            None,
+        ),
+        bind(
+            &[shift(KeyCode::Right), ch('L')],
+            "increase by 10 steps",
+            A::Edit(E::IncreaseBig),
+            None,
+        ),
+        bind(
+            &[ch('[')],
+            "make the step 10× smaller",
+            A::Edit(E::StepSmaller),
+            hint_keys(8, "[]", "step"),
+        ),
+        bind(
+            &[ch(']')],
+            "make the step 10× larger",
+            A::Edit(E::StepLarger),
+            None,
+        ),
+        bind(
+            &[key(KeyCode::Enter)],
+            "type an exact value for the selected parameter",
+            A::EditValue,
+            hint(5, "type"),
+        ),
+        bind(
+            &[ch(' ')],
+            "pause / resume the integration",
+            A::TogglePause,
+            hint(2, "pause"),
+        ),
+        bind(
+            &[ch('r')],
+            "reset the state to the preset's initial condition",
+            A::Reset,
+            hint(9, "reset"),
+        ),
+        bind(
+            &[ch('c')],
+            "clear the Poincaré points and the Lyapunov estimates",
+            A::Clear,
+            hint(10, "clear"),
+        ),
+        bind(
+            &[ch('n')],
+            "next preset",
+            A::NextPreset,
+            hint_keys(7, "n/N", "preset"),
+        ),
+        bind(&[ch('N')], "previous preset", A::PrevPreset, None),
+        bind(
+            &[ch('p')],
+            "pick a preset from a list",
+            A::PresetPicker,
+            hint(12, "presets"),
+        ),
+        bind_labelled(
+            &[ch('1'), ch('2'), ch('3'), ch('4'), ch('5'), ch('6')],
+            "1-6",
+            "scheme 1 none 2 torque 3 periodic 4 delayed 5 adaptive 6 sliding",
+            A::Edit(E::Scheme(0)),
+            hint_keys(14, "1-6", "control"),
+        ),
+        bind(
+            &[ch('t')],
+            "switch the selected control scheme on/off",
+            A::Edit(E::ToggleControl),
+            None,
+        ),
+        bind(
+            &[ch('s')],
+            "save the parameters to ./<preset>-saved.toml (never overwrites)",
+            A::Save,
+            hint(11, "save"),
+        ),
+        bind(
+            &[ch('+'), ch('=')],
+            "faster (periods per second, up to as fast as possible)",
+            A::Faster,
+            hint_keys(6, "+-", "speed"),
+        ),
+        bind(&[ch('-')], "slower", A::Slower, None),
+        bind(
+            &[ch('b')],
+            "show / hide the time history β(τ)",
+            A::ToggleHistory,
+            hint(13, "β(τ)"),
+        ),
+        bind(
+            &[ch('B')],
+            "basins of attraction of the current parameters (full screen)",
+            A::Basins,
+            hint(14, "basins"),
+        ),
+        bind(
+            &[ch('o')],
+            "show / hide the IHB periodic orbit as ○ on the phase portrait",
+            A::ToggleOrbit,
+            hint(14, "IHB orbit"),
+        ),
+        bind(
+            &[ch('O')],
+            "IHB orbit of the next order q = 1, 2, 4, 8 (o: the period seen)",
+            A::CycleOrbitOrder,
+            None,
+        ),
+        bind(
+            &[ch('a')],
+            "analysis: equilibria, stability, −aρ², ρ*, Melnikov γ_crit",
+            A::ToggleAnalysis,
+            hint(15, "analysis"),
+        ),
+        bind(
+            &[ch('D')],
+            "bifurcation view: sweep the selected parameter around its value",
+            A::Bifurcation,
+            hint(14, "bifurcation"),
+        ),
+    ],
+};
+
+/// The action of key event `ev` on the dashboard (the scheme keys carry their digit).
+pub fn action_for(ev: &ratatui::crossterm::event::KeyEvent) -> Option<DashboardAction> {
+    KEYS.lookup(ev).map(|(a, k)| match (a, k.code) {
+        (A::Edit(E::Scheme(_)), KeyCode::Char(c)) => {
+            A::Edit(E::Scheme(c.to_digit(10).unwrap_or(0) as u8))
+        }
+        (a, _) => a,
+    })
+}
+
+/// What the dashboard draws besides its own state.
+#[derive(Debug, Clone, Copy)]
+pub struct DashboardFrame<'a> {
+    pub preset: &'a Preset,
+    pub editor: &'a ParamEditor,
+    pub live: &'a Live,
+    pub message: Option<&'a Message>,
+    /// Ts of the current parameters.
+    pub section_period: f64,
+    pub ascii: bool,
+}
+
+impl DashboardFrame<'_> {
+    fn look(&self) -> Look<'_> {
+        Look {
+            ascii: self.ascii,
+            run_state: self.live.run_state(),
+        }
+    }
+
+    fn panel(&self) -> PanelInfo<'_> {
+        PanelInfo {
+            preset: self.preset,
+            section_period: self.section_period,
+            speed: self.live.speed(),
+            control_status: self.live.control_status(),
+        }
+    }
+}
+
+/// The dashboard's own state: the time history shown or not, the IHB orbit over the phase
+/// portrait and the analysis popup.
+#[derive(Debug, Default)]
+pub struct Dashboard {
+    show_history: bool,
+    orbit: OrbitState,
+    analysis: AnalysisPopup,
+}
+
+impl Dashboard {
+    pub fn show_history(&self) -> bool {
+        self.show_history
+    }
+
+    /// `b`.
+    pub fn toggle_history(&mut self) {
+        self.show_history = !self.show_history;
+    }
+
+    pub fn orbit(&self) -> &OrbitState {
+        &self.orbit
+    }
+
+    pub fn orbit_mut(&mut self) -> &mut OrbitState {
+        &mut self.orbit
+    }
+
+    pub fn analysis(&self) -> &AnalysisPopup {
+        &self.analysis
+    }
+
+    pub fn analysis_mut(&mut self) -> &mut AnalysisPopup {
+        &mut self.analysis
+    }
+
+    /// Draw the dashboard over the whole of `area`.
+    pub fn render(&self, frame: &DashboardFrame, area: Rect, buf: &mut Buffer) {
+        let [body, status_area] =
+            Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
+        let side_width = if area.width >= 110 {
+            34
+        } else if area.width >= 76 {
+            26
+        } else {
+            0
+        };
+        let plots = if side_width > 0 {
+            let [plots, side] =
+                Layout::horizontal([Constraint::Min(0), Constraint::Length(side_width)])
+                    .areas(body);
+            frame.editor.render_panel(&frame.panel(), side, buf);
+            plots
+        } else {
+            let [line, plots] =
+                Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(body);
+            frame.editor.render_line(&frame.panel(), line, buf);
+            plots
+        };
+        let look = frame.look();
+        let traces = frame.live.traces();
+        let grid = if self.show_history {
+            let [grid, hist] =
+                Layout::vertical([Constraint::Percentage(72), Constraint::Percentage(28)])
+                    .areas(plots);
+            history::render(traces, frame.section_period, look, hist, buf);
+            grid
+        } else {
+            plots
+        };
+        let [top, bottom] =
+            Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(grid);
+        let halves = Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]);
+        let [phase_area, section_area] = halves.areas(top);
+        let [spectrum_area, lyapunov_area] = halves.areas(bottom);
+        phase::render(traces, &self.orbit, look, phase_area, buf);
+        poincare::render(traces, frame.live.settling(), look, section_area, buf);
+        spectrum::render(traces.spectrum.as_ref(), look, spectrum_area, buf);
+        lyapunov::render(
+            frame.live,
+            frame.editor.params().c,
+            look,
+            lyapunov_area,
+            buf,
+        );
+        self.render_status(frame, &KEYS.hints(), status_area, buf);
+        self.analysis.render(&frame.preset.name, plots, buf);
+    }
+
+    /// The status bar with `hints` (the dashboard's, or the view's shown above it).
+    pub fn render_status(
+        &self,
+        frame: &DashboardFrame,
+        hints: &[String],
+        area: Rect,
+        buf: &mut Buffer,
+    ) {
+        let bar = StatusBar {
+            preset_name: &frame.preset.name,
+            live: frame.live,
+            orbit: &self.orbit,
+            editor: frame.editor,
+            message: frame.message,
+            hints,
+        };
+        status::render(&bar, area, buf);
+    }
+}
