@@ -17,7 +17,7 @@ const PATIENCE: Duration = Duration::from_secs(20);
 /// The snapshot of an event from the worker (taking it gives its place in the queue back).
 fn snapshot_of(e: Event) -> Option<Snapshot> {
     match e {
-        Event::Job(_, JobEvent::Progress(Report::Snapshot(s, _ticket))) => Some(*s),
+        Event::Job(_, JobEvent::Progress(Report::Snapshot(s, _slot))) => Some(*s),
         _ => None,
     }
 }

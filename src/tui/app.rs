@@ -1,5 +1,5 @@
 //! The dashboard as a whole: its components and what connects them. `App` knows nothing of the
-//! terminal or the worker thread: keys come in as [`KeyEvent`]s (or [`Event`]s), commands for
+//! terminal or the worker thread: keys come in as key events (or [`Event`]s), commands for
 //! the worker go out through [`App::take_commands`], the worker's [`Snapshot`]s come in
 //! through [`App::apply`], and the background jobs report into the event channel the App
 //! holds ([`App::inbox`]).
@@ -229,8 +229,10 @@ impl App {
         self.dirty
     }
 
+    /// The frame is on screen (the snapshots it shows free their places in the queue).
     pub fn mark_drawn(&mut self) {
         self.dirty = false;
+        self.live.drawn();
     }
 
     /// Force a redraw (a new measurement).
@@ -323,8 +325,9 @@ impl App {
     /// A job's message; those of jobs nobody waits for any more are dropped.
     fn job_event(&mut self, id: JobId, event: JobEvent) {
         let changed = match (id.kind, event) {
-            (JobKind::Integrator, JobEvent::Progress(Report::Snapshot(s, _ticket))) => {
+            (JobKind::Integrator, JobEvent::Progress(Report::Snapshot(s, slot))) => {
                 self.apply(*s);
+                self.live.hold(slot);
                 true
             }
             (JobKind::Integrator, JobEvent::Done(result)) => match result {

@@ -85,9 +85,10 @@ pub enum JobEvent {
 /// Progress of a job.
 #[derive(Debug)]
 pub enum Report {
-    /// What the integrator gathered since its previous snapshot; the ticket is its place in
-    /// the integrator's bounded queue, given back when the message is dropped.
-    Snapshot(Box<Snapshot>, Ticket),
+    /// What the integrator gathered since its previous snapshot; the slot is its place in
+    /// the integrator's bounded queue, given back when dropped (the dashboard keeps it until
+    /// the snapshot is on screen).
+    Snapshot(Box<Snapshot>, Slot),
     /// One finished column of the sweep.
     Column(Box<Column>),
 }
@@ -257,37 +258,37 @@ impl Drop for Job {
     }
 }
 
-/// A bounded number of reports in flight: the sender takes a [`Ticket`] per report and sends
+/// A bounded number of reports in flight: the sender takes a [`Slot`] per report and sends
 /// nothing while all are out; the receiver gives one back by dropping the report.
 #[derive(Debug, Clone)]
-pub struct Tickets {
+pub struct Slots {
     out: Arc<AtomicUsize>,
     max: usize,
 }
 
-/// One report's place in a [`Tickets`] bound.
+/// One report's place in a [`Slots`] bound.
 #[derive(Debug)]
-pub struct Ticket(Arc<AtomicUsize>);
+pub struct Slot(Arc<AtomicUsize>);
 
-impl Tickets {
+impl Slots {
     pub fn new(max: usize) -> Self {
-        Tickets {
+        Slots {
             out: Arc::new(AtomicUsize::new(0)),
             max,
         }
     }
 
-    /// A ticket, or None while `max` reports are still unread.
-    pub fn take(&self) -> Option<Ticket> {
+    /// A slot, or None while `max` reports are still unread.
+    pub fn take(&self) -> Option<Slot> {
         if self.out.load(Ordering::Acquire) >= self.max {
             return None;
         }
         self.out.fetch_add(1, Ordering::AcqRel);
-        Some(Ticket(Arc::clone(&self.out)))
+        Some(Slot(Arc::clone(&self.out)))
     }
 }
 
-impl Drop for Ticket {
+impl Drop for Slot {
     fn drop(&mut self) {
         self.0.fetch_sub(1, Ordering::AcqRel);
     }

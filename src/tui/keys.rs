@@ -152,13 +152,9 @@ pub const fn bind_labelled<A>(
     action: A,
     hint: Option<Hint>,
 ) -> Binding<A> {
-    Binding {
-        keys,
-        description,
-        action,
-        hint,
-        label: Some(label),
-    }
+    let mut b = bind(keys, description, action, hint);
+    b.label = Some(label);
+    b
 }
 
 /// The keys of one component, under the heading the help gives them.

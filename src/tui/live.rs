@@ -3,6 +3,7 @@
 //! the run state, the speed asked for and the rates the event loop measured.
 
 use crate::error::Error;
+use crate::tui::job::Slot;
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::{ControlStatus, Snapshot};
 use crate::tui::speed::{Speed, DEFAULT_SPEED};
@@ -27,7 +28,7 @@ pub struct Rates {
 }
 
 /// The live run.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Live {
     traces: Traces,
     tau: f64,
@@ -42,6 +43,9 @@ pub struct Live {
     /// Measured by the event loop; None in tests (rendered as "–").
     rates: Option<Rates>,
     fps: Option<f64>,
+    /// The queue places of the snapshots taken in since the last frame: given back when the
+    /// frame is drawn, so the integrator runs at most a few snapshots ahead of the screen.
+    undrawn: Vec<Slot>,
 }
 
 impl Default for Live {
@@ -59,6 +63,7 @@ impl Default for Live {
             speed: DEFAULT_SPEED,
             rates: None,
             fps: None,
+            undrawn: Vec::new(),
         }
     }
 }
@@ -150,6 +155,16 @@ impl Live {
                 }
             }
         }
+    }
+
+    /// Keep the queue place of a snapshot taken in until it is on screen.
+    pub fn hold(&mut self, slot: Slot) {
+        self.undrawn.push(slot);
+    }
+
+    /// A frame was drawn: the snapshots on it free their queue places.
+    pub fn drawn(&mut self) {
+        self.undrawn.clear();
     }
 
     /// Space: pause or resume (a stopped run stays stopped); the new paused flag.

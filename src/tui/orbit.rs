@@ -121,19 +121,20 @@ impl OrbitState {
     }
 }
 
+/// Where an orbit is looked for: the parameters, a state near it and the attractor seen there.
+#[derive(Debug, Clone, Copy)]
+pub struct OrbitSeed<'a> {
+    pub params: Params,
+    pub x0: [f64; 2],
+    pub attractor: Option<&'a Attractor>,
+}
+
 impl OrbitState {
     /// `o`: hide the orbit (or stop computing it), else compute the one of the attractor's
-    /// period for `params` near `x0`.
-    pub fn toggle(
-        &mut self,
-        params: Params,
-        x0: [f64; 2],
-        attractor: Option<&Attractor>,
-        events: &Sender<Event>,
-        msg: &mut MessageLine,
-    ) {
+    /// period.
+    pub fn toggle(&mut self, seed: OrbitSeed, events: &Sender<Event>, msg: &mut MessageLine) {
         if matches!(self, OrbitState::Off) {
-            self.start(order_for(attractor), params, x0, events, msg);
+            self.start(order_for(seed.attractor), seed, events, msg);
         } else {
             *self = OrbitState::Off;
             msg.info("IHB orbit hidden");
@@ -141,27 +142,14 @@ impl OrbitState {
     }
 
     /// `O`: compute the orbit of the next subharmonic order.
-    pub fn cycle(
-        &mut self,
-        params: Params,
-        x0: [f64; 2],
-        attractor: Option<&Attractor>,
-        events: &Sender<Event>,
-        msg: &mut MessageLine,
-    ) {
-        let q = next_order(self.order().unwrap_or_else(|| order_for(attractor)));
-        self.start(q, params, x0, events, msg);
+    pub fn cycle(&mut self, seed: OrbitSeed, events: &Sender<Event>, msg: &mut MessageLine) {
+        let q = next_order(self.order().unwrap_or_else(|| order_for(seed.attractor)));
+        self.start(q, seed, events, msg);
     }
 
-    /// Compute the period-q IHB orbit of `params` near `x0` as a job (replacing any other).
-    fn start(
-        &mut self,
-        q: usize,
-        params: Params,
-        x0: [f64; 2],
-        events: &Sender<Event>,
-        msg: &mut MessageLine,
-    ) {
+    /// Compute the period-q IHB orbit near the seed as a job (replacing any other).
+    fn start(&mut self, q: usize, seed: OrbitSeed, events: &Sender<Event>, msg: &mut MessageLine) {
+        let OrbitSeed { params, x0, .. } = seed;
         let spawned = Job::spawn(JobKind::Orbit, events, move |_| {
             ihb_overlay(&params, x0, q, AUTO_HARMONICS, circle_count(q))
                 .map(|o| Output::Orbit(Box::new(o)))

@@ -13,6 +13,7 @@ use crate::tui::dashboard::{self, DashboardAction};
 use crate::tui::editor::{fmt_value, InputAction, INPUT_KEYS};
 use crate::tui::help::{self, HelpOutcome};
 use crate::tui::keys::{GlobalAction, GLOBAL_KEYS};
+use crate::tui::orbit::OrbitSeed;
 use crate::tui::picker::{self, PickerOutcome};
 use crate::tui::protocol::Command;
 use crate::tui::speed::Speed;
@@ -159,14 +160,17 @@ impl App {
                 } else {
                     self.preset.x0
                 };
-                let params = *self.editor.params();
-                let attractor = self.live.traces().attractor.as_ref();
+                let seed = OrbitSeed {
+                    params: *self.editor.params(),
+                    x0,
+                    attractor: self.live.traces().attractor.as_ref(),
+                };
                 let orbit = self.dashboard.orbit_mut();
                 let (events, msg) = (self.inbox.sender(), &mut self.message);
                 if action == A::ToggleOrbit {
-                    orbit.toggle(params, x0, attractor, events, msg);
+                    orbit.toggle(seed, events, msg);
                 } else {
-                    orbit.cycle(params, x0, attractor, events, msg);
+                    orbit.cycle(seed, events, msg);
                 }
             }
             A::ToggleAnalysis => {

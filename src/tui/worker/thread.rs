@@ -1,4 +1,4 @@
-//! The worker as the dashboard's integrator job: [`WorkerHandle`] starts [`run_loop`] on the
+//! The worker as the dashboard's integrator job: [`WorkerHandle`] starts its loop on the
 //! integrator thread, sends it [`Command`]s over a channel of their own and reads nothing back:
 //! the snapshots go into the dashboard's event channel as [`Report::Snapshot`]s.
 
@@ -6,11 +6,11 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, TryRecvError};
 use std::time::{Duration, Instant};
 
 use super::Worker;
-use crate::tui::job::{Event, Job, JobContext, JobId, JobKind, Output, Report, Tickets};
+use crate::tui::job::{Event, Job, JobContext, JobId, JobKind, Output, Report, Slots};
 use crate::tui::protocol::Command;
 use crate::tui::speed::Speed;
 
-/// Snapshots sent and not yet read at most (the UI drains them every frame).
+/// Snapshots sent and not yet on screen at most (the UI draws them every frame).
 const SNAPSHOT_QUEUE: usize = 4;
 /// Shortest interval between two snapshots.
 const SEND_INTERVAL: Duration = Duration::from_millis(15);
@@ -87,10 +87,10 @@ impl Pace {
 }
 
 /// The integrator job: commands applied between chunks of integration, a snapshot sent at most
-/// every [`SEND_INTERVAL`] while fewer than [`SNAPSHOT_QUEUE`] are unread, until `Quit` or the
+/// every [`SEND_INTERVAL`] while fewer than [`SNAPSHOT_QUEUE`] are not yet on screen, until `Quit` or the
 /// job is cancelled.
 fn run_loop(mut w: Worker, commands: &Receiver<Command>, job: &JobContext) {
-    let tickets = Tickets::new(SNAPSHOT_QUEUE);
+    let slots = Slots::new(SNAPSHOT_QUEUE);
     let mut pace = Pace::new(0);
     let mut last_send: Option<Instant> = None;
     let mut last_spectrum = Instant::now();
@@ -144,9 +144,9 @@ fn run_loop(mut w: Worker, commands: &Receiver<Command>, job: &JobContext) {
         }
         let send_due = last_send.is_none_or(|t| t.elapsed() >= SEND_INTERVAL);
         if w.has_news() && send_due {
-            // all snapshots sent still unread: keep accumulating into the pending one
-            if let Some(ticket) = tickets.take() {
-                if !job.report(Report::Snapshot(Box::new(w.take_snapshot()), ticket)) {
+            // the snapshots sent are not on screen yet: keep accumulating into the pending one
+            if let Some(slot) = slots.take() {
+                if !job.report(Report::Snapshot(Box::new(w.take_snapshot()), slot)) {
                     return;
                 }
                 last_send = Some(Instant::now());
