@@ -4,7 +4,7 @@
 mod common;
 
 use pendulab::tui::app::{App, AppOptions, Mode};
-use pendulab::tui::keys::{KeyTable, GLOBAL_KEYS};
+use pendulab::tui::keys::{Key, KeyTable, GLOBAL_KEYS};
 use pendulab::tui::protocol::Command;
 use pendulab::tui::speed::Speed;
 use pendulab::tui::{basins_view, bifurcation, dashboard, editor, help, picker};
@@ -244,10 +244,10 @@ fn save_never_overwrites() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The description and the keys of every binding of `table`.
-fn bindings<A: Copy>(
-    table: &KeyTable<A>,
-) -> Vec<(&'static str, &'static [pendulab::tui::keys::Key])> {
+/// The description and the keys of every binding of a table.
+type Rows = Vec<(&'static str, &'static [Key])>;
+
+fn rows<A: Copy>(table: &KeyTable<A>) -> Rows {
     table
         .bindings
         .iter()
@@ -256,18 +256,15 @@ fn bindings<A: Copy>(
 }
 
 /// Every key table of the dashboard with its heading.
-fn all_tables() -> Vec<(
-    &'static str,
-    Vec<(&'static str, &'static [pendulab::tui::keys::Key])>,
-)> {
+fn all_tables() -> Vec<(&'static str, Rows)> {
     vec![
-        (dashboard::KEYS.title, bindings(&dashboard::KEYS)),
-        (basins_view::KEYS.title, bindings(&basins_view::KEYS)),
-        (bifurcation::KEYS.title, bindings(&bifurcation::KEYS)),
-        (GLOBAL_KEYS.title, bindings(&GLOBAL_KEYS)),
-        (editor::INPUT_KEYS.title, bindings(&editor::INPUT_KEYS)),
-        (picker::KEYS.title, bindings(&picker::KEYS)),
-        (help::KEYS.title, bindings(&help::KEYS)),
+        (dashboard::KEYS.title, rows(&dashboard::KEYS)),
+        (basins_view::KEYS.title, rows(&basins_view::KEYS)),
+        (bifurcation::KEYS.title, rows(&bifurcation::KEYS)),
+        (GLOBAL_KEYS.title, rows(&GLOBAL_KEYS)),
+        (editor::INPUT_KEYS.title, rows(&editor::INPUT_KEYS)),
+        (picker::KEYS.title, rows(&picker::KEYS)),
+        (help::KEYS.title, rows(&help::KEYS)),
     ]
 }
 
