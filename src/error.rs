@@ -60,6 +60,9 @@ pub enum Error {
     /// kept).
     #[error("{context}: {cause}")]
     Draw { context: String, cause: String },
+    /// A background job failed; `cause` is what it reported (its source error as text).
+    #[error("{context}: {cause}")]
+    Job { context: String, cause: String },
     /// A background thread panicked; `message` is the panic's text and location.
     #[error("the {thread} thread panicked: {message}")]
     Panicked {

@@ -1,27 +1,28 @@
 //! The integrator behind the dashboard: a [`Worker`] owns the state and a [`Benettin`]
 //! estimator (RK4 with the variational equation, one QR per section period, docs/model.md §4) and
 //! turns section periods into decimated [`Snapshot`]s: new trajectory samples, section points,
-//! running exponents and, every few seconds, a power spectrum.
+//! running exponents and, every few seconds, a power spectrum. With a control on, the
+//! [`ControlledRun`] integrates instead (`worker/control.rs`).
 //!
-//! The same `Worker` runs synchronously ([`Worker::step_periods`], used by the tests) or on its
-//! own thread behind a [`WorkerHandle`], which talks to the UI through std mpsc channels only:
-//! commands in, snapshots out. The thread never waits for the UI (a full snapshot queue makes
-//! it keep accumulating into the pending snapshot) and the UI never waits for the thread.
+//! The same `Worker` runs synchronously ([`Worker::step_periods`], used by the tests) or as the
+//! integrator job ([`thread::WorkerHandle`]): commands in, snapshots out into the dashboard's
+//! event channel. The thread never waits for the UI (while the snapshots sent are unread it keeps
+//! accumulating into the pending one) and the UI never waits for the thread.
 
-use std::any::Any;
+mod control;
+pub mod thread;
+
 use std::collections::VecDeque;
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryRecvError};
-use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
 
-use crate::analysis::{power_spectrum, Benettin, LyapunovEstimate, Spectrum};
-use crate::cli::spectrum::{choose_observable, Observable};
-use crate::control::{ControlSpec, Effort, SchemeKind};
+use crate::analysis::{choose_observable, power_spectrum, sample_stride, Benettin, Observable};
+use crate::control::ControlSpec;
 use crate::error::{Error, Result};
 use crate::integrate::{NoTorque, Rk4, Trajectory};
 use crate::model::{Model, Params};
 use crate::preset::Preset;
 use crate::tui::control_run::ControlledRun;
+use crate::tui::protocol::{Command, Snapshot, SpectrumSnapshot};
+use crate::tui::speed::{Speed, DEFAULT_SPEED};
 
 /// Section periods integrated after a parameter change (or reset) before the section points and
 /// the exponents start accumulating again.
@@ -30,163 +31,6 @@ pub const SETTLE_PERIODS: usize = 20;
 /// Periods after which the exponents stop accumulating by default (see
 /// [`WorkerConfig::lyapunov_cap`]).
 pub const LYAPUNOV_CAP: usize = 1_000_000;
-
-/// Name of the integrator thread (the panic hook recognises it).
-pub const WORKER_THREAD_NAME: &str = "pendulab-integrator";
-
-/// How fast the worker integrates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Speed {
-    /// At most this many section periods per second of wall-clock time.
-    PeriodsPerSecond(u32),
-    /// As fast as the machine allows.
-    Unlimited,
-}
-
-/// The speeds `+` and `-` step through, slowest first.
-pub const SPEED_LEVELS: [Speed; 13] = [
-    Speed::PeriodsPerSecond(1),
-    Speed::PeriodsPerSecond(2),
-    Speed::PeriodsPerSecond(5),
-    Speed::PeriodsPerSecond(10),
-    Speed::PeriodsPerSecond(20),
-    Speed::PeriodsPerSecond(50),
-    Speed::PeriodsPerSecond(100),
-    Speed::PeriodsPerSecond(200),
-    Speed::PeriodsPerSecond(500),
-    Speed::PeriodsPerSecond(1000),
-    Speed::PeriodsPerSecond(2000),
-    Speed::PeriodsPerSecond(5000),
-    Speed::Unlimited,
-];
-
-/// The speed the dashboard starts at.
-pub const DEFAULT_SPEED: Speed = Speed::PeriodsPerSecond(500);
-
-impl Speed {
-    fn level(self) -> usize {
-        SPEED_LEVELS
-            .iter()
-            .position(|s| *s == self)
-            .unwrap_or_else(|| match self {
-                Speed::Unlimited => SPEED_LEVELS.len() - 1,
-                Speed::PeriodsPerSecond(p) => SPEED_LEVELS
-                    .iter()
-                    .rposition(|s| matches!(s, Speed::PeriodsPerSecond(q) if *q <= p))
-                    .unwrap_or(0),
-            })
-    }
-
-    /// The next faster level (Unlimited stays).
-    pub fn faster(self) -> Speed {
-        SPEED_LEVELS[(self.level() + 1).min(SPEED_LEVELS.len() - 1)]
-    }
-
-    /// The next slower level (1 period/s stays).
-    pub fn slower(self) -> Speed {
-        SPEED_LEVELS[self.level().saturating_sub(1)]
-    }
-
-    /// `500/s` or `max`.
-    pub fn label(self) -> String {
-        match self {
-            Speed::PeriodsPerSecond(p) => format!("{p}/s"),
-            Speed::Unlimited => "max".into(),
-        }
-    }
-}
-
-/// What the UI asks the worker to do; applied in the order sent.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// New model parameters (validated by the UI; checked again here). Keeps the state,
-    /// restarts the accumulations after [`SETTLE_PERIODS`].
-    SetParams(Params),
-    SetPaused(bool),
-    /// Back to the preset's initial condition (current parameters kept).
-    Reset,
-    /// Start a new trajectory from this state (β, v) at the preset's τ0, parameters kept (the
-    /// basins view's Enter: τ0 is the phase of the section the basin map is drawn on).
-    ResetTo([f64; 2]),
-    /// Forget the section points and the exponents now, keeping the state.
-    Clear,
-    /// A different system: parameters, initial condition and run settings of the preset.
-    LoadPreset(Box<Preset>),
-    SetSpeed(Speed),
-    /// A different control (scheme `none` switches it off; validated by the UI, checked again
-    /// here). Keeps the state, restarts the accumulations after [`SETTLE_PERIODS`].
-    SetControl(Box<ControlSpec>),
-    /// Stop the thread.
-    Quit,
-}
-
-/// The latest spectrum and which signal it was taken of.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpectrumSnapshot {
-    pub observable: Observable,
-    pub spectrum: Spectrum,
-}
-
-/// The control as the worker runs it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ControlStatus {
-    pub scheme: SchemeKind,
-    /// On at the current τ (a scheme with a later `start` is armed but off).
-    pub on: bool,
-    /// RMS and max |u| over the last periods with the control on.
-    pub effort: Effort,
-    /// The adapted parameter μ (adaptive control).
-    pub mu: Option<f64>,
-    /// −c + ⟨∂u/∂v⟩, the line λ1 + λ2 follows (Benettin with the law's Jacobian only).
-    pub mean_divergence: Option<f64>,
-    /// The averaged-period count of this epoch at which the control came on (0 when it came
-    /// on before the accumulation started); None when it was on before this epoch or is off.
-    pub on_at_period: Option<u64>,
-    /// τ at which the control came on.
-    pub on_at_tau: Option<f64>,
-}
-
-/// What changed since the previous snapshot (plus the current scalars).
-#[derive(Debug, Clone)]
-pub struct Snapshot {
-    /// Incremented by reset and preset loads: a new trajectory (the UI clears its trajectory
-    /// buffers).
-    pub run: u64,
-    /// Incremented whenever the accumulations restart (parameter change, clear, reset, load).
-    pub epoch: u64,
-    /// Commands applied so far.
-    pub commands_applied: u64,
-    /// The parameters the worker integrates with.
-    pub params: Params,
-    pub tau: f64,
-    pub state: [f64; 2],
-    /// Section periods integrated since the worker started.
-    pub periods_total: u64,
-    /// RK4 steps integrated since the worker started.
-    pub steps_total: u64,
-    /// Periods of transient left before the accumulations restart.
-    pub settling: usize,
-    pub paused: bool,
-    /// Time between two trajectory samples.
-    pub sample_dt: f64,
-    /// New trajectory samples (τ, β unwrapped, v), oldest first.
-    pub samples: Vec<[f64; 3]>,
-    /// New section points (β unwrapped, v) of the current epoch.
-    pub section: Vec<[f64; 2]>,
-    /// New running exponents: (periods averaged in this epoch, [λ1, λ2]).
-    pub lyapunov: Vec<(u64, [f64; 2])>,
-    /// The current estimate with its error bars (None before the first accumulated period).
-    pub estimate: Option<LyapunovEstimate>,
-    /// A fresh spectrum, if one was computed since the previous snapshot.
-    pub spectrum: Option<SpectrumSnapshot>,
-    /// Set once the trajectory diverged; the worker stops integrating until a parameter change,
-    /// reset or preset load.
-    pub divergence: Option<Error>,
-    /// A command the worker refused (with the reason).
-    pub rejected: Option<String>,
-    /// The control law in use (None without control).
-    pub control: Option<ControlStatus>,
-}
 
 /// Sizes and policies of the worker.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -270,15 +114,6 @@ pub struct Worker {
     epoch_start_total: u64,
     accumulation_start_total: u64,
     control_on: Option<(u64, f64)>,
-}
-
-/// The divisor of `steps` nearest to `steps / want` steps between samples.
-fn sample_stride(steps: usize, want: usize) -> usize {
-    let want = want.clamp(1, steps.max(1));
-    (1..=steps.max(1))
-        .filter(|s| steps.is_multiple_of(*s))
-        .min_by_key(|s| (steps / s).abs_diff(want))
-        .unwrap_or(1)
 }
 
 impl Worker {
@@ -401,42 +236,6 @@ impl Worker {
         self.control = control;
         self.benettin = Benettin::new(Trajectory::new(rk, x));
         self.params = params;
-        self.divergence = None;
-        Ok(())
-    }
-
-    /// Switch to the control `spec` at the current state (scheme `none`: back to the
-    /// uncontrolled path).
-    fn switch_control(&mut self, spec: &ControlSpec) -> Result<()> {
-        let (tau, x) = self.tau_state();
-        if spec.is_active() {
-            match &mut self.control {
-                Some(c) => c.traj_mut().set_control(spec)?,
-                None => {
-                    let rk = Rk4::new(
-                        Model::new(self.params)?,
-                        self.preset.run.section,
-                        self.preset.run.steps_per_period,
-                        tau,
-                    );
-                    self.control = Some(ControlledRun::new(rk, self.preset.run.section, x, spec)?);
-                }
-            }
-        } else if self.control.is_some() {
-            self.control = None;
-            let rk = Rk4::new(
-                Model::new(self.params)?,
-                self.preset.run.section,
-                self.preset.run.steps_per_period,
-                tau,
-            );
-            self.benettin = Benettin::new(Trajectory::new(rk, x));
-        }
-        self.control_on = self
-            .control
-            .as_ref()
-            .filter(|c| c.traj().is_on())
-            .map(|_| (self.periods_total, tau));
         self.divergence = None;
         Ok(())
     }
@@ -604,95 +403,6 @@ impl Worker {
         self.spectrum_step();
     }
 
-    /// Integrate one section period of the controlled system (the state, the samples, the
-    /// section point and the exponents all from the controlled run).
-    fn step_period_controlled(&mut self, record: bool) {
-        let Worker {
-            control: Some(run),
-            pending,
-            window,
-            config,
-            ..
-        } = self
-        else {
-            return;
-        };
-        if self.settling == 0 && !run.accumulating() && run.running.is_empty() {
-            run.restart_accumulation(true);
-            self.accumulation_start_total = self.periods_total;
-        }
-        if run.running.len() >= config.lyapunov_cap {
-            run.stop_accumulating();
-        }
-        let accumulate = run.accumulating();
-        let was_on = run.traj().is_on();
-        let cap = config.sample_capacity;
-        let record = record || window.is_some();
-        let result = run.step_period(self.stride, record, |tau, x| {
-            pending.samples.push_back([tau, x[0], x[1]]);
-            if pending.samples.len() > cap {
-                pending.samples.pop_front();
-            }
-            if let Some(w) = window {
-                w.beta.push(x[0]);
-                w.v.push(x[1]);
-            }
-        });
-        pending.changed = true;
-        let section = match result {
-            Ok(x) => x,
-            Err(e) => {
-                self.divergence = Some(e);
-                return;
-            }
-        };
-        if !was_on && run.traj().is_on() {
-            self.control_on = Some((self.periods_total, run.traj().spec().start));
-        }
-        let n = run.traj().rk.steps_per_period;
-        let last = run.running.last().copied();
-        let averaged = run.running.len() as u64;
-        self.periods_total += 1;
-        self.steps_total += n as u64;
-        if self.settling > 0 {
-            self.settling -= 1;
-            return;
-        }
-        self.pending.section.push_back(section);
-        if self.pending.section.len() > self.config.section_capacity {
-            self.pending.section.pop_front();
-        }
-        if let (true, Some(last)) = (accumulate, last) {
-            self.pending.lyapunov.push((averaged, last));
-        }
-        self.spectrum_step();
-    }
-
-    /// Whether a control is on at the current τ.
-    fn control_status_on(&self) -> bool {
-        self.control.as_ref().is_some_and(|c| c.traj().is_on())
-    }
-
-    /// The control as the snapshot reports it.
-    fn control_status(&self) -> Option<ControlStatus> {
-        let run = self.control.as_ref()?;
-        let on = run.traj().is_on();
-        let on_at = self
-            .control_on
-            .filter(|(total, _)| on && *total >= self.epoch_start_total);
-        Some(ControlStatus {
-            scheme: run.scheme(),
-            on,
-            effort: run.effort(),
-            mu: run.traj().mu(),
-            mean_divergence: run.mean_divergence(),
-            on_at_period: on_at
-                .map(|(total, _)| total.saturating_sub(self.accumulation_start_total))
-                .filter(|_| self.settling == 0),
-            on_at_tau: on_at.map(|(_, tau)| tau),
-        })
-    }
-
     /// Re-integrate the period just taken with the plain RK4 step, keeping every `stride`-th
     /// state as a sample (and in the spectrum window when one is being collected).
     fn replay(&mut self, x_start: [f64; 2], k_start: u64) {
@@ -787,252 +497,5 @@ impl Worker {
     /// Anything new since the previous snapshot.
     pub fn has_news(&self) -> bool {
         self.pending.changed
-    }
-
-    /// Return a snapshot the queue refused, so its data goes out with the next one.
-    fn put_back(&mut self, s: Snapshot) {
-        let newer = std::mem::take(&mut self.pending);
-        let mut samples: VecDeque<[f64; 3]> = s.samples.into();
-        samples.extend(newer.samples);
-        while samples.len() > self.config.sample_capacity {
-            samples.pop_front();
-        }
-        let mut section: VecDeque<[f64; 2]> = if s.epoch == self.epoch {
-            s.section.into()
-        } else {
-            VecDeque::new()
-        };
-        section.extend(newer.section);
-        while section.len() > self.config.section_capacity {
-            section.pop_front();
-        }
-        let mut lyapunov = if s.epoch == self.epoch {
-            s.lyapunov
-        } else {
-            Vec::new()
-        };
-        lyapunov.extend(newer.lyapunov);
-        self.pending = Pending {
-            samples: if s.run == self.run {
-                samples
-            } else {
-                VecDeque::new()
-            },
-            section,
-            lyapunov,
-            spectrum: newer
-                .spectrum
-                .or(s.spectrum.filter(|_| s.epoch == self.epoch)),
-            rejected: newer.rejected.or(s.rejected),
-            changed: true,
-        };
-    }
-}
-
-/// Snapshots queued at most (the UI drains them every frame).
-const SNAPSHOT_QUEUE: usize = 4;
-/// Shortest interval between two snapshots.
-const SEND_INTERVAL: Duration = Duration::from_millis(15);
-/// Wall-clock work between two looks at the command queue.
-const CHUNK: Duration = Duration::from_millis(10);
-/// A new spectrum this often.
-const SPECTRUM_REFRESH: Duration = Duration::from_secs(3);
-/// At unlimited speed, the periods of each block of this many that are replayed for display
-/// (the newest [`RECORD_BLOCK`] of every [`RECORD_CYCLE`]).
-const RECORD_BLOCK: u64 = 10;
-const RECORD_CYCLE: u64 = 320;
-
-/// Whether period number `cycle` of an unlimited-speed run is replayed for display: the last
-/// [`RECORD_BLOCK`] of every [`RECORD_CYCLE`] (contiguous, so lines and the time history hold).
-pub fn records_at_unlimited(cycle: u64) -> bool {
-    cycle % RECORD_CYCLE >= RECORD_CYCLE - RECORD_BLOCK
-}
-
-/// The worker running on its own thread.
-#[derive(Debug)]
-pub struct WorkerHandle {
-    commands: Sender<Command>,
-    snapshots: Receiver<Snapshot>,
-    thread: Option<JoinHandle<()>>,
-}
-
-impl WorkerHandle {
-    /// Start `worker` on the integrator thread.
-    pub fn spawn(worker: Worker) -> std::io::Result<Self> {
-        let (commands, command_rx) = mpsc::channel();
-        let (snapshot_tx, snapshots) = mpsc::sync_channel(SNAPSHOT_QUEUE);
-        let thread = std::thread::Builder::new()
-            .name(WORKER_THREAD_NAME.into())
-            .spawn(move || run_loop(worker, command_rx, snapshot_tx))?;
-        Ok(WorkerHandle {
-            commands,
-            snapshots,
-            thread: Some(thread),
-        })
-    }
-
-    /// Queue a command; false when the thread has gone.
-    pub fn send(&self, command: Command) -> bool {
-        self.commands.send(command).is_ok()
-    }
-
-    /// The next snapshot if one is queued (never blocks).
-    pub fn try_recv(&self) -> std::result::Result<Snapshot, TryRecvError> {
-        self.snapshots.try_recv()
-    }
-
-    /// Wait up to `timeout` for a snapshot (tests and the benchmark mode).
-    pub fn recv_timeout(
-        &self,
-        timeout: Duration,
-    ) -> std::result::Result<Snapshot, RecvTimeoutError> {
-        self.snapshots.recv_timeout(timeout)
-    }
-
-    /// Stop the thread and wait for it; Err with the panic message if it panicked.
-    pub fn shutdown(mut self) -> std::result::Result<(), String> {
-        self.join()
-    }
-
-    fn join(&mut self) -> std::result::Result<(), String> {
-        let _ = self.commands.send(Command::Quit);
-        match self.thread.take() {
-            Some(t) => t.join().map_err(|p| panic_message(p.as_ref())),
-            None => Ok(()),
-        }
-    }
-}
-
-impl Drop for WorkerHandle {
-    fn drop(&mut self) {
-        let _ = self.join();
-    }
-}
-
-/// The text of a panic payload (`panic!` with a literal or a formatted message).
-pub fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "(a panic without a message)".into()
-    }
-}
-
-/// Wall-clock pacing of a limited speed.
-struct Pace {
-    since: Instant,
-    base_periods: u64,
-}
-
-impl Pace {
-    fn new(periods: u64) -> Self {
-        Pace {
-            since: Instant::now(),
-            base_periods: periods,
-        }
-    }
-
-    /// Periods that should have been integrated by now at `pps`.
-    fn due(&self, pps: u32) -> u64 {
-        self.base_periods + (self.since.elapsed().as_secs_f64() * pps as f64) as u64
-    }
-}
-
-fn run_loop(mut w: Worker, commands: Receiver<Command>, snapshots: SyncSender<Snapshot>) {
-    let mut pace = Pace::new(0);
-    let mut last_send: Option<Instant> = None;
-    let mut last_spectrum = Instant::now();
-    let mut cycle: u64 = 0;
-    loop {
-        loop {
-            match commands.try_recv() {
-                Ok(Command::Quit) | Err(TryRecvError::Disconnected) => return,
-                Ok(c) => {
-                    w.apply(c);
-                    pace = Pace::new(w.periods_total);
-                }
-                Err(TryRecvError::Empty) => break,
-            }
-        }
-        if last_spectrum.elapsed() >= SPECTRUM_REFRESH {
-            w.request_spectrum();
-            last_spectrum = Instant::now();
-        }
-        let mut wait = None;
-        if w.is_idle() {
-            wait = Some(Duration::from_millis(50));
-        } else {
-            let start = Instant::now();
-            match w.speed {
-                Speed::Unlimited => {
-                    while start.elapsed() < CHUNK && !w.is_idle() {
-                        w.step_period(records_at_unlimited(cycle));
-                        cycle += 1;
-                    }
-                }
-                Speed::PeriodsPerSecond(pps) => {
-                    let mut due = pace.due(pps);
-                    if due > w.periods_total + pps as u64 {
-                        // more than a second behind (a slow machine): drop the backlog
-                        pace = Pace::new(w.periods_total);
-                        due = w.periods_total + 1;
-                    }
-                    while w.periods_total < due && start.elapsed() < CHUNK && !w.is_idle() {
-                        w.step_period(true);
-                    }
-                    if w.periods_total >= due {
-                        let next = 1.0 / pps as f64;
-                        wait = Some(Duration::from_secs_f64(next.min(0.02)));
-                    }
-                }
-            }
-        }
-        let send_due = last_send.is_none_or(|t| t.elapsed() >= SEND_INTERVAL);
-        if w.has_news() && send_due {
-            match snapshots.try_send(w.take_snapshot()) {
-                Ok(()) => last_send = Some(Instant::now()),
-                Err(mpsc::TrySendError::Full(s)) => w.put_back(s),
-                Err(mpsc::TrySendError::Disconnected(_)) => return,
-            }
-        }
-        if let Some(d) = wait {
-            match commands.recv_timeout(d) {
-                Ok(Command::Quit) | Err(RecvTimeoutError::Disconnected) => return,
-                Ok(c) => {
-                    w.apply(c);
-                    pace = Pace::new(w.periods_total);
-                }
-                Err(RecvTimeoutError::Timeout) => {}
-            }
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn speed_levels_step_and_saturate() {
-        assert_eq!(DEFAULT_SPEED.faster(), Speed::PeriodsPerSecond(1000));
-        assert_eq!(Speed::Unlimited.faster(), Speed::Unlimited);
-        assert_eq!(
-            Speed::PeriodsPerSecond(1).slower(),
-            Speed::PeriodsPerSecond(1)
-        );
-        assert_eq!(Speed::Unlimited.slower(), Speed::PeriodsPerSecond(5000));
-        assert_eq!(
-            Speed::PeriodsPerSecond(300).faster(),
-            Speed::PeriodsPerSecond(500)
-        );
-    }
-
-    #[test]
-    fn stride_divides_the_period() {
-        assert_eq!(sample_stride(200, 20), 10);
-        assert_eq!(sample_stride(7, 20), 1);
-        assert_eq!(sample_stride(64, 20), 4); // 16 samples (nearest divisor to 20)
     }
 }
