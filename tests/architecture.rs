@@ -31,7 +31,7 @@ fn layer(top: &str) -> Option<u8> {
 /// The imports allowed between two modules of layer 2 (importer, imported). Control laws know
 /// the model and the integrator only; presets carry a control specification; analyses read
 /// presets and run control laws and periodic orbits; basins classify with the analyses; figures
-/// draw analysis results.
+/// draw analysis results and basin maps.
 const SIBLINGS: &[(&str, &str)] = &[
     ("analysis", "control"),
     ("analysis", "periodic"),
@@ -40,6 +40,7 @@ const SIBLINGS: &[(&str, &str)] = &[
     ("analytic", "plot"),
     ("basins", "analysis"),
     ("plot", "analysis"),
+    ("plot", "basins"),
     ("preset", "control"),
 ];
 
