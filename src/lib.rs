@@ -3,8 +3,8 @@
 //!
 //! Module map (mirrors the paper's methods): [`model`] the equation of motion (docs/model.md §1),
 //! [`integrate`] RK4 and the adaptive reference, [`analysis`] sections, spectra, Lyapunov
-//! exponents and classification, [`preset`] bundled and user parameter sets, [`cli`] the
-//! command-line front end.
+//! exponents and classification, [`preset`] bundled and user parameter sets, [`registry`] the
+//! name, symbol and rule of every parameter, [`cli`] the command-line front end.
 
 pub mod analysis;
 pub mod analytic;
@@ -17,6 +17,7 @@ pub mod model;
 pub mod periodic;
 pub mod plot;
 pub mod preset;
+pub mod registry;
 pub mod tui;
 
 pub use error::{Error, Result};

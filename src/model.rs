@@ -11,9 +11,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::registry::{self, ModelParam, ParamId};
 
 /// Physical parameters, named as in docs/model.md §1 (inertia in any unit: only ratios to `j11` matter).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Their names, symbols and rules are the entries of [`registry::MODEL`]. `Default` is all zeros:
+/// a blank to fill, not a valid model.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Params {
     pub j11: f64,
     pub j22: f64,
@@ -35,79 +38,73 @@ pub struct Params {
     pub gamma: f64,
 }
 
-/// The names `--set` and presets accept for [`Params`], in display order.
-pub const PARAM_NAMES: [&str; 12] = [
-    "j11", "j22", "j33", "j12", "j13", "j23", "c", "rho", "d", "eta", "eta_s", "gamma",
-];
+/// The names `--set` and presets accept for [`Params`], in the order of the docs (a view of
+/// [`registry::MODEL`]).
+pub const PARAM_NAMES: [&str; 12] = registry::model_names(ModelParam::ALL);
 
 impl Params {
+    /// Mutable access to a parameter: the one table of the fields.
+    pub fn value_mut(&mut self, p: ModelParam) -> &mut f64 {
+        match p {
+            ModelParam::J11 => &mut self.j11,
+            ModelParam::J22 => &mut self.j22,
+            ModelParam::J33 => &mut self.j33,
+            ModelParam::J12 => &mut self.j12,
+            ModelParam::J13 => &mut self.j13,
+            ModelParam::J23 => &mut self.j23,
+            ModelParam::C => &mut self.c,
+            ModelParam::Rho => &mut self.rho,
+            ModelParam::D => &mut self.d,
+            ModelParam::Eta => &mut self.eta,
+            ModelParam::EtaS => &mut self.eta_s,
+            ModelParam::Gamma => &mut self.gamma,
+        }
+    }
+
+    /// The value of a parameter.
+    pub fn value(&self, p: ModelParam) -> f64 {
+        // `Params` is `Copy`: read through the field table of a copy
+        let mut copy = *self;
+        *copy.value_mut(p)
+    }
+
     /// Value of a parameter by its docs/model.md name.
     pub fn get(&self, name: &str) -> Option<f64> {
-        Some(match name {
-            "j11" => self.j11,
-            "j22" => self.j22,
-            "j33" => self.j33,
-            "j12" => self.j12,
-            "j13" => self.j13,
-            "j23" => self.j23,
-            "c" => self.c,
-            "rho" => self.rho,
-            "d" => self.d,
-            "eta" => self.eta,
-            "eta_s" => self.eta_s,
-            "gamma" => self.gamma,
-            _ => return None,
-        })
+        ModelParam::parse(name).map(|p| self.value(p))
     }
 
     /// Mutable access to a parameter by its docs/model.md name.
     pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "j11" => &mut self.j11,
-            "j22" => &mut self.j22,
-            "j33" => &mut self.j33,
-            "j12" => &mut self.j12,
-            "j13" => &mut self.j13,
-            "j23" => &mut self.j23,
-            "c" => &mut self.c,
-            "rho" => &mut self.rho,
-            "d" => &mut self.d,
-            "eta" => &mut self.eta,
-            "eta_s" => &mut self.eta_s,
-            "gamma" => &mut self.gamma,
-            _ => return None,
-        })
+        ModelParam::parse(name).map(|p| self.value_mut(p))
     }
 
-    /// Set a parameter by name, keeping equation (2.7): while η_s = η, setting `eta` moves
-    /// `eta_s` with it (set `eta_s` afterwards to break the tie). Returns false for an unknown
-    /// name.
-    pub fn set(&mut self, name: &str, value: f64) -> bool {
-        if name == "eta" && self.eta_s == self.eta {
+    /// Set a parameter as `--set` does, keeping equation (2.7): while η_s = η, setting `eta`
+    /// moves `eta_s` with it (set `eta_s` afterwards to break the tie).
+    pub fn set(&mut self, p: ModelParam, value: f64) {
+        if p == ModelParam::Eta && self.eta_s == self.eta {
             self.eta_s = value;
         }
-        match self.get_mut(name) {
-            Some(slot) => {
-                *slot = value;
-                true
-            }
-            None => false,
-        }
+        *self.value_mut(p) = value;
     }
 
-    /// Check every rule; the error names the first field that breaks one.
+    /// Check every rule of [`registry::MODEL`]: first that every value is finite, then each
+    /// entry's rule, with the inertia tensor positive definite after its six entries. The error
+    /// names the first field that breaks one.
     pub fn validate(&self) -> Result<()> {
-        for name in PARAM_NAMES {
-            let value = self.get(name).unwrap_or(f64::NAN);
-            if !value.is_finite() {
-                return Err(invalid(name, "a finite number", value));
-            }
-        }
-        if self.j11 <= 0.0 {
-            return Err(invalid("j11", "> 0", self.j11));
-        }
-        // Inertia tensor with the products entering as −J_ij (the paper's T = ½ ωᵀ J ω with
-        // b(β) = J12 sin β + J13 cos β appearing as −b α̇ β̇): positive definite by Sylvester.
+        let value = |id: ParamId| match id {
+            ParamId::Model(p) => Some(self.value(p)),
+            _ => None,
+        };
+        registry::check_finite(&registry::MODEL, value)?;
+        let (inertia, rest) = registry::MODEL.split_at(6);
+        registry::check_rules(inertia, value)?;
+        self.check_inertia()?;
+        registry::check_rules(rest, value)
+    }
+
+    /// The inertia tensor with the products entering as −J_ij (the paper's T = ½ ωᵀ J ω with
+    /// b(β) = J12 sin β + J13 cos β appearing as −b α̇ β̇) is positive definite (Sylvester).
+    fn check_inertia(&self) -> Result<()> {
         let (j11, j22, j33, j12, j13, j23) =
             (self.j11, self.j22, self.j33, self.j12, self.j13, self.j23);
         let m2 = j11 * j22 - j12 * j12;
@@ -128,35 +125,12 @@ impl Params {
                 },
             });
         }
-        if self.c < 0.0 {
-            return Err(invalid("c", ">= 0", self.c));
-        }
-        if !(0.0..1.0).contains(&self.d) {
-            return Err(invalid("d", "in [0, 1)", self.d));
-        }
-        if self.eta <= 0.0 {
-            return Err(invalid("eta", "> 0", self.eta));
-        }
-        if self.eta_s <= 0.0 {
-            return Err(invalid("eta_s", "> 0", self.eta_s));
-        }
-        if self.gamma < 0.0 {
-            return Err(invalid("gamma", ">= 0", self.gamma));
-        }
         Ok(())
     }
 
     /// a = (j22 − j33)/j11.
     pub fn a(&self) -> f64 {
         (self.j22 - self.j33) / self.j11
-    }
-}
-
-fn invalid(field: &str, rule: &str, value: f64) -> Error {
-    Error::InvalidParameter {
-        field: field.into(),
-        rule: rule.into(),
-        value,
     }
 }
 

@@ -2,12 +2,17 @@
 //! name or path, overridable key by key (`--set gamma=2.05`). Every error names the file, line
 //! and column, or the key.
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Serialize, Serializer};
+use toml::de::{DeTable, ValueDeserializer};
 
 use crate::control::ControlSpec;
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section, Trajectory};
-use crate::model::{Model, Params, PARAM_NAMES};
+use crate::model::{Model, Params};
+use crate::registry::{self, ModelParam, ParamId, RunParam};
 
 /// The bundled presets: (name, TOML text).
 pub const BUNDLED: &[(&str, &str)] = &[
@@ -92,54 +97,28 @@ pub struct Preset {
     pub control: ControlSpec,
 }
 
-/// The `[control]` table as parsed, with the spans of its keys and values for error positions.
-type ControlTable = std::collections::BTreeMap<toml::Spanned<String>, toml::Spanned<toml::Value>>;
+/// A TOML table as parsed, with the spans of its keys and values for error positions.
+type Table = BTreeMap<toml::Spanned<String>, toml::Spanned<toml::Value>>;
 
-/// The TOML form: flat keys named as in docs/model.md.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PresetFile {
-    description: String,
-    j11: f64,
-    j22: f64,
-    j33: f64,
-    j12: f64,
-    j13: f64,
-    j23: f64,
-    c: f64,
-    rho: f64,
-    d: f64,
-    eta: f64,
-    /// Defaults to `eta` (equation (2.7)).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    eta_s: Option<f64>,
-    gamma: f64,
-    beta0: f64,
-    v0: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    steps_per_period: Option<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    transient: Option<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    periods: Option<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    section: Option<Section>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    tau0: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    control: Option<ControlTable>,
+/// A run setting's field in a preset: the initial state or one of the [`RunSettings`].
+enum RunField<'a> {
+    Number(&'a mut f64),
+    Count(&'a mut usize),
+    Section(&'a mut Section),
 }
 
-/// Keys `--set` accepts besides the model parameters.
-pub const RUN_KEYS: [&str; 7] = [
-    "beta0",
-    "v0",
-    "steps_per_period",
-    "transient",
-    "periods",
-    "section",
-    "tau0",
-];
+/// The one table of the run settings' fields.
+fn run_field<'a>(x0: &'a mut [f64; 2], run: &'a mut RunSettings, r: RunParam) -> RunField<'a> {
+    match r {
+        RunParam::Beta0 => RunField::Number(&mut x0[0]),
+        RunParam::V0 => RunField::Number(&mut x0[1]),
+        RunParam::StepsPerPeriod => RunField::Count(&mut run.steps_per_period),
+        RunParam::Transient => RunField::Count(&mut run.transient),
+        RunParam::Periods => RunField::Count(&mut run.periods),
+        RunParam::Section => RunField::Section(&mut run.section),
+        RunParam::Tau0 => RunField::Number(&mut run.tau0),
+    }
+}
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -148,48 +127,84 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The keys of a preset file, in the order they are written: `description`, the model
+/// parameters, the run settings, `control`.
+fn file_keys() -> impl Iterator<Item = &'static str> {
+    std::iter::once("description")
+        .chain(registry::MODEL.iter().chain(&registry::RUN).map(|e| e.name))
+        .chain(std::iter::once("control"))
+}
+
 impl Preset {
-    /// Parse TOML text; `origin` (a file name or `bundled:NAME`) prefixes every error.
+    /// Parse TOML text; `origin` (a file name or `bundled:NAME`) prefixes every error. The keys
+    /// are those of the registry ([`file_keys`]), read in sorted order: the first bad one is
+    /// reported at its line and column, then the first missing one.
     pub fn from_toml(name: &str, text: &str, origin: &str) -> Result<Self> {
-        let file: PresetFile = toml::from_str(text).map_err(|e| {
-            let (line, col) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-            Error::Preset(format!("{origin}:{line}:{col}: {}", e.message().trim()))
-        })?;
-        let default = RunSettings::default();
-        let control = match &file.control {
-            Some(table) => ControlSpec::from_table(table, &|span| {
-                let (line, col) = line_col(text, span.start);
-                format!("{origin}:{line}:{col}")
-            })?,
-            None => ControlSpec::default(),
+        let at = |span: std::ops::Range<usize>| {
+            let (line, col) = line_col(text, span.start);
+            format!("{origin}:{line}:{col}")
         };
-        let preset = Preset {
+        let toml_error = |e: toml::de::Error, span: std::ops::Range<usize>| {
+            let span = e.span().unwrap_or(span);
+            Error::Preset(format!("{}: {}", at(span), e.message().trim()))
+        };
+        let root = DeTable::parse(text).map_err(|e| toml_error(e, 0..0))?;
+        let mut preset = Preset {
             name: name.to_string(),
-            description: file.description,
-            params: Params {
-                j11: file.j11,
-                j22: file.j22,
-                j33: file.j33,
-                j12: file.j12,
-                j13: file.j13,
-                j23: file.j23,
-                c: file.c,
-                rho: file.rho,
-                d: file.d,
-                eta: file.eta,
-                eta_s: file.eta_s.unwrap_or(file.eta),
-                gamma: file.gamma,
-            },
-            x0: [file.beta0, file.v0],
-            run: RunSettings {
-                steps_per_period: file.steps_per_period.unwrap_or(default.steps_per_period),
-                transient: file.transient.unwrap_or(default.transient),
-                periods: file.periods.unwrap_or(default.periods),
-                section: file.section.unwrap_or(default.section),
-                tau0: file.tau0.unwrap_or(default.tau0),
-            },
-            control,
+            description: String::new(),
+            params: Params::default(),
+            x0: [0.0; 2],
+            run: RunSettings::default(),
+            control: ControlSpec::default(),
         };
+        let mut control = None;
+        let mut seen = Vec::new();
+        for (key, value) in root.get_ref() {
+            let k: &str = key.get_ref();
+            let bad_value = |e| toml_error(e, value.span());
+            let de = || ValueDeserializer::from(value.clone());
+            match (k, ParamId::parse(k)) {
+                ("description", _) => {
+                    preset.description = String::deserialize(de()).map_err(bad_value)?;
+                }
+                ("control", _) => control = Some(Table::deserialize(de()).map_err(bad_value)?),
+                (_, Some(ParamId::Model(p))) => {
+                    *preset.params.value_mut(p) = f64::deserialize(de()).map_err(bad_value)?;
+                }
+                (_, Some(ParamId::Run(r))) => match run_field(&mut preset.x0, &mut preset.run, r) {
+                    RunField::Number(x) => *x = f64::deserialize(de()).map_err(bad_value)?,
+                    RunField::Count(n) => *n = usize::deserialize(de()).map_err(bad_value)?,
+                    RunField::Section(s) => *s = Section::deserialize(de()).map_err(bad_value)?,
+                },
+                _ => {
+                    return Err(Error::Preset(format!(
+                        "{}: unknown field `{k}`, expected one of {}",
+                        at(key.span()),
+                        file_keys()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )))
+                }
+            }
+            seen.push(k);
+        }
+        let required = registry::MODEL
+            .iter()
+            .chain(&registry::RUN)
+            .filter(|e| e.required);
+        for k in std::iter::once("description").chain(required.map(|e| e.name)) {
+            if !seen.contains(&k) {
+                return Err(Error::Preset(format!("{}: missing field `{k}`", at(0..0))));
+            }
+        }
+        // η_s defaults to η (equation (2.7))
+        if !seen.contains(&ModelParam::EtaS.name()) {
+            preset.params.eta_s = preset.params.eta;
+        }
+        if let Some(table) = &control {
+            preset.control = ControlSpec::from_table(table, &at)?;
+        }
         preset
             .validate()
             .map_err(|e| Error::Preset(format!("{origin}: {e}")))?;
@@ -224,46 +239,58 @@ impl Preset {
         }
     }
 
-    /// Check the model parameters, the initial state and the run settings.
+    /// Check the model parameters, then the run settings (every number finite first, then each
+    /// entry's rule of [`registry::RUN`]), then the control.
     pub fn validate(&self) -> Result<()> {
         self.params.validate()?;
-        for (name, value) in [
-            ("beta0", self.x0[0]),
-            ("v0", self.x0[1]),
-            ("tau0", self.run.tau0),
-        ] {
-            if !value.is_finite() {
-                return Err(Error::InvalidParameter {
-                    field: name.into(),
-                    rule: "a finite number".into(),
-                    value,
-                });
-            }
-        }
-        if self.run.steps_per_period < 4 {
-            return Err(Error::InvalidParameter {
-                field: "steps_per_period".into(),
-                rule: ">= 4".into(),
-                value: self.run.steps_per_period as f64,
-            });
-        }
+        let value = |id: ParamId| match id {
+            ParamId::Run(r) => self.run_value(r),
+            _ => None,
+        };
+        registry::check_finite(&registry::RUN, value)?;
+        registry::check_rules(&registry::RUN, value)?;
         self.control.validate()
     }
 
-    /// Value of any settable key as a number (section: 0 = eta, 1 = eta_s).
-    pub fn get(&self, key: &str) -> Option<f64> {
-        match key {
-            "beta0" => Some(self.x0[0]),
-            "v0" => Some(self.x0[1]),
-            "steps_per_period" => Some(self.run.steps_per_period as f64),
-            "transient" => Some(self.run.transient as f64),
-            "periods" => Some(self.run.periods as f64),
-            "tau0" => Some(self.run.tau0),
-            _ => match key.strip_prefix("control.") {
-                Some(k) => self.control.get(k),
-                None => self.params.get(key),
-            },
+    /// The value of a run setting as a number (`None` for the section, a word).
+    fn run_value(&self, r: RunParam) -> Option<f64> {
+        let (mut x0, mut run) = (self.x0, self.run);
+        match run_field(&mut x0, &mut run, r) {
+            RunField::Number(x) => Some(*x),
+            RunField::Count(n) => Some(*n as f64),
+            RunField::Section(_) => None,
         }
+    }
+
+    /// The value of any numeric parameter: model, run setting or control key (`None` for words,
+    /// lists, the delay and unset optional keys).
+    pub fn value(&self, id: ParamId) -> Option<f64> {
+        match id {
+            ParamId::Model(p) => Some(self.params.value(p)),
+            ParamId::Run(r) => self.run_value(r),
+            ParamId::Control(p) => self.control.value(p),
+        }
+    }
+
+    /// Set a numeric parameter to `x`. A model parameter is set alone (η_s stays where it is)
+    /// and, like the run settings, checked by [`Preset::validate`] so several can change
+    /// together; a count must be a whole number; a control key is checked at once
+    /// ([`ControlSpec::set_value`]).
+    pub fn set_value(&mut self, id: ParamId, x: f64) -> Result<()> {
+        match id {
+            ParamId::Model(p) => *self.params.value_mut(p) = x,
+            ParamId::Run(r) => match run_field(&mut self.x0, &mut self.run, r) {
+                RunField::Number(slot) => *slot = x,
+                RunField::Count(slot) => *slot = registry::whole(r.entry().name, x)?,
+                RunField::Section(_) => {
+                    return Err(Error::Input(format!(
+                        "section is a word ('eta' or 'eta_s'), not the number {x}"
+                    )))
+                }
+            },
+            ParamId::Control(p) => self.control.set_value(p, x)?,
+        }
+        Ok(())
     }
 
     /// Override one key from text (`--set key=value`); validation of the whole set is left to
@@ -287,33 +314,29 @@ impl Preset {
                 .set(k, value)
                 .map_err(|e| Error::Input(format!("--set {key}={value}: {e}")));
         }
-        match key {
-            "beta0" => self.x0[0] = number()?,
-            "v0" => self.x0[1] = number()?,
-            "steps_per_period" => self.run.steps_per_period = count()?,
-            "transient" => self.run.transient = count()?,
-            "periods" => self.run.periods = count()?,
-            "tau0" => self.run.tau0 = number()?,
-            "section" => {
-                self.run.section = match value.trim() {
-                    "eta" => Section::Eta,
-                    "eta_s" => Section::EtaS,
-                    other => {
-                        return Err(Error::Input(format!(
-                            "--set section={other}: section must be 'eta' or 'eta_s'"
-                        )))
+        match ParamId::parse(key) {
+            Some(ParamId::Model(p)) => self.params.set(p, number()?),
+            Some(ParamId::Run(r)) => match run_field(&mut self.x0, &mut self.run, r) {
+                RunField::Number(x) => *x = number()?,
+                RunField::Count(n) => *n = count()?,
+                RunField::Section(s) => {
+                    *s = match value.trim() {
+                        "eta" => Section::Eta,
+                        "eta_s" => Section::EtaS,
+                        other => {
+                            return Err(Error::Input(format!(
+                                "--set section={other}: section must be 'eta' or 'eta_s'"
+                            )))
+                        }
                     }
                 }
-            }
+            },
             _ => {
-                if self.params.get(key).is_none() {
-                    return Err(Error::Input(format!(
-                        "--set {key}=…: unknown key '{key}'; keys are {}, {} and control.KEY",
-                        PARAM_NAMES.join(", "),
-                        RUN_KEYS.join(", ")
-                    )));
-                }
-                self.params.set(key, number()?);
+                return Err(Error::Input(format!(
+                    "--set {key}=…: unknown key '{key}'; keys are {}, {} and control.KEY",
+                    registry::names(&registry::MODEL),
+                    registry::names(&registry::RUN)
+                )))
             }
         }
         Ok(())
@@ -334,16 +357,13 @@ impl Preset {
             let key = s.as_ref().split_once('=').map_or("", |(k, _)| k.trim());
             if let Some(k) = key.strip_prefix("control.") {
                 if !self.control.key_applies(k) {
+                    let keys = self.control.scheme.keys();
                     return Err(Error::Input(format!(
                         "--set {key}: control.{k} is not a parameter of scheme {} (its keys: \
                          start{}{}); choose the scheme with --control or --set control.scheme=…",
                         self.control.scheme.name(),
-                        if self.control.scheme.keys().is_empty() {
-                            ""
-                        } else {
-                            ", "
-                        },
-                        self.control.scheme.keys().join(", ")
+                        if keys.is_empty() { "" } else { ", " },
+                        keys.join(", ")
                     )));
                 }
             }
@@ -373,31 +393,35 @@ impl Preset {
 
     /// The preset as TOML text (what the TUI's save key writes).
     pub fn to_toml(&self) -> String {
-        let p = &self.params;
-        let file = PresetFile {
-            description: self.description.clone(),
-            j11: p.j11,
-            j22: p.j22,
-            j33: p.j33,
-            j12: p.j12,
-            j13: p.j13,
-            j23: p.j23,
-            c: p.c,
-            rho: p.rho,
-            d: p.d,
-            eta: p.eta,
-            eta_s: Some(p.eta_s),
-            gamma: p.gamma,
-            beta0: self.x0[0],
-            v0: self.x0[1],
-            steps_per_period: Some(self.run.steps_per_period),
-            transient: Some(self.run.transient),
-            periods: Some(self.run.periods),
-            section: Some(self.run.section),
-            tau0: Some(self.run.tau0),
-            control: self.control.is_active().then(|| self.control.to_table()),
-        };
-        toml::to_string(&file).expect("a preset always serialises")
+        toml::to_string(&PresetText(self)).expect("a preset always serialises")
+    }
+}
+
+/// A preset as its file writes it: every key of [`file_keys`], the `[control]` table only when
+/// a scheme is on.
+struct PresetText<'a>(&'a Preset);
+
+impl Serialize for PresetText<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let p = self.0;
+        let mut map = s.serialize_map(None)?;
+        map.serialize_entry("description", &p.description)?;
+        for m in ModelParam::ALL {
+            map.serialize_entry(m.name(), &p.params.value(m))?;
+        }
+        let (mut x0, mut run) = (p.x0, p.run);
+        for r in RunParam::ALL {
+            let name = r.entry().name;
+            match run_field(&mut x0, &mut run, r) {
+                RunField::Number(x) => map.serialize_entry(name, x)?,
+                RunField::Count(n) => map.serialize_entry(name, n)?,
+                RunField::Section(section) => map.serialize_entry(name, section)?,
+            }
+        }
+        if p.control.is_active() {
+            map.serialize_entry("control", &p.control.to_table())?;
+        }
+        map.end()
     }
 }
 
@@ -414,6 +438,7 @@ pub fn bundled_presets() -> Result<Vec<Preset>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::registry::{ControlParam, Kind};
 
     #[test]
     fn typo_key_names_line_and_column() {
@@ -423,6 +448,102 @@ mod tests {
             .to_string();
         assert!(e.starts_with("t.toml:3:1:"), "{e}");
         assert!(e.contains("gama"), "{e}");
+    }
+
+    /// A value inside the rule of `e` that differs from the presets' values.
+    fn inside(e: &registry::Entry) -> f64 {
+        match e.kind {
+            Kind::Count => 7.0,
+            _ => 0.625,
+        }
+    }
+
+    #[test]
+    fn every_registry_name_round_trips_through_set_and_get() {
+        for e in registry::entries().filter(|e| e.kind.is_numeric()) {
+            let mut p = Preset::bundled("control-sliding").unwrap();
+            let x = inside(e);
+            p.set_value(e.id, x).unwrap();
+            // the delay and the control's count are not plain numbers of the spec
+            match e.id {
+                ParamId::Control(ControlParam::TauD) => {
+                    assert_eq!(p.control.tau_d, crate::control::Delay::Time(x))
+                }
+                ParamId::Control(ControlParam::OrbitTransient) => {
+                    assert_eq!(p.control.orbit_transient as f64, x)
+                }
+                _ => assert_eq!(p.value(e.id), Some(x), "{}", e.name),
+            }
+            // and through the text of `--set`
+            let mut q = Preset::bundled("control-sliding").unwrap();
+            q.set(&e.field(), &x.to_string()).unwrap();
+            assert_eq!(q.value(e.id), p.value(e.id), "--set {}", e.field());
+            assert_eq!(q.control, p.control, "--set {}", e.field());
+            if let ParamId::Model(m) = e.id {
+                assert_eq!(p.params.get(e.name), Some(x));
+                assert_eq!(p.params.value(m), x);
+            }
+        }
+        // words and lists round-trip through their text
+        let mut p = Preset::bundled("chaos").unwrap();
+        p.apply_overrides(&[
+            "section=eta_s",
+            "control.scheme=sliding",
+            "control.target=orbit",
+            "control.orbit_set=gamma=1.9",
+            "control.difference=raw",
+        ])
+        .unwrap();
+        assert_eq!(p.run.section, Section::EtaS);
+        let entries = p.control.entries();
+        for (k, v) in [
+            ("target", "orbit"),
+            ("orbit_set", "gamma=1.9"),
+            ("difference", "raw"),
+        ] {
+            assert!(entries.contains(&(k, v.to_string())), "{k}: {entries:?}");
+        }
+    }
+
+    #[test]
+    fn set_keeps_eta_s_tied_to_eta_but_a_typed_set_does_not() {
+        let mut p = Preset::bundled("chaos").unwrap();
+        p.set("eta", "2.5").unwrap();
+        assert_eq!((p.params.eta, p.params.eta_s), (2.5, 2.5));
+        p.set_value(ParamId::Model(ModelParam::Eta), 3.0).unwrap();
+        assert_eq!((p.params.eta, p.params.eta_s), (3.0, 2.5));
+    }
+
+    #[test]
+    fn a_count_takes_whole_numbers_only() {
+        let mut p = Preset::bundled("chaos").unwrap();
+        let e = p
+            .set_value(ParamId::Run(RunParam::Transient), 2.5)
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "transient must be a non-negative whole number, got 2.5"
+        );
+    }
+
+    #[test]
+    fn unknown_set_key_lists_the_registry_keys() {
+        let mut p = Preset::bundled("chaos").unwrap();
+        let e = p.set("gama", "2").unwrap_err().to_string();
+        let model: Vec<&str> = registry::MODEL.iter().map(|e| e.name).collect();
+        let run: Vec<&str> = registry::RUN.iter().map(|e| e.name).collect();
+        assert_eq!(
+            e,
+            format!(
+                "--set gama=…: unknown key 'gama'; keys are {}, {} and control.KEY",
+                model.join(", "),
+                run.join(", ")
+            )
+        );
+        let e = p.set("control.Kp", "1").unwrap_err().to_string();
+        for c in &registry::CONTROL {
+            assert!(e.contains(c.name), "{}: {e}", c.name);
+        }
     }
 
     #[test]

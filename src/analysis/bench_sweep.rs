@@ -13,6 +13,7 @@ use crate::error::Result;
 use crate::integrate::ensemble::{batch_section_points, LANES};
 use crate::integrate::Section;
 use crate::model::{Model, Params};
+use crate::registry::{linspace, Spacing};
 
 /// The benchmark's model parameters (the top of `peer_sweep.py`); γ is swept.
 pub fn bench_params(gamma: f64) -> Params {
@@ -40,20 +41,6 @@ pub const BENCH_TRANSIENT: usize = 300;
 pub const BENCH_RECORDED: usize = 100;
 /// RK4 steps per period.
 pub const BENCH_STEPS_PER_PERIOD: usize = 100;
-
-/// `count` values from `start` to `stop` spaced as numpy's `linspace` does (i·step + start, the
-/// last value exactly `stop`), so the swept values match the peer's bit for bit.
-pub fn linspace(start: f64, stop: f64, count: usize) -> Vec<f64> {
-    if count == 1 {
-        return vec![start];
-    }
-    let step = (stop - start) / (count - 1) as f64;
-    let mut v: Vec<f64> = (0..count).map(|i| i as f64 * step + start).collect();
-    if let Some(last) = v.last_mut() {
-        *last = stop;
-    }
-    v
-}
 
 /// What one run of the benchmark measured.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -109,7 +96,7 @@ pub struct BenchRun {
 
 /// Run the workload with `count` γ values on the current rayon pool and time it.
 pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
-    let gammas = linspace(1.8, 3.2, count);
+    let gammas = linspace(1.8, 3.2, count, Spacing::Numpy);
     let threads = rayon::current_num_threads();
     let cpu0 = process_cpu_ns();
     let t0 = Instant::now();

@@ -21,48 +21,45 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use crate::analysis::bench_sweep::linspace;
 use crate::analysis::classify::{classify, detect_period, Attractor, MAX_PERIOD, PERIOD_TOL};
 use crate::analysis::lyapunov::lyapunov_spectrum;
 use crate::control::controlled_section_points;
 use crate::control::lyapunov::controlled_lyapunov;
-use crate::control::spec::CONTROL_KEYS;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
-use crate::model::{Model, PARAM_NAMES};
+use crate::model::Model;
 use crate::preset::Preset;
+use crate::registry::{self, linspace, ControlParam, ModelParam, ParamId, Spacing};
 
-/// A parameter that a sweep can vary, looked up by name. Model parameters use their docs/model.md
-/// names; control parameters their `[control]` key, as `control.K` or bare (`K`, `T0`, …).
+/// A parameter that a sweep can vary, looked up by name in the registry. Model parameters use
+/// their docs/model.md names; control parameters their `[control]` key, as `control.K` or bare
+/// (`K`, `T0`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SweptParameter {
     /// A field of [`crate::model::Params`].
-    Model(&'static str),
+    Model(ModelParam),
     /// A numeric key of the preset's `[control]` table (the scheme must be on).
-    Control(&'static str),
+    Control(ControlParam),
 }
 
-/// The `[control]` keys whose values are words, not numbers (a sweep cannot vary them).
-const WORD_CONTROL_KEYS: [&str; 5] = ["scheme", "difference", "parameter", "target", "orbit_set"];
-
 /// The numeric `[control]` keys a sweep can vary.
-fn numeric_control_keys() -> impl Iterator<Item = &'static str> {
-    CONTROL_KEYS
+fn numeric_control_keys() -> impl Iterator<Item = ControlParam> {
+    ControlParam::ALL
         .into_iter()
-        .filter(|k| !WORD_CONTROL_KEYS.contains(k))
+        .filter(|p| p.entry().kind.is_numeric())
 }
 
 impl SweptParameter {
     /// Look a parameter up by name; the error lists what can be swept.
     pub fn parse(name: &str) -> Result<Self> {
         let name = name.trim();
-        if let Some(p) = PARAM_NAMES.iter().find(|p| **p == name) {
+        if let Some(p) = ModelParam::parse(name) {
             return Ok(SweptParameter::Model(p));
         }
         // `control.k` in any case; a bare key only as spelled (so `omega` is not Ω)
         let found = match name.strip_prefix("control.") {
-            Some(k) => numeric_control_keys().find(|c| c.eq_ignore_ascii_case(k)),
-            None => numeric_control_keys().find(|c| *c == name),
+            Some(k) => numeric_control_keys().find(|c| c.name().eq_ignore_ascii_case(k)),
+            None => numeric_control_keys().find(|c| c.name() == name),
         };
         if let Some(k) = found {
             return Ok(SweptParameter::Control(k));
@@ -70,8 +67,9 @@ impl SweptParameter {
         Err(Error::Input(format!(
             "--param {name}: unknown parameter '{name}'; sweepable parameters are {} and the \
              control keys control.{}",
-            PARAM_NAMES.join(", "),
+            registry::names(&registry::MODEL),
             numeric_control_keys()
+                .map(ControlParam::name)
                 .collect::<Vec<_>>()
                 .join(", control.")
         )))
@@ -80,68 +78,52 @@ impl SweptParameter {
     /// The docs/model.md name, or the control key.
     pub fn name(&self) -> &'static str {
         match self {
-            SweptParameter::Model(n) | SweptParameter::Control(n) => n,
+            SweptParameter::Model(p) => p.name(),
+            SweptParameter::Control(p) => p.name(),
         }
     }
 
     /// The paper's symbol, for axis labels (γ, η, η_s, ρ, …; control keys as they are).
     pub fn symbol(&self) -> &'static str {
         match self {
-            SweptParameter::Model(n) => paper_symbol(n),
-            SweptParameter::Control(n) => n,
+            SweptParameter::Model(p) => p.entry().symbol,
+            SweptParameter::Control(p) => p.name(),
         }
     }
 
-    /// The preset with this parameter set to `value`, validated (the error names the field).
+    /// The preset with this parameter set to `value` (typed, through the registry), validated
+    /// (the error names the field).
     pub fn apply(&self, preset: &Preset, value: f64) -> Result<Preset> {
-        let mut p = preset.clone();
-        match self {
-            SweptParameter::Model(n) => {
-                *p.params.get_mut(n).expect("names come from PARAM_NAMES") = value;
-            }
-            SweptParameter::Control(k) => {
-                if !p.control.is_active() {
-                    return Err(Error::Input(format!(
-                        "--param control.{k}: no control scheme is on; choose one with \
-                         --control SCHEME or a control preset"
-                    )));
-                }
-                p.set(&format!("control.{k}"), &format!("{value:?}"))?;
-            }
-        }
-        p.validate().map_err(|e| match e {
+        let swept = |e: Error| match e {
             Error::InvalidParameter { field, rule, value } => Error::InvalidParameter {
                 field: format!("{field} (swept value)"),
                 rule,
                 value,
             },
             e => e,
-        })?;
+        };
+        let mut p = preset.clone();
+        let id = match *self {
+            SweptParameter::Model(m) => ParamId::Model(m),
+            SweptParameter::Control(k) => {
+                if !p.control.is_active() {
+                    return Err(Error::Input(format!(
+                        "--param control.{}: no control scheme is on; choose one with \
+                         --control SCHEME or a control preset",
+                        k.name()
+                    )));
+                }
+                ParamId::Control(k)
+            }
+        };
+        p.set_value(id, value).map_err(swept)?;
+        p.validate().map_err(swept)?;
         Ok(p)
     }
 }
 
-/// The paper's notation for a docs/model.md name (unknown names are returned unchanged).
-pub fn paper_symbol(name: &str) -> &'static str {
-    match name {
-        "gamma" => "γ",
-        "eta" => "η",
-        "eta_s" => "η_s",
-        "rho" => "ρ",
-        "d" => "d",
-        "c" => "c",
-        "j11" => "J11",
-        "j22" => "J22",
-        "j33" => "J33",
-        "j12" => "J12",
-        "j13" => "J13",
-        "j23" => "J23",
-        "beta" => "β",
-        "v" => "v",
-        "lambda1" => "λ1",
-        _ => "?",
-    }
-}
+/// The paper's notation for a docs/model.md name (any other name comes back unchanged).
+pub use crate::registry::paper_symbol;
 
 /// How each value's initial state is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -243,7 +225,7 @@ pub fn sweep_values(name: &str, from: f64, to: f64, count: usize) -> Result<Vec<
             "{name}: the range is empty (from = to = {from}); give two different ends"
         )));
     }
-    Ok(linspace(from, to, count))
+    Ok(linspace(from, to, count, Spacing::Numpy))
 }
 
 /// A finished run of one value: section points and λ1 with its error bar (if computed).

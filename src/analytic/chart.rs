@@ -10,7 +10,8 @@ use serde::Serialize;
 use super::equilibria::{relative_equilibria, upright_criterion};
 use super::Unperturbed;
 use crate::error::{Error, Result};
-use crate::model::{Params, PARAM_NAMES};
+use crate::model::Params;
+use crate::registry::{self, linspace, ModelParam, Spacing};
 
 /// One chart axis `NAME:FROM:TO:N`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -56,16 +57,6 @@ pub fn parse_range(spec: &str, what: &str) -> Result<(f64, f64, usize)> {
     Ok((from, to, n))
 }
 
-/// N evenly spaced values from `from` to `to` inclusive.
-pub fn linspace(from: f64, to: f64, n: usize) -> Vec<f64> {
-    if n == 1 {
-        return vec![from];
-    }
-    (0..n)
-        .map(|i| from + (to - from) * i as f64 / (n - 1) as f64)
-        .collect()
-}
-
 impl Axis {
     /// Parse `NAME:FROM:TO:N`.
     pub fn parse(spec: &str) -> Result<Axis> {
@@ -75,10 +66,10 @@ impl Axis {
             ))
         })?;
         let name = name.trim();
-        if !(name == "a" || PARAM_NAMES.contains(&name)) {
+        if !(name == "a" || ModelParam::parse(name).is_some()) {
             return Err(Error::Input(format!(
                 "chart axis '{spec}': unknown parameter '{name}'; use a, rho, j23 or one of {}",
-                PARAM_NAMES.join(", ")
+                registry::names(&registry::MODEL)
             )));
         }
         let (from, to, n) = parse_range(range, &format!("chart axis {name}"))?;
@@ -96,7 +87,7 @@ impl Axis {
     }
 
     pub fn values(&self) -> Vec<f64> {
-        linspace(self.from, self.to, self.n)
+        linspace(self.from, self.to, self.n, Spacing::Fraction)
     }
 
     /// Grid spacing.
@@ -111,10 +102,9 @@ pub fn set_axis(params: &mut Params, name: &str, value: f64) -> Result<()> {
         params.j33 = params.j22 - value * params.j11;
         return Ok(());
     }
-    let slot = params
-        .get_mut(name)
+    let p = ModelParam::parse(name)
         .ok_or_else(|| Error::Input(format!("unknown parameter '{name}'")))?;
-    *slot = value;
+    *params.value_mut(p) = value;
     Ok(())
 }
 

@@ -4,7 +4,7 @@
 
 use clap::Args;
 
-use crate::analytic::chart::{linspace, parse_range};
+use crate::analytic::chart::parse_range;
 use crate::analytic::melnikov::{
     default_dtau, homoclinic_orbits, threshold_curves, ThresholdCurves,
 };
@@ -14,6 +14,7 @@ use crate::analytic::Unperturbed;
 use crate::cli::output::{num, print_json, write_csv};
 use crate::cli::CommonArgs;
 use crate::error::{Error, Result};
+use crate::registry::{linspace, Spacing};
 
 #[derive(Debug, Args)]
 pub struct MelnikovArgs {
@@ -62,7 +63,7 @@ impl CompareRow<'_> {
 
 fn grid(spec: &str, what: &str) -> Result<Vec<f64>> {
     let (a, b, n) = parse_range(spec, what)?;
-    Ok(linspace(a, b, n))
+    Ok(linspace(a, b, n, Spacing::Fraction))
 }
 
 fn compare(

@@ -9,6 +9,7 @@ use crate::control::lyapunov::controlled_lyapunov;
 use crate::control::spec::{is_control_key, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
+use crate::registry::{linspace, Spacing};
 
 /// One value of a scan.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -46,15 +47,7 @@ pub fn scan_values(from: f64, to: f64, count: usize) -> Result<Vec<f64>> {
     if count == 0 {
         return Err(Error::Input("--count must be at least 1".into()));
     }
-    Ok((0..count)
-        .map(|i| {
-            if count == 1 {
-                from
-            } else {
-                from + (to - from) * i as f64 / (count - 1) as f64
-            }
-        })
-        .collect())
+    Ok(linspace(from, to, count, Spacing::Fraction))
 }
 
 /// Scan `param` over `values` with `scheme` on, starting each run from the preset's state.

@@ -5,135 +5,18 @@
 use std::collections::BTreeMap;
 
 use crate::error::{Error, Result};
+use crate::registry::{self, ControlParam, Kind, Rule};
 
-/// Which control law is on (docs/model.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SchemeKind {
-    /// u = 0.
-    #[default]
-    None,
-    /// u = T0 (paper §9 (1)).
-    Torque,
-    /// u = γ2 sin(Ωτ) (paper §9 (2), equation (9.1)).
-    Periodic,
-    /// u = K (β(τ − τd) − β(τ)) (paper §10, equation (10.1); Pyragas).
-    Delayed,
-    /// μ' = −ζ (β − βs) on a chosen parameter μ (paper §11, equation (11.2)).
-    Adaptive,
-    /// Sliding mode to a target βd(τ) (paper §12, docs/model.md §2 item 6).
-    Sliding,
-}
-
-impl SchemeKind {
-    /// All schemes in the TUI's key order `1`–`6`.
-    pub const ALL: [SchemeKind; 6] = [
-        SchemeKind::None,
-        SchemeKind::Torque,
-        SchemeKind::Periodic,
-        SchemeKind::Delayed,
-        SchemeKind::Adaptive,
-        SchemeKind::Sliding,
-    ];
-
-    /// The name used in presets and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            SchemeKind::None => "none",
-            SchemeKind::Torque => "torque",
-            SchemeKind::Periodic => "periodic",
-            SchemeKind::Delayed => "delayed",
-            SchemeKind::Adaptive => "adaptive",
-            SchemeKind::Sliding => "sliding",
-        }
-    }
-
-    /// Parse a scheme name.
-    pub fn parse(text: &str) -> Result<Self> {
-        let t = text.trim();
-        SchemeKind::ALL
-            .into_iter()
-            .find(|s| s.name() == t)
-            .ok_or_else(|| {
-                Error::Input(format!(
-                    "unknown control scheme '{t}'; schemes are none, torque, periodic, delayed, \
-                     adaptive, sliding"
-                ))
-            })
-    }
-
-    /// The keys of this scheme's parameters (besides `scheme` and `start`).
-    pub fn keys(self) -> &'static [&'static str] {
-        match self {
-            SchemeKind::None => &[],
-            SchemeKind::Torque => &["T0"],
-            SchemeKind::Periodic => &["gamma2", "Omega"],
-            SchemeKind::Delayed => &["K", "tau_d", "difference"],
-            SchemeKind::Adaptive => &[
-                "parameter",
-                "zeta",
-                "mu_min",
-                "mu_max",
-                "target",
-                "beta_s",
-                "orbit_set",
-                "orbit_transient",
-                "difference",
-            ],
-            SchemeKind::Sliding => &[
-                "lambda",
-                "eta",
-                "F",
-                "phi",
-                "model_error",
-                "target",
-                "amplitude",
-                "target_omega",
-                "phase",
-                "offset",
-                "orbit_set",
-                "orbit_transient",
-                "difference",
-            ],
-        }
-    }
-}
-
-/// Every key of the `[control]` table.
-pub const CONTROL_KEYS: [&str; 25] = [
-    "scheme",
-    "start",
-    "T0",
-    "gamma2",
-    "Omega",
-    "K",
-    "tau_d",
-    "difference",
-    "parameter",
-    "zeta",
-    "mu_min",
-    "mu_max",
-    "target",
-    "beta_s",
-    "orbit_set",
-    "orbit_transient",
-    "lambda",
-    "eta",
-    "F",
-    "phi",
-    "model_error",
-    "amplitude",
-    "target_omega",
-    "phase",
-    "offset",
-];
-
-/// Lower-case spellings accepted on input for `K`, `T0` and `Omega`.
-pub const CONTROL_KEY_ALIASES: [&str; 3] = ["k", "t0", "omega"];
+pub use crate::registry::{SchemeKind, TargetKind};
 
 /// Whether `key` is a control key or one of its aliases.
 pub fn is_control_key(key: &str) -> bool {
-    CONTROL_KEYS.contains(&key) || CONTROL_KEY_ALIASES.contains(&key)
+    ControlParam::parse(key).is_some()
+}
+
+/// The keys of the `[control]` table, for messages.
+fn key_list() -> String {
+    registry::names(&registry::CONTROL)
 }
 
 /// The delay τd: a multiple of the section period (`"2T"`) or a time in units of τ.
@@ -177,13 +60,7 @@ impl Delay {
         let v = match d {
             Delay::Periods(n) | Delay::Time(n) => n,
         };
-        if !v.is_finite() || v <= 0.0 {
-            return Err(Error::InvalidParameter {
-                field: "control.tau_d".into(),
-                rule: "> 0 and finite".into(),
-                value: v,
-            });
-        }
+        ControlParam::TauD.entry().check(v)?;
         Ok(d)
     }
 
@@ -237,27 +114,6 @@ impl AdaptedParam {
         match self {
             AdaptedParam::C => "c",
             AdaptedParam::Gamma => "gamma",
-        }
-    }
-}
-
-/// What adaptive or sliding-mode control steers to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TargetKind {
-    /// A constant level βs (adaptive).
-    Level,
-    /// βd = A sin(ωτ + φ) + offset (sliding).
-    Sinusoid,
-    /// A periodic orbit recorded from the uncontrolled system at the parameters `orbit_set`.
-    Orbit,
-}
-
-impl TargetKind {
-    fn name(self) -> &'static str {
-        match self {
-            TargetKind::Level => "level",
-            TargetKind::Sinusoid => "sinusoid",
-            TargetKind::Orbit => "orbit",
         }
     }
 }
@@ -338,33 +194,6 @@ impl Default for ControlSpec {
     }
 }
 
-fn number(key: &str, value: &str) -> Result<f64> {
-    let x = value
-        .trim()
-        .parse::<f64>()
-        .map_err(|_| Error::Input(format!("control.{key} = '{}': not a number", value.trim())))?;
-    if !x.is_finite() {
-        return Err(Error::InvalidParameter {
-            field: format!("control.{key}"),
-            rule: "a finite number".into(),
-            value: x,
-        });
-    }
-    Ok(x)
-}
-
-fn checked(key: &str, x: f64, ok: bool, rule: &str) -> Result<f64> {
-    if ok {
-        Ok(x)
-    } else {
-        Err(Error::InvalidParameter {
-            field: format!("control.{key}"),
-            rule: rule.into(),
-            value: x,
-        })
-    }
-}
-
 impl ControlSpec {
     /// A spec with `scheme` on and every parameter at its default.
     pub fn with_scheme(scheme: SchemeKind) -> Self {
@@ -380,22 +209,19 @@ impl ControlSpec {
     }
 
     /// Set one key from text (a `--set control.KEY=VALUE` or a `[control]` entry), checking the
-    /// value's own rule at once.
+    /// value's own rule ([`registry::CONTROL`]) at once. Messages name the key as spelled.
     pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
         let v = value.trim();
-        let num = || number(key, v);
-        match key {
-            "scheme" => self.scheme = SchemeKind::parse(v)?,
-            "start" => self.start = num()?,
-            "T0" | "t0" => self.t0 = num()?,
-            "gamma2" => self.gamma2 = num()?,
-            "Omega" | "omega" => {
-                let x = num()?;
-                self.omega = checked(key, x, x > 0.0, "> 0")?;
-            }
-            "K" | "k" => self.k = num()?,
-            "tau_d" => self.tau_d = Delay::parse(v)?,
-            "difference" => {
+        let Some(p) = ControlParam::parse(key) else {
+            return Err(Error::Input(format!(
+                "unknown control key '{key}'; keys are {}",
+                key_list()
+            )));
+        };
+        match p {
+            ControlParam::Scheme => self.scheme = SchemeKind::parse(v)?,
+            ControlParam::TauD => self.tau_d = Delay::parse(v)?,
+            ControlParam::Difference => {
                 self.difference = match v {
                     "wrapped" => Difference::Wrapped,
                     "raw" => Difference::Raw,
@@ -406,7 +232,7 @@ impl ControlSpec {
                     }
                 }
             }
-            "parameter" => {
+            ControlParam::Parameter => {
                 self.parameter = match v {
                     "c" => AdaptedParam::C,
                     "gamma" => AdaptedParam::Gamma,
@@ -417,13 +243,7 @@ impl ControlSpec {
                     }
                 }
             }
-            "zeta" => {
-                let x = num()?;
-                self.zeta = checked(key, x, x != 0.0, "non-zero")?;
-            }
-            "mu_min" => self.mu_min = Some(num()?),
-            "mu_max" => self.mu_max = Some(num()?),
-            "target" => {
+            ControlParam::Target => {
                 self.target = Some(match v {
                     "level" => TargetKind::Level,
                     "sinusoid" => TargetKind::Sinusoid,
@@ -436,8 +256,7 @@ impl ControlSpec {
                     }
                 })
             }
-            "beta_s" => self.beta_s = num()?,
-            "orbit_set" => {
+            ControlParam::OrbitSet => {
                 let sets: Vec<String> = v
                     .split(',')
                     .map(|s| s.trim().to_string())
@@ -453,84 +272,114 @@ impl ControlSpec {
                 }
                 self.orbit_set = sets;
             }
-            "orbit_transient" => {
+            ControlParam::OrbitTransient => {
                 self.orbit_transient = v.parse::<usize>().map_err(|_| {
                     Error::Input(format!(
-                        "control.orbit_transient = '{v}': not a non-negative whole number"
+                        "control.{key} = '{v}': not a non-negative whole number"
                     ))
                 })?
             }
-            "lambda" => {
-                let x = num()?;
-                self.lambda = checked(key, x, x > 0.0, "> 0")?;
-            }
-            "eta" => {
-                let x = num()?;
-                self.eta = checked(key, x, x > 0.0, "> 0")?;
-            }
-            "F" => {
-                let x = num()?;
-                self.f_bound = checked(key, x, x >= 0.0, ">= 0")?;
-            }
-            "phi" => {
-                let x = num()?;
-                self.phi = checked(key, x, x >= 0.0, ">= 0 (0 = pure sgn)")?;
-            }
-            "model_error" => {
-                let x = num()?;
-                self.model_error = checked(key, x, x > -1.0, "> -1")?;
-            }
-            "amplitude" => self.amplitude = num()?,
-            "target_omega" => {
-                let x = num()?;
-                self.target_omega = Some(checked(key, x, x > 0.0, "> 0")?);
-            }
-            "phase" => self.phase = num()?,
-            "offset" => self.offset = num()?,
             _ => {
+                let x = v
+                    .parse::<f64>()
+                    .map_err(|_| Error::Input(format!("control.{key} = '{v}': not a number")))?;
+                let rule = p.entry().rule.unwrap_or(Rule::Finite);
+                self.assign(p, rule.check(&format!("control.{key}"), x)?)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Set a numeric key to `x`, checked against its rule; the delay is set in units of τ, a
+    /// count must be whole. Words and lists are set from text only ([`ControlSpec::set`]).
+    pub fn set_value(&mut self, p: ControlParam, x: f64) -> Result<()> {
+        let entry = p.entry();
+        if entry.kind == Kind::Count {
+            self.orbit_transient = registry::whole(&entry.field(), x)?;
+            return Ok(());
+        }
+        self.assign(p, entry.check(x)?)
+    }
+
+    /// Store a checked number in the field of `p` (a real number, an optional one, the delay).
+    fn assign(&mut self, p: ControlParam, x: f64) -> Result<()> {
+        use ControlParam as P;
+        match p {
+            P::Start => self.start = x,
+            P::T0 => self.t0 = x,
+            P::Gamma2 => self.gamma2 = x,
+            P::Omega => self.omega = x,
+            P::K => self.k = x,
+            P::TauD => self.tau_d = Delay::Time(x),
+            P::Zeta => self.zeta = x,
+            P::MuMin => self.mu_min = Some(x),
+            P::MuMax => self.mu_max = Some(x),
+            P::Lambda => self.lambda = x,
+            P::Eta => self.eta = x,
+            P::F => self.f_bound = x,
+            P::Phi => self.phi = x,
+            P::ModelError => self.model_error = x,
+            P::BetaS => self.beta_s = x,
+            P::Amplitude => self.amplitude = x,
+            P::TargetOmega => self.target_omega = Some(x),
+            P::Phase => self.phase = x,
+            P::Offset => self.offset = x,
+            P::Scheme
+            | P::Parameter
+            | P::Target
+            | P::OrbitSet
+            | P::OrbitTransient
+            | P::Difference => {
                 return Err(Error::Input(format!(
-                    "unknown control key '{key}'; keys are {}",
-                    CONTROL_KEYS.join(", ")
+                    "control.{} is not a real number: set it from text",
+                    p.name()
                 )))
             }
         }
         Ok(())
     }
 
-    /// The value of a numeric key (for scans and the TUI's parameter panel).
-    pub fn get(&self, key: &str) -> Option<f64> {
-        Some(match key {
-            "start" => self.start,
-            "T0" | "t0" => self.t0,
-            "gamma2" => self.gamma2,
-            "Omega" | "omega" => self.omega,
-            "K" | "k" => self.k,
-            "zeta" => self.zeta,
-            "beta_s" => self.beta_s,
-            "lambda" => self.lambda,
-            "eta" => self.eta,
-            "F" => self.f_bound,
-            "phi" => self.phi,
-            "model_error" => self.model_error,
-            "amplitude" => self.amplitude,
-            "phase" => self.phase,
-            "offset" => self.offset,
-            "mu_min" => self.mu_min?,
-            "mu_max" => self.mu_max?,
-            "target_omega" => self.target_omega?,
-            _ => return None,
+    /// The value of a key that holds a real number (`None` for words, lists, counts, the delay
+    /// and unset optional keys).
+    pub fn value(&self, p: ControlParam) -> Option<f64> {
+        use ControlParam as P;
+        Some(match p {
+            P::Start => self.start,
+            P::T0 => self.t0,
+            P::Gamma2 => self.gamma2,
+            P::Omega => self.omega,
+            P::K => self.k,
+            P::Zeta => self.zeta,
+            P::BetaS => self.beta_s,
+            P::Lambda => self.lambda,
+            P::Eta => self.eta,
+            P::F => self.f_bound,
+            P::Phi => self.phi,
+            P::ModelError => self.model_error,
+            P::Amplitude => self.amplitude,
+            P::Phase => self.phase,
+            P::Offset => self.offset,
+            P::MuMin => self.mu_min?,
+            P::MuMax => self.mu_max?,
+            P::TargetOmega => self.target_omega?,
+            P::Scheme
+            | P::TauD
+            | P::Parameter
+            | P::Target
+            | P::OrbitSet
+            | P::OrbitTransient
+            | P::Difference => return None,
         })
+    }
+
+    /// The value of a numeric key by name or alias (for scans and the TUI's parameter panel).
+    pub fn get(&self, key: &str) -> Option<f64> {
+        self.value(ControlParam::parse(key)?)
     }
 
     /// Whether `key` belongs to the active scheme (`scheme` and `start` always do).
     pub fn key_applies(&self, key: &str) -> bool {
-        let canon = match key {
-            "k" => "K",
-            "t0" => "T0",
-            "omega" => "Omega",
-            k => k,
-        };
-        canon == "scheme" || canon == "start" || self.scheme.keys().contains(&canon)
+        ControlParam::parse(key).is_some_and(|p| p.entry().used_by(self.scheme))
     }
 
     /// Rules that involve several keys (the per-key rules are checked by [`ControlSpec::set`]).
@@ -559,13 +408,7 @@ impl ControlSpec {
                 Some(t) => Ok(t),
             }
         };
-        if !self.start.is_finite() {
-            return Err(Error::InvalidParameter {
-                field: "control.start".into(),
-                rule: "a finite number".into(),
-                value: self.start,
-            });
-        }
+        ControlParam::Start.entry().check(self.start)?;
         let target = match self.scheme {
             SchemeKind::Adaptive => Some(need_target(&[TargetKind::Level, TargetKind::Orbit])?),
             SchemeKind::Sliding => Some(need_target(&[TargetKind::Sinusoid, TargetKind::Orbit])?),
@@ -591,40 +434,38 @@ impl ControlSpec {
     }
 
     /// The active scheme's keys and values as text, in the order of [`SchemeKind::keys`]
-    /// (unset optional keys are left out). `scheme` and `start` come first.
+    /// (unset optional keys, and keys of another target, are left out). `scheme` and `start`
+    /// come first.
     pub fn entries(&self) -> Vec<(&'static str, String)> {
         let mut out = vec![("scheme", self.scheme.name().to_string())];
         if self.scheme == SchemeKind::None {
             return out;
         }
         out.push(("start", self.start.to_string()));
-        for &key in self.scheme.keys() {
-            let for_target = match key {
-                "beta_s" => Some(TargetKind::Level),
-                "amplitude" | "target_omega" | "phase" | "offset" => Some(TargetKind::Sinusoid),
-                "orbit_set" | "orbit_transient" => Some(TargetKind::Orbit),
-                _ => None,
-            };
-            if for_target.is_some() && for_target != self.target {
+        for p in self.scheme.params() {
+            let e = p.entry();
+            if e.target.is_some() && e.target != self.target {
                 continue;
             }
-            let text = match key {
-                "tau_d" => Some(self.tau_d.text()),
-                "difference" => Some(
+            let text = match p {
+                ControlParam::TauD => Some(self.tau_d.text()),
+                ControlParam::Difference => Some(
                     match self.difference {
                         Difference::Wrapped => "wrapped",
                         Difference::Raw => "raw",
                     }
                     .to_string(),
                 ),
-                "parameter" => Some(self.parameter.name().to_string()),
-                "target" => self.target.map(|t| t.name().to_string()),
-                "orbit_set" => (!self.orbit_set.is_empty()).then(|| self.orbit_set.join(",")),
-                "orbit_transient" => Some(self.orbit_transient.to_string()),
-                k => self.get(k).map(|x| x.to_string()),
+                ControlParam::Parameter => Some(self.parameter.name().to_string()),
+                ControlParam::Target => self.target.map(|t| t.name().to_string()),
+                ControlParam::OrbitSet => {
+                    (!self.orbit_set.is_empty()).then(|| self.orbit_set.join(","))
+                }
+                ControlParam::OrbitTransient => Some(self.orbit_transient.to_string()),
+                _ => self.value(p).map(|x| x.to_string()),
             };
             if let Some(t) = text {
-                out.push((key, t));
+                out.push((e.name, t));
             }
         }
         out
@@ -645,8 +486,10 @@ impl ControlSpec {
                 .next()
                 .map_or_else(|| locate(0..0), |k| locate(k.span()));
             return Err(Error::Preset(format!(
-                "{at}: the [control] table needs scheme = \"none\"|\"torque\"|\"periodic\"|\
-                 \"delayed\"|\"adaptive\"|\"sliding\""
+                "{at}: the [control] table needs scheme = {}",
+                SchemeKind::ALL
+                    .map(|s| format!("\"{}\"", s.name()))
+                    .join("|")
             )));
         };
         for (key, value) in std::iter::once(("scheme", scheme_value)).chain(
@@ -676,7 +519,7 @@ impl ControlSpec {
                 return Err(Error::Preset(format!(
                     "{}: unknown control key '{key}'; keys are {}",
                     locate(key_span),
-                    CONTROL_KEYS.join(", ")
+                    key_list()
                 )));
             }
             spec.set(key, &text)
@@ -705,19 +548,16 @@ impl ControlSpec {
         Ok(spec)
     }
 
-    /// The `[control]` table of this spec (active scheme's keys only), for saving presets.
+    /// The `[control]` table of this spec (active scheme's keys only), for saving presets:
+    /// real numbers as floats, counts as integers, everything else as strings.
     pub fn to_table(&self) -> BTreeMap<toml::Spanned<String>, toml::Spanned<toml::Value>> {
         self.entries()
             .into_iter()
             .map(|(k, text)| {
-                let value = match text.parse::<f64>() {
-                    Ok(x) if !matches!(k, "tau_d" | "orbit_set" | "scheme" | "target") => {
-                        if k == "orbit_transient" {
-                            toml::Value::Integer(x as i64)
-                        } else {
-                            toml::Value::Float(x)
-                        }
-                    }
+                let kind = ControlParam::parse(k).map(|p| p.entry().kind);
+                let value = match (kind, text.parse::<f64>()) {
+                    (Some(Kind::Number | Kind::Optional), Ok(x)) => toml::Value::Float(x),
+                    (Some(Kind::Count), Ok(x)) => toml::Value::Integer(x as i64),
                     _ => toml::Value::String(text),
                 };
                 (

@@ -13,6 +13,7 @@ use crate::error::Error;
 use crate::model::{wrap_angle, Params};
 use crate::plot::Observable;
 use crate::preset::{bundled_names, Preset};
+use crate::registry;
 use crate::tui::basins_view::{BasinsView, Outcome};
 use crate::tui::bifurcation::{default_half_width, BifurcationView, SweepThread};
 use crate::tui::keys::{action_for, Action, Context};
@@ -24,16 +25,11 @@ use crate::tui::worker::{
 
 mod control_keys;
 
-/// The parameters in the order the panel lists them (the ones people turn first on top).
-pub const PARAM_ORDER: [&str; 12] = [
-    "gamma", "eta", "c", "rho", "d", "eta_s", "j11", "j22", "j33", "j12", "j13", "j23",
-];
+/// The parameters in the order the panel lists them ([`registry::PANEL_ORDER`]).
+pub const PARAM_ORDER: [&str; 12] = registry::model_names(registry::PANEL_ORDER);
 
 /// Step sizes `[` and `]` move through.
-pub const STEP_LADDER: [f64; 7] = [1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0];
-
-/// Index into [`STEP_LADDER`] every parameter starts at (0.01).
-const DEFAULT_STEP: usize = 3;
+pub use crate::registry::STEP_LADDER;
 
 /// Trajectory samples the phase portrait keeps (newest brightest).
 pub const PHASE_CAPACITY: usize = 20_000;
@@ -358,7 +354,7 @@ impl App {
             presets,
             preset_index,
             selected: 0,
-            steps: [DEFAULT_STEP; 12],
+            steps: registry::PANEL_ORDER.map(|p| p.entry().default_rung()),
             mode: Mode::Dashboard,
             message: None,
             paused: false,

@@ -7,11 +7,14 @@
 
 use super::{fmt_value, tidy, App, PARAM_ORDER, STEP_LADDER};
 use crate::control::{ControlSpec, Delay, SchemeKind, TargetKind};
+use crate::registry::{rung_of, ControlParam, DEFAULT_STEP};
 use crate::tui::keys::Action;
 use crate::tui::worker::{Command, SETTLE_PERIODS};
 
-/// Step-ladder index control parameters start at (0.01).
-const DEFAULT_CONTROL_STEP: usize = 3;
+/// The step-ladder rung control key `key` starts at (its registry step).
+fn default_rung(key: &str) -> usize {
+    ControlParam::parse(key).map_or(rung_of(DEFAULT_STEP), |p| p.entry().default_rung())
+}
 
 impl App {
     /// The editable keys of the selected scheme, in the panel's order (`start` first).
@@ -44,7 +47,7 @@ impl App {
             .control_steps
             .get(key)
             .copied()
-            .unwrap_or(DEFAULT_CONTROL_STEP)]
+            .unwrap_or_else(|| default_rung(key))]
     }
 
     /// The spec the worker runs: the selected scheme when on, none when off.
@@ -103,7 +106,7 @@ impl App {
                         let i = self
                             .control_steps
                             .entry(key)
-                            .or_insert(DEFAULT_CONTROL_STEP);
+                            .or_insert_with(|| default_rung(key));
                         *i = if action == Action::StepSmaller {
                             i.saturating_sub(1)
                         } else {

@@ -10,25 +10,12 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
 use super::pane_block;
+use crate::registry::ModelParam;
 use crate::tui::app::{fmt_value, App, Mode, PARAM_ORDER, STEP_LADDER};
 
-/// The symbol of a parameter as docs/model.md writes it.
-pub fn symbol(name: &str) -> &'static str {
-    match name {
-        "gamma" => "γ",
-        "eta" => "η",
-        "c" => "c",
-        "rho" => "ρ",
-        "d" => "d",
-        "eta_s" => "ηs",
-        "j11" => "J11",
-        "j22" => "J22",
-        "j33" => "J33",
-        "j12" => "J12",
-        "j13" => "J13",
-        "j23" => "J23",
-        _ => "?",
-    }
+/// The symbol of a parameter as the panel writes it (η_s run on to ηs).
+fn symbol(name: &str) -> String {
+    ModelParam::parse(name).map_or_else(|| "?".into(), |p| p.entry().compact_symbol())
 }
 
 /// "upright β=0: stable" when −aρ² > 1 (for γ = d = 0, j23 = 0) — docs/model.md §4, paper

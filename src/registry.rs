@@ -1,0 +1,1230 @@
+//! The parameter registry: one entry for every parameter a preset, `--set`, a sweep or the
+//! dashboard can name — the model parameters (docs/model.md §1), the run settings (§3) and the
+//! keys of the `[control]` table (§5). Each entry holds the name, the paper's symbol, a one-line
+//! meaning, the kind of value, the rule the value must keep and the dashboard's first step;
+//! control keys also say which schemes use them.
+//!
+//! The types that hold the values give typed access by the ids defined here:
+//! [`crate::model::Params`] by [`ModelParam`], `crate::preset::Preset` by [`ParamId`] and
+//! `crate::control::ControlSpec` by [`ControlParam`]. Setting a value is an `f64` in, never a
+//! string formatted and parsed back. This module sits below the model and imports nothing but
+//! the error type.
+
+use crate::error::{Error, Result};
+
+/// A model parameter (docs/model.md §1), in the order of the docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ModelParam {
+    J11,
+    J22,
+    J33,
+    J12,
+    J13,
+    J23,
+    C,
+    Rho,
+    D,
+    Eta,
+    EtaS,
+    Gamma,
+}
+
+/// A run setting of a preset: the initial state and how it is integrated (docs/model.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RunParam {
+    Beta0,
+    V0,
+    StepsPerPeriod,
+    Transient,
+    Periods,
+    Section,
+    Tau0,
+}
+
+/// A key of the `[control]` table (docs/model.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ControlParam {
+    Scheme,
+    Start,
+    T0,
+    Gamma2,
+    Omega,
+    K,
+    TauD,
+    Parameter,
+    Zeta,
+    MuMin,
+    MuMax,
+    Lambda,
+    Eta,
+    F,
+    Phi,
+    ModelError,
+    Target,
+    BetaS,
+    Amplitude,
+    TargetOmega,
+    Phase,
+    Offset,
+    OrbitSet,
+    OrbitTransient,
+    Difference,
+}
+
+/// Any parameter of the registry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamId {
+    Model(ModelParam),
+    Run(RunParam),
+    Control(ControlParam),
+}
+
+/// Which control law is on (docs/model.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SchemeKind {
+    /// u = 0.
+    #[default]
+    None,
+    /// u = T0 (paper §9 (1)).
+    Torque,
+    /// u = γ2 sin(Ωτ) (paper §9 (2), equation (9.1)).
+    Periodic,
+    /// u = K (β(τ − τd) − β(τ)) (paper §10, equation (10.1); Pyragas).
+    Delayed,
+    /// μ' = −ζ (β − βs) on a chosen parameter μ (paper §11, equation (11.2)).
+    Adaptive,
+    /// Sliding mode to a target βd(τ) (paper §12, docs/model.md §2 item 6).
+    Sliding,
+}
+
+/// What adaptive or sliding-mode control steers to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TargetKind {
+    /// A constant level βs (adaptive).
+    Level,
+    /// βd = A sin(ωτ + φ) + offset (sliding).
+    Sinusoid,
+    /// A periodic orbit recorded from the uncontrolled system at the parameters `orbit_set`.
+    Orbit,
+}
+
+/// The kind of value a parameter takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number.
+    Number,
+    /// A real number that may be left unset (then the scheme does without it).
+    Optional,
+    /// A non-negative whole number.
+    Count,
+    /// A delay: a number of τ units, or a multiple of the section period written `"2T"`.
+    Delay,
+    /// One of a few words (`eta`/`eta_s`, a scheme name, `wrapped`/`raw`, …).
+    Word,
+    /// `key=value` parameter overrides separated by commas.
+    Pairs,
+}
+
+impl Kind {
+    /// Whether a number can be given for it (a sweep can vary it).
+    pub fn is_numeric(self) -> bool {
+        !matches!(self, Kind::Word | Kind::Pairs)
+    }
+}
+
+/// The rule a numeric value must keep. Every rule except [`Rule::AboveFinite`] is checked on
+/// finite values only: a non-finite value breaks "a finite number" first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    /// Any finite number.
+    Finite,
+    /// Strictly greater than the bound.
+    Above(f64),
+    /// At least the bound.
+    AtLeast(f64),
+    /// Anything but zero.
+    NonZero,
+    /// In [0, 1).
+    Fraction,
+    /// Strictly greater than the bound, and finite (for values whose finiteness is not checked
+    /// before, such as the delay).
+    AboveFinite(f64),
+    /// A rule with a remark on what its edge means.
+    Noted(&'static Rule, &'static str),
+}
+
+impl Rule {
+    /// Whether `x` keeps the rule.
+    pub fn holds(&self, x: f64) -> bool {
+        match *self {
+            Rule::Finite => x.is_finite(),
+            Rule::Above(b) => x > b,
+            Rule::AtLeast(b) => x >= b,
+            Rule::NonZero => x != 0.0,
+            Rule::Fraction => (0.0..1.0).contains(&x),
+            Rule::AboveFinite(b) => x.is_finite() && x > b,
+            Rule::Noted(rule, _) => rule.holds(x),
+        }
+    }
+
+    /// The rule as the error messages write it: "a finite number", "> 0", "in [0, 1)", ….
+    pub fn text(&self) -> String {
+        match *self {
+            Rule::Finite => "a finite number".into(),
+            Rule::Above(b) => format!("> {b}"),
+            Rule::AtLeast(b) => format!(">= {b}"),
+            Rule::NonZero => "non-zero".into(),
+            Rule::Fraction => "in [0, 1)".into(),
+            Rule::AboveFinite(b) => format!("> {b} and finite"),
+            Rule::Noted(rule, note) => format!("{} ({note})", rule.text()),
+        }
+    }
+
+    /// `x` if it keeps the rule (and is finite, unless the rule says so itself), else the error
+    /// naming `field`, the rule and the value.
+    pub fn check(&self, field: &str, x: f64) -> Result<f64> {
+        let broken = if !x.is_finite() && !matches!(self, Rule::AboveFinite(_)) {
+            Rule::Finite
+        } else if !self.holds(x) {
+            *self
+        } else {
+            return Ok(x);
+        };
+        Err(Error::InvalidParameter {
+            field: field.into(),
+            rule: broken.text(),
+            value: x,
+        })
+    }
+}
+
+/// Which control schemes read a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Uses {
+    /// Not a control key, or a key of every scheme (`scheme`, `start`).
+    Always,
+    /// The parameters of these schemes.
+    Schemes(&'static [SchemeKind]),
+}
+
+/// One parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entry {
+    pub id: ParamId,
+    /// The key: `gamma`, `beta0`, or a control key without its `control.` prefix (`K`).
+    pub name: &'static str,
+    /// Other spellings accepted on input (`k`, `t0`, `omega`).
+    pub aliases: &'static [&'static str],
+    /// The paper's symbol (the name itself where the paper has none).
+    pub symbol: &'static str,
+    /// What it is, in one line.
+    pub meaning: &'static str,
+    pub kind: Kind,
+    /// The rule of a numeric value; `None` for words and lists (checked as they are read) and
+    /// for counts (any whole number).
+    pub rule: Option<Rule>,
+    /// The dashboard's first step for ←/→ (a rung of [`STEP_LADDER`]).
+    pub step: f64,
+    /// Whether a preset file must give it.
+    pub required: bool,
+    pub uses: Uses,
+    /// A control key shown only with this target.
+    pub target: Option<TargetKind>,
+}
+
+impl Entry {
+    /// The name error messages use: `gamma`, `beta0`, `control.K`.
+    pub fn field(&self) -> String {
+        match self.id {
+            ParamId::Control(_) => format!("control.{}", self.name),
+            _ => self.name.to_string(),
+        }
+    }
+
+    /// Check `x` against the entry's rule (a count only against being finite); the error names
+    /// the field.
+    pub fn check(&self, x: f64) -> Result<f64> {
+        self.rule.unwrap_or(Rule::Finite).check(&self.field(), x)
+    }
+
+    /// Whether `name` is this entry's name or one of its aliases.
+    pub fn is_named(&self, name: &str) -> bool {
+        self.name == name || self.aliases.contains(&name)
+    }
+
+    /// Whether scheme `scheme` reads this control key.
+    pub fn used_by(&self, scheme: SchemeKind) -> bool {
+        match self.uses {
+            Uses::Always => true,
+            Uses::Schemes(list) => list.contains(&scheme),
+        }
+    }
+
+    /// The rung of [`STEP_LADDER`] the dashboard starts this parameter at.
+    pub fn default_rung(&self) -> usize {
+        rung_of(self.step)
+    }
+
+    /// The symbol with its subscript run on (η_s → ηs), for narrow columns.
+    pub fn compact_symbol(&self) -> String {
+        self.symbol.replace('_', "")
+    }
+}
+
+/// Step sizes the dashboard's `[` and `]` move through.
+pub const STEP_LADDER: [f64; 7] = [1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0];
+
+/// The first step of most parameters (0.01).
+pub const DEFAULT_STEP: f64 = 0.01;
+
+/// The rung of [`STEP_LADDER`] holding `step` (the nearest rung below for a step between
+/// rungs, the lowest for one below them all).
+pub fn rung_of(step: f64) -> usize {
+    STEP_LADDER.iter().rposition(|s| *s <= step).unwrap_or(0)
+}
+
+const fn model(
+    id: ModelParam,
+    name: &'static str,
+    symbol: &'static str,
+    meaning: &'static str,
+    rule: Rule,
+) -> Entry {
+    Entry {
+        id: ParamId::Model(id),
+        name,
+        aliases: &[],
+        symbol,
+        meaning,
+        kind: Kind::Number,
+        rule: Some(rule),
+        step: DEFAULT_STEP,
+        // η_s defaults to η (equation (2.7))
+        required: !matches!(id, ModelParam::EtaS),
+        uses: Uses::Always,
+        target: None,
+    }
+}
+
+/// The model parameters, in the order of [`ModelParam`] (docs/model.md §1). The rule of the
+/// inertia products is the positive definiteness of the tensor, checked by
+/// [`crate::model::Params::validate`] after the first six entries.
+pub static MODEL: [Entry; 12] = {
+    use ModelParam::*;
+    use Rule::*;
+    [
+        model(
+            J11,
+            "j11",
+            "J11",
+            "moment of inertia about the pendulum axis",
+            Above(0.0),
+        ),
+        model(
+            J22,
+            "j22",
+            "J22",
+            "moment of inertia about the second body axis",
+            Finite,
+        ),
+        model(
+            J33,
+            "j33",
+            "J33",
+            "moment of inertia about the third body axis",
+            Finite,
+        ),
+        model(J12, "j12", "J12", "product of inertia J12", Finite),
+        model(J13, "j13", "J13", "product of inertia J13", Finite),
+        model(J23, "j23", "J23", "product of inertia J23", Finite),
+        model(C, "c", "c", "damping C/(J11 ωn)", AtLeast(0.0)),
+        model(Rho, "rho", "ρ", "spin rate ω0/ωn", Finite),
+        model(
+            D,
+            "d",
+            "d",
+            "relative modulation of the spin rate",
+            Fraction,
+        ),
+        model(Eta, "eta", "η", "vibration frequency ω/ωn", Above(0.0)),
+        model(
+            EtaS,
+            "eta_s",
+            "η_s",
+            "spin-modulation frequency ωs/ωn (defaults to η)",
+            Above(0.0),
+        ),
+        model(
+            Gamma,
+            "gamma",
+            "γ",
+            "vibration amplitude: support acceleration over g0",
+            AtLeast(0.0),
+        ),
+    ]
+};
+
+const fn run(
+    id: RunParam,
+    name: &'static str,
+    symbol: &'static str,
+    meaning: &'static str,
+    kind: Kind,
+    rule: Option<Rule>,
+) -> Entry {
+    Entry {
+        id: ParamId::Run(id),
+        name,
+        aliases: &[],
+        symbol,
+        meaning,
+        kind,
+        rule,
+        step: match kind {
+            Kind::Count => 1.0,
+            _ => DEFAULT_STEP,
+        },
+        required: matches!(id, RunParam::Beta0 | RunParam::V0),
+        uses: Uses::Always,
+        target: None,
+    }
+}
+
+/// The run settings, in the order of [`RunParam`] (docs/model.md §3).
+pub static RUN: [Entry; 7] = {
+    use Kind::*;
+    use RunParam::*;
+    [
+        run(
+            Beta0,
+            "beta0",
+            "β0",
+            "initial angle β(τ0)",
+            Number,
+            Some(Rule::Finite),
+        ),
+        run(
+            V0,
+            "v0",
+            "v0",
+            "initial angular velocity β'(τ0)",
+            Number,
+            Some(Rule::Finite),
+        ),
+        run(
+            StepsPerPeriod,
+            "steps_per_period",
+            "steps_per_period",
+            "RK4 steps per section period",
+            Count,
+            Some(Rule::AtLeast(4.0)),
+        ),
+        run(
+            Transient,
+            "transient",
+            "transient",
+            "section periods discarded first",
+            Count,
+            None,
+        ),
+        run(
+            Periods,
+            "periods",
+            "periods",
+            "section periods recorded or averaged",
+            Count,
+            None,
+        ),
+        run(
+            Section,
+            "section",
+            "Ts",
+            "section period 2π/η (eta) or 2π/η_s (eta_s)",
+            Word,
+            None,
+        ),
+        run(
+            Tau0,
+            "tau0",
+            "τ0",
+            "time of the first step (phase of the section)",
+            Number,
+            Some(Rule::Finite),
+        ),
+    ]
+};
+
+/// A control key of the schemes `uses`, a number unless `kind` says otherwise.
+#[allow(clippy::too_many_arguments)]
+const fn control(
+    id: ControlParam,
+    name: &'static str,
+    aliases: &'static [&'static str],
+    symbol: &'static str,
+    meaning: &'static str,
+    kind: Kind,
+    rule: Option<Rule>,
+    uses: Uses,
+    target: Option<TargetKind>,
+) -> Entry {
+    Entry {
+        id: ParamId::Control(id),
+        name,
+        aliases,
+        symbol,
+        meaning,
+        kind,
+        rule,
+        step: DEFAULT_STEP,
+        required: false,
+        uses,
+        target,
+    }
+}
+
+/// The keys of the `[control]` table, in the order of [`ControlParam`]: `scheme` and `start`,
+/// then the keys of each scheme in the order the scheme lists them ([`SchemeKind::keys`]).
+pub static CONTROL: [Entry; 25] = {
+    use ControlParam::*;
+    use Kind::*;
+    use SchemeKind::{Adaptive, Delayed, Periodic, Sliding, Torque};
+    const TARGETED: Uses = Uses::Schemes(&[Adaptive, Sliding]);
+    const DIFFERENCE: Uses = Uses::Schemes(&[Delayed, Adaptive, Sliding]);
+    const ADAPTIVE: Uses = Uses::Schemes(&[Adaptive]);
+    const SLIDING: Uses = Uses::Schemes(&[Sliding]);
+    let finite = Some(Rule::Finite);
+    let positive = Some(Rule::Above(0.0));
+    let sinusoid = Some(TargetKind::Sinusoid);
+    [
+        control(
+            Scheme,
+            "scheme",
+            &[],
+            "scheme",
+            "the control law that is on",
+            Word,
+            None,
+            Uses::Always,
+            None,
+        ),
+        control(
+            Start,
+            "start",
+            &[],
+            "start",
+            "time τ at which the control switches on",
+            Number,
+            finite,
+            Uses::Always,
+            None,
+        ),
+        control(
+            T0,
+            "T0",
+            &["t0"],
+            "T0",
+            "constant torque",
+            Number,
+            finite,
+            Uses::Schemes(&[Torque]),
+            None,
+        ),
+        control(
+            Gamma2,
+            "gamma2",
+            &[],
+            "γ2",
+            "amplitude of the periodic torque",
+            Number,
+            finite,
+            Uses::Schemes(&[Periodic]),
+            None,
+        ),
+        control(
+            Omega,
+            "Omega",
+            &["omega"],
+            "Ω",
+            "frequency of the periodic torque",
+            Number,
+            positive,
+            Uses::Schemes(&[Periodic]),
+            None,
+        ),
+        control(
+            K,
+            "K",
+            &["k"],
+            "K",
+            "delayed-feedback gain",
+            Number,
+            finite,
+            Uses::Schemes(&[Delayed]),
+            None,
+        ),
+        control(
+            TauD,
+            "tau_d",
+            &[],
+            "τd",
+            "feedback delay: τ units, or section periods as \"2T\"",
+            Delay,
+            Some(Rule::AboveFinite(0.0)),
+            Uses::Schemes(&[Delayed]),
+            None,
+        ),
+        control(
+            Parameter,
+            "parameter",
+            &[],
+            "μ",
+            "the adapted parameter, c or gamma",
+            Word,
+            None,
+            ADAPTIVE,
+            None,
+        ),
+        control(
+            Zeta,
+            "zeta",
+            &[],
+            "ζ",
+            "adaptation stiffness",
+            Number,
+            Some(Rule::NonZero),
+            ADAPTIVE,
+            None,
+        ),
+        control(
+            MuMin,
+            "mu_min",
+            &[],
+            "μmin",
+            "lower bound of the adapted parameter",
+            Optional,
+            finite,
+            ADAPTIVE,
+            None,
+        ),
+        control(
+            MuMax,
+            "mu_max",
+            &[],
+            "μmax",
+            "upper bound of the adapted parameter",
+            Optional,
+            finite,
+            ADAPTIVE,
+            None,
+        ),
+        control(
+            Lambda,
+            "lambda",
+            &[],
+            "λ",
+            "slope of the sliding surface",
+            Number,
+            positive,
+            SLIDING,
+            None,
+        ),
+        control(
+            Eta,
+            "eta",
+            &[],
+            "η",
+            "reaching gain",
+            Number,
+            positive,
+            SLIDING,
+            None,
+        ),
+        control(
+            F,
+            "F",
+            &[],
+            "F",
+            "bound on the model error |f − f̂|",
+            Number,
+            Some(Rule::AtLeast(0.0)),
+            SLIDING,
+            None,
+        ),
+        control(
+            Phi,
+            "phi",
+            &[],
+            "Φ",
+            "boundary-layer width",
+            Number,
+            Some(Rule::Noted(&Rule::AtLeast(0.0), "0 = pure sgn")),
+            SLIDING,
+            None,
+        ),
+        control(
+            ModelError,
+            "model_error",
+            &[],
+            "model_error",
+            "relative error of c, γ, ρ in the model f̂",
+            Number,
+            Some(Rule::Above(-1.0)),
+            SLIDING,
+            None,
+        ),
+        control(
+            Target,
+            "target",
+            &[],
+            "target",
+            "what the control steers to: level, sinusoid or orbit",
+            Word,
+            None,
+            TARGETED,
+            None,
+        ),
+        control(
+            BetaS,
+            "beta_s",
+            &[],
+            "βs",
+            "level the adaptive control steers β to",
+            Number,
+            finite,
+            ADAPTIVE,
+            Some(TargetKind::Level),
+        ),
+        control(
+            Amplitude,
+            "amplitude",
+            &[],
+            "A",
+            "amplitude of the sinusoidal target",
+            Number,
+            finite,
+            SLIDING,
+            sinusoid,
+        ),
+        control(
+            TargetOmega,
+            "target_omega",
+            &[],
+            "ω",
+            "frequency of the sinusoidal target (η when unset)",
+            Optional,
+            positive,
+            SLIDING,
+            sinusoid,
+        ),
+        control(
+            Phase,
+            "phase",
+            &[],
+            "φ",
+            "phase of the sinusoidal target",
+            Number,
+            finite,
+            SLIDING,
+            sinusoid,
+        ),
+        control(
+            Offset,
+            "offset",
+            &[],
+            "offset",
+            "offset of the sinusoidal target",
+            Number,
+            finite,
+            SLIDING,
+            sinusoid,
+        ),
+        control(
+            OrbitSet,
+            "orbit_set",
+            &[],
+            "orbit_set",
+            "parameters at which the target orbit is recorded",
+            Pairs,
+            None,
+            TARGETED,
+            Some(TargetKind::Orbit),
+        ),
+        control(
+            OrbitTransient,
+            "orbit_transient",
+            &[],
+            "orbit_transient",
+            "section periods discarded before the target orbit is recorded",
+            Count,
+            None,
+            TARGETED,
+            Some(TargetKind::Orbit),
+        ),
+        control(
+            Difference,
+            "difference",
+            &[],
+            "difference",
+            "angle differences wrapped to (−π, π] or raw",
+            Word,
+            None,
+            DIFFERENCE,
+            None,
+        ),
+    ]
+};
+
+impl ModelParam {
+    /// All model parameters, in the order of the docs.
+    pub const ALL: [ModelParam; 12] = {
+        use ModelParam::*;
+        [J11, J22, J33, J12, J13, J23, C, Rho, D, Eta, EtaS, Gamma]
+    };
+
+    pub fn entry(self) -> &'static Entry {
+        &MODEL[self as usize]
+    }
+
+    pub fn name(self) -> &'static str {
+        self.entry().name
+    }
+
+    /// The parameter named `name` (docs/model.md).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+/// The model parameters in the order the dashboard's panel lists them (the ones people turn
+/// first on top).
+pub const PANEL_ORDER: [ModelParam; 12] = {
+    use ModelParam::*;
+    [Gamma, Eta, C, Rho, D, EtaS, J11, J22, J33, J12, J13, J23]
+};
+
+/// The names of `params`, in their order.
+pub const fn model_names<const N: usize>(params: [ModelParam; N]) -> [&'static str; N] {
+    let mut names = [""; N];
+    let mut i = 0;
+    while i < N {
+        names[i] = MODEL[params[i] as usize].name;
+        i += 1;
+    }
+    names
+}
+
+impl RunParam {
+    pub const ALL: [RunParam; 7] = {
+        use RunParam::*;
+        [Beta0, V0, StepsPerPeriod, Transient, Periods, Section, Tau0]
+    };
+
+    pub fn entry(self) -> &'static Entry {
+        &RUN[self as usize]
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.entry().name == name)
+    }
+}
+
+impl ControlParam {
+    /// All control keys, in the order of [`CONTROL`].
+    pub const ALL: [ControlParam; 25] = {
+        use ControlParam::*;
+        [
+            Scheme,
+            Start,
+            T0,
+            Gamma2,
+            Omega,
+            K,
+            TauD,
+            Parameter,
+            Zeta,
+            MuMin,
+            MuMax,
+            Lambda,
+            Eta,
+            F,
+            Phi,
+            ModelError,
+            Target,
+            BetaS,
+            Amplitude,
+            TargetOmega,
+            Phase,
+            Offset,
+            OrbitSet,
+            OrbitTransient,
+            Difference,
+        ]
+    };
+
+    pub fn entry(self) -> &'static Entry {
+        &CONTROL[self as usize]
+    }
+
+    pub fn name(self) -> &'static str {
+        self.entry().name
+    }
+
+    /// The control key `key` (its name or an alias), without the `control.` prefix.
+    pub fn parse(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.entry().is_named(key))
+    }
+}
+
+impl ParamId {
+    pub fn entry(self) -> &'static Entry {
+        match self {
+            ParamId::Model(p) => p.entry(),
+            ParamId::Run(p) => p.entry(),
+            ParamId::Control(p) => p.entry(),
+        }
+    }
+
+    /// The parameter a `--set` key names: a model parameter, a run setting or `control.KEY`.
+    pub fn parse(key: &str) -> Option<Self> {
+        match key.strip_prefix("control.") {
+            Some(k) => ControlParam::parse(k).map(ParamId::Control),
+            None => ModelParam::parse(key)
+                .map(ParamId::Model)
+                .or_else(|| RunParam::parse(key).map(ParamId::Run)),
+        }
+    }
+}
+
+impl SchemeKind {
+    /// All schemes in the dashboard's key order `1`–`6`.
+    pub const ALL: [SchemeKind; 6] = [
+        SchemeKind::None,
+        SchemeKind::Torque,
+        SchemeKind::Periodic,
+        SchemeKind::Delayed,
+        SchemeKind::Adaptive,
+        SchemeKind::Sliding,
+    ];
+
+    /// The name used in presets and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SchemeKind::None => "none",
+            SchemeKind::Torque => "torque",
+            SchemeKind::Periodic => "periodic",
+            SchemeKind::Delayed => "delayed",
+            SchemeKind::Adaptive => "adaptive",
+            SchemeKind::Sliding => "sliding",
+        }
+    }
+
+    /// Parse a scheme name.
+    pub fn parse(text: &str) -> Result<Self> {
+        let t = text.trim();
+        SchemeKind::ALL
+            .into_iter()
+            .find(|s| s.name() == t)
+            .ok_or_else(|| {
+                Error::Input(format!(
+                    "unknown control scheme '{t}'; schemes are {}",
+                    SchemeKind::ALL.map(SchemeKind::name).join(", ")
+                ))
+            })
+    }
+
+    /// This scheme's parameters (besides `scheme` and `start`), in order.
+    pub fn params(self) -> impl Iterator<Item = ControlParam> {
+        ControlParam::ALL
+            .into_iter()
+            .filter(move |p| matches!(p.entry().uses, Uses::Schemes(list) if list.contains(&self)))
+    }
+
+    /// The keys of this scheme's parameters (besides `scheme` and `start`).
+    pub fn keys(self) -> Vec<&'static str> {
+        self.params().map(ControlParam::name).collect()
+    }
+}
+
+impl TargetKind {
+    /// The name used in presets and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            TargetKind::Level => "level",
+            TargetKind::Sinusoid => "sinusoid",
+            TargetKind::Orbit => "orbit",
+        }
+    }
+}
+
+/// Check that every value of `entries` (as `value` reads it; `None` for words) is finite; the
+/// error names the first that is not.
+pub fn check_finite(entries: &[Entry], value: impl Fn(ParamId) -> Option<f64>) -> Result<()> {
+    for e in entries {
+        if let Some(x) = value(e.id) {
+            Rule::Finite.check(&e.field(), x)?;
+        }
+    }
+    Ok(())
+}
+
+/// Check every value of `entries` against its entry's rule; the error names the first that
+/// breaks one.
+pub fn check_rules(entries: &[Entry], value: impl Fn(ParamId) -> Option<f64>) -> Result<()> {
+    for e in entries {
+        if let (Some(rule), Some(x)) = (e.rule, value(e.id)) {
+            rule.check(&e.field(), x)?;
+        }
+    }
+    Ok(())
+}
+
+/// `x` as a count, or the error naming `field`: a count is a non-negative whole number.
+pub fn whole(field: &str, x: f64) -> Result<usize> {
+    if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= usize::MAX as f64 {
+        Ok(x as usize)
+    } else {
+        Err(Error::InvalidParameter {
+            field: field.into(),
+            rule: "a non-negative whole number".into(),
+            value: x,
+        })
+    }
+}
+
+/// The names of `entries` joined by ", " (for messages that list the keys).
+pub fn names(entries: &[Entry]) -> String {
+    entries
+        .iter()
+        .map(|e| e.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Every entry: the model parameters, the run settings, the control keys.
+pub fn entries() -> impl Iterator<Item = &'static Entry> {
+    MODEL.iter().chain(&RUN).chain(&CONTROL)
+}
+
+/// The paper's symbol of a model parameter name (γ, η_s, J11, …); any other name (a control key)
+/// comes back unchanged.
+pub fn paper_symbol(name: &str) -> &str {
+    ModelParam::parse(name).map_or(name, |p| p.entry().symbol)
+}
+
+/// How [`linspace`] rounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// `from + i·step`, step = (to − from)/(n − 1), the last value exactly `to`: numpy's
+    /// `linspace` bit for bit (sweeps and regime maps, the benchmark workload).
+    Numpy,
+    /// `from + (to − from)·i/(n − 1)` (stability charts, Melnikov ranges, control scans).
+    Fraction,
+}
+
+/// `n` evenly spaced values from `from` to `to`, both included (`[from]` for n = 1).
+pub fn linspace(from: f64, to: f64, n: usize, spacing: Spacing) -> Vec<f64> {
+    if n == 1 {
+        return vec![from];
+    }
+    let last = n.saturating_sub(1) as f64;
+    match spacing {
+        Spacing::Numpy => {
+            let step = (to - from) / last;
+            let mut v: Vec<f64> = (0..n).map(|i| i as f64 * step + from).collect();
+            if let Some(end) = v.last_mut() {
+                *end = to;
+            }
+            v
+        }
+        Spacing::Fraction => (0..n)
+            .map(|i| from + (to - from) * i as f64 / last)
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values that break each rule: one of them is outside every rule of the registry.
+    const PROBES: [f64; 8] = [f64::NAN, f64::INFINITY, -2.0, -1.0, -0.5, 0.0, 1.0, 1.5];
+
+    #[test]
+    fn ids_index_their_entries() {
+        for (i, p) in ModelParam::ALL.into_iter().enumerate() {
+            assert_eq!(MODEL[i].id, ParamId::Model(p));
+        }
+        for (i, p) in RunParam::ALL.into_iter().enumerate() {
+            assert_eq!(RUN[i].id, ParamId::Run(p));
+        }
+        for (i, p) in ControlParam::ALL.into_iter().enumerate() {
+            let e = &CONTROL[i];
+            assert_eq!(e.id, ParamId::Control(p));
+            assert_eq!(ControlParam::parse(e.name), Some(p));
+            for a in e.aliases {
+                assert_eq!(ControlParam::parse(a), Some(p), "alias {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn names_are_unique_within_a_group_and_parse_back() {
+        for group in [&MODEL[..], &RUN[..], &CONTROL[..]] {
+            for (i, e) in group.iter().enumerate() {
+                for f in &group[i + 1..] {
+                    assert!(!f.is_named(e.name), "{} twice", e.name);
+                }
+                assert_eq!(ParamId::parse(&e.field()), Some(e.id), "{}", e.name);
+            }
+        }
+        // model and run names share the `--set` namespace
+        for e in &MODEL {
+            assert!(RunParam::parse(e.name).is_none(), "{}", e.name);
+        }
+        assert_eq!(
+            ParamId::parse("control.k"),
+            Some(ParamId::Control(ControlParam::K))
+        );
+        assert_eq!(ParamId::parse("gama"), None);
+        assert_eq!(ParamId::parse("control.gamma"), None);
+    }
+
+    #[test]
+    fn every_entry_has_a_symbol_a_meaning_and_a_step_on_the_ladder() {
+        for e in entries() {
+            assert!(!e.symbol.is_empty(), "{}", e.name);
+            assert!(!e.meaning.is_empty(), "{}", e.name);
+            assert_eq!(STEP_LADDER[e.default_rung()], e.step, "{}", e.name);
+        }
+        assert_eq!(paper_symbol("eta_s"), "η_s");
+        assert_eq!(ModelParam::EtaS.entry().compact_symbol(), "ηs");
+        assert_eq!(paper_symbol("gamma"), "γ");
+        assert_eq!(paper_symbol("K"), "K", "control keys come back unchanged");
+    }
+
+    #[test]
+    fn every_rule_rejects_a_value_outside_it_naming_the_field() {
+        for e in entries() {
+            let Some(rule) = e.rule else {
+                assert!(
+                    !e.kind.is_numeric() || e.kind == Kind::Count,
+                    "{} has no rule",
+                    e.name
+                );
+                continue;
+            };
+            let bad = PROBES
+                .into_iter()
+                .find(|x| !rule.holds(*x))
+                .unwrap_or_else(|| panic!("no probe breaks the rule of {}", e.name));
+            let msg = e.check(bad).unwrap_err().to_string();
+            let expect_rule = if bad.is_finite() || matches!(rule, Rule::AboveFinite(_)) {
+                rule.text()
+            } else {
+                Rule::Finite.text()
+            };
+            assert_eq!(
+                msg,
+                format!("{} must be {expect_rule}, got {bad}", e.field()),
+                "{}",
+                e.name
+            );
+            if let Some(good) = PROBES.into_iter().find(|x| x.is_finite() && rule.holds(*x)) {
+                assert_eq!(e.check(good).unwrap(), good, "{}", e.name);
+            }
+        }
+    }
+
+    #[test]
+    fn rule_texts_are_the_messages_of_the_checks() {
+        let text = |p: ModelParam| p.entry().rule.map(|r| r.text());
+        assert_eq!(text(ModelParam::J11).as_deref(), Some("> 0"));
+        assert_eq!(text(ModelParam::C).as_deref(), Some(">= 0"));
+        assert_eq!(text(ModelParam::D).as_deref(), Some("in [0, 1)"));
+        let control = |p: ControlParam| p.entry().rule.map(|r| r.text());
+        assert_eq!(
+            control(ControlParam::Phi).as_deref(),
+            Some(">= 0 (0 = pure sgn)")
+        );
+        assert_eq!(
+            control(ControlParam::TauD).as_deref(),
+            Some("> 0 and finite")
+        );
+        assert_eq!(control(ControlParam::ModelError).as_deref(), Some("> -1"));
+        assert_eq!(control(ControlParam::Zeta).as_deref(), Some("non-zero"));
+        let e = RunParam::StepsPerPeriod.entry().check(3.0).unwrap_err();
+        assert_eq!(e.to_string(), "steps_per_period must be >= 4, got 3");
+    }
+
+    #[test]
+    fn scheme_keys_in_the_order_each_scheme_lists_them() {
+        assert!(SchemeKind::None.keys().is_empty());
+        assert_eq!(SchemeKind::Torque.keys(), ["T0"]);
+        assert_eq!(SchemeKind::Periodic.keys(), ["gamma2", "Omega"]);
+        assert_eq!(SchemeKind::Delayed.keys(), ["K", "tau_d", "difference"]);
+        assert_eq!(
+            SchemeKind::Adaptive.keys(),
+            [
+                "parameter",
+                "zeta",
+                "mu_min",
+                "mu_max",
+                "target",
+                "beta_s",
+                "orbit_set",
+                "orbit_transient",
+                "difference"
+            ]
+        );
+        assert_eq!(
+            SchemeKind::Sliding.keys(),
+            [
+                "lambda",
+                "eta",
+                "F",
+                "phi",
+                "model_error",
+                "target",
+                "amplitude",
+                "target_omega",
+                "phase",
+                "offset",
+                "orbit_set",
+                "orbit_transient",
+                "difference"
+            ]
+        );
+        // every control key but `scheme` and `start` belongs to some scheme
+        for e in &CONTROL {
+            let always = matches!(e.uses, Uses::Always);
+            let named = SchemeKind::ALL.iter().any(|s| s.keys().contains(&e.name));
+            assert!(always != named, "{}", e.name);
+        }
+    }
+
+    #[test]
+    fn panel_lists_every_model_parameter_once() {
+        let mut names = model_names(PANEL_ORDER);
+        names.sort_unstable();
+        let mut all = model_names(ModelParam::ALL);
+        all.sort_unstable();
+        assert_eq!(names, all);
+    }
+
+    #[test]
+    fn linspace_roundings() {
+        // numpy: 0.0 + 3·(3/120) is 0.07500000000000001
+        let numpy = linspace(0.0, 3.0, 121, Spacing::Numpy);
+        let fraction = linspace(0.0, 3.0, 121, Spacing::Fraction);
+        assert_eq!(numpy[3], 0.07500000000000001);
+        assert_eq!(fraction[3], 0.075);
+        for v in [&numpy, &fraction] {
+            assert_eq!((v.len(), v[0], v[120]), (121, 0.0, 3.0));
+        }
+        assert_eq!(linspace(2.0, 5.0, 1, Spacing::Numpy), [2.0]);
+        assert_eq!(linspace(2.0, 5.0, 1, Spacing::Fraction), [2.0]);
+        assert!(linspace(2.0, 5.0, 0, Spacing::Numpy).is_empty());
+        assert!(linspace(2.0, 5.0, 0, Spacing::Fraction).is_empty());
+    }
+}
