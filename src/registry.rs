@@ -12,63 +12,39 @@
 
 use crate::error::{Error, Result};
 
-/// A model parameter (docs/model.md §1), in the order of the docs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ModelParam {
-    J11,
-    J22,
-    J33,
-    J12,
-    J13,
-    J23,
-    C,
-    Rho,
-    D,
-    Eta,
-    EtaS,
-    Gamma,
+/// An enum of parameter ids with `ALL`, its variants in order.
+macro_rules! ids {
+    ($(#[$doc:meta])* $name:ident { $($variant:ident),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $($variant),*
+        }
+
+        impl $name {
+            /// Every value, in the order of the entries.
+            pub const ALL: [$name; [$($name::$variant),*].len()] = [$($name::$variant),*];
+        }
+    };
 }
 
-/// A run setting of a preset: the initial state and how it is integrated (docs/model.md §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum RunParam {
-    Beta0,
-    V0,
-    StepsPerPeriod,
-    Transient,
-    Periods,
-    Section,
-    Tau0,
+ids! {
+    /// A model parameter (docs/model.md §1), in the order of the docs.
+    ModelParam { J11, J22, J33, J12, J13, J23, C, Rho, D, Eta, EtaS, Gamma }
 }
 
-/// A key of the `[control]` table (docs/model.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ControlParam {
-    Scheme,
-    Start,
-    T0,
-    Gamma2,
-    Omega,
-    K,
-    TauD,
-    Parameter,
-    Zeta,
-    MuMin,
-    MuMax,
-    Lambda,
-    Eta,
-    F,
-    Phi,
-    ModelError,
-    Target,
-    BetaS,
-    Amplitude,
-    TargetOmega,
-    Phase,
-    Offset,
-    OrbitSet,
-    OrbitTransient,
-    Difference,
+ids! {
+    /// A run setting of a preset: the initial state and how it is integrated (docs/model.md §3).
+    RunParam { Beta0, V0, StepsPerPeriod, Transient, Periods, Section, Tau0 }
+}
+
+ids! {
+    /// A key of the `[control]` table (docs/model.md §5).
+    ControlParam {
+        Scheme, Start, T0, Gamma2, Omega, K, TauD, Parameter, Zeta, MuMin, MuMax, Lambda, Eta, F,
+        Phi, ModelError, Target, BetaS, Amplitude, TargetOmega, Phase, Offset, OrbitSet,
+        OrbitTransient, Difference,
+    }
 }
 
 /// Any parameter of the registry.
@@ -455,31 +431,25 @@ pub static RUN: [Entry; 7] = {
     ]
 };
 
-/// A control key of the schemes `uses`, a number unless `kind` says otherwise.
-#[allow(clippy::too_many_arguments)]
+/// A control key read by every scheme, a finite number (the entries below say what differs).
 const fn control(
     id: ControlParam,
     name: &'static str,
-    aliases: &'static [&'static str],
     symbol: &'static str,
     meaning: &'static str,
-    kind: Kind,
-    rule: Option<Rule>,
-    uses: Uses,
-    target: Option<TargetKind>,
 ) -> Entry {
     Entry {
         id: ParamId::Control(id),
         name,
-        aliases,
+        aliases: &[],
         symbol,
         meaning,
-        kind,
-        rule,
+        kind: Kind::Number,
+        rule: Some(Rule::Finite),
         step: DEFAULT_STEP,
         required: false,
-        uses,
-        target,
+        uses: Uses::Always,
+        target: None,
     }
 }
 
@@ -487,301 +457,215 @@ const fn control(
 /// then the keys of each scheme in the order the scheme lists them ([`SchemeKind::keys`]).
 pub static CONTROL: [Entry; 25] = {
     use ControlParam::*;
-    use Kind::*;
     use SchemeKind::{Adaptive, Delayed, Periodic, Sliding, Torque};
-    const TARGETED: Uses = Uses::Schemes(&[Adaptive, Sliding]);
-    const DIFFERENCE: Uses = Uses::Schemes(&[Delayed, Adaptive, Sliding]);
     const ADAPTIVE: Uses = Uses::Schemes(&[Adaptive]);
     const SLIDING: Uses = Uses::Schemes(&[Sliding]);
-    let finite = Some(Rule::Finite);
-    let positive = Some(Rule::Above(0.0));
-    let sinusoid = Some(TargetKind::Sinusoid);
+    const TARGETED: Uses = Uses::Schemes(&[Adaptive, Sliding]);
+    const WORD: Kind = Kind::Word;
+    const POSITIVE: Option<Rule> = Some(Rule::Above(0.0));
+    const SINUSOID: Option<TargetKind> = Some(TargetKind::Sinusoid);
+    const ORBIT: Option<TargetKind> = Some(TargetKind::Orbit);
     [
-        control(
-            Scheme,
-            "scheme",
-            &[],
-            "scheme",
-            "the control law that is on",
-            Word,
-            None,
-            Uses::Always,
-            None,
-        ),
+        Entry {
+            kind: WORD,
+            rule: None,
+            ..control(Scheme, "scheme", "scheme", "the control law that is on")
+        },
         control(
             Start,
             "start",
-            &[],
             "start",
             "time τ at which the control switches on",
-            Number,
-            finite,
-            Uses::Always,
-            None,
         ),
-        control(
-            T0,
-            "T0",
-            &["t0"],
-            "T0",
-            "constant torque",
-            Number,
-            finite,
-            Uses::Schemes(&[Torque]),
-            None,
-        ),
-        control(
-            Gamma2,
-            "gamma2",
-            &[],
-            "γ2",
-            "amplitude of the periodic torque",
-            Number,
-            finite,
-            Uses::Schemes(&[Periodic]),
-            None,
-        ),
-        control(
-            Omega,
-            "Omega",
-            &["omega"],
-            "Ω",
-            "frequency of the periodic torque",
-            Number,
-            positive,
-            Uses::Schemes(&[Periodic]),
-            None,
-        ),
-        control(
-            K,
-            "K",
-            &["k"],
-            "K",
-            "delayed-feedback gain",
-            Number,
-            finite,
-            Uses::Schemes(&[Delayed]),
-            None,
-        ),
-        control(
-            TauD,
-            "tau_d",
-            &[],
-            "τd",
-            "feedback delay: τ units, or section periods as \"2T\"",
-            Delay,
-            Some(Rule::AboveFinite(0.0)),
-            Uses::Schemes(&[Delayed]),
-            None,
-        ),
-        control(
-            Parameter,
-            "parameter",
-            &[],
-            "μ",
-            "the adapted parameter, c or gamma",
-            Word,
-            None,
-            ADAPTIVE,
-            None,
-        ),
-        control(
-            Zeta,
-            "zeta",
-            &[],
-            "ζ",
-            "adaptation stiffness",
-            Number,
-            Some(Rule::NonZero),
-            ADAPTIVE,
-            None,
-        ),
-        control(
-            MuMin,
-            "mu_min",
-            &[],
-            "μmin",
-            "lower bound of the adapted parameter",
-            Optional,
-            finite,
-            ADAPTIVE,
-            None,
-        ),
-        control(
-            MuMax,
-            "mu_max",
-            &[],
-            "μmax",
-            "upper bound of the adapted parameter",
-            Optional,
-            finite,
-            ADAPTIVE,
-            None,
-        ),
-        control(
-            Lambda,
-            "lambda",
-            &[],
-            "λ",
-            "slope of the sliding surface",
-            Number,
-            positive,
-            SLIDING,
-            None,
-        ),
-        control(
-            Eta,
-            "eta",
-            &[],
-            "η",
-            "reaching gain",
-            Number,
-            positive,
-            SLIDING,
-            None,
-        ),
-        control(
-            F,
-            "F",
-            &[],
-            "F",
-            "bound on the model error |f − f̂|",
-            Number,
-            Some(Rule::AtLeast(0.0)),
-            SLIDING,
-            None,
-        ),
-        control(
-            Phi,
-            "phi",
-            &[],
-            "Φ",
-            "boundary-layer width",
-            Number,
-            Some(Rule::Noted(&Rule::AtLeast(0.0), "0 = pure sgn")),
-            SLIDING,
-            None,
-        ),
-        control(
-            ModelError,
-            "model_error",
-            &[],
-            "model_error",
-            "relative error of c, γ, ρ in the model f̂",
-            Number,
-            Some(Rule::Above(-1.0)),
-            SLIDING,
-            None,
-        ),
-        control(
-            Target,
-            "target",
-            &[],
-            "target",
-            "what the control steers to: level, sinusoid or orbit",
-            Word,
-            None,
-            TARGETED,
-            None,
-        ),
-        control(
-            BetaS,
-            "beta_s",
-            &[],
-            "βs",
-            "level the adaptive control steers β to",
-            Number,
-            finite,
-            ADAPTIVE,
-            Some(TargetKind::Level),
-        ),
-        control(
-            Amplitude,
-            "amplitude",
-            &[],
-            "A",
-            "amplitude of the sinusoidal target",
-            Number,
-            finite,
-            SLIDING,
-            sinusoid,
-        ),
-        control(
-            TargetOmega,
-            "target_omega",
-            &[],
-            "ω",
-            "frequency of the sinusoidal target (η when unset)",
-            Optional,
-            positive,
-            SLIDING,
-            sinusoid,
-        ),
-        control(
-            Phase,
-            "phase",
-            &[],
-            "φ",
-            "phase of the sinusoidal target",
-            Number,
-            finite,
-            SLIDING,
-            sinusoid,
-        ),
-        control(
-            Offset,
-            "offset",
-            &[],
-            "offset",
-            "offset of the sinusoidal target",
-            Number,
-            finite,
-            SLIDING,
-            sinusoid,
-        ),
-        control(
-            OrbitSet,
-            "orbit_set",
-            &[],
-            "orbit_set",
-            "parameters at which the target orbit is recorded",
-            Pairs,
-            None,
-            TARGETED,
-            Some(TargetKind::Orbit),
-        ),
-        control(
-            OrbitTransient,
-            "orbit_transient",
-            &[],
-            "orbit_transient",
-            "section periods discarded before the target orbit is recorded",
-            Count,
-            None,
-            TARGETED,
-            Some(TargetKind::Orbit),
-        ),
-        control(
-            Difference,
-            "difference",
-            &[],
-            "difference",
-            "angle differences wrapped to (−π, π] or raw",
-            Word,
-            None,
-            DIFFERENCE,
-            None,
-        ),
+        Entry {
+            aliases: &["t0"],
+            uses: Uses::Schemes(&[Torque]),
+            ..control(T0, "T0", "T0", "constant torque")
+        },
+        Entry {
+            uses: Uses::Schemes(&[Periodic]),
+            ..control(Gamma2, "gamma2", "γ2", "amplitude of the periodic torque")
+        },
+        Entry {
+            aliases: &["omega"],
+            rule: POSITIVE,
+            uses: Uses::Schemes(&[Periodic]),
+            ..control(Omega, "Omega", "Ω", "frequency of the periodic torque")
+        },
+        Entry {
+            aliases: &["k"],
+            uses: Uses::Schemes(&[Delayed]),
+            ..control(K, "K", "K", "delayed-feedback gain")
+        },
+        Entry {
+            kind: Kind::Delay,
+            rule: Some(Rule::AboveFinite(0.0)),
+            uses: Uses::Schemes(&[Delayed]),
+            ..control(
+                TauD,
+                "tau_d",
+                "τd",
+                "feedback delay: τ units, or periods as \"2T\"",
+            )
+        },
+        Entry {
+            kind: WORD,
+            rule: None,
+            uses: ADAPTIVE,
+            ..control(
+                Parameter,
+                "parameter",
+                "μ",
+                "the adapted parameter, c or gamma",
+            )
+        },
+        Entry {
+            rule: Some(Rule::NonZero),
+            uses: ADAPTIVE,
+            ..control(Zeta, "zeta", "ζ", "adaptation stiffness")
+        },
+        Entry {
+            kind: Kind::Optional,
+            uses: ADAPTIVE,
+            ..control(
+                MuMin,
+                "mu_min",
+                "μmin",
+                "lower bound of the adapted parameter",
+            )
+        },
+        Entry {
+            kind: Kind::Optional,
+            uses: ADAPTIVE,
+            ..control(
+                MuMax,
+                "mu_max",
+                "μmax",
+                "upper bound of the adapted parameter",
+            )
+        },
+        Entry {
+            rule: POSITIVE,
+            uses: SLIDING,
+            ..control(Lambda, "lambda", "λ", "slope of the sliding surface")
+        },
+        Entry {
+            rule: POSITIVE,
+            uses: SLIDING,
+            ..control(Eta, "eta", "η", "reaching gain")
+        },
+        Entry {
+            rule: Some(Rule::AtLeast(0.0)),
+            uses: SLIDING,
+            ..control(F, "F", "F", "bound on the model error |f − f̂|")
+        },
+        Entry {
+            rule: Some(Rule::Noted(&Rule::AtLeast(0.0), "0 = pure sgn")),
+            uses: SLIDING,
+            ..control(Phi, "phi", "Φ", "boundary-layer width")
+        },
+        Entry {
+            rule: Some(Rule::Above(-1.0)),
+            uses: SLIDING,
+            ..control(
+                ModelError,
+                "model_error",
+                "model_error",
+                "relative error of c, γ, ρ in the model f̂",
+            )
+        },
+        Entry {
+            kind: WORD,
+            rule: None,
+            uses: TARGETED,
+            ..control(Target, "target", "target", "what the control steers to")
+        },
+        Entry {
+            uses: ADAPTIVE,
+            target: Some(TargetKind::Level),
+            ..control(
+                BetaS,
+                "beta_s",
+                "βs",
+                "level the adaptive control steers β to",
+            )
+        },
+        Entry {
+            uses: SLIDING,
+            target: SINUSOID,
+            ..control(
+                Amplitude,
+                "amplitude",
+                "A",
+                "amplitude of the sinusoidal target",
+            )
+        },
+        Entry {
+            kind: Kind::Optional,
+            rule: POSITIVE,
+            uses: SLIDING,
+            target: SINUSOID,
+            ..control(
+                TargetOmega,
+                "target_omega",
+                "ω",
+                "target frequency (η when unset)",
+            )
+        },
+        Entry {
+            uses: SLIDING,
+            target: SINUSOID,
+            ..control(Phase, "phase", "φ", "phase of the sinusoidal target")
+        },
+        Entry {
+            uses: SLIDING,
+            target: SINUSOID,
+            ..control(
+                Offset,
+                "offset",
+                "offset",
+                "offset of the sinusoidal target",
+            )
+        },
+        Entry {
+            kind: Kind::Pairs,
+            rule: None,
+            uses: TARGETED,
+            target: ORBIT,
+            ..control(
+                OrbitSet,
+                "orbit_set",
+                "orbit_set",
+                "where the target orbit is recorded",
+            )
+        },
+        Entry {
+            kind: Kind::Count,
+            rule: None,
+            uses: TARGETED,
+            target: ORBIT,
+            ..control(
+                OrbitTransient,
+                "orbit_transient",
+                "orbit_transient",
+                "section periods discarded before the target orbit is recorded",
+            )
+        },
+        Entry {
+            kind: WORD,
+            rule: None,
+            uses: Uses::Schemes(&[Delayed, Adaptive, Sliding]),
+            ..control(
+                Difference,
+                "difference",
+                "difference",
+                "angle differences wrapped or raw",
+            )
+        },
     ]
 };
 
 impl ModelParam {
-    /// All model parameters, in the order of the docs.
-    pub const ALL: [ModelParam; 12] = {
-        use ModelParam::*;
-        [J11, J22, J33, J12, J13, J23, C, Rho, D, Eta, EtaS, Gamma]
-    };
-
     pub fn entry(self) -> &'static Entry {
         &MODEL[self as usize]
     }
@@ -815,11 +699,6 @@ pub const fn model_names<const N: usize>(params: [ModelParam; N]) -> [&'static s
 }
 
 impl RunParam {
-    pub const ALL: [RunParam; 7] = {
-        use RunParam::*;
-        [Beta0, V0, StepsPerPeriod, Transient, Periods, Section, Tau0]
-    };
-
     pub fn entry(self) -> &'static Entry {
         &RUN[self as usize]
     }
@@ -830,38 +709,6 @@ impl RunParam {
 }
 
 impl ControlParam {
-    /// All control keys, in the order of [`CONTROL`].
-    pub const ALL: [ControlParam; 25] = {
-        use ControlParam::*;
-        [
-            Scheme,
-            Start,
-            T0,
-            Gamma2,
-            Omega,
-            K,
-            TauD,
-            Parameter,
-            Zeta,
-            MuMin,
-            MuMax,
-            Lambda,
-            Eta,
-            F,
-            Phi,
-            ModelError,
-            Target,
-            BetaS,
-            Amplitude,
-            TargetOmega,
-            Phase,
-            Offset,
-            OrbitSet,
-            OrbitTransient,
-            Difference,
-        ]
-    };
-
     pub fn entry(self) -> &'static Entry {
         &CONTROL[self as usize]
     }
