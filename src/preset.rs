@@ -1,6 +1,7 @@
 //! Presets: named parameter sets in TOML (`presets/*.toml`, embedded in the binary), loadable by
-//! name or path, overridable key by key (`--set gamma=2.05`). Every error names the file, line
-//! and column, or the key.
+//! name or path, overridable key by key (`--set gamma=2.05`). The keys are those of the
+//! parameter registry ([`crate::registry`]). Every error names the file, line and column, or the
+//! key.
 
 use std::collections::BTreeMap;
 

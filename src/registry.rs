@@ -5,8 +5,8 @@
 //! control keys also say which schemes use them.
 //!
 //! The types that hold the values give typed access by the ids defined here:
-//! [`crate::model::Params`] by [`ModelParam`], `crate::preset::Preset` by [`ParamId`] and
-//! `crate::control::ControlSpec` by [`ControlParam`]. Setting a value is an `f64` in, never a
+//! `Params` (model) by [`ModelParam`], `Preset` (preset) by [`ParamId`] and
+//! `ControlSpec` (control) by [`ControlParam`]. Setting a value is an `f64` in, never a
 //! string formatted and parsed back. This module sits below the model and imports nothing but
 //! the error type.
 
@@ -285,7 +285,7 @@ const fn model(
 
 /// The model parameters, in the order of [`ModelParam`] (docs/model.md §1). The rule of the
 /// inertia products is the positive definiteness of the tensor, checked by
-/// [`crate::model::Params::validate`] after the first six entries.
+/// `Params::validate` (model) after the first six entries.
 pub static MODEL: [Entry; 12] = {
     use ModelParam::*;
     use Rule::*;

@@ -1,5 +1,6 @@
 //! The `[control]` table of a preset and the `--set control.KEY=VALUE` overrides: which scheme is
-//! on (docs/model.md §5) and every scheme's parameters. Each key is checked as it is set, so a TOML
+//! on (docs/model.md §5) and every scheme's parameters. The keys, their aliases, kinds, rules and
+//! schemes are the entries of [`registry::CONTROL`]. Each key is checked as it is set, so a TOML
 //! error can name the file, line and column of the offending value.
 
 use std::collections::BTreeMap;
