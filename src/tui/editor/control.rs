@@ -7,12 +7,15 @@
 
 use super::{fmt_value, tidy, Edit, EditorAction, ParamEditor, PARAM_ORDER, STEP_LADDER};
 use crate::control::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
+use crate::registry::{rung_of, ControlParam, DEFAULT_STEP};
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::ControlStatus;
 use crate::tui::worker::SETTLE_PERIODS;
 
-/// Step-ladder index control parameters start at (0.01).
-const DEFAULT_CONTROL_STEP: usize = 3;
+/// The step-ladder rung control key `key` starts at (its registry step).
+fn default_rung(key: &str) -> usize {
+    ControlParam::parse(key).map_or(rung_of(DEFAULT_STEP), |p| p.entry().default_rung())
+}
 
 impl ParamEditor {
     /// The selected control scheme with every scheme's parameters.
@@ -61,7 +64,7 @@ impl ParamEditor {
             .control_steps
             .get(key)
             .copied()
-            .unwrap_or(DEFAULT_CONTROL_STEP)]
+            .unwrap_or_else(|| default_rung(key))]
     }
 
     /// The spec the worker runs: the selected scheme when on, none when off.
@@ -131,7 +134,7 @@ impl ParamEditor {
                         let i = self
                             .control_steps
                             .entry(key)
-                            .or_insert(DEFAULT_CONTROL_STEP);
+                            .or_insert_with(|| default_rung(key));
                         *i = if action == EditorAction::StepSmaller {
                             i.saturating_sub(1)
                         } else {

@@ -4,8 +4,9 @@
 //! while typing; every change is checked on a copy first, so a bad value changes nothing and says
 //! why. What the rest of the dashboard must do about a change comes back as an [`Edit`].
 //!
-//! The order of the parameters, the step ladder, their symbols and the number formatting live
-//! here, and only here: [`PARAM_ORDER`], [`STEP_LADDER`], [`symbol`], [`fmt_value`], [`tidy`].
+//! The order of the parameters, the step ladder and their symbols come from the parameter
+//! registry and are read here, and only here ([`PARAM_ORDER`], [`STEP_LADDER`], [`symbol`]),
+//! with the number formatting ([`fmt_value`], [`tidy`]).
 //! The control parameters are in `editor/control.rs`, the drawing in `editor/panel.rs`.
 
 mod control;
@@ -18,40 +19,22 @@ use ratatui::crossterm::event::KeyCode;
 use crate::control::ControlSpec;
 use crate::model::Params;
 use crate::preset::Preset;
+use crate::registry::{self, ModelParam};
 use crate::tui::keys::{bind, key, KeyTable};
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::ControlStatus;
 use crate::tui::speed::Speed;
 use crate::tui::worker::SETTLE_PERIODS;
 
-/// The parameters in the order the panel lists them (the ones people turn first on top).
-pub const PARAM_ORDER: [&str; 12] = [
-    "gamma", "eta", "c", "rho", "d", "eta_s", "j11", "j22", "j33", "j12", "j13", "j23",
-];
+/// The parameters in the order the panel lists them ([`registry::PANEL_ORDER`]).
+pub const PARAM_ORDER: [&str; 12] = registry::model_names(registry::PANEL_ORDER);
 
 /// Step sizes `[` and `]` move through.
-pub const STEP_LADDER: [f64; 7] = [1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0];
+pub use crate::registry::STEP_LADDER;
 
-/// Index into [`STEP_LADDER`] every parameter starts at (0.01).
-const DEFAULT_STEP: usize = 3;
-
-/// The symbol of a parameter as docs/model.md writes it.
-pub fn symbol(name: &str) -> &'static str {
-    match name {
-        "gamma" => "γ",
-        "eta" => "η",
-        "c" => "c",
-        "rho" => "ρ",
-        "d" => "d",
-        "eta_s" => "ηs",
-        "j11" => "J11",
-        "j22" => "J22",
-        "j33" => "J33",
-        "j12" => "J12",
-        "j13" => "J13",
-        "j23" => "J23",
-        _ => "?",
-    }
+/// The symbol of a parameter as the panel writes it (η_s run on to ηs).
+pub fn symbol(name: &str) -> String {
+    ModelParam::parse(name).map_or_else(|| "?".into(), |p| p.entry().compact_symbol())
 }
 
 /// Keep 10 significant decimals: 2.1 + 0.01 shows and saves as 2.11, not 2.1100000000000003.
@@ -177,7 +160,7 @@ impl ParamEditor {
         ParamEditor {
             params: preset.params,
             selected: 0,
-            steps: [DEFAULT_STEP; 12],
+            steps: registry::PANEL_ORDER.map(|p| p.entry().default_rung()),
             typing: None,
             control: preset.control.clone(),
             control_on: preset.control.is_active(),
