@@ -218,19 +218,19 @@ impl<F: TangentFlow> Benettin<F> {
             self.divergence_sum += div;
             self.steps += 1;
             let last = j + 1 == n;
-            if (j + 1) % self.reorth == 0 || last {
+            if (j + 1).is_multiple_of(self.reorth) || last {
                 let (q, r) = qr(self.w);
                 self.w = q;
                 self.prod[0] *= r[0].abs();
                 self.prod[1] *= r[1].abs();
                 self.qrs += 1;
-                if self.qrs % 16 == 0 || last {
+                if self.qrs.is_multiple_of(16) || last {
                     self.log_sums[0] += self.prod[0].ln();
                     self.log_sums[1] += self.prod[1].ln();
                     self.prod = [1.0; 2];
                 }
             }
-            if (j + 1) % stride == 0 {
+            if (j + 1).is_multiple_of(stride) {
                 sample(self.traj.tau(), self.traj.state());
             }
         }

@@ -22,7 +22,7 @@ use crate::integrate::{Rk4, Section};
 #[derive(Debug, Clone)]
 enum Accumulator {
     /// Not accumulating (settling, capped).
-    Off(ControlledTrajectory),
+    Off(Box<ControlledTrajectory>),
     /// Benettin with the law's Jacobian.
     Tangent(Box<Benettin<ControlledTrajectory>>),
     /// Two trajectories over the whole controlled state.
@@ -51,7 +51,7 @@ impl ControlledRun {
     /// The run from state `x` at the start of `rk`'s grid under `spec`.
     pub fn new(rk: Rk4, section: Section, x: [f64; 2], spec: &ControlSpec) -> Result<Self> {
         Ok(ControlledRun {
-            acc: Accumulator::Off(ControlledTrajectory::new(rk, section, x, spec)?),
+            acc: Accumulator::Off(Box::new(ControlledTrajectory::new(rk, section, x, spec)?)),
             running: Vec::new(),
             divergence: None,
         })
@@ -86,7 +86,7 @@ impl ControlledRun {
         self.divergence = None;
         let traj = self.traj().clone();
         self.acc = if !on {
-            Accumulator::Off(traj)
+            Accumulator::Off(Box::new(traj))
         } else if uses_tangent(self.scheme()) {
             Accumulator::Tangent(Box::new(Benettin::with_reorth(traj, 1)))
         } else {
@@ -104,7 +104,7 @@ impl ControlledRun {
 
     /// Stop accumulating (the cap), keeping the running values.
     pub fn stop_accumulating(&mut self) {
-        self.acc = Accumulator::Off(self.traj().clone());
+        self.acc = Accumulator::Off(Box::new(self.traj().clone()));
     }
 
     /// Advance one section period, handing every `stride`-th state to `sample` (τ, state) when
