@@ -54,21 +54,9 @@ impl ControlledTwoTrajectory {
     pub fn advance_period_sampled(
         &mut self,
         stride: Option<usize>,
-        mut sample: impl FnMut(f64, [f64; 2]),
+        sample: impl FnMut(f64, [f64; 2]),
     ) -> Result<[f64; 2]> {
-        let n = self.fiducial.rk.steps_per_period;
-        match stride {
-            Some(s) => {
-                let s = s.max(1);
-                for _ in 0..n / s {
-                    self.fiducial.advance(s)?;
-                    sample(self.fiducial.tau(), self.fiducial.state());
-                }
-                self.fiducial.advance(n % s)?;
-            }
-            None => self.fiducial.advance(n)?,
-        }
-        let a = self.fiducial.state();
+        let a = self.fiducial.advance_period_sampled(stride, sample)?;
         self.other.advance_period()?;
         let d = self.other.separation_sq(&self.fiducial).sqrt().max(1e-300);
         self.log_sum += (d / self.d0).ln();

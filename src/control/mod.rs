@@ -479,6 +479,28 @@ impl ControlledTrajectory {
         Ok(self.run.x)
     }
 
+    /// [`Self::advance_period`], handing (τ, state) to `sample` every `stride` steps when a
+    /// stride is given (the same steps, taken in pieces).
+    pub fn advance_period_sampled(
+        &mut self,
+        stride: Option<usize>,
+        mut sample: impl FnMut(f64, [f64; 2]),
+    ) -> Result<[f64; 2]> {
+        let n = self.rk.steps_per_period;
+        match stride {
+            Some(s) => {
+                let s = s.max(1);
+                for _ in 0..n / s {
+                    self.advance(s)?;
+                    sample(self.tau(), self.run.x);
+                }
+                self.advance(n % s)?;
+            }
+            None => self.advance(n)?,
+        }
+        Ok(self.run.x)
+    }
+
     /// Whether the law is stateless, so that the controlled flow lives in (β, v) and a tangent
     /// frame can be stepped with it ([`Self::step_tangent`]).
     pub fn is_stateless(&self) -> bool {

@@ -117,22 +117,7 @@ impl ControlledRun {
     ) -> Result<[f64; 2]> {
         let stride = record.then_some(stride);
         match &mut self.acc {
-            Accumulator::Off(t) => {
-                let n = t.rk.steps_per_period;
-                let mut sample = sample;
-                match stride {
-                    Some(s) => {
-                        let s = s.max(1);
-                        for _ in 0..n / s {
-                            t.advance(s)?;
-                            sample(t.tau(), t.state());
-                        }
-                        t.advance(n % s)?;
-                    }
-                    None => t.advance(n)?,
-                }
-                Ok(t.state())
-            }
+            Accumulator::Off(t) => t.advance_period_sampled(stride, sample),
             Accumulator::Tangent(b) => {
                 let x = b.advance_period_sampled(stride, sample)?;
                 self.running.push(b.estimate().exponents);
