@@ -38,7 +38,7 @@ fn dde_error(h: f64) -> f64 {
     let steps = (5.0 / h).round() as u64;
     let rk = grid(0.0, 5.0, steps as usize);
     assert_eq!(rk.h, h);
-    let mut hist = DelayHistory::new(0.0, h, 1.0, 1.0);
+    let mut hist = DelayHistory::new(0.0, h, 1.0, 1.0).unwrap();
     hist.push(0, 1.0, -1.0);
     let stencil = DelayStencil::new(h, 1.0);
     let mut x = [1.0, 0.0];
@@ -85,7 +85,7 @@ fn off_grid_delay_matches_exponential_solution() {
     let exact = |t: f64| (s * t).exp();
     // the history grid starts at t = −1 with exact samples up to t = 0
     let t_first = -1.0;
-    let mut hist = DelayHistory::new(t_first, h, tau_d, exact(t_first));
+    let mut hist = DelayHistory::new(t_first, h, tau_d, exact(t_first)).unwrap();
     let j0 = 100u64;
     for j in 0..=j0 {
         let t = t_first + j as f64 * h;
@@ -199,4 +199,95 @@ fn delay_system_exponent_without_gain_is_the_flow_exponent() {
     let (a, b) = (delayed.lambda1.exponents[0], free.lambda1.exponents[0]);
     let tol = 2.0 * (delayed.lambda1.error[0] + free.lambda1.error[0]) + 0.01;
     assert!((a - b).abs() < tol, "delay system {a} vs flow {b}");
+}
+
+/// The one-line error of the delayed preset with `control.tau_d` set to `tau_d`.
+fn delay_error(tau_d: &str) -> String {
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.apply_overrides(&[&format!("control.tau_d={tau_d}")])
+        .unwrap();
+    p.controlled_trajectory().unwrap_err().to_string()
+}
+
+#[test]
+fn a_delay_whose_history_does_not_fit_is_refused_before_allocating() {
+    // from the first delay past 2^24 samples up to where the step count overflowed u64 and the
+    // index wrapped: every one is a one-line InvalidParameter naming the field and the value
+    for tau_d in ["1e6", "1e7", "1e9", "1e15", "1e16", "2e17", "3e17", "1e300"] {
+        let e = delay_error(tau_d);
+        assert!(
+            e.starts_with("control.tau_d must be at most 16777213 RK4 steps of history"),
+            "{tau_d}: {e}"
+        );
+        assert!(e.contains("lower tau_d or steps_per_period"), "{tau_d}: {e}");
+        assert!(e.contains("256 MiB"), "{tau_d}: {e}");
+        let v: f64 = tau_d.parse().unwrap();
+        assert!(e.ends_with(&format!("got {v}")), "{tau_d}: {e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+    // in periods as well: 1e5 periods of 200 steps are 2e7 steps
+    assert!(delay_error("1e5T").contains("RK4 steps of history"));
+    // a long delay that fits still runs
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.apply_overrides(&["control.tau_d=50T"]).unwrap();
+    let mut t = p.controlled_trajectory().unwrap();
+    t.skip_periods(2).unwrap();
+}
+
+#[test]
+fn the_history_bound_is_exact_and_non_finite_delays_are_refused() {
+    use pendulab::control::delayed::{check_delay, history_samples, MAX_HISTORY_SAMPLES};
+    let max = MAX_HISTORY_SAMPLES;
+    assert_eq!(max, 1 << 24);
+    // ⌈τd/h⌉ + 3 samples, rounded up to a power of two
+    assert_eq!(history_samples(1.0, 0.5), Some(8));
+    assert_eq!(history_samples((max - 3) as f64 * 0.5, 0.5), Some(max));
+    assert_eq!(history_samples((max - 2) as f64 * 0.5, 0.5), None);
+    assert_eq!(history_samples(f64::INFINITY, 0.5), None);
+    assert_eq!(history_samples(f64::NAN, 0.5), None);
+    assert!(check_delay((max - 3) as f64 * 0.5, 0.5).is_ok());
+    assert!(check_delay((max - 2) as f64 * 0.5, 0.5).is_err());
+    assert!(check_delay(f64::NAN, 0.5).is_err());
+    assert!(DelayHistory::new(0.0, 0.5, 1e300, 0.0).is_err());
+    // the spec refuses non-finite delays as they are set
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    for bad in ["inf", "nan", "infT", "-inf"] {
+        let e = p
+            .apply_overrides(&[&format!("control.tau_d={bad}")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("control.tau_d"), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn the_cli_refuses_a_delay_too_long_with_one_line() {
+    for args in [
+        &["lyapunov", "--preset", "control-delayed"][..],
+        &[
+            "control-scan",
+            "--preset",
+            "control-delayed",
+            "--scheme",
+            "delayed",
+            "--param",
+            "tau_d",
+            "--from",
+            "1e9",
+            "--to",
+            "1e10",
+            "--count",
+            "2",
+        ][..],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pendulab"))
+            .args(args)
+            .args(["--set", "control.tau_d=1e9"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("control.tau_d must be at most"), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
 }

@@ -9,7 +9,51 @@
 //! for Delay Differential Equations*, §4.1). Before the history starts, β is the initial β0.
 
 use crate::control::spec::Difference;
+use crate::error::{Error, Result};
 use crate::integrate::{Rhs, Rk4, Stage};
+
+/// Most samples a delay history may hold: 2^24 samples of (β, β'), 256 MiB. A delay needing
+/// more RK4 steps of history is refused by [`check_delay`] before anything is allocated.
+pub const MAX_HISTORY_SAMPLES: usize = 1 << 24;
+
+/// Bytes of one history sample (β and β').
+const SAMPLE_BYTES: usize = std::mem::size_of::<[f64; 2]>();
+
+/// Samples a history on step `h` reaching back `max_delay` holds: ⌈max_delay/h⌉ + 3 rounded up
+/// to a power of two; `None` beyond [`MAX_HISTORY_SAMPLES`] (or for a non-finite ratio).
+pub fn history_samples(max_delay: f64, h: f64) -> Option<usize> {
+    let steps = (max_delay / h).ceil();
+    if !(steps >= 0.0 && steps + 3.0 <= MAX_HISTORY_SAMPLES as f64) {
+        return None;
+    }
+    Some((steps as usize + 3).next_power_of_two())
+}
+
+/// The delay τd on RK4 step h can be run: at least one step (the past is interpolated between
+/// samples), and its history within [`MAX_HISTORY_SAMPLES`].
+pub fn check_delay(tau_d: f64, h: f64) -> Result<()> {
+    if tau_d < h * (1.0 - 1e-9) {
+        return Err(Error::InvalidParameter {
+            field: "control.tau_d".into(),
+            rule: format!(">= the RK4 step h = {h}"),
+            value: tau_d,
+        });
+    }
+    if history_samples(tau_d, h).is_none() {
+        let steps = MAX_HISTORY_SAMPLES - 3;
+        return Err(Error::InvalidParameter {
+            field: "control.tau_d".into(),
+            rule: format!(
+                "at most {steps} RK4 steps of history (τd/h ≤ {steps}, τd ≤ {:.6} at h = {h}; \
+                 about {} MiB); lower tau_d or steps_per_period",
+                steps as f64 * h,
+                (MAX_HISTORY_SAMPLES * SAMPLE_BYTES) >> 20
+            ),
+            value: tau_d,
+        });
+    }
+    Ok(())
+}
 
 /// Cubic Hermite interpolation on [t_i, t_i + h] at θ = (t − t_i)/h ∈ [0, 1] from the values
 /// y0, y1 and derivatives d0, d1 at the ends.
@@ -106,10 +150,14 @@ pub struct DelayHistory {
 
 impl DelayHistory {
     /// An empty history on the grid (t0, h) reaching back `max_delay`, equal to `y_before` for
-    /// t ≤ t0.
-    pub fn new(t0: f64, h: f64, max_delay: f64, y_before: f64) -> Self {
-        let capacity = ((max_delay / h).ceil() as usize + 3).next_power_of_two();
-        DelayHistory {
+    /// t ≤ t0; refused when it would hold more than [`MAX_HISTORY_SAMPLES`] samples.
+    pub fn new(t0: f64, h: f64, max_delay: f64, y_before: f64) -> Result<Self> {
+        let capacity = history_samples(max_delay, h).ok_or_else(|| Error::InvalidParameter {
+            field: "delay history".into(),
+            rule: format!("at most {MAX_HISTORY_SAMPLES} samples of step h = {h} long"),
+            value: max_delay,
+        })?;
+        Ok(DelayHistory {
             t0,
             h,
             y_before,
@@ -117,7 +165,7 @@ impl DelayHistory {
             mask: capacity as u64 - 1,
             newest: 0,
             count: 0,
-        }
+        })
     }
 
     /// Append the sample at grid index `j` (the next one after the newest).
@@ -255,7 +303,7 @@ pub struct DelayedFeedback {
 
 impl DelayedFeedback {
     /// The control with an empty history starting at grid step `k0` of `rk` from state `x0`
-    /// (β = β0 before).
+    /// (β = β0 before); τd must pass [`check_delay`].
     pub fn new(
         rk: &Rk4,
         k0: u64,
@@ -264,17 +312,18 @@ impl DelayedFeedback {
         tau_d: f64,
         difference: Difference,
         start: f64,
-    ) -> Self {
-        let mut history = DelayHistory::new(rk.tau(k0), rk.h, tau_d, x0[0]);
+    ) -> Result<Self> {
+        check_delay(tau_d, rk.h)?;
+        let mut history = DelayHistory::new(rk.tau(k0), rk.h, tau_d, x0[0])?;
         history.push(0, x0[0], x0[1]);
-        DelayedFeedback {
+        Ok(DelayedFeedback {
             gain,
             tau_d,
             difference,
             start,
             history,
             stencil: DelayStencil::new(rk.h, tau_d),
-        }
+        })
     }
 
     /// u = K · diff(β(τ − τd) − β(τ)) when on (equation (10.1)).
@@ -331,7 +380,7 @@ mod tests {
 
     #[test]
     fn history_before_start_and_ring_reach() {
-        let mut hist = DelayHistory::new(0.0, 0.1, 0.5, 2.0);
+        let mut hist = DelayHistory::new(0.0, 0.1, 0.5, 2.0).unwrap();
         assert_eq!(hist.eval(-1.0), 2.0);
         for j in 0..100u64 {
             let t = j as f64 * 0.1;

@@ -179,6 +179,18 @@ pub fn params_with(params: &crate::model::Params, sets: &[String]) -> Result<cra
     Ok(q)
 }
 
+impl ControlSpec {
+    /// [`ControlSpec::validate`], and for delayed feedback the delay on the RK4 grid `rk` runs
+    /// on ([`delayed::check_delay`]): what [`Law::build`] would refuse, without building it.
+    pub fn validate_on(&self, rk: &Rk4) -> Result<()> {
+        self.validate()?;
+        if self.scheme == SchemeKind::Delayed {
+            delayed::check_delay(self.tau_d.resolve(rk.period), rk.h)?;
+        }
+        Ok(())
+    }
+}
+
 /// What a law needs besides the spec: the stepper, where the run started and how the section
 /// is taken (to record target orbits on the same grid).
 #[derive(Debug, Clone, Copy)]
@@ -198,7 +210,7 @@ impl Law {
         k: u64,
         x: [f64; 2],
     ) -> Result<Self> {
-        spec.validate()?;
+        spec.validate_on(rk)?;
         let start = spec.start;
         let target = |sinusoid_ok: bool| -> Result<Target> {
             match spec.target {
@@ -240,23 +252,15 @@ impl Law {
                 start,
             }),
             SchemeKind::Delayed => {
-                let tau_d = spec.tau_d.resolve(rk.period);
-                if tau_d < rk.h * (1.0 - 1e-9) {
-                    return Err(Error::InvalidParameter {
-                        field: "control.tau_d".into(),
-                        rule: format!(">= the RK4 step h = {}", rk.h),
-                        value: tau_d,
-                    });
-                }
                 Law::Delayed(DelayedFeedback::new(
                     rk,
                     k,
                     x,
                     spec.k,
-                    tau_d,
+                    spec.tau_d.resolve(rk.period),
                     spec.difference,
                     start,
-                ))
+                )?)
             }
             SchemeKind::Adaptive => {
                 let nominal = match spec.parameter {

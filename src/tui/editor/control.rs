@@ -2,11 +2,15 @@
 //! on and off, and the active scheme's parameters (from [`ControlSpec::entries`]) sit below the
 //! model parameters in the panel, selected and edited with the same keys. Every change is
 //! checked on a copy first ([`ControlSpec::set`] for the key's own rule, then
-//! [`ControlSpec::validate`] for the rules between keys): a bad value changes nothing and says
-//! why.
+//! [`ControlSpec::validate_on`] for the rules between keys and the delay on the RK4 grid, so
+//! that a delay whose history would not fit is refused here): a bad value changes nothing and
+//! says why.
 
 use super::{fmt_value, tidy, Edit, EditorAction, ParamEditor, PARAM_ORDER, STEP_LADDER};
 use crate::control::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
+use crate::error::Result;
+use crate::integrate::Rk4;
+use crate::model::{Model, Params};
 use crate::registry::{rung_of, ControlParam, DEFAULT_STEP};
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::ControlStatus;
@@ -86,6 +90,14 @@ impl ParamEditor {
             Some(_) => format!("armed, on at τ ≥ {}", fmt_value(self.control.start)),
             None => "on".into(),
         }
+    }
+
+    /// Whether the worker could run `spec` at `params`: its rules ([`ControlSpec::validate_on`]),
+    /// the delay checked on the grid of the preset's section and steps per period.
+    pub(super) fn check_control(&self, spec: &ControlSpec, params: &Params) -> Result<()> {
+        let (section, steps_per_period) = self.grid;
+        let rk = Rk4::new(Model::new(*params)?, section, steps_per_period, 0.0);
+        spec.validate_on(&rk)
     }
 
     /// Take the control of a freshly loaded preset (on when it has one).
@@ -168,7 +180,7 @@ impl ParamEditor {
             }
             _ => "",
         };
-        if let Err(e) = candidate.validate() {
+        if let Err(e) = self.check_control(&candidate, &self.params) {
             msg.error(format!("{}: {e}; nothing changed", scheme.name()));
             return Edit::None;
         }
@@ -197,6 +209,12 @@ impl ParamEditor {
             msg.error("no control scheme selected: press 2–6 to choose one");
             return Edit::None;
         }
+        if !self.control_on {
+            if let Err(e) = self.check_control(&self.control, &self.params) {
+                msg.error(format!("{e}; control stays off"));
+                return Edit::None;
+            }
+        }
         self.control_on = !self.control_on;
         let name = self.control.scheme.name();
         if self.control_on {
@@ -213,7 +231,10 @@ impl ParamEditor {
     /// is on).
     fn set_control_value(&mut self, key: &str, text: &str, msg: &mut MessageLine) -> Option<Edit> {
         let mut candidate = self.control.clone();
-        if let Err(e) = candidate.set(key, text).and_then(|()| candidate.validate()) {
+        let checked = candidate
+            .set(key, text)
+            .and_then(|()| self.check_control(&candidate, &self.params));
+        if let Err(e) = checked {
             msg.error(format!("{e}; nothing changed"));
             return None;
         }

@@ -17,6 +17,7 @@ use std::collections::BTreeMap;
 use ratatui::crossterm::event::KeyCode;
 
 use crate::control::ControlSpec;
+use crate::integrate::Section;
 use crate::model::Params;
 use crate::preset::Preset;
 use crate::registry::{self, ModelParam};
@@ -152,6 +153,8 @@ pub struct ParamEditor {
     control_selected: Option<usize>,
     /// Step-ladder index of each control parameter edited so far.
     control_steps: BTreeMap<&'static str, usize>,
+    /// The preset's section and RK4 steps per period: the grid a delay is checked on.
+    grid: (Section, usize),
 }
 
 impl ParamEditor {
@@ -166,6 +169,7 @@ impl ParamEditor {
             control_on: preset.control.is_active(),
             control_selected: None,
             control_steps: BTreeMap::new(),
+            grid: (preset.run.section, preset.run.steps_per_period),
         }
     }
 
@@ -173,6 +177,7 @@ impl ParamEditor {
     /// kept).
     pub fn load(&mut self, preset: &Preset) {
         self.params = preset.params;
+        self.grid = (preset.run.section, preset.run.steps_per_period);
         self.load_control(&preset.control);
     }
 
@@ -272,7 +277,10 @@ impl ParamEditor {
                 return Edit::None;
             }
         }
-        if let Err(e) = candidate.validate() {
+        let checked = candidate
+            .validate()
+            .and_then(|()| self.check_control(&self.effective_control(), &candidate));
+        if let Err(e) = checked {
             msg.error(format!("{e}; nothing changed"));
             return Edit::None;
         }
