@@ -1,5 +1,5 @@
 //! Starting the dashboard from its command-line settings (`pendulab tui`, bare `pendulab`):
-//! the preset with its overrides, the terminal check, the ASCII fallback for non-UTF-8 locales,
+//! the preset with its overrides, the terminal checks (a terminal, not `TERM=dumb`), the ASCII fallback for non-UTF-8 locales,
 //! and the `--bench` report.
 
 use std::io::IsTerminal;
@@ -45,6 +45,19 @@ fn locale_lacks_utf8() -> bool {
 pub const NOT_A_TERMINAL: &str = "standard output is not a terminal, so the dashboard cannot \
     start. Run pendulab in a terminal, or use a subcommand that prints results (pendulab --help).";
 
+/// The message when `TERM=dumb`.
+pub const DUMB_TERMINAL: &str = "TERM=dumb: this terminal cannot move the cursor or show an \
+    alternate screen, so the dashboard cannot start. Run pendulab in a full terminal, or use a \
+    subcommand that prints results (pendulab --help).";
+
+/// Refuse a terminal that cannot show the dashboard (`TERM=dumb`).
+fn check_capable_terminal() -> Result<()> {
+    match std::env::var("TERM") {
+        Ok(t) if t.trim() == "dumb" => Err(Error::Input(DUMB_TERMINAL.into())),
+        _ => Ok(()),
+    }
+}
+
 /// Bare `pendulab`: the dashboard on the chaos preset, or the program's help (`help` renders
 /// it) when there is no terminal.
 pub fn run_default(help: impl FnOnce() -> String) -> Result<()> {
@@ -55,6 +68,7 @@ pub fn run_default(help: impl FnOnce() -> String) -> Result<()> {
             "no terminal for the dashboard (see the help above)".into(),
         ));
     }
+    check_capable_terminal()?;
     let started = Instant::now();
     launch(Preset::load("chaos")?, 30, false, None, started).map(|_| ())
 }
@@ -83,6 +97,7 @@ pub fn run(a: &LaunchArgs) -> Result<()> {
     if !std::io::stdout().is_terminal() {
         return Err(Error::Input(NOT_A_TERMINAL.into()));
     }
+    check_capable_terminal()?;
     let bench = match a.bench {
         Some(s) if !(s.is_finite() && s > 0.0) => {
             return Err(Error::Input(format!(

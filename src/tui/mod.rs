@@ -10,9 +10,9 @@
 //! - [`job`]: the background jobs and the one event channel they report into; [`worker`] is
 //!   the integrator ([`protocol`] what it is told and what it sends);
 //! - [`panes`]: the drawing helpers and the dashboard's plots;
-//! - this module: the terminal's lifecycle (`ratatui::try_init` / `ratatui::restore`, restored
-//!   on exit, Ctrl-C and panics), the terminal reader, the event loop and the hidden `--bench`
-//!   measurement.
+//! - this module: the terminal's lifecycle (a [`TerminalGuard`] restores it on every exit path:
+//!   `q`, Ctrl-C, an error, a panic, and SIGTERM, SIGHUP, SIGQUIT and SIGINT), the terminal
+//!   reader, the event loop and the hidden `--bench` measurement.
 
 pub mod analysis_popup;
 pub mod app;
@@ -38,11 +38,16 @@ pub mod speed;
 pub mod traces;
 pub mod worker;
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::Sender;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use ratatui::crossterm::event::{self as terminal_event, Event as TerminalEvent};
+use ratatui::crossterm::{cursor, execute};
 use ratatui::DefaultTerminal;
+use signal_hook::consts::signal::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+use signal_hook::SigId;
 
 use crate::analysis::Benettin;
 use crate::error::{Error, Result};
@@ -108,6 +113,89 @@ fn install_panic_hook() {
             previous(info);
         }
     }));
+}
+
+/// The terminal in the dashboard's state (raw mode, alternate screen, cursor hidden) until
+/// [`TerminalGuard::restore`] or the guard's drop, whichever comes first: the terminal is given
+/// back on every way out of [`run`], an error return or an unwinding panic included (ratatui's
+/// panic hook restores it too, before the message is printed).
+struct TerminalGuard {
+    restored: bool,
+}
+
+impl TerminalGuard {
+    /// Leave the alternate screen, disable raw mode and show the cursor (once).
+    fn restore(&mut self) {
+        if !self.restored {
+            self.restored = true;
+            ratatui::restore();
+            let _ = execute!(std::io::stdout(), cursor::Show);
+        }
+    }
+}
+
+impl Drop for TerminalGuard {
+    fn drop(&mut self) {
+        self.restore();
+    }
+}
+
+/// The signals that end the dashboard cleanly: a kill, a closed terminal or SSH session, a
+/// quit, an interrupt sent from outside (in raw mode Ctrl-C is a key, not SIGINT).
+const STOP_SIGNALS: [(i32, &str); 4] = [
+    (SIGTERM, "SIGTERM"),
+    (SIGHUP, "SIGHUP"),
+    (SIGQUIT, "SIGQUIT"),
+    (SIGINT, "SIGINT"),
+];
+
+/// The stop signals while the dashboard runs: the first one is noted for the event loop, which
+/// quits and restores the terminal; a second one, while quitting, exits at once with status 1
+/// (the terminal is restored as soon as the event loop ends, before the threads are joined).
+struct StopSignals {
+    /// The number of the signal received, 0 for none.
+    received: Arc<AtomicUsize>,
+    ids: Vec<SigId>,
+}
+
+impl StopSignals {
+    fn register() -> std::io::Result<Self> {
+        let received = Arc::new(AtomicUsize::new(0));
+        let stopping = Arc::new(AtomicBool::new(false));
+        let mut ids = Vec::new();
+        for (signo, _) in STOP_SIGNALS {
+            // the order matters: the exit looks at the flag before this signal sets it
+            ids.push(signal_hook::flag::register_conditional_shutdown(
+                signo,
+                1,
+                Arc::clone(&stopping),
+            )?);
+            ids.push(signal_hook::flag::register(signo, Arc::clone(&stopping))?);
+            ids.push(signal_hook::flag::register_usize(
+                signo,
+                Arc::clone(&received),
+                signo as usize,
+            )?);
+        }
+        Ok(StopSignals { received, ids })
+    }
+
+    /// The name of the signal received, if one was.
+    fn received(&self) -> Option<&'static str> {
+        let signo = self.received.load(Ordering::SeqCst) as i32;
+        STOP_SIGNALS
+            .iter()
+            .find(|(s, _)| *s == signo)
+            .map(|(_, name)| *name)
+    }
+}
+
+impl Drop for StopSignals {
+    fn drop(&mut self) {
+        for id in self.ids.drain(..) {
+            signal_hook::low_level::unregister(id);
+        }
+    }
 }
 
 /// How long the terminal reader waits for input before it looks at its cancel flag.
@@ -195,13 +283,11 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
         worker.apply(Command::SetSpeed(Speed::Unlimited));
         app.started_at_speed(Speed::Unlimited);
     }
-    let mut terminal = match ratatui::try_init() {
-        Ok(t) => t,
-        Err(e) => {
-            ratatui::restore();
-            return Err(Error::io("cannot set up the terminal", e));
-        }
-    };
+    let signals =
+        StopSignals::register().map_err(|e| Error::io("cannot install the signal handlers", e))?;
+    let mut guard = TerminalGuard { restored: false };
+    let mut terminal =
+        ratatui::try_init().map_err(|e| Error::io("cannot set up the terminal", e))?;
     install_panic_hook();
     if let Ok(size) = terminal.size() {
         app.resize(size.width, size.height);
@@ -212,7 +298,9 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
             let r = spawn_input(app.inbox().sender())
                 .map_err(|e| Error::io("cannot start the terminal reader", e))
                 .and_then(|input| {
-                    let r = event_loop(&mut terminal, &mut app, &handle, &opts);
+                    let r = event_loop(&mut terminal, &mut app, &handle, &opts, &signals);
+                    // the terminal first: joining may wait for the integrator's period
+                    guard.restore();
                     input.cancel();
                     // the reader looks at its flag every INPUT_POLL
                     let _ = input.join();
@@ -221,7 +309,10 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
             let joined = handle.shutdown();
             r.map(|stats| (stats, joined))
         });
-    ratatui::restore();
+    guard.restore();
+    if let Some(name) = signals.received() {
+        return Err(Error::Input(format!("stopped by {name}")));
+    }
     let (stats, joined) = outcome?;
     if let Err(payload) = joined {
         return Err(Error::Panicked {
@@ -291,6 +382,7 @@ fn event_loop(
     app: &mut App,
     worker: &WorkerHandle,
     opts: &TuiOptions,
+    signals: &StopSignals,
 ) -> Result<Option<BenchReport>> {
     let min_interval = Duration::from_secs_f64(1.0 / opts.fps.max(1) as f64);
     let mut frame_interval = min_interval;
@@ -341,7 +433,7 @@ fn event_loop(
             draw_total += dt;
             draw_max = draw_max.max(dt);
         }
-        if app.should_quit() {
+        if app.should_quit() || signals.received().is_some() {
             break;
         }
         if let Some(d) = opts.bench {
