@@ -1,13 +1,22 @@
 //! The dashboard gives the terminal back: run in a pseudo-terminal, stopped by `q` or killed by
 //! SIGTERM, SIGHUP or SIGQUIT, it leaves the terminal in canonical mode with echo, off the
-//! alternate screen and with the cursor shown; `TERM=dumb` is refused before anything starts.
+//! alternate screen and with the cursor shown; `TERM=dumb` is refused before anything starts;
+//! a delay whose history would not fit is a message in the panel, not an abort.
 #![cfg(unix)]
+
+mod common;
 
 use std::io::Read;
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+use pendulab::control::{Delay, SchemeKind};
+use pendulab::tui::app::{App, AppOptions, Mode};
+use pendulab::tui::protocol::Command as WorkerCommand;
+use pendulab::tui::worker::Worker;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// How long the dashboard may take to start or to stop on a loaded machine.
 const PATIENCE: Duration = Duration::from_secs(20);
@@ -237,4 +246,81 @@ fn a_dumb_terminal_is_refused_with_one_line() {
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(find(&out, ENTER_ALTERNATE).is_none(), "the dashboard started");
     assert!(pty.canonical_with_echo());
+}
+
+fn press(app: &mut App, code: KeyCode) {
+    app.handle_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
+#[test]
+fn a_delay_too_long_typed_in_the_panel_is_refused_and_the_run_goes_on() {
+    let mut a = App::new(
+        common::preset("control-delayed", &[]),
+        AppOptions::default(),
+    );
+    for _ in 0..40 {
+        if a.editor().selected_control_key() == Some("tau_d") {
+            break;
+        }
+        press(&mut a, KeyCode::Down);
+    }
+    assert_eq!(a.editor().selected_control_key(), Some("tau_d"));
+    let before = a.editor().control().clone();
+    press(&mut a, KeyCode::Enter);
+    for c in "1e9".chars() {
+        press(&mut a, KeyCode::Char(c));
+    }
+    press(&mut a, KeyCode::Enter);
+    let m = a.message().cloned().unwrap();
+    assert!(m.error, "{}", m.text);
+    assert!(
+        m.text.contains("control.tau_d must be at most") && m.text.contains("nothing changed"),
+        "{}",
+        m.text
+    );
+    assert_eq!(a.mode(), Mode::Input);
+    assert_eq!(*a.editor().control(), before);
+    assert!(a.take_commands().is_empty());
+    // the same delay in periods, and switching the scheme on with it, are refused too
+    press(&mut a, KeyCode::Esc);
+    press(&mut a, KeyCode::Enter);
+    for c in "1e6T".chars() {
+        press(&mut a, KeyCode::Char(c));
+    }
+    press(&mut a, KeyCode::Enter);
+    assert!(a.message().unwrap().error);
+    assert_eq!(*a.editor().control(), before);
+    // a model parameter that would shrink the step under a long delay in τ units is refused
+    press(&mut a, KeyCode::Esc);
+    press(&mut a, KeyCode::Enter);
+    for c in "200000".chars() {
+        press(&mut a, KeyCode::Char(c));
+    }
+    press(&mut a, KeyCode::Enter);
+    assert_eq!(a.editor().control().tau_d, Delay::Time(2e5));
+    let params = *a.editor().params();
+    a.set_param("eta", params.eta * 10.0);
+    let m = a.message().cloned().unwrap();
+    assert!(m.error && m.text.contains("control.tau_d"), "{}", m.text);
+    assert_eq!(*a.editor().params(), params);
+}
+
+#[test]
+fn the_worker_reports_a_delay_too_long_and_keeps_its_control() {
+    let p = common::preset("control-delayed", &[]);
+    let mut w = Worker::new(p.clone(), common::config()).unwrap();
+    w.step_periods(3);
+    let _ = w.take_snapshot();
+    let mut spec = p.control.clone();
+    spec.tau_d = Delay::Time(1e9);
+    assert!(w.apply(WorkerCommand::SetControl(Box::new(spec))));
+    let s = w.take_snapshot();
+    let r = s.rejected.expect("the worker refuses the delay");
+    assert!(r.starts_with("control.tau_d must be at most"), "{r}");
+    // the last good control runs on
+    assert_eq!(s.control.unwrap().scheme, SchemeKind::Delayed);
+    w.step_periods(2);
+    let s = w.take_snapshot();
+    assert_eq!(s.periods_total, 5);
+    assert!(s.state.iter().all(|x| x.is_finite()));
 }
