@@ -219,7 +219,10 @@ fn a_delay_whose_history_does_not_fit_is_refused_before_allocating() {
             e.starts_with("control.tau_d must be at most 16777213 RK4 steps of history"),
             "{tau_d}: {e}"
         );
-        assert!(e.contains("lower tau_d or steps_per_period"), "{tau_d}: {e}");
+        assert!(
+            e.contains("lower tau_d or steps_per_period"),
+            "{tau_d}: {e}"
+        );
         assert!(e.contains("256 MiB"), "{tau_d}: {e}");
         let v: f64 = tau_d.parse().unwrap();
         assert!(e.ends_with(&format!("got {v}")), "{tau_d}: {e}");
@@ -287,7 +290,10 @@ fn the_cli_refuses_a_delay_too_long_with_one_line() {
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-        assert!(err.contains("control.tau_d must be at most"), "{args:?}: {err}");
+        assert!(
+            err.contains("control.tau_d must be at most"),
+            "{args:?}: {err}"
+        );
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
     }
 }

@@ -52,7 +52,8 @@ impl Pty {
         };
         assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
         // SAFETY: both descriptors were just opened and are owned by nobody else.
-        let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
+        let (master, slave) =
+            unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
         // SAFETY: fcntl on a descriptor we own.
         unsafe {
             let flags = libc::fcntl(master.as_raw_fd(), libc::F_GETFL);
@@ -166,7 +167,10 @@ fn stderr_of(child: &mut Child) -> String {
 /// The dashboard started in a fresh pty, shown on the alternate screen in raw mode.
 fn started() -> (Pty, Child, Vec<u8>) {
     let pty = Pty::open();
-    assert!(pty.canonical_with_echo(), "a new pty is canonical with echo");
+    assert!(
+        pty.canonical_with_echo(),
+        "a new pty is canonical with echo"
+    );
     let mut child = pty.spawn(&["tui", "--preset", "chaos"], "xterm-256color");
     let mut out = Vec::new();
     if !wait_for(&pty, &mut out, ENTER_ALTERNATE) {
@@ -185,7 +189,10 @@ fn started() -> (Pty, Child, Vec<u8>) {
         pty.drain(&mut out);
     }
     let l = pty.lflag();
-    assert!(l & libc::ICANON == 0 && l & libc::ECHO == 0, "raw while running");
+    assert!(
+        l & libc::ICANON == 0 && l & libc::ECHO == 0,
+        "raw while running"
+    );
     (pty, child, out)
 }
 
@@ -196,7 +203,10 @@ fn assert_restored(pty: &Pty, out: &[u8], what: &str) {
     let entered = rfind(out, ENTER_ALTERNATE).unwrap();
     let left = rfind(out, LEAVE_ALTERNATE)
         .unwrap_or_else(|| panic!("{what}: the alternate screen was not left"));
-    assert!(left > entered, "{what}: left the alternate screen before entering it");
+    assert!(
+        left > entered,
+        "{what}: left the alternate screen before entering it"
+    );
     assert!(
         out.ends_with(SHOW_CURSOR),
         "{what}: the output does not end with show-cursor: {:?}",
@@ -244,7 +254,10 @@ fn a_dumb_terminal_is_refused_with_one_line() {
     assert_eq!(status.code(), Some(1), "{err}");
     assert!(err.starts_with("pendulab: TERM=dumb"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(find(&out, ENTER_ALTERNATE).is_none(), "the dashboard started");
+    assert!(
+        find(&out, ENTER_ALTERNATE).is_none(),
+        "the dashboard started"
+    );
     assert!(pty.canonical_with_echo());
 }
 

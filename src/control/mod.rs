@@ -251,17 +251,15 @@ impl Law {
                 },
                 start,
             }),
-            SchemeKind::Delayed => {
-                Law::Delayed(DelayedFeedback::new(
-                    rk,
-                    k,
-                    x,
-                    spec.k,
-                    spec.tau_d.resolve(rk.period),
-                    spec.difference,
-                    start,
-                )?)
-            }
+            SchemeKind::Delayed => Law::Delayed(DelayedFeedback::new(
+                rk,
+                k,
+                x,
+                spec.k,
+                spec.tau_d.resolve(rk.period),
+                spec.difference,
+                start,
+            )?),
             SchemeKind::Adaptive => {
                 let nominal = match spec.parameter {
                     AdaptedParam::C => rk.model.params.c,
