@@ -1,56 +1,47 @@
 //! One error type for the engine: every message names the field or the cause, and the
 //! underlying error (file system, JSON encoder, thread pool) stays attached as its source.
+//! A message is one line: control characters inside a value (a `--set` value or a path with a
+//! newline in it) are written escaped, and numbers a user gave are shown by [`fmt_num`].
 
 use std::fmt;
 use std::sync::Arc;
 
-/// Everything that can go wrong in pendulab, with a message a user can act on.
+/// Everything that can go wrong in pendulab, with a message a user can act on. `Display`
+/// gives the one-line message; `thiserror` derives only `source()`.
 ///
 /// `Clone` and `PartialEq` because the dashboard keeps the error that stopped a run in its
 /// state and compares it with the next one; the sources are shared ([`Source`]) for that.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// A parameter broke its rule: `field`, the rule, and the value given.
-    #[error("{field} must be {rule}, got {value}")]
     InvalidParameter {
         field: String,
         rule: String,
         value: f64,
     },
     /// The trajectory left the finite world (non-finite state or |v| beyond the bound).
-    #[error(
-        "the trajectory diverged at tau = {tau:.6} (beta = {beta:.6e}, v = {v:.6e}): \
-         the state is non-finite or |v| > 1e6; reduce gamma/rho or increase steps per period"
-    )]
     Divergence { tau: f64, beta: f64, v: f64 },
     /// A preset file or `--set` value could not be read.
-    #[error("{0}")]
     Preset(String),
     /// Any other input the user gave that cannot be used (ranges, counts, names).
-    #[error("{0}")]
     Input(String),
     /// An iterative method did not converge; the message says how far it got.
-    #[error("{0}")]
     NoConvergence(String),
     /// A command line that parses but whose options do not go together (found after clap).
-    #[error("{0}")]
     Usage(String),
     /// Input/output failed while doing `context` (creating a file, reading the terminal, …).
-    #[error("{context}: {source}")]
     Io {
         context: String,
         #[source]
         source: Source<std::io::Error>,
     },
     /// A value could not be encoded as JSON.
-    #[error("{context}: {source}")]
     Json {
         context: String,
         #[source]
         source: Source<serde_json::Error>,
     },
     /// A rayon thread pool could not be built.
-    #[error("{context}: {source}")]
     ThreadPool {
         context: String,
         #[source]
@@ -58,13 +49,10 @@ pub enum Error {
     },
     /// Drawing a figure failed (plotters' errors are generic over the backend: their text is
     /// kept).
-    #[error("{context}: {cause}")]
     Draw { context: String, cause: String },
     /// A background job failed; `cause` is what it reported (its source error as text).
-    #[error("{context}: {cause}")]
     Job { context: String, cause: String },
     /// A background thread panicked; `message` is the panic's text and location.
-    #[error("the {thread} thread panicked: {message}")]
     Panicked {
         thread: &'static str,
         message: String,
@@ -111,6 +99,70 @@ impl Error {
             Error::Usage(_) => 2,
             _ => 1,
         }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use fmt::Write as _;
+        let w = &mut OneLine(f);
+        match self {
+            Error::InvalidParameter { field, rule, value } => {
+                write!(w, "{field} must be {rule}, got {}", fmt_num(*value))
+            }
+            Error::Divergence { tau, beta, v } => write!(
+                w,
+                "the trajectory diverged at tau = {tau:.6} (beta = {beta:.6e}, v = {v:.6e}): \
+                 the state is non-finite or |v| > 1e6; reduce gamma/rho or increase steps per period"
+            ),
+            Error::Preset(m) | Error::Input(m) | Error::NoConvergence(m) | Error::Usage(m) => {
+                w.write_str(m)
+            }
+            Error::Io { context, source } => write!(w, "{context}: {source}"),
+            Error::Json { context, source } => write!(w, "{context}: {source}"),
+            Error::ThreadPool { context, source } => write!(w, "{context}: {source}"),
+            Error::Draw { context, cause } | Error::Job { context, cause } => {
+                write!(w, "{context}: {cause}")
+            }
+            Error::Panicked { thread, message } => {
+                write!(w, "the {thread} thread panicked: {message}")
+            }
+        }
+    }
+}
+
+/// A writer that keeps a message on one line: a control character (newline, tab, …) is
+/// written as its escape (`\n`, `\t`, `\u{1b}`).
+struct OneLine<'a, 'b>(&'a mut fmt::Formatter<'b>);
+
+impl fmt::Write for OneLine<'_, '_> {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        for part in s.split_inclusive(char::is_control) {
+            match part.chars().last() {
+                Some(c) if c.is_control() => {
+                    self.0.write_str(&part[..part.len() - c.len_utf8()])?;
+                    write!(self.0, "{}", c.escape_default())?;
+                }
+                _ => self.0.write_str(part)?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A number for a message: six significant digits at most, in scientific notation when
+/// |x| >= 1e6 or |x| < 1e-4 (so 1e300 is not three hundred digits); -1, 0.1, 2.05 print as
+/// they are written.
+pub fn fmt_num(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    // round to six significant digits, then print that value's shortest form
+    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+    if (1e-4..1e6).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
     }
 }
 
@@ -209,6 +261,71 @@ mod tests {
                 std::io::ErrorKind::PermissionDenied.into()
             )
         );
+    }
+
+    #[test]
+    fn a_message_is_one_line_whatever_its_values_hold() {
+        let errors = [
+            Error::Input("--set gamma=1\n2: '1\n2' is not a number".into()),
+            Error::Preset("cannot read preset a\r\nb.toml: not found".into()),
+            Error::io(
+                "cannot create dir\nout.csv",
+                std::io::ErrorKind::NotFound.into(),
+            ),
+            Error::InvalidParameter {
+                field: "ga\nmma".into(),
+                rule: ">= 0".into(),
+                value: -1.0,
+            },
+            Error::Panicked {
+                thread: "integrator",
+                message: "line one\nline two\ttab \u{1b}[31m".into(),
+            },
+        ];
+        for e in errors {
+            let text = e.to_string();
+            assert!(!text.chars().any(char::is_control), "{text:?}");
+        }
+        assert_eq!(
+            Error::Input("--set gamma=1\n2: '1\n2' is not a number".into()).to_string(),
+            "--set gamma=1\\n2: '1\\n2' is not a number"
+        );
+        assert_eq!(
+            Error::Input("a\tb\u{1b}c é".into()).to_string(),
+            "a\\tb\\u{1b}c é"
+        );
+    }
+
+    #[test]
+    fn numbers_in_messages_have_a_few_digits() {
+        for (x, text) in [
+            (-1.0, "-1"),
+            (0.0, "0"),
+            (1.5, "1.5"),
+            (-0.1, "-0.1"),
+            (2.05, "2.05"),
+            (0.1 + 0.2, "0.3"),
+            (123456.0, "123456"),
+            (999999.4, "999999"),
+            (999999.7, "1e6"),
+            (1e6, "1e6"),
+            (1e300, "1e300"),
+            (-1e-300, "-1e-300"),
+            (1.234567e-7, "1.23457e-7"),
+            (1e-4, "0.0001"),
+            (9.99e-5, "9.99e-5"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(fmt_num(x), text, "{x:e}");
+        }
+        let e = Error::InvalidParameter {
+            field: "gamma".into(),
+            rule: ">= 0".into(),
+            value: -1e-300,
+        };
+        assert_eq!(e.to_string(), "gamma must be >= 0, got -1e-300");
     }
 
     #[test]

@@ -31,7 +31,7 @@ pub fn register_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(Error::draw(
+        Err(draw_error(
             "the embedded DejaVu Sans font could not be loaded",
             "ab_glyph rejected the font data",
         ))
@@ -55,7 +55,47 @@ fn is_svg(path: &Path) -> bool {
 }
 
 fn plot_err<E: std::fmt::Display>(e: E) -> Error {
-    Error::draw("drawing the image failed", e)
+    draw_error("drawing the image failed", e)
+}
+
+/// A drawing failure `e` (a plotters error) while doing `context`, with the cause as a user
+/// reads it. plotters wraps the backend's error in "backend error: Drawing backend error: …",
+/// and its bitmap backend (whose error type it does not export) prints its error in Rust's
+/// debug form (`IOError(Os { code: 2, … message: "No such file or directory" })`): the
+/// wrapping is dropped and a debug form is turned into the I/O error's own text.
+pub fn draw_error(context: impl Into<String>, e: impl std::fmt::Display) -> Error {
+    Error::draw(context, draw_cause(&e.to_string()))
+}
+
+/// The readable cause in a plotters error text (see [`draw_error`]).
+fn draw_cause(text: &str) -> String {
+    let mut t = text;
+    for wrap in ["backend error: ", "Drawing backend error: "] {
+        t = t.strip_prefix(wrap).unwrap_or(t);
+    }
+    let quoted = |key: &str| {
+        let rest = &t[t.find(key)? + key.len()..];
+        Some(rest[..rest.find('"')?].to_string())
+    };
+    let code = || {
+        let rest = &t[t.find("code: ")? + "code: ".len()..];
+        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        (!digits.is_empty()).then_some(digits)
+    };
+    if let Some(message) = quoted("message: \"") {
+        match code() {
+            Some(c) => format!("{message} (os error {c})"),
+            None => message,
+        }
+    } else if let Some(error) = quoted("error: \"") {
+        error
+    } else if t.contains("Unsupported") {
+        "the image format is not supported (a PNG image's name must end in .png)".into()
+    } else if t.starts_with("InvalidBuffer") {
+        "the pixel buffer has the wrong size".into()
+    } else {
+        t.to_string()
+    }
 }
 
 /// Write a bifurcation diagram (with a λ1 panel when the columns carry λ1) to a PNG or SVG file
@@ -437,4 +477,40 @@ pub fn label_colour(label: u32) -> RGBColor {
     }
     let (r, g, b) = PALETTE[label as usize % PALETTE.len()];
     RGBColor(r, g, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bitmap_error(path: &str) -> String {
+        let root = BitMapBackend::new(path, (10, 10)).into_drawing_area();
+        root.fill(&WHITE).expect("drawing in memory");
+        let e = root.present().expect_err("the file cannot be written");
+        draw_error(format!("cannot draw {path}"), e).to_string()
+    }
+
+    #[test]
+    fn a_bitmap_error_reads_as_its_cause_not_as_debug_text() {
+        assert_eq!(
+            bitmap_error("/no/such/dir/a.png"),
+            "cannot draw /no/such/dir/a.png: No such file or directory (os error 2)"
+        );
+        assert_eq!(
+            bitmap_error("/no/such/dir/a.txt"),
+            "cannot draw /no/such/dir/a.txt: the image format is not supported (a PNG image's \
+             name must end in .png)"
+        );
+    }
+
+    #[test]
+    fn an_svg_error_keeps_the_io_text() {
+        let root = SVGBackend::new("/no/such/dir/a.svg", (10, 10)).into_drawing_area();
+        root.fill(&WHITE).expect("drawing in memory");
+        let e = root.present().expect_err("the file cannot be written");
+        assert_eq!(
+            draw_error("cannot draw a.svg", e).to_string(),
+            "cannot draw a.svg: No such file or directory (os error 2)"
+        );
+    }
 }

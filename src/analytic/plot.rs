@@ -9,10 +9,10 @@ use super::melnikov::ThresholdCurves;
 use super::onset::OnsetScan;
 use crate::error::{Error, Result};
 
-use crate::plot::register_font;
+use crate::plot::{draw_error, register_font};
 
 fn draw_err(path: &str, e: impl std::fmt::Display) -> Error {
-    Error::draw(format!("cannot draw {path}"), e)
+    draw_error(format!("cannot draw {path}"), e)
 }
 
 /// Distinct colours for the chart's categories.

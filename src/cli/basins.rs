@@ -12,9 +12,9 @@ use crate::basins::{
     Grid, Settle, Window, SINK,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
-use crate::plot::label_colour;
+use crate::plot::{draw_error, label_colour};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -102,6 +102,10 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
             "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
         ));
     }
+    check_outputs(&[
+        ("--png", a.png.as_deref(), Format::Png),
+        ("--csv", a.csv.as_deref(), Format::Csv),
+    ])?;
     let p = a.common.uncontrolled_preset("basins")?;
     let rk = p.rk4()?;
     let s = settings(a, &p)?;
@@ -380,18 +384,9 @@ fn print_summary(
             );
         }
     }
-    write_stdout(&out)
-}
-
-/// Write text to standard output; a closed pipe (`| head`) is not an error.
-fn write_stdout(text: &str) -> Result<()> {
-    use std::io::Write as _;
-    match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(Error::io("cannot write to standard output", e))
-        }
-        _ => Ok(()),
-    }
+    let mut stdout = Out::stdout();
+    stdout.text(&out)?;
+    stdout.finish()
 }
 
 /// Width in pixels of the legend beside the map.
@@ -404,7 +399,7 @@ fn write_png(map: &BasinMap, path: &str) -> Result<()> {
     let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
     let scale = (800 / nb.max(nv)).max(1);
     let (w, h) = ((nb * scale) as u32, (nv * scale) as u32);
-    let err = |e: &dyn std::fmt::Display| Error::draw(format!("cannot write {path}"), e);
+    let err = |e: &dyn std::fmt::Display| draw_error(format!("cannot write {path}"), e);
     {
         let root = BitMapBackend::new(path, (w + LEGEND_WIDTH, h.max(200))).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;

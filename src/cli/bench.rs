@@ -4,7 +4,7 @@
 use clap::{Args, Subcommand};
 
 use crate::analysis::bench_sweep::{run_bench_sweep, BenchRun};
-use crate::cli::output::{print_json, write_csv};
+use crate::cli::output::{check_outputs, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 
 #[derive(Debug, Args)]
@@ -49,6 +49,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 }
 
 fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     if a.count == 0 || a.repeat == 0 {
         return Err(Error::Input(
             "--count and --repeat must be at least 1".into(),
@@ -96,7 +97,8 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
     let cpu = report
         .cpu_ns_per_step
         .map_or(String::new(), |c| format!(", {c:.1} ns CPU time per step"));
-    println!(
+    let mut out = Out::stdout();
+    out.line(format_args!(
         "pendulab sweep: {} values, {} RK4 steps, {:.3} s wall, {:.1} ns/step (all cores), \
          {:.1} ns/step per core ({} threads, {} SIMD lanes{cpu}), checksum {:.6}",
         report.values,
@@ -107,9 +109,9 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
         report.threads,
         report.lanes,
         report.checksum
-    );
+    ))?;
     if report.diverged > 0 {
-        println!("{} values diverged", report.diverged);
+        out.line(format_args!("{} values diverged", report.diverged))?;
     }
-    Ok(())
+    out.finish()
 }

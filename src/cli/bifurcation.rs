@@ -10,7 +10,7 @@ use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::model::wrap_angle;
@@ -273,6 +273,11 @@ pub fn summary(d: &Diagram) -> String {
 }
 
 pub fn run(a: &BifurcationArgs) -> Result<()> {
+    check_outputs(&[
+        ("--out", a.out.as_deref(), Format::Csv),
+        ("--png", a.png.as_deref(), Format::Png),
+        ("--svg", a.svg.as_deref(), Format::Svg),
+    ])?;
     let spec = sweep_spec(a)?;
     let size = parse_size(&a.size)?;
     let progress = Progress::new(spec.column_count() as u64, "sweeping", a.quiet);

@@ -9,7 +9,7 @@ use crate::analysis::controlled::{
 };
 use crate::analysis::Attractor;
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
@@ -136,21 +136,22 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
             "control": control_json(&r),
         }));
     }
-    println!("preset            {}", p.name);
-    println!("control           {}", describe(p));
+    let mut out = Out::stdout();
+    out.line(format_args!("preset            {}", p.name))?;
+    out.line(format_args!("control           {}", describe(p)))?;
     if let Some(s) = &spectrum {
         let e = &s.estimate;
-        println!(
+        out.line(format_args!(
             "exponents         λ1 = {:+.6} ± {:.1e}   λ2 = {:+.6} ± {:.1e}   (Benettin with the control's Jacobian)",
             e.exponents[0], e.error[0], e.exponents[1], e.error[1]
-        );
-        println!(
+        ))?;
+        out.line(format_args!(
             "sum               {:+.8}   (expected mean divergence −c + ⟨∂u/∂v⟩ = {:+.8})",
             e.exponents[0] + e.exponents[1],
             s.mean_divergence
-        );
+        ))?;
     }
-    println!(
+    out.line(format_args!(
         "λ1 two-trajectory {:+.6} ± {:.1e}   (per unit τ; {})",
         l.exponents[0],
         l.error[0],
@@ -159,25 +160,25 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
         } else {
             "of the controlled flow"
         }
-    );
+    ))?;
     match r.attractor {
         Attractor::Periodic { period, rotation } if rotation != 0.0 => {
-            println!("attractor         period-{period}, rotating: {rotation:+.4} turns per period")
+            out.line(format_args!("attractor         period-{period}, rotating: {rotation:+.4} turns per period"))?
         }
-        ref a => println!("attractor         {}", a.label()),
+        ref a => out.line(format_args!("attractor         {}", a.label()))?,
     }
-    println!(
+    out.line(format_args!(
         "effort            rms |u| = {:.4e}, max |u| = {:.4e} over the last {} periods (first period on: max |u| = {})",
         r.effort.rms,
         r.effort.max,
         r.effort.periods,
         r.initial_max_u.map_or("-".into(), |m| format!("{m:.4e}"))
-    );
+    ))?;
     if let Some(mu) = r.mu {
-        println!("adapted μ         {} = {mu:.6}", p.control.parameter.name());
+        out.line(format_args!("adapted μ         {} = {mu:.6}", p.control.parameter.name()))?;
     }
-    println!("periods averaged  {}", l.periods);
-    Ok(())
+    out.line(format_args!("periods averaged  {}", l.periods))?;
+    out.finish()
 }
 
 /// `scheme k=v k=v …` for display.
@@ -220,6 +221,7 @@ pub struct ControlScanArgs {
 }
 
 pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
     require_rk4(&p, a.common.integrator)?;
     let scheme = SchemeKind::parse(&a.scheme)?;

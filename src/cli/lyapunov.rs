@@ -9,7 +9,7 @@ use crate::analysis::{
     LyapunovEstimate,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json};
+use crate::cli::output::{num, print_json, Out};
 use crate::error::Result;
 use crate::integrate::DopriOptions;
 use crate::preset::Preset;
@@ -113,33 +113,34 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
         return print_json(&r.to_json());
     }
     let e = &r.benettin;
-    println!("preset            {}", p.name);
-    println!(
+    let mut out = Out::stdout();
+    out.line(format_args!("preset            {}", p.name))?;
+    out.line(format_args!(
         "exponents         λ1 = {:+.6} ± {:.1e}   λ2 = {:+.6} ± {:.1e}   (per unit τ; × 1/ln 2 for bits)",
         e.exponents[0], e.error[0], e.exponents[1], e.error[1]
-    );
-    println!(
+    ))?;
+    out.line(format_args!(
         "sum               {:+.8}   (expected −c = {:+.8})",
         e.exponents[0] + e.exponents[1],
         r.expected_sum
-    );
+    ))?;
     if let Some(t) = &r.two_trajectory {
-        println!(
+        out.line(format_args!(
             "λ1 two-trajectory {:+.6} ± {:.1e}",
             t.exponents[0], t.error[0]
-        );
+        ))?;
     }
-    println!(
+    out.line(format_args!(
         "Kaplan–Yorke      D = {:.4} (flow), {:.4} (section map)",
         e.kaplan_yorke_flow(),
         e.kaplan_yorke_map()
-    );
+    ))?;
     match r.attractor {
         Attractor::Periodic { period, rotation } if rotation != 0.0 => {
-            println!("attractor         period-{period}, rotating: {rotation:+.4} turns per period")
+            out.line(format_args!("attractor         period-{period}, rotating: {rotation:+.4} turns per period"))?
         }
-        ref a => println!("attractor         {}", a.label()),
+        ref a => out.line(format_args!("attractor         {}", a.label()))?,
     }
-    println!("periods averaged  {}", e.periods);
-    Ok(())
+    out.line(format_args!("periods averaged  {}", e.periods))?;
+    out.finish()
 }

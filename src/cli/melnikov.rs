@@ -12,7 +12,7 @@ use crate::analytic::onset::{chaos_onset, separatrix_initial_states, OnsetOption
 use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
 use crate::cli::common::CommonArgs;
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 use crate::registry::{linspace, Spacing};
 
@@ -105,6 +105,11 @@ fn compare(
 }
 
 pub fn run(a: &MelnikovArgs) -> Result<()> {
+    check_outputs(&[
+        ("--csv", a.csv.as_deref(), Format::Csv),
+        ("--png", a.png.as_deref(), Format::Png),
+        ("--compare-csv", a.compare_csv.as_deref(), Format::Csv),
+    ])?;
     let preset = a.common.uncontrolled_preset("melnikov")?;
     let params = preset.params;
     let etas = grid(&a.eta, "--eta")?;
@@ -199,9 +204,10 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
         });
         return print_json(&v);
     }
-    println!("orbits of the unperturbed system (d = 0, γ = 0, c = 0):");
+    let mut out = Out::stdout();
+    out.line(format_args!("orbits of the unperturbed system (d = 0, γ = 0, c = 0):"))?;
     for (j, o) in curves.orbits.iter().enumerate() {
-        println!(
+        out.line(format_args!(
             "  [{j}] {}{}: H = {:+.6}, A = {:.10} (∫|v|dβ = {:.10}), junction {:.1e}, |ΔH| ≤ {:.1e}",
             o.label,
             if o.has_mirror {
@@ -214,33 +220,33 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             o.a_quadrature,
             o.junction_mismatch,
             o.energy_error
-        );
+        ))?;
     }
-    print!("{:>8}", "η");
+    out.text(format_args!("{:>8}", "η"))?;
     for j in 0..curves.orbits.len() {
-        print!("  {:>13}", format!("A/|B| [{j}]"));
+        out.text(format_args!("  {:>13}", format!("A/|B| [{j}]")))?;
     }
-    println!("  {:>13}  {:>13}", "(γ/c)_crit", format!("γ_crit(c={c})"));
+    out.line(format_args!("  {:>13}  {:>13}", "(γ/c)_crit", format!("γ_crit(c={c})")))?;
     for (i, &eta) in etas.iter().enumerate() {
-        print!("{eta:8.4}");
+        out.text(format_args!("{eta:8.4}"))?;
         for o in &curves.orbits {
-            print!("  {:13.6}", o.points[i].ratio);
+            out.text(format_args!("  {:13.6}", o.points[i].ratio))?;
         }
-        println!(
+        out.line(format_args!(
             "  {:13.6}  {:13.6}",
             curves.min_ratio[i],
             c * curves.min_ratio[i]
-        );
+        ))?;
     }
     if !rows.is_empty() {
-        println!(
+        out.line(format_args!(
             "comparison with simulation (c = {c}, λ1 > {} on the γ scan {}):",
             a.lambda_min, a.compare_gamma
-        );
-        println!(
+        ))?;
+        out.line(format_args!(
             "{:>8}  {:>14}  {:>16}  bound",
             "η", "Melnikov γ_crit", "simulated onset"
-        );
+        ))?;
         for r in &rows {
             let onset = r
                 .scan
@@ -251,16 +257,16 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                 Some(false) => "VIOLATED (γ, c not small: outside the theory)",
                 None => "holds (no chaos found in the scan)",
             };
-            println!(
+            out.line(format_args!(
                 "{:8.4}  {:14.6}  {:>16}  {verdict}",
                 r.scan.eta, r.gamma_crit, onset
-            );
+            ))?;
         }
         if c > 0.1 {
-            println!(
+            out.line(format_args!(
                 "note: c = {c} is not small; Melnikov's first-order theory may not bound the onset"
-            );
+            ))?;
         }
     }
-    Ok(())
+    out.finish()
 }

@@ -10,8 +10,8 @@ use clap::{Args, ValueEnum};
 use rustfft::num_complex::Complex64;
 
 use crate::cli::common::CommonArgs;
-use crate::cli::output::{num, print_json, write_csv};
-use crate::error::{Error, Result};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::Model;
 use crate::periodic::continuation::with_param;
@@ -248,67 +248,73 @@ fn branch_json(b: &Branch) -> serde_json::Value {
     })
 }
 
-fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) {
+fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) -> Result<()> {
     let c = &o.config;
-    println!("preset         {}", p.name);
-    println!(
+    let mut out = Out::stdout();
+    out.line(format_args!("preset         {}", p.name))?;
+    out.line(format_args!(
         "orbit          period {} drive periods (T = {:.6}), N = {} harmonics, {} samples, rotation {} turns per period",
         o.period / Model::new_unchecked(o.params).drive_period(),
         o.period,
         c.harmonics,
         c.sample_count(),
         c.rotation
-    );
-    println!(
+    ))?;
+    out.line(format_args!(
         "residual       ||R|| = {:.3e} after {} Newton iterations; harmonics above N leave {:.3e}",
         o.residual, o.iterations, o.truncation
-    );
+    ))?;
     let least = o.least_subharmonic();
     if least != c.subharmonic {
-        println!(
+        out.line(format_args!(
             "note           the orbit's least period is {least} drive period(s): only every {}th \
              harmonic is present; the multipliers are those of its {}th iterate",
             c.subharmonic / least,
             c.subharmonic / least
-        );
+        ))?;
     }
     let x0 = o.state(0.0);
-    println!(
+    out.line(format_args!(
         "mean a0        {:.10}   amplitude {:.10}   x(0) = ({:.10}, {:.10})",
         o.mean(),
         o.amplitude(),
         x0[0],
         x0[1]
-    );
-    println!("coefficients   j  a_j  b_j");
+    ))?;
+    out.line(format_args!("coefficients   j  a_j  b_j"))?;
     for j in 0..=c.harmonics {
         let b = if j == 0 { 0.0 } else { o.b(j) };
-        println!("               {j:<3}{:+.6e}  {:+.6e}", o.a(j), b);
+        out.line(format_args!("               {j:<3}{:+.6e}  {:+.6e}", o.a(j), b))?;
     }
-    println!(
+    out.line(format_args!(
         "multipliers    {}   {}   (|mu| = {:.6}, {:.6})",
         mult_text(f.multipliers[0]),
         mult_text(f.multipliers[1]),
         f.multipliers[0].norm(),
         f.multipliers[1].norm()
-    );
-    println!(
+    ))?;
+    out.line(format_args!(
         "Liouville      mu1 mu2 = {:.10e}, e^(-c T) = {:.10e} (relative error {:.1e})",
         f.det(),
         f.det_expected,
         f.det_error
-    );
-    println!("stability      {}", f.stability.label());
+    ))?;
+    out.line(format_args!("stability      {}", f.stability.label()))?;
     match rk4_error {
-        Some(e) => println!(
+        Some(e) => out.line(format_args!(
             "RK4 check      max |x_HB - x_RK4| = {e:.3e} over 10 orbit periods (RK4 started on x(0), {} steps per drive period)",
             p.run.steps_per_period
-        ),
-        None => println!("RK4 check      skipped: the orbit is unstable, RK4 leaves it"),
+        ))?,
+        None => out.line(format_args!("RK4 check      skipped: the orbit is unstable, RK4 leaves it"))?,
     }
+    out.finish()
 }
 
 pub fn run(a: &OrbitArgs) -> Result<()> {
+    check_outputs(&[
+        ("--out", a.out.as_deref(), Format::Csv),
+        ("--png", a.png.as_deref(), Format::PngOrSvg),
+    ])?;
     let mut p = a.common.uncontrolled_preset("orbit")?;
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
     if let Some((name, from, _)) = &cont {
@@ -331,14 +337,13 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         if a.json {
             return print_json(&orbit_json(&orbit, &floquet, rk4_error));
         }
-        print_orbit_text(&p, &orbit, &floquet, rk4_error);
-        return Ok(());
+        return print_orbit_text(&p, &orbit, &floquet, rk4_error);
     };
     let mut cfg = ContinuationConfig::new(&name, from, to);
     cfg.max_points = a.max_points;
     if let Some(ds) = a.step {
         if !(ds > 0.0 && ds.is_finite()) {
-            return Err(Error::Input(format!("--step must be > 0, got {ds}")));
+            return Err(Error::Input(format!("--step must be > 0, got {}", fmt_num(ds))));
         }
         cfg.ds = ds;
         cfg.ds_max = cfg.ds_max.max(ds);

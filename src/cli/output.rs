@@ -1,54 +1,237 @@
-//! Where results go: a CSV file (`--out`) or standard output; JSON on standard output.
+//! Where results go. Every byte the command-line front end writes goes through [`Out`]: standard
+//! output or a file (`--out`, `--csv`), buffered, each write returning a `Result` that names what
+//! was being written ("cannot write to standard output: No space left on device"). A reader
+//! that goes away (`| head`) ends the process quietly (SIGPIPE, see `main.rs`); where SIGPIPE
+//! is not delivered, the rest of the output is dropped without an error.
+//!
+//! [`check_outputs`] checks every output path of a command line before the work starts: the
+//! extension a format needs, an existing, writable directory.
 
-use std::io::Write;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, ErrorKind, Write};
+use std::path::Path;
 
 use crate::error::{Error, Result};
 
-/// Write CSV `header` and `rows` (already formatted lines) to `out` or stdout.
+/// A buffered writer to standard output or to a file; [`Out::finish`] flushes it and must end
+/// every use (a write error found by the final flush is reported there).
+pub struct Out {
+    w: BufWriter<Box<dyn Write>>,
+    /// "cannot write to standard output" or "cannot write PATH".
+    context: String,
+    /// The file written, reported on stderr by `finish` ("wrote PATH").
+    path: Option<String>,
+    /// Standard output's reader has gone away: the rest is dropped.
+    closed: bool,
+}
+
+impl Out {
+    /// Standard output.
+    pub fn stdout() -> Out {
+        Out {
+            w: BufWriter::new(Box::new(std::io::stdout().lock())),
+            context: "cannot write to standard output".into(),
+            path: None,
+            closed: false,
+        }
+    }
+
+    /// The file `path`, created (or truncated).
+    pub fn create(path: &str) -> Result<Out> {
+        let file = File::create(path).map_err(|e| Error::io(format!("cannot create {path}"), e))?;
+        Ok(Out {
+            w: BufWriter::new(Box::new(file)),
+            context: format!("cannot write {path}"),
+            path: Some(path.to_string()),
+            closed: false,
+        })
+    }
+
+    /// The file `path` if given, otherwise standard output.
+    pub fn to(path: Option<&str>) -> Result<Out> {
+        path.map_or_else(|| Ok(Out::stdout()), Out::create)
+    }
+
+    /// Map an I/O result to this writer's error; a broken pipe on standard output closes it.
+    fn check(&mut self, r: std::io::Result<()>) -> Result<()> {
+        match r {
+            Err(e) if e.kind() == ErrorKind::BrokenPipe && self.path.is_none() => {
+                self.closed = true;
+                Ok(())
+            }
+            Err(e) => Err(Error::io(self.context.clone(), e)),
+            Ok(()) => Ok(()),
+        }
+    }
+
+    /// One line of text (a newline is added).
+    pub fn line(&mut self, text: impl std::fmt::Display) -> Result<()> {
+        if self.closed {
+            return Ok(());
+        }
+        let r = writeln!(self.w, "{text}");
+        self.check(r)
+    }
+
+    /// Text as it is (no newline added).
+    pub fn text(&mut self, text: impl std::fmt::Display) -> Result<()> {
+        if self.closed {
+            return Ok(());
+        }
+        let r = write!(self.w, "{text}");
+        self.check(r)
+    }
+
+    /// One JSON value on one line.
+    pub fn json(&mut self, v: &serde_json::Value) -> Result<()> {
+        let text = serde_json::to_string(v).map_err(|e| Error::json("cannot encode JSON", e))?;
+        self.line(text)
+    }
+
+    /// A CSV table: the header line, then each row (already formatted) on its own line.
+    pub fn csv(&mut self, header: &str, rows: impl Iterator<Item = String>) -> Result<()> {
+        self.line(header)?;
+        for r in rows {
+            self.line(r)?;
+        }
+        Ok(())
+    }
+
+    /// Flush what is buffered; for a file, say on stderr that it was written.
+    pub fn finish(mut self) -> Result<()> {
+        if !self.closed {
+            let r = self.w.flush();
+            self.check(r)?;
+        }
+        if let Some(path) = &self.path {
+            eprintln!("wrote {path}");
+        }
+        Ok(())
+    }
+}
+
+/// Write CSV `header` and `rows` (already formatted lines) to the file `out` or stdout.
 pub fn write_csv(
     out: Option<&str>,
     header: &str,
     rows: impl Iterator<Item = String>,
 ) -> Result<()> {
-    let mut w: Box<dyn Write> = match out {
-        Some(path) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .map_err(|e| Error::io(format!("cannot create {path}"), e))?,
-        )),
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
-    };
-    write_lines(&mut w, header, rows).map_err(|e| {
-        Error::io(
-            format!("cannot write {}", out.unwrap_or("standard output")),
-            e,
-        )
-    })?;
-    if let Some(path) = out {
-        eprintln!("wrote {path}");
-    }
-    Ok(())
-}
-
-/// The header line, then each row on its own line.
-fn write_lines(
-    w: &mut dyn Write,
-    header: &str,
-    rows: impl Iterator<Item = String>,
-) -> std::io::Result<()> {
-    writeln!(w, "{header}")?;
-    for r in rows {
-        writeln!(w, "{r}")?;
-    }
-    w.flush()
+    let mut w = Out::to(out)?;
+    w.csv(header, rows)?;
+    w.finish()
 }
 
 /// Print one JSON value on stdout.
 pub fn print_json(v: &serde_json::Value) -> Result<()> {
-    println!(
-        "{}",
-        serde_json::to_string(v).map_err(|e| Error::json("cannot encode JSON", e))?
-    );
+    let mut w = Out::stdout();
+    w.json(v)?;
+    w.finish()
+}
+
+/// What an output flag writes: the file name's extension must say the same.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// CSV text: any name.
+    Csv,
+    /// A PNG image: a `.png` name.
+    Png,
+    /// An SVG image: a `.svg` name.
+    Svg,
+    /// A PNG image, or an SVG one when the name ends in `.svg`.
+    PngOrSvg,
+}
+
+impl Format {
+    /// The extensions allowed (lower case) and how to say so.
+    fn rule(self) -> Option<(&'static [&'static str], &'static str)> {
+        match self {
+            Format::Csv => None,
+            Format::Png => Some((&["png"], "a PNG image's name must end in .png")),
+            Format::Svg => Some((&["svg"], "an SVG image's name must end in .svg")),
+            Format::PngOrSvg => Some((
+                &["png", "svg"],
+                "an image's name must end in .png (or .svg for SVG)",
+            )),
+        }
+    }
+}
+
+/// One output a command line asks for: its flag, the path given (if any) and the format.
+pub type Output<'a> = (&'static str, Option<&'a str>, Format);
+
+/// Check every output path given, before any work: the extension matches the format, no path
+/// is given twice, and the file can be written (its directory exists and is writable; a file
+/// that did not exist is created and removed again, an existing one is opened for appending,
+/// so nothing is truncated). The messages name the flag, the path and the cause.
+pub fn check_outputs(outputs: &[Output]) -> Result<()> {
+    let given: Vec<(&str, &str, Format)> = outputs
+        .iter()
+        .filter_map(|&(flag, path, format)| path.map(|p| (flag, p, format)))
+        .collect();
+    for (i, &(flag, path, format)) in given.iter().enumerate() {
+        check_extension(flag, path, format)?;
+        if let Some((other, _, _)) = given[..i].iter().find(|(_, p, _)| *p == path) {
+            return Err(Error::Input(format!(
+                "{flag} {path}: the same file is already given to {other}"
+            )));
+        }
+        check_writable(flag, path)?;
+    }
     Ok(())
+}
+
+fn check_extension(flag: &str, path: &str, format: Format) -> Result<()> {
+    let Some((allowed, rule)) = format.rule() else {
+        return Ok(());
+    };
+    let ext = Path::new(path)
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if ext.is_some_and(|e| allowed.contains(&e.as_str())) {
+        Ok(())
+    } else {
+        Err(Error::Input(format!("{flag} {path}: {rule}")))
+    }
+}
+
+fn check_writable(flag: &str, path: &str) -> Result<()> {
+    let p = Path::new(path);
+    if path.is_empty() {
+        return Err(Error::Input(format!("{flag}: the file name is empty")));
+    }
+    if p.is_dir() {
+        return Err(Error::Input(format!("{flag} {path}: is a directory")));
+    }
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.exists() {
+        return Err(Error::Input(format!(
+            "{flag} {path}: the directory {} does not exist",
+            dir.display()
+        )));
+    }
+    if !dir.is_dir() {
+        return Err(Error::Input(format!(
+            "{flag} {path}: {} is not a directory",
+            dir.display()
+        )));
+    }
+    match OpenOptions::new().append(true).open(p) {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == ErrorKind::NotFound => {
+            OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(p)
+                .map_err(|e| Error::io(format!("{flag} {path}: cannot create the file"), e))?;
+            std::fs::remove_file(p)
+                .map_err(|e| Error::io(format!("{flag} {path}: cannot remove the test file"), e))
+        }
+        Err(e) => Err(Error::io(format!("{flag} {path}: cannot write the file"), e)),
+    }
 }
 
 /// A JSON number, or null for a non-finite value.
@@ -68,5 +251,68 @@ pub fn csv_num(x: f64) -> String {
         format!("{x:e}")
     } else {
         format!("{x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp(name: &str) -> String {
+        let dir = std::env::temp_dir().join(format!("pendulab-output-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir.join(name).to_string_lossy().into_owned()
+    }
+
+    #[test]
+    fn extensions_must_match_the_format() {
+        let png = tmp("a.png");
+        let svg = tmp("a.SVG");
+        assert!(check_outputs(&[("--png", Some(&png), Format::Png)]).is_ok());
+        assert!(check_outputs(&[("--svg", Some(&svg), Format::Svg)]).is_ok());
+        assert!(check_outputs(&[("--png", Some(&svg), Format::PngOrSvg)]).is_ok());
+        let e = check_outputs(&[("--svg", Some(&png), Format::Svg)]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!("--svg {png}: an SVG image's name must end in .svg")
+        );
+        let e = check_outputs(&[("--png", Some("chart"), Format::Png)]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--png chart: a PNG image's name must end in .png"
+        );
+        // the checks leave no file behind
+        assert!(!Path::new(&png).exists());
+    }
+
+    #[test]
+    fn a_missing_directory_or_a_repeated_path_is_named() {
+        let e = check_outputs(&[("--csv", Some("/no/such/dir/a.csv"), Format::Csv)]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--csv /no/such/dir/a.csv: the directory /no/such/dir does not exist"
+        );
+        let a = tmp("b.csv");
+        let e = check_outputs(&[
+            ("--csv", Some(&a), Format::Csv),
+            ("--compare-csv", Some(&a), Format::Csv),
+        ])
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!("--compare-csv {a}: the same file is already given to --csv")
+        );
+        let dir = std::env::temp_dir().to_string_lossy().into_owned();
+        let e = check_outputs(&[("--out", Some(&dir), Format::Csv)]).unwrap_err();
+        assert_eq!(e.to_string(), format!("--out {dir}: is a directory"));
+    }
+
+    #[test]
+    fn an_existing_file_is_not_truncated_by_the_check() {
+        let a = tmp("keep.csv");
+        std::fs::write(&a, "x\n").expect("write");
+        check_outputs(&[("--out", Some(&a), Format::Csv)]).expect("writable");
+        assert_eq!(std::fs::read_to_string(&a).expect("read"), "x\n");
+        std::fs::remove_file(&a).expect("remove");
     }
 }

@@ -4,7 +4,7 @@ use clap::Args;
 
 use crate::analysis::{poincare_points, poincare_points_dopri};
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{csv_num, num, print_json, write_csv};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
 use crate::error::Result;
 use crate::integrate::DopriOptions;
 use crate::model::wrap_angle;
@@ -46,6 +46,7 @@ pub fn section_points(p: &Preset, integrator: IntegratorArg) -> Result<Vec<[f64;
 }
 
 pub fn run(a: &PoincareArgs) -> Result<()> {
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
     let pts = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;

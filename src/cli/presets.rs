@@ -2,7 +2,7 @@
 
 use clap::Args;
 
-use crate::cli::output::print_json;
+use crate::cli::output::{print_json, Out};
 use crate::error::Result;
 use crate::preset::bundled_presets;
 
@@ -28,8 +28,9 @@ pub fn run(a: &PresetsArgs) -> Result<()> {
         return print_json(&serde_json::Value::Array(list));
     }
     let width = presets.iter().map(|p| p.name.len()).max().unwrap_or(0);
+    let mut out = Out::stdout();
     for p in &presets {
-        println!("{:width$}  {}", p.name, p.description);
+        out.line(format_args!("{:width$}  {}", p.name, p.description))?;
     }
-    Ok(())
+    out.finish()
 }

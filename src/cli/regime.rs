@@ -10,7 +10,7 @@ use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
 use crate::cli::bifurcation::parse_size;
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::plot::regime_image;
@@ -63,6 +63,10 @@ pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
 }
 
 pub fn run(a: &RegimeArgs) -> Result<()> {
+    check_outputs(&[
+        ("--png", a.png.as_deref(), Format::PngOrSvg),
+        ("--csv", a.csv.as_deref(), Format::Csv),
+    ])?;
     if a.common.integrator == IntegratorArg::Dopri {
         return Err(Error::Usage(
             "--integrator dopri: regime maps use fixed-step RK4 (the ensemble integrator)".into(),
@@ -127,13 +131,14 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
             "counts": counts,
         }));
     }
-    println!(
+    let mut out = Out::stdout();
+    out.line(format_args!(
         "{} × {} cells over ({xn}, {yn}):",
         map.x.values.len(),
         map.y.values.len()
-    );
+    ))?;
     for (k, n) in &counts {
-        println!("  {k:<16} {n}");
+        out.line(format_args!("  {k:<16} {n}"))?;
     }
-    Ok(())
+    out.finish()
 }

@@ -3,7 +3,7 @@
 use clap::Args;
 
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{csv_num, num, print_json, write_csv};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
 use crate::preset::Preset;
@@ -65,6 +65,7 @@ pub fn time_history(p: &Preset, integrator: IntegratorArg, every: usize) -> Resu
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
     if p.control.is_active() {
         return crate::cli::control::simulate(

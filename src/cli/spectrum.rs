@@ -4,7 +4,7 @@ use clap::{Args, ValueEnum};
 
 use crate::analysis::{choose_observable, power_spectrum, sample_stride, Observable, Spectrum};
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{csv_num, num, print_json, write_csv};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
 use crate::cli::simulate::time_history;
 use crate::error::Result;
 use crate::preset::Preset;
@@ -94,6 +94,7 @@ pub fn controlled_spectrum(
 }
 
 pub fn run(a: &SpectrumArgs) -> Result<()> {
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
     let (obs, sp) = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;

@@ -7,7 +7,7 @@ use crate::analytic::chart::{chart_csv_rows, stability_chart, Axis, StabilityCha
 use crate::analytic::equilibria::{relative_equilibria, upright_criterion};
 use crate::analytic::plot::stability_chart_png;
 use crate::analytic::Unperturbed;
-use crate::cli::output::{num, print_json, write_csv};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
 
@@ -65,6 +65,10 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
                 .into(),
         ));
     }
+    check_outputs(&[
+        ("--png", a.png.as_deref(), Format::Png),
+        ("--csv", a.csv.as_deref(), Format::Csv),
+    ])?;
     let u = Unperturbed::from_params(&params)?;
     let eqs = relative_equilibria(&u);
     let crit = upright_criterion(&params);
@@ -123,20 +127,21 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         });
         return print_json(&v);
     }
-    println!(
+    let mut out = Out::stdout();
+    out.line(format_args!(
         "parameters  a = {:.6}  j23/j11 = {:.6}  ρ = {}  c = {}  (k = aρ² = {:.6})",
         u.a,
         u.j23,
         u.rho,
         u.c,
         u.k()
-    );
+    ))?;
     if let Some(n) = &note {
-        println!("note        {n}");
+        out.line(format_args!("note        {n}"))?;
     }
-    println!("equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0");
+    out.line(format_args!("equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0"))?;
     for e in &eqs {
-        println!(
+        out.line(format_args!(
             "  β = {:+.8} ({:+8.3}°) {:8} U = {:+.6}  U'' = {:+.6}  λ = {}  → {}",
             e.beta,
             e.beta.to_degrees(),
@@ -145,19 +150,19 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
             e.curvature,
             eig_text(e.eigenvalues),
             e.stability.label()
-        );
+        ))?;
     }
-    println!("upright     {}", crit.verdict);
+    out.line(format_args!("upright     {}", crit.verdict))?;
     if let Some(ch) = &chart {
-        println!(
+        out.line(format_args!(
             "chart       {} × {} ({} cells):",
             ch.x.name,
             ch.y.name,
             ch.cells.len()
-        );
+        ))?;
         for (k, n) in &categories {
-            println!("  {n:6} cells  {k}");
+            out.line(format_args!("  {n:6} cells  {k}"))?;
         }
     }
-    Ok(())
+    out.finish()
 }

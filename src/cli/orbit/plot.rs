@@ -11,10 +11,10 @@ use crate::integrate::{NoTorque, Rk4, Section};
 use crate::model::Model;
 use crate::periodic::{Branch, EventKind, Floquet, HbOrbit};
 
-use crate::plot::register_font;
+use crate::plot::{draw_error, register_font};
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
-    Error::draw(format!("cannot draw {path}"), e)
+    draw_error(format!("cannot draw {path}"), e)
 }
 
 fn with_backend(
