@@ -162,9 +162,9 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
         }
     ))?;
     match r.attractor {
-        Attractor::Periodic { period, rotation } if rotation != 0.0 => {
-            out.line(format_args!("attractor         period-{period}, rotating: {rotation:+.4} turns per period"))?
-        }
+        Attractor::Periodic { period, rotation } if rotation != 0.0 => out.line(format_args!(
+            "attractor         period-{period}, rotating: {rotation:+.4} turns per period"
+        ))?,
         ref a => out.line(format_args!("attractor         {}", a.label()))?,
     }
     out.line(format_args!(
@@ -175,7 +175,10 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
         r.initial_max_u.map_or("-".into(), |m| format!("{m:.4e}"))
     ))?;
     if let Some(mu) = r.mu {
-        out.line(format_args!("adapted μ         {} = {mu:.6}", p.control.parameter.name()))?;
+        out.line(format_args!(
+            "adapted μ         {} = {mu:.6}",
+            p.control.parameter.name()
+        ))?;
     }
     out.line(format_args!("periods averaged  {}", l.periods))?;
     out.finish()

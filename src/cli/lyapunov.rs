@@ -136,9 +136,9 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
         e.kaplan_yorke_map()
     ))?;
     match r.attractor {
-        Attractor::Periodic { period, rotation } if rotation != 0.0 => {
-            out.line(format_args!("attractor         period-{period}, rotating: {rotation:+.4} turns per period"))?
-        }
+        Attractor::Periodic { period, rotation } if rotation != 0.0 => out.line(format_args!(
+            "attractor         period-{period}, rotating: {rotation:+.4} turns per period"
+        ))?,
         ref a => out.line(format_args!("attractor         {}", a.label()))?,
     }
     out.line(format_args!("periods averaged  {}", e.periods))?;

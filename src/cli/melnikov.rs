@@ -205,7 +205,9 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
         return print_json(&v);
     }
     let mut out = Out::stdout();
-    out.line(format_args!("orbits of the unperturbed system (d = 0, γ = 0, c = 0):"))?;
+    out.line(format_args!(
+        "orbits of the unperturbed system (d = 0, γ = 0, c = 0):"
+    ))?;
     for (j, o) in curves.orbits.iter().enumerate() {
         out.line(format_args!(
             "  [{j}] {}{}: H = {:+.6}, A = {:.10} (∫|v|dβ = {:.10}), junction {:.1e}, |ΔH| ≤ {:.1e}",
@@ -226,7 +228,11 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
     for j in 0..curves.orbits.len() {
         out.text(format_args!("  {:>13}", format!("A/|B| [{j}]")))?;
     }
-    out.line(format_args!("  {:>13}  {:>13}", "(γ/c)_crit", format!("γ_crit(c={c})")))?;
+    out.line(format_args!(
+        "  {:>13}  {:>13}",
+        "(γ/c)_crit",
+        format!("γ_crit(c={c})")
+    ))?;
     for (i, &eta) in etas.iter().enumerate() {
         out.text(format_args!("{eta:8.4}"))?;
         for o in &curves.orbits {

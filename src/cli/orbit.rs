@@ -284,7 +284,11 @@ fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>
     out.line(format_args!("coefficients   j  a_j  b_j"))?;
     for j in 0..=c.harmonics {
         let b = if j == 0 { 0.0 } else { o.b(j) };
-        out.line(format_args!("               {j:<3}{:+.6e}  {:+.6e}", o.a(j), b))?;
+        out.line(format_args!(
+            "               {j:<3}{:+.6e}  {:+.6e}",
+            o.a(j),
+            b
+        ))?;
     }
     out.line(format_args!(
         "multipliers    {}   {}   (|mu| = {:.6}, {:.6})",
@@ -343,7 +347,10 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
     cfg.max_points = a.max_points;
     if let Some(ds) = a.step {
         if !(ds > 0.0 && ds.is_finite()) {
-            return Err(Error::Input(format!("--step must be > 0, got {}", fmt_num(ds))));
+            return Err(Error::Input(format!(
+                "--step must be > 0, got {}",
+                fmt_num(ds)
+            )));
         }
         cfg.ds = ds;
         cfg.ds_max = cfg.ds_max.max(ds);

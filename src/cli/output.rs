@@ -162,7 +162,9 @@ pub type Output<'a> = (&'static str, Option<&'a str>, Format);
 /// Check every output path given, before any work: the extension matches the format, no path
 /// is given twice, and the file can be written (its directory exists and is writable; a file
 /// that did not exist is created and removed again, an existing one is opened for appending,
-/// so nothing is truncated). The messages name the flag, the path and the cause.
+/// so nothing is truncated). The messages name the flag, the path and the cause:
+/// "--svg a.png: an SVG image's name must end in .svg", "cannot create out/a.csv (--out): the
+/// directory out does not exist".
 pub fn check_outputs(outputs: &[Output]) -> Result<()> {
     let given: Vec<(&str, &str, Format)> = outputs
         .iter()
@@ -209,13 +211,13 @@ fn check_writable(flag: &str, path: &str) -> Result<()> {
         .unwrap_or(Path::new("."));
     if !dir.exists() {
         return Err(Error::Input(format!(
-            "{flag} {path}: the directory {} does not exist",
+            "cannot create {path} ({flag}): the directory {} does not exist",
             dir.display()
         )));
     }
     if !dir.is_dir() {
         return Err(Error::Input(format!(
-            "{flag} {path}: {} is not a directory",
+            "cannot create {path} ({flag}): {} is not a directory",
             dir.display()
         )));
     }
@@ -226,11 +228,15 @@ fn check_writable(flag: &str, path: &str) -> Result<()> {
                 .write(true)
                 .create_new(true)
                 .open(p)
-                .map_err(|e| Error::io(format!("{flag} {path}: cannot create the file"), e))?;
-            std::fs::remove_file(p)
-                .map_err(|e| Error::io(format!("{flag} {path}: cannot remove the test file"), e))
+                .map_err(|e| Error::io(format!("cannot create {path} ({flag})"), e))?;
+            std::fs::remove_file(p).map_err(|e| {
+                Error::io(
+                    format!("cannot remove {path} ({flag}) after a test write"),
+                    e,
+                )
+            })
         }
-        Err(e) => Err(Error::io(format!("{flag} {path}: cannot write the file"), e)),
+        Err(e) => Err(Error::io(format!("cannot write {path} ({flag})"), e)),
     }
 }
 
@@ -290,7 +296,7 @@ mod tests {
         let e = check_outputs(&[("--csv", Some("/no/such/dir/a.csv"), Format::Csv)]).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "--csv /no/such/dir/a.csv: the directory /no/such/dir does not exist"
+            "cannot create /no/such/dir/a.csv (--csv): the directory /no/such/dir does not exist"
         );
         let a = tmp("b.csv");
         let e = check_outputs(&[
