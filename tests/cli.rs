@@ -154,7 +154,7 @@ fn usage_errors_exit_2_and_bad_values_exit_1_with_one_line() {
     assert!(out.stdout.is_empty());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err, "pendulab: gamma must be >= 0, got -1\n");
-    // a file that cannot be created: the path and the system's reason
+    // a file that cannot be created: the path, the flag and the reason, found before the run
     let out = pendulab(&[
         "simulate",
         "--periods",
@@ -164,9 +164,10 @@ fn usage_errors_exit_2_and_bad_values_exit_1_with_one_line() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.starts_with("pendulab: cannot create /nonexistent-dir/x.csv: "),
-        "{err}"
+    assert_eq!(
+        err,
+        "pendulab: cannot create /nonexistent-dir/x.csv (--out): the directory \
+         /nonexistent-dir does not exist\n"
     );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
