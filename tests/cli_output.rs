@@ -178,60 +178,36 @@ fn image_names_must_match_their_format() {
 #[test]
 fn output_paths_are_checked_before_a_long_run() {
     // each run would take many minutes; a bad output path must stop it at once
-    let bad = "/nonexistent-dir/out";
-    let runs: Vec<(Vec<String>, String)> = vec![
+    let runs = [
         (
-            "bifurcation --param gamma --from 1.8 --to 2.2 --count 100000 --periods 100000 --png"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.png")])
-                .collect(),
-            format!("cannot create {bad}.png (--png): the directory /nonexistent-dir does not exist"),
+            "bifurcation --param gamma --from 1.8 --to 2.2 --count 100000 --periods 100000",
+            "--png",
+            "out.png",
         ),
         (
-            "regime --x gamma:1.8:2.4:1000 --y d:0:0.5:1000 --periods 100000 --csv"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.csv")])
-                .collect(),
-            format!("cannot create {bad}.csv (--csv): the directory /nonexistent-dir does not exist"),
+            "regime --x gamma:1.8:2.4:1000 --y d:0:0.5:1000 --periods 100000",
+            "--csv",
+            "out.csv",
         ),
+        ("basins --grid 4000x4000", "--png", "out.png"),
         (
-            "basins --grid 4000x4000 --png"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.png")])
-                .collect(),
-            format!("cannot create {bad}.png (--png): the directory /nonexistent-dir does not exist"),
+            "melnikov --set d=0 --compare --compare-eta 0.5:4:400 --periods 100000",
+            "--compare-csv",
+            "out.csv",
         ),
+        ("simulate --periods 100000000", "--out", "out.csv"),
         (
-            "melnikov --set d=0 --compare --compare-eta 0.5:4:400 --periods 100000 --compare-csv"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.csv")])
-                .collect(),
-            format!(
-                "cannot create {bad}.csv (--compare-csv): the directory /nonexistent-dir does not exist"
-            ),
-        ),
-        (
-            "simulate --periods 100000000 --out"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.csv")])
-                .collect(),
-            format!("cannot create {bad}.csv (--out): the directory /nonexistent-dir does not exist"),
-        ),
-        (
-            "orbit --continue gamma:1.9:1.4 --max-points 100000 --png"
-                .split(' ')
-                .map(String::from)
-                .chain([format!("{bad}.svg")])
-                .collect(),
-            format!("cannot create {bad}.svg (--png): the directory /nonexistent-dir does not exist"),
+            "orbit --continue gamma:1.9:1.4 --max-points 100000",
+            "--png",
+            "out.svg",
         ),
     ];
-    for (args, message) in runs {
+    for (command, flag, file) in runs {
+        let path = format!("/nonexistent-dir/{file}");
+        let mut args: Vec<&str> = command.split(' ').collect();
+        args.extend([flag, path.as_str()]);
+        let message =
+            format!("cannot create {path} ({flag}): the directory /nonexistent-dir does not exist");
         let child = Command::new(env!("CARGO_BIN_EXE_pendulab"))
             .args(&args)
             .stdout(Stdio::piped())

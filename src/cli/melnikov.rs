@@ -205,9 +205,7 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
         return print_json(&v);
     }
     let mut out = Out::stdout();
-    out.line(format_args!(
-        "orbits of the unperturbed system (d = 0, γ = 0, c = 0):"
-    ))?;
+    out.line("orbits of the unperturbed system (d = 0, γ = 0, c = 0):")?;
     for (j, o) in curves.orbits.iter().enumerate() {
         out.line(format_args!(
             "  [{j}] {}{}: H = {:+.6}, A = {:.10} (∫|v|dβ = {:.10}), junction {:.1e}, |ΔH| ≤ {:.1e}",

@@ -281,7 +281,7 @@ fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>
         x0[0],
         x0[1]
     ))?;
-    out.line(format_args!("coefficients   j  a_j  b_j"))?;
+    out.line("coefficients   j  a_j  b_j")?;
     for j in 0..=c.harmonics {
         let b = if j == 0 { 0.0 } else { o.b(j) };
         out.line(format_args!(
@@ -309,7 +309,7 @@ fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>
             "RK4 check      max |x_HB - x_RK4| = {e:.3e} over 10 orbit periods (RK4 started on x(0), {} steps per drive period)",
             p.run.steps_per_period
         ))?,
-        None => out.line(format_args!("RK4 check      skipped: the orbit is unstable, RK4 leaves it"))?,
+        None => out.line("RK4 check      skipped: the orbit is unstable, RK4 leaves it")?,
     }
     out.finish()
 }

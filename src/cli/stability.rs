@@ -139,9 +139,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     if let Some(n) = &note {
         out.line(format_args!("note        {n}"))?;
     }
-    out.line(format_args!(
-        "equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0"
-    ))?;
+    out.line("equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0")?;
     for e in &eqs {
         out.line(format_args!(
             "  β = {:+.8} ({:+8.3}°) {:8} U = {:+.6}  U'' = {:+.6}  λ = {}  → {}",
