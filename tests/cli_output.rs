@@ -38,64 +38,40 @@ fn stderr(out: &Output) -> String {
 }
 
 /// Every subcommand that prints, on small workloads.
-const PRINTING: &[&[&str]] = &[
-    &["presets"],
-    &["lyapunov", "--periods", "5", "--transient", "5"],
-    &[
-        "bifurcation",
-        "--param",
-        "gamma",
-        "--from",
-        "1.8",
-        "--to",
-        "1.9",
-        "--count",
-        "3",
-        "--periods",
-        "3",
-        "--transient",
-        "3",
-        "--json",
-    ],
-    &[
-        "regime",
-        "--x",
-        "gamma:1.8:2:2",
-        "--y",
-        "d:0:0.1:2",
-        "--periods",
-        "3",
-        "--transient",
-        "3",
-    ],
-    &["basins", "--grid", "10x10"],
-    &["orbit", "--transient", "20"],
-    &["melnikov", "--set", "d=0", "--eta", "0.5:1:3"],
-    &["stability"],
-    &["spectrum", "--periods", "8", "--transient", "2", "--json"],
-    &["simulate", "--periods", "1", "--transient", "0", "--json"],
-    &["simulate", "--periods", "1", "--transient", "0"],
+#[cfg(target_os = "linux")]
+const PRINTING: &[&str] = &[
+    "presets",
+    "lyapunov --periods 5 --transient 5",
+    "bifurcation --param gamma --from 1.8 --to 1.9 --count 3 --periods 3 --transient 3 --json",
+    "regime --x gamma:1.8:2:2 --y d:0:0.1:2 --periods 3 --transient 3",
+    "basins --grid 10x10",
+    "orbit --transient 20",
+    "melnikov --set d=0 --eta 0.5:1:3",
+    "stability",
+    "spectrum --periods 8 --transient 2 --json",
+    "simulate --periods 1 --transient 0 --json",
+    "simulate --periods 1 --transient 0",
 ];
 
 #[cfg(target_os = "linux")]
 #[test]
 fn a_full_disk_on_standard_output_is_one_line_and_exit_1() {
-    for args in PRINTING {
+    for command in PRINTING {
         let full = std::fs::OpenOptions::new()
             .write(true)
             .open("/dev/full")
             .expect("open /dev/full");
         let out = Command::new(env!("CARGO_BIN_EXE_pendulab"))
-            .args(*args)
+            .args(command.split(' '))
             .stdout(full)
             .output()
             .expect("run pendulab");
         assert_eq!(
             stderr(&out),
             "pendulab: cannot write to standard output: No space left on device (os error 28)\n",
-            "{args:?}"
+            "{command}"
         );
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(1), "{command}");
     }
 }
 
@@ -126,17 +102,9 @@ fn image_names_must_match_their_format() {
     let dir = scratch("ext");
     let png = dir.join("bif.png").to_string_lossy().into_owned();
     let txt = dir.join("bif.txt").to_string_lossy().into_owned();
-    let sweep = [
-        "bifurcation",
-        "--param",
-        "gamma",
-        "--from",
-        "1.8",
-        "--to",
-        "1.9",
-        "--count",
-        "3",
-    ];
+    let sweep: Vec<&str> = "bifurcation --param gamma --from 1.8 --to 1.9 --count 3"
+        .split(' ')
+        .collect();
     let out = pendulab(&[&sweep[..], &["--svg", &png]].concat());
     assert_eq!(out.status.code(), Some(1));
     assert_eq!(
