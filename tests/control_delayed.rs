@@ -225,7 +225,10 @@ fn a_delay_whose_history_does_not_fit_is_refused_before_allocating() {
         );
         assert!(e.contains("256 MiB"), "{tau_d}: {e}");
         let v: f64 = tau_d.parse().unwrap();
-        assert!(e.ends_with(&format!("got {v}")), "{tau_d}: {e}");
+        assert!(
+            e.ends_with(&format!("got {}", pendulab::error::fmt_num(v))),
+            "{tau_d}: {e}"
+        );
         assert!(!e.contains('\n'), "{e}");
     }
     // in periods as well: 1e5 periods of 200 steps are 2e7 steps
