@@ -10,7 +10,7 @@
 //! With adaptive control μ is part of the state.
 
 use crate::analysis::classify::{classify, PERIOD_TOL};
-use crate::analysis::lyapunov::Benettin;
+use crate::analysis::lyapunov::{Benettin, RunningMean};
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::control::{ControlledTrajectory, Effort, SchemeKind};
 use crate::error::Result;
@@ -23,8 +23,8 @@ pub struct ControlledTwoTrajectory {
     pub other: ControlledTrajectory,
     pub d0: f64,
     log_sum: f64,
-    /// Running estimate after each period.
-    pub running: Vec<f64>,
+    /// Running estimate (λ1, NaN) after each period.
+    pub history: RunningMean,
 }
 
 impl ControlledTwoTrajectory {
@@ -39,7 +39,7 @@ impl ControlledTwoTrajectory {
             other,
             d0,
             log_sum: 0.0,
-            running: Vec::new(),
+            history: RunningMean::default(),
         }
     }
 
@@ -61,24 +61,19 @@ impl ControlledTwoTrajectory {
         let d = self.other.separation_sq(&self.fiducial).sqrt().max(1e-300);
         self.log_sum += (d / self.d0).ln();
         self.other.rescale_towards(&self.fiducial, self.d0 / d);
-        let t = (self.running.len() + 1) as f64 * self.fiducial.rk.period;
-        self.running.push(self.log_sum / t);
+        let t = (self.history.running.len() + 1) as f64 * self.fiducial.rk.period;
+        self.history.running.push([self.log_sum / t, f64::NAN]);
         Ok(a)
     }
 
     /// The current estimate (λ2 NaN); the error bar is the largest deviation of the running
     /// value from the final one over the last quarter of the run (the engine's rule).
     pub fn estimate(&self) -> LyapunovEstimate {
-        let n = self.running.len();
-        let last = self.running.last().copied().unwrap_or(f64::NAN);
-        let from = n.saturating_sub((n / 4).max(1));
-        let err = self.running[from..]
-            .iter()
-            .fold(0.0f64, |e, r| e.max((r - last).abs()));
+        let running = &self.history.running;
         LyapunovEstimate {
-            exponents: [last, f64::NAN],
-            error: [if n == 0 { f64::NAN } else { err }, f64::NAN],
-            periods: n,
+            exponents: [running.last().map_or(f64::NAN, |r| r[0]), f64::NAN],
+            error: [self.history.error()[0], f64::NAN],
+            periods: running.len(),
         }
     }
 }

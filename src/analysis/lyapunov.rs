@@ -63,20 +63,27 @@ pub struct RunningMean {
 }
 
 impl RunningMean {
-    fn error(&self) -> [f64; 2] {
-        let n = self.running.len();
-        let Some(last) = self.running.last() else {
-            return [f64::NAN; 2];
-        };
-        let from = n - (n / 4).max(1);
-        let mut e = [0.0f64; 2];
-        for r in &self.running[from..] {
-            for i in 0..2 {
-                e[i] = e[i].max((r[i] - last[i]).abs());
-            }
-        }
-        e
+    /// The error bar of each exponent ([`error_bar`]).
+    pub fn error(&self) -> [f64; 2] {
+        error_bar(&self.running)
     }
+}
+
+/// The error bar of a running estimate: for each exponent the largest deviation of the running
+/// value from the final one over the last quarter of the run (NaN before the first value).
+pub fn error_bar(running: &[[f64; 2]]) -> [f64; 2] {
+    let n = running.len();
+    let Some(last) = running.last() else {
+        return [f64::NAN; 2];
+    };
+    let from = n - (n / 4).max(1);
+    let mut e = [0.0f64; 2];
+    for r in &running[from..] {
+        for i in 0..2 {
+            e[i] = e[i].max((r[i] - last[i]).abs());
+        }
+    }
+    e
 }
 
 /// A flow whose tangent frame is stepped together with its state on the RK4 grid: what

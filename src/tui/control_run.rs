@@ -13,6 +13,7 @@
 //!
 //! The trajectory samples come from the stepping itself, so no replay is needed.
 
+use crate::analysis::lyapunov::error_bar;
 use crate::analysis::{Benettin, ControlledTwoTrajectory, LyapunovEstimate, TWO_TRAJECTORY_D0};
 use crate::control::{ControlSpec, ControlledTrajectory, Effort, SchemeKind};
 use crate::error::Result;
@@ -126,8 +127,8 @@ impl ControlledRun {
             }
             Accumulator::Two(two) => {
                 let x = two.advance_period_sampled(stride, sample)?;
-                self.running
-                    .push([two.running.last().copied().unwrap_or(f64::NAN), f64::NAN]);
+                let last = two.history.running.last().copied();
+                self.running.push(last.unwrap_or([f64::NAN; 2]));
                 Ok(x)
             }
         }
@@ -143,16 +144,7 @@ impl ControlledRun {
     pub fn estimate(&self) -> LyapunovEstimate {
         let n = self.running.len();
         let last = self.running.last().copied().unwrap_or([f64::NAN; 2]);
-        let from = n.saturating_sub((n / 4).max(1));
-        let mut err = [0.0f64; 2];
-        for r in &self.running[from..] {
-            for i in 0..2 {
-                err[i] = err[i].max((r[i] - last[i]).abs());
-            }
-        }
-        if n == 0 {
-            err = [f64::NAN; 2];
-        }
+        let mut err = error_bar(&self.running);
         if !uses_tangent(self.scheme()) {
             err[1] = f64::NAN;
         }
