@@ -24,7 +24,9 @@ fn main() {
         );
         std::process::exit(1);
     }
-    let result = match Cli::parse().command {
+    let cli = Cli::parse();
+    pendulab::cli::budget::set_max_memory(cli.max_memory);
+    let result = match cli.command {
         // bare `pendulab`: the dashboard on the chaos preset, or the help without a terminal
         None => launch::run_default(|| Cli::command().render_help().to_string()),
         Some(Command::Tui(a)) => launch::run(&launch_args(a)),

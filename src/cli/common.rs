@@ -1,10 +1,108 @@
-//! What the simulating subcommands share: the preset options and `--integrator`.
+//! What the simulating subcommands share: the preset options, `--integrator`, and the value
+//! parsers of every count and number flag ([`count`], [`positive_count`], [`finite`]).
 
 use clap::{Args, ValueEnum};
 
 use crate::error::{Error, Result};
 use crate::integrate::Integrator;
 use crate::preset::Preset;
+use crate::registry::{ParamId, RunParam};
+
+/// The largest count a flag accepts: 2^53, the last integer every f64 spells exactly (so `1e8`
+/// and `100000000` are the same count).
+pub const MAX_COUNT: u64 = 1 << 53;
+
+/// A count: a whole number written plainly (`200`) or in scientific form (`1e8`, `2.5e3`).
+/// Negative, fractional, NaN, infinite and larger than [`MAX_COUNT`] values are refused.
+pub fn parse_count(text: &str) -> std::result::Result<u64, String> {
+    let t = text.trim();
+    if let Ok(n) = t.parse::<u64>() {
+        return if n <= MAX_COUNT {
+            Ok(n)
+        } else {
+            Err(format!("{t} is larger than {MAX_COUNT}"))
+        };
+    }
+    let x: f64 = t
+        .parse()
+        .map_err(|_| format!("'{t}' is not a whole number (e.g. 200 or 1e8)"))?;
+    if !x.is_finite() {
+        Err(format!("'{t}' is not a finite number"))
+    } else if x < 0.0 {
+        Err(format!("{t} is negative"))
+    } else if x.fract() != 0.0 {
+        Err(format!("{t} is not a whole number"))
+    } else if x > MAX_COUNT as f64 {
+        Err(format!("{t} is larger than {MAX_COUNT}"))
+    } else {
+        Ok(x as u64)
+    }
+}
+
+/// The clap value parser of a count that may be 0 (see [`parse_count`]).
+pub fn count(text: &str) -> std::result::Result<usize, String> {
+    let n = parse_count(text)?;
+    usize::try_from(n).map_err(|_| format!("{text} does not fit this machine's counts"))
+}
+
+/// The clap value parser of a count that must be at least 1 (see [`parse_count`]).
+pub fn positive_count(text: &str) -> std::result::Result<usize, String> {
+    match count(text)? {
+        0 => Err("must be at least 1".into()),
+        n => Ok(n),
+    }
+}
+
+/// The clap value parser of a number that must be finite (no NaN, no ±inf).
+pub fn finite(text: &str) -> std::result::Result<f64, String> {
+    let x: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{}' is not a number", text.trim()))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("'{}' is not a finite number", text.trim()))
+    }
+}
+
+/// `spec` with its last `sep`-separated field, a count, rewritten plainly (`rho:0:3:1e2` →
+/// `rho:0:3:100`), or the count parser's complaint.
+fn with_plain_count(spec: &str, sep: char, min: usize) -> std::result::Result<String, String> {
+    let (head, n) = spec
+        .rsplit_once(sep)
+        .ok_or_else(|| format!("'{spec}' has no count after '{sep}'"))?;
+    let n = count(n).map_err(|e| format!("the count in '{spec}': {e}"))?;
+    if n < min {
+        return Err(format!("the count in '{spec}' must be at least {min}"));
+    }
+    Ok(format!("{head}{sep}{n}"))
+}
+
+/// The clap value parser of a range `…:N` whose last field is a count (≥ 1): the text with the
+/// count written plainly, for the range's own parser.
+pub fn range_spec(text: &str) -> std::result::Result<String, String> {
+    with_plain_count(text, ':', 1)
+}
+
+/// The clap value parser of two ranges `X:…:N,Y:…:M` (a stability chart): each count written
+/// plainly.
+pub fn two_range_spec(text: &str) -> std::result::Result<String, String> {
+    let (x, y) = text
+        .split_once(',')
+        .ok_or_else(|| format!("'{text}' is not two axes X:A:B:N,Y:A:B:M"))?;
+    Ok(format!("{},{}", range_spec(x)?, range_spec(y)?))
+}
+
+/// The clap value parser of a grid `NxM` (counts ≥ 1 each, `1e3x1e3` allowed): `NxM` written
+/// plainly.
+pub fn grid_spec(text: &str) -> std::result::Result<String, String> {
+    // the separator is the 'x' that is not part of a number (no 'x' appears in one)
+    let (a, b) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("'{text}' is not N1xN2, e.g. 400x400"))?;
+    Ok(format!("{}x{}", positive_count(a)?, positive_count(b)?))
+}
 
 /// Options every simulating subcommand shares.
 #[derive(Debug, Clone, Args)]
@@ -13,16 +111,19 @@ pub struct CommonArgs {
     #[arg(long, default_value = "chaos")]
     pub preset: String,
     /// Override a parameter by its name in docs/model.md, e.g. --set gamma=2.05 (repeatable).
+    /// A flag of the same setting wins: with --periods, --transient, --steps-per-period or
+    /// --control given, a --set of periods, transient, steps_per_period or control.scheme is
+    /// neither applied nor checked.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Section periods recorded (default: the preset's).
-    #[arg(long)]
+    #[arg(long, value_parser = positive_count)]
     pub periods: Option<usize>,
     /// Section periods discarded first (default: the preset's).
-    #[arg(long)]
+    #[arg(long, value_parser = count)]
     pub transient: Option<usize>,
     /// RK4 steps per section period (default: the preset's, usually 200).
-    #[arg(long)]
+    #[arg(long, value_parser = positive_count)]
     pub steps_per_period: Option<usize>,
     /// Integrator: fixed-step RK4 (the paper's) or adaptive Dormand–Prince 5(4) (reference).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
@@ -52,11 +153,17 @@ impl From<IntegratorArg> for Integrator {
 impl CommonArgs {
     /// The preset with `--set` and the numeric options applied and validated.
     pub fn preset(&self) -> Result<Preset> {
+        self.preset_with_scheme(self.control.as_deref())
+    }
+
+    /// [`CommonArgs::preset`] with the control scheme `scheme` (when given) switched on before
+    /// `--set control.*` is read.
+    pub fn preset_with_scheme(&self, scheme: Option<&str>) -> Result<Preset> {
         let mut p = Preset::load(&self.preset)?;
-        if let Some(s) = &self.control {
+        if let Some(s) = scheme {
             p.control.scheme = crate::control::SchemeKind::parse(s)?;
         }
-        p.apply_overrides(&self.sets)?;
+        p.apply_overrides(&self.sets_without_flags(scheme.is_some()))?;
         if let Some(n) = self.periods {
             p.run.periods = n;
         }
@@ -68,6 +175,21 @@ impl CommonArgs {
         }
         p.validate()?;
         Ok(p)
+    }
+
+    /// The `--set` entries whose setting no flag gives (the flag wins).
+    fn sets_without_flags(&self, scheme_given: bool) -> Vec<&str> {
+        let by_flag = |key: &str| match ParamId::parse(key) {
+            Some(ParamId::Run(RunParam::Periods)) => self.periods.is_some(),
+            Some(ParamId::Run(RunParam::Transient)) => self.transient.is_some(),
+            Some(ParamId::Run(RunParam::StepsPerPeriod)) => self.steps_per_period.is_some(),
+            _ => key == "control.scheme" && scheme_given,
+        };
+        self.sets
+            .iter()
+            .map(String::as_str)
+            .filter(|s| !s.split_once('=').is_some_and(|(k, _)| by_flag(k.trim())))
+            .collect()
     }
 
     /// The preset for a method of the uncontrolled system (harmonic balance, Melnikov, cell

@@ -10,6 +10,8 @@ use crate::analysis::controlled::{
 use crate::analysis::Attractor;
 use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::progress::Progress;
+use crate::cli::simulate::sample_count;
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
@@ -26,37 +28,52 @@ pub fn require_rk4(p: &Preset, integrator: IntegratorArg) -> Result<()> {
     Ok(())
 }
 
-/// Time history (τ, β, v, u, μ) of a controlled run after its transient, every `every` steps.
-pub fn controlled_time_history(p: &Preset, every: usize) -> Result<Vec<[f64; 5]>> {
+/// Call `row` with each sample (τ, β, v, u, μ) of a controlled run after its transient, every
+/// `every` steps, in order.
+pub fn for_each_controlled_sample(
+    p: &Preset,
+    every: usize,
+    progress: &Progress,
+    mut row: impl FnMut([f64; 5]) -> Result<()>,
+) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
-    let n = p.run.periods * p.run.steps_per_period / every + 1;
-    let mut out = Vec::with_capacity(n);
-    let row = |t: &ControlledTrajectory| {
+    let n = sample_count(p, every);
+    let sample = |t: &ControlledTrajectory| {
         let x = t.state();
         [t.tau(), x[0], x[1], t.u(), t.mu().unwrap_or(f64::NAN)]
     };
-    out.push(row(&traj));
-    for _ in 1..n {
+    row(sample(&traj))?;
+    for i in 1..n {
         traj.advance(every)?;
-        out.push(row(&traj));
+        row(sample(&traj))?;
+        if i % 4096 == 0 {
+            progress.set_position(i as u64);
+        }
     }
-    Ok(out)
+    Ok(())
 }
 
-/// `simulate` under control: CSV tau,beta,v,u (and mu for adaptive control).
+/// `simulate` under control: CSV tau,beta,v,u (and mu for adaptive control), written row by
+/// row as it is computed.
 pub fn simulate(
     p: &Preset,
     integrator: IntegratorArg,
     every: usize,
     out: Option<&str>,
     json: bool,
+    progress: &Progress,
 ) -> Result<()> {
     require_rk4(p, integrator)?;
-    let rows = controlled_time_history(p, every)?;
     let adaptive = p.control.scheme == SchemeKind::Adaptive;
     if json {
+        let mut rows = Vec::with_capacity(sample_count(p, every));
+        for_each_controlled_sample(p, every, progress, |r| {
+            rows.push(r);
+            Ok(())
+        })?;
+        progress.finish();
         let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();
         let mut v = serde_json::json!({
             "scheme": p.control.scheme.name(),
@@ -67,22 +84,21 @@ pub fn simulate(
         }
         return print_json(&v);
     }
-    let header = if adaptive {
+    let mut w = Out::to(out)?;
+    w.line(if adaptive {
         "tau,beta,v,u,mu"
     } else {
         "tau,beta,v,u"
-    };
-    write_csv(
-        out,
-        header,
-        rows.iter().map(|r| {
-            if adaptive {
-                format!("{},{},{},{},{}", r[0], r[1], r[2], r[3], r[4])
-            } else {
-                format!("{},{},{},{}", r[0], r[1], r[2], r[3])
-            }
-        }),
-    )
+    })?;
+    for_each_controlled_sample(p, every, progress, |r| {
+        if adaptive {
+            w.line(format_args!("{},{},{},{},{}", r[0], r[1], r[2], r[3], r[4]))
+        } else {
+            w.line(format_args!("{},{},{},{}", r[0], r[1], r[2], r[3]))
+        }
+    })?;
+    progress.finish();
+    w.finish()
 }
 
 pub use crate::analysis::controlled::controlled_section_points;

@@ -3,6 +3,7 @@
 pub mod basins;
 pub mod bench;
 pub mod bifurcation;
+pub mod budget;
 pub mod common;
 pub mod control;
 pub mod lyapunov;
@@ -35,6 +36,11 @@ use crate::error::{Error, Result};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The memory a command may keep: bytes or a size with a binary unit (512M, 8G, 1.5T;
+    /// default: half the physical memory). A command line whose estimate is larger is refused
+    /// before it starts.
+    #[arg(long, global = true, value_name = "SIZE", value_parser = budget::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 /// The subcommands.
@@ -123,7 +129,12 @@ pub fn run(command: Command) -> Result<()> {
         Command::Poincare(a) => poincare::run(&a),
         Command::Spectrum(a) => spectrum::run(&a),
         Command::Lyapunov(a) => lyapunov::run(&a),
-        Command::Stability(a) => stability::run(&a),
+        Command::Stability(a) => {
+            if let Some(spec) = &a.chart {
+                budget::check_chart(spec)?;
+            }
+            stability::run(&a)
+        }
         Command::Melnikov(a) => melnikov::run(&a),
         Command::Orbit(a) => orbit::run(&a),
         Command::ControlScan(a) => control::control_scan_run(&a),

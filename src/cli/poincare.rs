@@ -1,10 +1,14 @@
-//! `pendulab poincare`: stroboscopic section points after the transient (docs/model.md §3).
+//! `pendulab poincare`: stroboscopic section points after the transient (docs/model.md §3),
+//! written row by row as they are computed (CSV with RK4 and no control).
 
 use clap::Args;
 
 use crate::analysis::{poincare_points, poincare_points_dopri};
+use crate::cli::budget::{JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, Format, Out};
+use crate::cli::progress::Progress;
+use crate::cli::simulate::check_history;
 use crate::error::Result;
 use crate::integrate::DopriOptions;
 use crate::model::wrap_angle;
@@ -45,18 +49,61 @@ pub fn section_points(p: &Preset, integrator: IntegratorArg) -> Result<Vec<[f64;
     }
 }
 
+/// Bytes kept per section point: none when RK4 points are streamed as CSV, the point when the
+/// integrator or the control law collects them, and the JSON document's numbers.
+fn kept_bytes(streamed: bool, json: bool) -> f64 {
+    let collected = if streamed && !json { 0.0 } else { POINT_BYTES };
+    let doc = if json {
+        3.0 * (8.0 + JSON_NUMBER_BYTES) + 32.0
+    } else {
+        0.0
+    };
+    collected + doc
+}
+
 pub fn run(a: &PoincareArgs) -> Result<()> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
+    let streamed = !p.control.is_active() && a.common.integrator == IntegratorArg::Rk4;
+    check_history(
+        "poincare",
+        &p,
+        (p.run.periods as f64, "section points"),
+        kept_bytes(streamed, a.json),
+        "lower --periods",
+    )?;
+    let period = p.rk4()?.period;
+    let tau = |k: usize| p.run.tau0 + (p.run.transient + k + 1) as f64 * period;
+    let beta = |b: f64| if a.unwrapped { b } else { wrap_angle(b) };
+    if streamed && !a.json {
+        let progress = Progress::new(p.run.periods as u64, "section points", false);
+        let mut out = Out::to(a.out.as_deref())?;
+        out.line("k,tau,beta,v")?;
+        let mut traj = p.trajectory()?;
+        traj.skip_periods(p.run.transient)?;
+        for k in 0..p.run.periods {
+            let x = traj.advance_period()?;
+            out.line(format_args!(
+                "{k},{},{},{}",
+                csv_num(tau(k)),
+                csv_num(beta(x[0])),
+                csv_num(x[1])
+            ))?;
+            if k % 256 == 0 {
+                progress.set_position(k as u64);
+            }
+        }
+        progress.finish();
+        return out.finish();
+    }
+    let spinner = Progress::spinner("section points", false);
     let pts = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;
         crate::cli::control::controlled_section_points(&p)?
     } else {
         section_points(&p, a.common.integrator)?
     };
-    let period = p.rk4()?.period;
-    let tau = |k: usize| p.run.tau0 + (p.run.transient + k + 1) as f64 * period;
-    let beta = |b: f64| if a.unwrapped { b } else { wrap_angle(b) };
+    spinner.finish();
     if a.json {
         let list: Vec<_> = pts
             .iter()
@@ -65,8 +112,8 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
             .collect();
         return print_json(&serde_json::json!({"period": period, "points": list}));
     }
-    write_csv(
-        a.out.as_deref(),
+    let mut out = Out::to(a.out.as_deref())?;
+    out.csv(
         "k,tau,beta,v",
         pts.iter().enumerate().map(|(k, x)| {
             format!(
@@ -76,5 +123,6 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
                 csv_num(x[1])
             )
         }),
-    )
+    )?;
+    out.finish()
 }

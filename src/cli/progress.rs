@@ -1,5 +1,6 @@
-//! A progress bar on stderr (indicatif) for long sweeps: drawn only once a run has lasted a
-//! second, and never with `--quiet` or when stderr is not a terminal.
+//! A progress bar on stderr (indicatif) for long runs: drawn only once a run has lasted a
+//! second, and never with `--quiet` or when stderr is not a terminal. [`Progress::spinner`] is
+//! the form for work that reports no count (it ticks by itself).
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,9 +37,49 @@ impl Progress {
         }
     }
 
+    /// A spinner with the elapsed time for work of unknown length, labelled `what`; it ticks
+    /// on its own thread once [`Progress::DELAY`] has passed (see [`Progress::reveal`]).
+    pub fn spinner(what: &str, quiet: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed}") {
+            bar.set_style(style);
+        }
+        bar.set_message(what.to_string());
+        let p = Progress {
+            bar,
+            start: Instant::now(),
+            enabled: !quiet && std::io::stderr().is_terminal(),
+            shown: AtomicBool::new(false),
+        };
+        if p.enabled {
+            p.bar.enable_steady_tick(Duration::from_millis(200));
+            let bar = p.bar.clone();
+            // the draw target switches after the delay, from the ticking thread's side
+            std::thread::spawn(move || {
+                std::thread::sleep(Self::DELAY);
+                if !bar.is_finished() {
+                    bar.set_draw_target(ProgressDrawTarget::stderr());
+                }
+            });
+            p.shown.store(true, Ordering::Relaxed);
+        }
+        p
+    }
+
     /// `n` more items done.
     pub fn inc(&self, n: u64) {
         self.bar.inc(n);
+        self.reveal();
+    }
+
+    /// `pos` items done in all.
+    pub fn set_position(&self, pos: u64) {
+        self.bar.set_position(pos);
+        self.reveal();
+    }
+
+    /// Start drawing once the run has lasted [`Progress::DELAY`].
+    fn reveal(&self) {
         if self.enabled
             && self.start.elapsed() >= Self::DELAY
             && !self.shown.swap(true, Ordering::Relaxed)
@@ -49,6 +90,13 @@ impl Progress {
 
     /// Remove the bar.
     pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+impl Drop for Progress {
+    /// A run that ends early (an error) clears its bar too.
+    fn drop(&mut self) {
         self.bar.finish_and_clear();
     }
 }

@@ -1,9 +1,12 @@
-//! `pendulab simulate`: the time history (τ, β, v) after the transient.
+//! `pendulab simulate`: the time history (τ, β, v) after the transient, written row by row as it
+//! is computed (CSV); `--json` collects it first, within the memory limit.
 
 use clap::Args;
 
-use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
+use crate::cli::budget::{short, Budget, JSON_NUMBER_BYTES, SAMPLE_BYTES};
+use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, Format, Out};
+use crate::cli::progress::Progress;
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
 use crate::preset::Preset;
@@ -13,7 +16,7 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Record every N-th RK4 step (the dopri integrator samples the same times).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = positive_count)]
     pub every: usize,
     /// Write CSV here instead of standard output.
     #[arg(long)]
@@ -23,21 +26,67 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
-/// The recorded samples (τ, β, v) of a preset after its transient.
-pub fn time_history(p: &Preset, integrator: IntegratorArg, every: usize) -> Result<Vec<[f64; 3]>> {
+/// Samples between two updates of the progress bar.
+const PROGRESS_STRIDE: usize = 4096;
+
+/// The number of samples a run of `p` records every `every` steps (both ends included).
+pub fn sample_count(p: &Preset, every: usize) -> usize {
+    p.run.periods * p.run.steps_per_period / every.max(1) + 1
+}
+
+/// Refuse, before any work, a run of `p` whose RK4 steps are absurd or whose `samples` `noun` kept
+/// (`bytes_each` bytes each; 0 when they are streamed) exceed the memory limit.
+pub fn check_history(
+    command: &str,
+    p: &Preset,
+    (samples, noun): (f64, &str),
+    bytes_each: f64,
+    remedy: &str,
+) -> Result<()> {
+    let budget = Budget::current();
+    let (periods, n) = (p.run.periods as f64, p.run.steps_per_period as f64);
+    let cause = format!("--periods {}", short(periods));
+    budget.steps(
+        command,
+        &format!(
+            "{cause} (with --transient {})",
+            short(p.run.transient as f64)
+        ),
+        (p.run.transient as f64 + periods) * n,
+        "lower --periods, --transient or --steps-per-period",
+    )?;
+    budget.keep(command, &cause, samples, noun, bytes_each, remedy)
+}
+
+/// The samples of `p` every `every` steps, as [`sample_count`] but in floating point (no
+/// overflow for any count the flags accept).
+pub fn sample_estimate(p: &Preset, every: usize) -> f64 {
+    p.run.periods as f64 * p.run.steps_per_period as f64 / every.max(1) as f64 + 1.0
+}
+
+/// Call `row` with each recorded sample (τ, β, v) of a preset after its transient, in order.
+pub fn for_each_sample(
+    p: &Preset,
+    integrator: IntegratorArg,
+    every: usize,
+    progress: &Progress,
+    mut row: impl FnMut([f64; 3]) -> Result<()>,
+) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.trajectory()?;
     traj.skip_periods(p.run.transient)?;
-    let n_samples = p.run.periods * p.run.steps_per_period / every + 1;
+    let n_samples = sample_count(p, every);
     match integrator {
         IntegratorArg::Rk4 => {
-            let mut out = Vec::with_capacity(n_samples);
-            out.push([traj.tau(), traj.x[0], traj.x[1]]);
-            for _ in 1..n_samples {
+            row([traj.tau(), traj.x[0], traj.x[1]])?;
+            for i in 1..n_samples {
                 traj.advance(every)?;
-                out.push([traj.tau(), traj.x[0], traj.x[1]]);
+                row([traj.tau(), traj.x[0], traj.x[1]])?;
+                if i % PROGRESS_STRIDE == 0 {
+                    progress.set_position(i as u64);
+                }
             }
-            Ok(out)
+            Ok(())
         }
         IntegratorArg::Dopri => {
             let model = p.model()?;
@@ -55,18 +104,58 @@ pub fn time_history(p: &Preset, integrator: IntegratorArg, every: usize) -> Resu
                 &times,
                 &DopriOptions::default(),
             )?;
-            times
-                .iter()
-                .zip(ys)
-                .map(|(t, y)| check_finite(*t, y).map(|_| [*t, y[0], y[1]]))
-                .collect()
+            for (t, y) in times.iter().zip(ys) {
+                check_finite(*t, y)?;
+                row([*t, y[0], y[1]])?;
+            }
+            Ok(())
         }
     }
+}
+
+/// The recorded samples (τ, β, v) of a preset after its transient.
+pub fn time_history(
+    p: &Preset,
+    integrator: IntegratorArg,
+    every: usize,
+    progress: &Progress,
+) -> Result<Vec<[f64; 3]>> {
+    let mut out = Vec::with_capacity(sample_count(p, every));
+    for_each_sample(p, integrator, every, progress, |r| {
+        out.push(r);
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// Bytes `simulate` keeps per sample: none for streamed RK4 CSV; the dopri integrator's times
+/// and states; the JSON document's numbers.
+fn kept_bytes(integrator: IntegratorArg, json: bool, columns: f64) -> f64 {
+    let dopri = if integrator == IntegratorArg::Dopri {
+        SAMPLE_BYTES + 8.0
+    } else {
+        0.0
+    };
+    let doc = if json {
+        columns * (8.0 + JSON_NUMBER_BYTES)
+    } else {
+        0.0
+    };
+    dopri + doc
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
+    let columns = if p.control.is_active() { 5.0 } else { 3.0 };
+    check_history(
+        "simulate",
+        &p,
+        (sample_estimate(&p, a.every), "samples"),
+        kept_bytes(a.common.integrator, a.json, columns),
+        "lower --periods or raise --every",
+    )?;
+    let progress = Progress::new(sample_count(&p, a.every) as u64, "simulating", false);
     if p.control.is_active() {
         return crate::cli::control::simulate(
             &p,
@@ -74,17 +163,25 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             a.every,
             a.out.as_deref(),
             a.json,
+            &progress,
         );
     }
-    let rows = time_history(&p, a.common.integrator, a.every)?;
     if a.json {
+        let rows = time_history(&p, a.common.integrator, a.every, &progress)?;
+        progress.finish();
         let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();
         return print_json(&serde_json::json!({"tau": col(0), "beta": col(1), "v": col(2)}));
     }
-    write_csv(
-        a.out.as_deref(),
-        "tau,beta,v",
-        rows.iter()
-            .map(|r| format!("{},{},{}", csv_num(r[0]), csv_num(r[1]), csv_num(r[2]))),
-    )
+    let mut out = Out::to(a.out.as_deref())?;
+    out.line("tau,beta,v")?;
+    for_each_sample(&p, a.common.integrator, a.every, &progress, |r| {
+        out.line(format_args!(
+            "{},{},{}",
+            csv_num(r[0]),
+            csv_num(r[1]),
+            csv_num(r[2])
+        ))
+    })?;
+    progress.finish();
+    out.finish()
 }

@@ -3,9 +3,11 @@
 use clap::{Args, ValueEnum};
 
 use crate::analysis::{choose_observable, power_spectrum, sample_stride, Observable, Spectrum};
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::cli::budget::SAMPLE_BYTES;
+use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
-use crate::cli::simulate::time_history;
+use crate::cli::progress::Progress;
+use crate::cli::simulate::{check_history, sample_count, sample_estimate, time_history};
 use crate::error::Result;
 use crate::preset::Preset;
 
@@ -14,7 +16,7 @@ pub struct SpectrumArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Samples per section period (must divide steps per period; the nearest divisor is used).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, value_parser = positive_count)]
     pub samples_per_period: usize,
     /// Signal: β, v, or auto (v when β rotates by more than a turn over the window).
     #[arg(long, value_enum, default_value_t = ObservableChoice::Auto)]
@@ -46,6 +48,10 @@ impl ObservableChoice {
     }
 }
 
+/// Bytes a spectrum keeps per sample: the samples (τ, β, v), the signal, the window, the complex
+/// FFT buffer and its scratch, and half a spectrum row (frequency, power).
+pub const SPECTRUM_SAMPLE_BYTES: f64 = SAMPLE_BYTES + 8.0 + 8.0 + 16.0 + 16.0 + 8.0;
+
 /// The spectrum of a preset after its transient, over `periods` section periods, sampled
 /// `samples_per_period` times a period (the nearest divisor of the steps per period) by the
 /// chosen integrator.
@@ -54,9 +60,10 @@ pub fn preset_spectrum(
     integrator: IntegratorArg,
     samples_per_period: usize,
     observable: ObservableChoice,
+    progress: &Progress,
 ) -> Result<(Observable, Spectrum)> {
     let stride = sample_stride(p.run.steps_per_period, samples_per_period);
-    let rows = time_history(p, integrator, stride)?;
+    let rows = time_history(p, integrator, stride, progress)?;
     let beta: Vec<f64> = rows.iter().map(|r| r[1]).collect();
     let obs = observable.resolve(&beta);
     let signal: Vec<f64> = match obs {
@@ -72,6 +79,7 @@ pub fn controlled_spectrum(
     p: &Preset,
     samples_per_period: usize,
     observable: ObservableChoice,
+    progress: &Progress,
 ) -> Result<(Observable, Spectrum)> {
     let n = p.run.steps_per_period;
     let stride = sample_stride(n, samples_per_period);
@@ -79,11 +87,14 @@ pub fn controlled_spectrum(
     traj.skip_periods(p.run.transient)?;
     let count = p.run.periods * (n / stride);
     let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
-    for _ in 0..count {
+    for i in 0..count {
         traj.advance(stride)?;
         let x = traj.state();
         beta.push(x[0]);
         v.push(x[1]);
+        if i % 4096 == 0 {
+            progress.set_position(i as u64);
+        }
     }
     let obs = observable.resolve(&beta);
     let signal = if obs == Observable::V { &v } else { &beta };
@@ -96,12 +107,33 @@ pub fn controlled_spectrum(
 pub fn run(a: &SpectrumArgs) -> Result<()> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let p = a.common.preset()?;
+    // the bounds first: the stride search runs over the divisors of the steps per period
+    let n = p.run.steps_per_period;
+    check_history(
+        "spectrum",
+        &p,
+        (
+            sample_estimate(&p, n / a.samples_per_period.clamp(1, n.max(1))),
+            "samples",
+        ),
+        SPECTRUM_SAMPLE_BYTES,
+        "lower --periods or --samples-per-period",
+    )?;
+    let stride = sample_stride(n, a.samples_per_period);
+    let progress = Progress::new(sample_count(&p, stride) as u64, "sampling", false);
     let (obs, sp) = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;
-        controlled_spectrum(&p, a.samples_per_period, a.observable)?
+        controlled_spectrum(&p, a.samples_per_period, a.observable, &progress)?
     } else {
-        preset_spectrum(&p, a.common.integrator, a.samples_per_period, a.observable)?
+        preset_spectrum(
+            &p,
+            a.common.integrator,
+            a.samples_per_period,
+            a.observable,
+            &progress,
+        )?
     };
+    progress.finish();
     if a.json {
         return print_json(&serde_json::json!({
             "observable": obs,
