@@ -297,6 +297,9 @@ pub fn homoclinic_orbits(u: &Unperturbed, dtau: f64) -> Result<Vec<Orbit>> {
     Ok(out)
 }
 
+/// The most samples one orbit may have (two f64 each: 4 GiB).
+pub const MAX_ORBIT_SAMPLES: usize = 1 << 28;
+
 /// Compute one orbit: forward branch from `s`, backward branch from its end, joined at τ = 0.
 fn orbit(
     u: &Unperturbed,
@@ -333,6 +336,15 @@ fn orbit(
         let (bs, bc) = branch_to_section(bwd_rhs, y_bwd, |y| y[0] + half, chunk)?;
         (fs, fc, bs, bc)
     };
+    let samples = (f_cross / dtau).floor() + (b_cross / dtau).floor() + 1.0;
+    if samples > MAX_ORBIT_SAMPLES as f64 {
+        return Err(Error::Input(format!(
+            "the orbit from the saddle at β = {:.6} needs {samples:.3e} samples at spacing \
+             {dtau:.3e}, more than {MAX_ORBIT_SAMPLES}; the spacing shrinks as 1/η: lower the \
+             largest η",
+            s.beta
+        )));
+    }
     let nf = (f_cross / dtau).floor() as usize;
     let nb = (b_cross / dtau).floor() as usize;
     let mut beta = Vec::with_capacity(nf + nb + 1);

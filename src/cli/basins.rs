@@ -11,7 +11,9 @@ use crate::basins::{
     default_v_range, uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit,
     Grid, Settle, Window, SINK,
 };
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::cli::budget::{short, Budget};
+use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
+use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 use crate::plot::{draw_error, label_colour};
@@ -22,7 +24,7 @@ pub struct BasinsArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Cells along β × along v.
-    #[arg(long, default_value = "400x400")]
+    #[arg(long, default_value = "400x400", value_parser = grid_spec)]
     pub grid: String,
     /// Window B0:B1:V0:V1 of the section (β over at most one turn; `pi` allowed).
     /// Default: β over a full turn, v in ±(1.5 η + 1). A smaller window is a zoom: paths that
@@ -33,11 +35,11 @@ pub struct BasinsArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub context_v: Option<String>,
     /// Grid of the context map for a zoom.
-    #[arg(long, default_value = "200x200")]
+    #[arg(long, default_value = "200x200", value_parser = grid_spec)]
     pub context_grid: String,
     /// RK4 steps per period for the node images only (default: the preset's steps per period;
     /// the refinement, --check and --bench always use the preset's).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = positive_count)]
     pub node_steps: Option<usize>,
     /// Settle the boundary cells by integrating their centres with the true equation instead of
     /// iterating the interpolated map.
@@ -48,7 +50,7 @@ pub struct BasinsArgs {
     pub no_settle: bool,
     /// Check K random cells' centres against direct integration (agreement away from and on
     /// boundary cells).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = positive_count)]
     pub check: Option<usize>,
     /// Seed of the random cells of --check.
     #[arg(long, default_value_t = 1)]
@@ -65,6 +67,45 @@ pub struct BasinsArgs {
     /// Time MICM and brute-force labelling of every cell in one run and report the ratio.
     #[arg(long)]
     pub bench: bool,
+}
+
+/// Bytes a basin map keeps per cell: its label and step count, its node image, the work arrays
+/// of the cell sorting and its CSV row.
+const CELL_BYTES: f64 = 64.0;
+
+/// Refuse, before any work, a basin map whose cells exceed the memory limit or whose RK4 steps
+/// (one period per grid node, up to the capture's periods per --check cell and, with --bench,
+/// per cell) are absurd.
+fn check_basins_cost(a: &BasinsArgs, p: &Preset, s: &BasinSettings) -> Result<()> {
+    let budget = Budget::current();
+    let nodes = |g: Grid| (g.n_beta + 1) as f64 * (g.n_v + 1) as f64;
+    let cells = s.grid.cells() as f64
+        + if s.window.is_full_turn() {
+            0.0
+        } else {
+            s.context_grid.cells() as f64
+        };
+    let cause = format!("--grid {}", a.grid);
+    budget.keep(
+        "basins",
+        &cause,
+        cells,
+        "cells",
+        CELL_BYTES,
+        "lower --grid (or --context-grid)",
+    )?;
+    let spp = p.run.steps_per_period as f64;
+    let node_steps = s.node_steps_per_period.map_or(spp, |n| n as f64);
+    let per_cell = s.capture.max_periods as f64 * spp;
+    let checked = a.check.map_or(0.0, |k| k as f64);
+    let benched = if a.bench { s.grid.cells() as f64 } else { 0.0 };
+    let steps = (nodes(s.grid) + nodes(s.context_grid)) * node_steps + (checked + benched) * per_cell;
+    budget.steps(
+        "basins",
+        &format!("{cause} with --check {}", short(checked)),
+        steps,
+        "lower --grid or --check",
+    )
 }
 
 /// The settings a command line asks for.
@@ -109,6 +150,8 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
     let p = a.common.uncontrolled_preset("basins")?;
     let rk = p.rk4()?;
     let s = settings(a, &p)?;
+    check_basins_cost(a, &p, &s)?;
+    let work = Progress::spinner("mapping the basins", false);
     let map = compute_basins(&rk, p.run.section, &s)?;
     let wrap = map.window.is_full_turn();
     let boxes = box_counting_dimension(&map.labels, map.grid, wrap);
@@ -122,6 +165,7 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
     } else {
         None
     };
+    work.finish();
     if let Some(path) = &a.png {
         write_png(&map, path)?;
     }

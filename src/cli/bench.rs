@@ -3,7 +3,11 @@
 
 use clap::{Args, Subcommand};
 
-use crate::analysis::bench_sweep::{run_bench_sweep, BenchRun};
+use crate::analysis::bench_sweep::{
+    run_bench_sweep, BenchRun, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD, BENCH_TRANSIENT,
+};
+use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, POINT_BYTES};
+use crate::cli::common::positive_count;
 use crate::cli::output::{check_outputs, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 
@@ -25,13 +29,13 @@ pub enum BenchWhich {
 #[derive(Debug, Args)]
 pub struct BenchSweepArgs {
     /// Number of γ values (the workload has 400).
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 400, value_parser = positive_count)]
     pub count: usize,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = positive_count)]
     pub threads: Option<usize>,
     /// Timed repetitions; the fastest is reported.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = positive_count)]
     pub repeat: usize,
     /// Write the section points as CSV gamma,beta,v (β unwrapped), like `peer_sweep.py`.
     #[arg(long, value_name = "F.csv")]
@@ -48,17 +52,34 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     }
 }
 
+/// Refuse a benchmark whose RK4 steps (per value and repetition) are absurd, or whose section
+/// points (kept for the checksum and --out) exceed the memory limit.
+fn check_bench_cost(a: &BenchSweepArgs) -> Result<()> {
+    let budget = Budget::current();
+    let values = a.count as f64;
+    let cause = format!("--count {} with --repeat {}", short(values), short(a.repeat as f64));
+    budget.steps(
+        "bench sweep",
+        &cause,
+        values
+            * a.repeat as f64
+            * ((BENCH_TRANSIENT + BENCH_RECORDED) * BENCH_STEPS_PER_PERIOD) as f64,
+        "lower --count or --repeat",
+    )?;
+    budget.keep(
+        "bench sweep",
+        &format!("--count {}", short(values)),
+        values * BENCH_RECORDED as f64,
+        "section points",
+        POINT_BYTES + if a.out.is_some() { CSV_ROW_BYTES } else { 0.0 },
+        "lower --count",
+    )
+}
+
 fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
-    if a.count == 0 || a.repeat == 0 {
-        return Err(Error::Input(
-            "--count and --repeat must be at least 1".into(),
-        ));
-    }
+    check_bench_cost(a)?;
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
-    if threads == 0 {
-        return Err(Error::Input("--threads must be at least 1".into()));
-    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

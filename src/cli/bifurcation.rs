@@ -9,7 +9,8 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
+use crate::cli::common::{check_width, finite, positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
@@ -24,13 +25,13 @@ pub struct BifurcationArgs {
     #[arg(long)]
     pub param: String,
     /// First value of the sweep.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite)]
     pub from: f64,
     /// Last value of the sweep.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite)]
     pub to: f64,
     /// Number of values, evenly spaced from --from to --to.
-    #[arg(long)]
+    #[arg(long, value_parser = positive_count)]
     pub count: usize,
     /// Section coordinate shown on the image: β (wrapped) or v.
     #[arg(long, value_enum, default_value_t = ObservableArg::Beta)]
@@ -114,6 +115,8 @@ pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
     if base.run.periods == 0 {
         return Err(Error::Input("--periods must be at least 1".into()));
     }
+    check_width(a.from, a.to)?;
+    check_sweep_cost(a, &base)?;
     SweepSpec::new(
         base,
         &a.param,
@@ -127,6 +130,36 @@ pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
             both_ways: a.both_ways,
             lyapunov: a.lyapunov,
         },
+    )
+}
+
+/// Refuse, before the values are made, a sweep whose RK4 steps are absurd or whose columns
+/// (every section point of every value, and the CSV or JSON text of them) exceed the memory
+/// limit.
+fn check_sweep_cost(a: &BifurcationArgs, base: &crate::preset::Preset) -> Result<()> {
+    let budget = Budget::current();
+    let columns = a.count as f64 * if a.both_ways { 2.0 } else { 1.0 };
+    let periods = base.run.periods as f64;
+    let steps = columns * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64;
+    budget.steps(
+        "bifurcation",
+        &format!("--count {} × --periods {}", short(a.count as f64), short(periods)),
+        steps,
+        "lower --count, --periods or --transient",
+    )?;
+    let text = if a.json {
+        2.0 * (8.0 + JSON_NUMBER_BYTES) + 32.0
+    } else {
+        CSV_ROW_BYTES
+    };
+    let column = std::mem::size_of::<Column>() as f64 + 8.0;
+    budget.keep(
+        "bifurcation",
+        &format!("--count {} × --periods {}", short(a.count as f64), short(periods)),
+        columns * periods,
+        "section points",
+        POINT_BYTES + text + column / periods,
+        "lower --count or --periods",
     )
 }
 

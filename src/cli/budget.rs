@@ -105,15 +105,30 @@ impl Budget {
 
     /// Refuse a run of more than [`MAX_STEPS`] RK4 steps, with the time it would take.
     pub fn steps(&self, command: &str, cause: &str, steps: f64, remedy: &str) -> Result<()> {
-        if steps <= MAX_STEPS {
+        let what = format!("{} RK4 steps", short(steps));
+        self.work(command, cause, &what, self.seconds(steps), remedy)
+    }
+
+    /// Refuse work (`what`, e.g. "2e14 RK4 steps") estimated at `seconds` on this budget's cores
+    /// when that is longer than [`MAX_STEPS`] RK4 steps would take.
+    pub fn work(
+        &self,
+        command: &str,
+        cause: &str,
+        what: &str,
+        seconds: f64,
+        remedy: &str,
+    ) -> Result<()> {
+        let max = self.seconds(MAX_STEPS);
+        if seconds <= max {
             return Ok(());
         }
         Err(Error::Input(format!(
-            "{command}: {cause} would take {} RK4 steps (about {} on {} cores), more than {}; \
-             {remedy}",
-            short(steps),
-            duration_text(self.seconds(steps)),
+            "{command}: {cause} would take {what} (about {} on {} cores), more than the {} \
+             {} RK4 steps take; {remedy}",
+            duration_text(seconds),
             self.cores,
+            duration_text(max),
             short(MAX_STEPS)
         )))
     }

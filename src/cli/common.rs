@@ -66,6 +66,30 @@ pub fn finite(text: &str) -> std::result::Result<f64, String> {
     }
 }
 
+/// Check that a `--from A --to B` range has a finite width B − A, so that no value the user
+/// did not type (such as inf) can appear among the values.
+pub fn check_width(from: f64, to: f64) -> Result<()> {
+    if (to - from).is_finite() {
+        return Ok(());
+    }
+    Err(Error::Input(format!(
+        "--from {from:e} --to {to:e}: the width of the range is not a finite number; narrow \
+         the range"
+    )))
+}
+
+/// Check a `--from A --to B --count N` range before any value is made: a finite width and,
+/// for N > 1, two different ends.
+pub fn check_range(from: f64, to: f64, count: usize) -> Result<()> {
+    check_width(from, to)?;
+    if count > 1 && from == to {
+        return Err(Error::Input(format!(
+            "--from {from} --to {to}: the range is empty; give two different ends, or --count 1"
+        )));
+    }
+    Ok(())
+}
+
 /// `spec` with its last `sep`-separated field, a count, rewritten plainly (`rho:0:3:1e2` →
 /// `rho:0:3:100`), or the count parser's complaint.
 fn with_plain_count(spec: &str, sep: char, min: usize) -> std::result::Result<String, String> {
@@ -83,6 +107,14 @@ fn with_plain_count(spec: &str, sep: char, min: usize) -> std::result::Result<St
 /// count written plainly, for the range's own parser.
 pub fn range_spec(text: &str) -> std::result::Result<String, String> {
     with_plain_count(text, ':', 1)
+}
+
+/// The count (the last `:` field) of a range that went through [`range_spec`]; 0 when there is
+/// none.
+pub fn range_count(spec: &str) -> usize {
+    spec.rsplit_once(':')
+        .and_then(|(_, n)| n.parse().ok())
+        .unwrap_or(0)
 }
 
 /// The clap value parser of two ranges `X:…:N,Y:…:M` (a stability chart): each count written

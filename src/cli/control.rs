@@ -8,7 +8,8 @@ use crate::analysis::controlled::{
     controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov,
 };
 use crate::analysis::Attractor;
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::cli::budget::{short, Budget, CSV_ROW_BYTES};
+use crate::cli::common::{check_range, finite, positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::cli::progress::Progress;
 use crate::cli::simulate::sample_count;
@@ -215,7 +216,8 @@ pub fn describe(p: &Preset) -> String {
 pub struct ControlScanArgs {
     #[command(flatten)]
     pub common: CommonArgs,
-    /// The scheme to switch on (none, torque, periodic, delayed, adaptive, sliding).
+    /// The scheme to switch on (none, torque, periodic, delayed, adaptive, sliding); it is the
+    /// scheme --set control.KEY=VALUE applies to (as --control would be).
     #[arg(long)]
     pub scheme: String,
     /// The parameter scanned: a control key (T0, gamma2, Omega, K, zeta, lambda, …) or any
@@ -223,13 +225,13 @@ pub struct ControlScanArgs {
     #[arg(long)]
     pub param: String,
     /// First value (negative values are accepted: --from -0.2).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite)]
     pub from: f64,
     /// Last value.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite)]
     pub to: f64,
     /// Number of values, both ends included.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, value_parser = positive_count)]
     pub count: usize,
     /// Write CSV here instead of standard output.
     #[arg(long)]
@@ -239,13 +241,52 @@ pub struct ControlScanArgs {
     pub json: bool,
 }
 
+/// Refuse, before the values are made, a scan whose RK4 steps (two trajectories per value) are
+/// absurd or whose rows exceed the memory limit.
+fn check_scan_cost(a: &ControlScanArgs, p: &Preset) -> Result<()> {
+    let budget = Budget::current();
+    let count = a.count as f64;
+    let cause = format!("--count {} with --periods {}", short(count), short(p.run.periods as f64));
+    budget.steps(
+        "control-scan",
+        &cause,
+        2.0 * count * (p.run.transient + p.run.periods) as f64 * p.run.steps_per_period as f64,
+        "lower --count, --periods or --transient",
+    )?;
+    budget.keep(
+        "control-scan",
+        &cause,
+        count,
+        "rows",
+        (8 + std::mem::size_of::<ScanRow>()) as f64 + CSV_ROW_BYTES,
+        "lower --count",
+    )
+}
+
 pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
-    let p = a.common.preset()?;
-    require_rk4(&p, a.common.integrator)?;
     let scheme = SchemeKind::parse(&a.scheme)?;
+    if let Some(c) = &a.common.control {
+        if SchemeKind::parse(c)? != scheme {
+            return Err(Error::Usage(format!(
+                "--control {c} and --scheme {}: control-scan runs the --scheme; drop --control",
+                a.scheme
+            )));
+        }
+    }
+    let p = a.common.preset_with_scheme(Some(&a.scheme))?;
+    require_rk4(&p, a.common.integrator)?;
+    check_range(a.from, a.to, a.count)?;
+    check_scan_cost(a, &p)?;
     let values = scan_values(a.from, a.to, a.count)?;
-    let rows = control_scan(&p, scheme, &a.param, &values)?;
+    // a few values per core at a time, so the bar moves while the scan stays parallel
+    let progress = Progress::new(values.len() as u64, "scanning", false);
+    let mut rows = Vec::with_capacity(values.len());
+    for chunk in values.chunks(2 * rayon::current_num_threads().max(1)) {
+        rows.extend(control_scan(&p, scheme, &a.param, chunk)?);
+        progress.inc(chunk.len() as u64);
+    }
+    progress.finish();
     if a.json {
         let list: Vec<_> = rows.iter().map(row_json).collect();
         return print_json(&serde_json::json!({

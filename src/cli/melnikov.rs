@@ -11,7 +11,9 @@ use crate::analytic::melnikov::{
 use crate::analytic::onset::{chaos_onset, separatrix_initial_states, OnsetOptions, OnsetScan};
 use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
-use crate::cli::common::CommonArgs;
+use crate::cli::budget::{short, Budget};
+use crate::cli::common::{finite, range_spec, CommonArgs};
+use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{Error, Result};
 use crate::registry::{linspace, Spacing};
@@ -21,7 +23,7 @@ pub struct MelnikovArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// The η grid of the threshold curve, FROM:TO:N.
-    #[arg(long, default_value = "0.25:5:80", value_name = "FROM:TO:N")]
+    #[arg(long, default_value = "0.25:5:80", value_name = "FROM:TO:N", value_parser = range_spec)]
     pub eta: String,
     /// Print one JSON object (orbits, their integrals over η, the minimum, the comparison).
     #[arg(long)]
@@ -36,16 +38,16 @@ pub struct MelnikovArgs {
     #[arg(long)]
     pub compare: bool,
     /// The coarser η grid of the comparison, FROM:TO:N.
-    #[arg(long, default_value = "0.5:4:8", value_name = "FROM:TO:N")]
+    #[arg(long, default_value = "0.5:4:8", value_name = "FROM:TO:N", value_parser = range_spec)]
     pub compare_eta: String,
     /// The γ scan of the comparison, FROM:TO:N.
-    #[arg(long, default_value = "0.02:1.5:38", value_name = "FROM:TO:N")]
+    #[arg(long, default_value = "0.02:1.5:38", value_name = "FROM:TO:N", value_parser = range_spec)]
     pub compare_gamma: String,
     /// Write the comparison scan as CSV (one row per η and γ).
     #[arg(long, value_name = "FILE")]
     pub compare_csv: Option<String>,
     /// λ1 must exceed this (and 3× its error bar) to count as chaos.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true, value_parser = finite)]
     pub lambda_min: f64,
 }
 
@@ -64,6 +66,44 @@ impl CompareRow<'_> {
 fn grid(spec: &str, what: &str) -> Result<Vec<f64>> {
     let (a, b, n) = parse_range(spec, what)?;
     Ok(linspace(a, b, n, Spacing::Fraction))
+}
+
+/// Seconds one Melnikov integral takes per orbit sample (a sine, a cosine and two products).
+const SECONDS_PER_INTEGRAL_SAMPLE: f64 = 20e-9;
+
+/// Refuse, before the orbits are sampled, an η grid whose orbit samples (spacing 0.2/η_max,
+/// two numbers each) exceed the memory limit or whose integrals take absurdly long. The
+/// orbits' lengths come from sampling them once at the spacing of η = 1; when that fails the
+/// threshold computation reports why.
+fn check_eta_cost(a: &MelnikovArgs, params: &crate::model::Params, etas: &[f64]) -> Result<()> {
+    let Ok(u) = Unperturbed::from_params(params) else {
+        return Ok(());
+    };
+    let unit = default_dtau(&u, 1.0);
+    let Ok(orbits) = homoclinic_orbits(&u, unit) else {
+        return Ok(());
+    };
+    let eta_max = etas.iter().copied().fold(0.0, f64::max);
+    let at_unit: f64 = orbits.iter().map(|o| o.beta.len() as f64).sum();
+    let samples = at_unit * unit / default_dtau(&u, eta_max);
+    let budget = Budget::current();
+    let cause = format!("--eta {} (η up to {})", a.eta, short(eta_max));
+    budget.keep(
+        "melnikov",
+        &cause,
+        samples,
+        "orbit samples",
+        16.0,
+        "lower the largest η of --eta",
+    )?;
+    let integrals = samples * etas.len() as f64;
+    budget.work(
+        "melnikov",
+        &cause,
+        &format!("{} integrand evaluations", short(integrals)),
+        integrals * SECONDS_PER_INTEGRAL_SAMPLE,
+        "lower the largest η or the count of --eta",
+    )
 }
 
 fn compare(
@@ -100,6 +140,18 @@ fn compare(
         periods: a.common.periods.unwrap_or(400),
         lambda_min: a.lambda_min,
     };
+    let runs = etas.len() as f64 * opts.gammas.len() as f64 * opts.initial_states.len() as f64;
+    Budget::current().steps(
+        "melnikov",
+        &format!(
+            "--compare over {} η × {} γ with --periods {}",
+            etas.len(),
+            opts.gammas.len(),
+            short(opts.periods as f64)
+        ),
+        runs * (opts.transient + opts.periods) as f64 * opts.steps_per_period as f64,
+        "lower the counts of --compare-eta or --compare-gamma, or --periods",
+    )?;
     let scans = chaos_onset(params, &etas, &opts)?;
     Ok((curves, scans))
 }
@@ -113,9 +165,13 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
     let preset = a.common.uncontrolled_preset("melnikov")?;
     let params = preset.params;
     let etas = grid(&a.eta, "--eta")?;
+    check_eta_cost(a, &params, &etas)?;
     let curves = threshold_curves(&params, &etas)?;
     let cmp = if a.compare {
-        Some(compare(a, &params, &preset)?)
+        let work = Progress::spinner("simulated onset of chaos", false);
+        let c = compare(a, &params, &preset)?;
+        work.finish();
+        Some(c)
     } else {
         None
     };

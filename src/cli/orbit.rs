@@ -9,7 +9,9 @@ use std::f64::consts::TAU;
 use clap::{Args, ValueEnum};
 use rustfft::num_complex::Complex64;
 
-use crate::cli::common::CommonArgs;
+use crate::cli::budget::{short, Budget};
+use crate::cli::common::{finite, positive_count, CommonArgs};
+use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
@@ -28,10 +30,10 @@ pub struct OrbitArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Subharmonic order q: the orbit's period is q drive periods (q·T_c if eta_s ≠ eta).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = positive_count)]
     pub subharmonic: usize,
     /// Number of harmonics N of the series (default 12·q).
-    #[arg(long)]
+    #[arg(long, value_parser = positive_count)]
     pub harmonics: Option<usize>,
     /// Starting guess: the simulated attractor from the preset's initial state, or the
     /// constant β = beta0 (all harmonics zero).
@@ -46,10 +48,10 @@ pub struct OrbitArgs {
     #[arg(long = "continue", value_name = "NAME:A:B")]
     pub continue_: Option<String>,
     /// Initial arclength step of the continuation (default |B − A|/100).
-    #[arg(long)]
+    #[arg(long, value_parser = finite)]
     pub step: Option<f64>,
     /// Largest number of branch points.
-    #[arg(long, default_value_t = 2000)]
+    #[arg(long, default_value_t = 2000, value_parser = positive_count)]
     pub max_points: usize,
     /// At the first period doubling found, switch to the period-2q branch and continue it to B.
     #[arg(long)]
@@ -99,6 +101,54 @@ fn parse_continue(s: &str) -> Result<(String, f64, f64)> {
         )));
     }
     Ok((name, a, b))
+}
+
+/// Seconds one harmonic-balance solve with `n` unknowns takes on one core, per n³ (the dense
+/// LU factorisations of the Newton iterations; measured: 3.4 s for n = 1201).
+const SOLVE_SECONDS_PER_CUBE: f64 = 2e-9;
+
+/// The harmonics N the arguments ask for (default 12·q).
+fn harmonics(a: &OrbitArgs) -> f64 {
+    a.harmonics
+        .map_or(12.0 * a.subharmonic as f64, |n| n as f64)
+}
+
+/// Refuse, before any work, an orbit whose Jacobian matrices (n = 2N + 1 unknowns: the
+/// Jacobian, its factorisation and the continuation's bordered copy, n² numbers each) exceed
+/// the memory limit, or whose solves (one per branch point with --continue) take absurdly long.
+fn check_orbit_cost(a: &OrbitArgs) -> Result<()> {
+    let budget = Budget::current();
+    let n_harm = harmonics(a);
+    let cause = match a.harmonics {
+        Some(_) => format!("--harmonics {}", short(n_harm)),
+        None => format!(
+            "--subharmonic {} (harmonics 12·q = {})",
+            short(a.subharmonic as f64),
+            short(n_harm)
+        ),
+    };
+    let n = 2.0 * n_harm + 1.0;
+    let samples = (8.0 * n_harm).max(64.0).log2().ceil().exp2();
+    budget.keep(
+        "orbit",
+        &cause,
+        3.0 * n * n + 8.0 * samples,
+        "numbers",
+        8.0,
+        "lower --harmonics or --subharmonic",
+    )?;
+    let solves = if a.continue_.is_some() {
+        1.0 + a.max_points as f64
+    } else {
+        1.0
+    };
+    budget.work(
+        "orbit",
+        &cause,
+        &format!("{} harmonic-balance solves of {} unknowns", short(solves), short(n)),
+        solves * SOLVE_SECONDS_PER_CUBE * n * n * n,
+        "lower --harmonics, --subharmonic or --max-points",
+    )
 }
 
 /// Solve the orbit the arguments ask for at the preset's parameters.
@@ -320,6 +370,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         ("--png", a.png.as_deref(), Format::PngOrSvg),
     ])?;
     let mut p = a.common.uncontrolled_preset("orbit")?;
+    check_orbit_cost(a)?;
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
     if let Some((name, from, _)) = &cont {
         p.params = with_param(&p.params, name, *from)?;
@@ -327,6 +378,14 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
     }
     common_period_multiple(&p.params)?;
     let model = Model::new(p.params)?;
+    let work = Progress::spinner(
+        if cont.is_some() {
+            "harmonic balance and continuation"
+        } else {
+            "harmonic balance"
+        },
+        false,
+    );
     let orbit = solve_orbit(&p, a)?;
     let floquet = floquet_hb(&model, &orbit, FLOQUET_STEPS_PER_PERIOD);
     let Some((name, from, to)) = cont else {
@@ -334,6 +393,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
             .stability
             .is_stable()
             .then(|| rk4_check(&model, &orbit, p.run.steps_per_period, 10));
+        work.finish();
         if let Some(path) = &a.png {
             plot::phase_portrait(path, &model, &orbit, &floquet, p.run.steps_per_period)?;
             eprintln!("wrote {path}");
@@ -380,6 +440,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
             None => eprintln!("--switch-at-pd: no period doubling on the branch"),
         }
     }
+    work.finish();
     if let Some(path) = &a.png {
         plot::branch_diagram(path, &name, &branches)?;
         eprintln!("wrote {path}");

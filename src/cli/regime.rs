@@ -9,7 +9,11 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
 use crate::cli::bifurcation::parse_size;
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::analysis::regime::Cell;
+use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
+use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
+use crate::integrate::ensemble::LANES;
+use crate::preset::Preset;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
@@ -20,10 +24,10 @@ pub struct RegimeArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Horizontal axis: NAME:FROM:TO:COUNT, e.g. gamma:1.8:2.4:60.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = range_spec)]
     pub x: String,
     /// Vertical axis: NAME:FROM:TO:COUNT, e.g. d:0:0.5:40.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = range_spec)]
     pub y: String,
     /// Colour the cells by the attractor's period class or by λ1 (λ1 for every cell: slower).
     #[arg(long, value_enum, default_value_t = ColourArg::Period)]
@@ -62,6 +66,42 @@ pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
     m
 }
 
+/// Refuse, before the axes are made, a map whose RK4 steps are absurd or whose cells (a preset
+/// each while the map is computed, the section points of the cells in flight, the output text)
+/// exceed the memory limit.
+fn check_regime_cost(a: &RegimeArgs, base: &Preset) -> Result<()> {
+    let budget = Budget::current();
+    let cells = range_count(&a.x) as f64 * range_count(&a.y) as f64;
+    let cause = format!(
+        "--x {} --y {} with --periods {}",
+        a.x,
+        a.y,
+        short(base.run.periods as f64)
+    );
+    let periods = base.run.periods as f64;
+    budget.steps(
+        "regime",
+        &cause,
+        cells * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64,
+        "lower the axis counts, --periods or --transient",
+    )?;
+    let text = if a.json {
+        6.0 * (8.0 + JSON_NUMBER_BYTES)
+    } else {
+        CSV_ROW_BYTES
+    };
+    let per_cell = (std::mem::size_of::<Preset>() + std::mem::size_of::<Cell>() + 32) as f64 + text;
+    let in_flight = (budget.cores * LANES) as f64 * periods * POINT_BYTES;
+    budget.keep(
+        "regime",
+        &cause,
+        cells + in_flight / per_cell,
+        "cells",
+        per_cell,
+        "lower the axis counts or --periods",
+    )
+}
+
 pub fn run(a: &RegimeArgs) -> Result<()> {
     check_outputs(&[
         ("--png", a.png.as_deref(), Format::PngOrSvg),
@@ -76,6 +116,7 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
     if a.common.periods.is_none() {
         base.run.periods = DEFAULT_SWEEP_PERIODS;
     }
+    check_regime_cost(a, &base)?;
     let x = RegimeAxis::parse(&a.x)?;
     let y = RegimeAxis::parse(&a.y)?;
     check_axes(&base, &x, &y)?;

@@ -24,7 +24,7 @@ pub struct StabilityArgs {
     pub json: bool,
     /// Stability chart over two parameters: X:FROM:TO:N,Y:FROM:TO:N with X, Y among a (varies
     /// j33 = j22 − a j11), rho, j23 or any parameter name.
-    #[arg(long, value_name = "X:A:B:N,Y:A:B:N")]
+    #[arg(long, value_name = "X:A:B:N,Y:A:B:N", value_parser = crate::cli::common::two_range_spec)]
     pub chart: Option<String>,
     /// Write the chart as PNG.
     #[arg(long, value_name = "FILE")]

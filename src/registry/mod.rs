@@ -474,6 +474,20 @@ pub fn linspace(from: f64, to: f64, n: usize, spacing: Spacing) -> Vec<f64> {
         return vec![from];
     }
     let last = n.saturating_sub(1) as f64;
+    // a range whose width (Numpy) or width × (n − 1) (Fraction) is beyond f64, such as −1e308
+    // to 1e308: split at the fraction instead, so every value stays in [from, to]
+    let overflows = match spacing {
+        Spacing::Numpy => !(to - from).is_finite(),
+        Spacing::Fraction => !((to - from) * last).is_finite(),
+    };
+    if overflows {
+        return (0..n)
+            .map(|i| {
+                let t = i as f64 / last;
+                (from - from * t) + to * t
+            })
+            .collect();
+    }
     match spacing {
         Spacing::Numpy => {
             let step = (to - from) / last;
