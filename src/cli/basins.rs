@@ -13,8 +13,8 @@ use crate::basins::{
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::plot::{draw_error, label_colour};
 use crate::preset::Preset;
@@ -99,7 +99,8 @@ fn check_basins_cost(a: &BasinsArgs, p: &Preset, s: &BasinSettings) -> Result<()
     let per_cell = s.capture.max_periods as f64 * spp;
     let checked = a.check.map_or(0.0, |k| k as f64);
     let benched = if a.bench { s.grid.cells() as f64 } else { 0.0 };
-    let steps = (nodes(s.grid) + nodes(s.context_grid)) * node_steps + (checked + benched) * per_cell;
+    let steps =
+        (nodes(s.grid) + nodes(s.context_grid)) * node_steps + (checked + benched) * per_cell;
     budget.steps(
         "basins",
         &format!("{cause} with --check {}", short(checked)),

@@ -57,7 +57,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
 fn check_bench_cost(a: &BenchSweepArgs) -> Result<()> {
     let budget = Budget::current();
     let values = a.count as f64;
-    let cause = format!("--count {} with --repeat {}", short(values), short(a.repeat as f64));
+    let cause = format!(
+        "--count {} with --repeat {}",
+        short(values),
+        short(a.repeat as f64)
+    );
     budget.steps(
         "bench sweep",
         &cause,

@@ -143,7 +143,11 @@ fn check_sweep_cost(a: &BifurcationArgs, base: &crate::preset::Preset) -> Result
     let steps = columns * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64;
     budget.steps(
         "bifurcation",
-        &format!("--count {} × --periods {}", short(a.count as f64), short(periods)),
+        &format!(
+            "--count {} × --periods {}",
+            short(a.count as f64),
+            short(periods)
+        ),
         steps,
         "lower --count, --periods or --transient",
     )?;
@@ -155,7 +159,11 @@ fn check_sweep_cost(a: &BifurcationArgs, base: &crate::preset::Preset) -> Result
     let column = std::mem::size_of::<Column>() as f64 + 8.0;
     budget.keep(
         "bifurcation",
-        &format!("--count {} × --periods {}", short(a.count as f64), short(periods)),
+        &format!(
+            "--count {} × --periods {}",
+            short(a.count as f64),
+            short(periods)
+        ),
         columns * periods,
         "section points",
         POINT_BYTES + text + column / periods,

@@ -246,7 +246,11 @@ pub struct ControlScanArgs {
 fn check_scan_cost(a: &ControlScanArgs, p: &Preset) -> Result<()> {
     let budget = Budget::current();
     let count = a.count as f64;
-    let cause = format!("--count {} with --periods {}", short(count), short(p.run.periods as f64));
+    let cause = format!(
+        "--count {} with --periods {}",
+        short(count),
+        short(p.run.periods as f64)
+    );
     budget.steps(
         "control-scan",
         &cause,

@@ -13,8 +13,8 @@ use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, range_spec, CommonArgs};
-use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::registry::{linspace, Spacing};
 

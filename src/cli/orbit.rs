@@ -11,8 +11,8 @@ use rustfft::num_complex::Complex64;
 
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, positive_count, CommonArgs};
-use crate::cli::progress::Progress;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::progress::Progress;
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::Model;
@@ -145,7 +145,11 @@ fn check_orbit_cost(a: &OrbitArgs) -> Result<()> {
     budget.work(
         "orbit",
         &cause,
-        &format!("{} harmonic-balance solves of {} unknowns", short(solves), short(n)),
+        &format!(
+            "{} harmonic-balance solves of {} unknowns",
+            short(solves),
+            short(n)
+        ),
         solves * SOLVE_SECONDS_PER_CUBE * n * n * n,
         "lower --harmonics, --subharmonic or --max-points",
     )

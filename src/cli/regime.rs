@@ -7,17 +7,17 @@ use std::path::Path;
 use clap::{Args, ValueEnum};
 
 use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
+use crate::analysis::regime::Cell;
 use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
 use crate::cli::bifurcation::parse_size;
-use crate::analysis::regime::Cell;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
-use crate::integrate::ensemble::LANES;
-use crate::preset::Preset;
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
+use crate::integrate::ensemble::LANES;
 use crate::plot::regime_image;
+use crate::preset::Preset;
 
 #[derive(Debug, Args)]
 pub struct RegimeArgs {
