@@ -11,8 +11,7 @@ use crate::analysis::Attractor;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES};
 use crate::cli::common::{check_range, finite, positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
-use crate::cli::progress::Progress;
-use crate::cli::simulate::sample_count;
+use crate::cli::progress::{Progress, PROGRESS_STRIDE};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
@@ -40,7 +39,7 @@ pub fn for_each_controlled_sample(
     let every = every.max(1);
     let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
-    let n = sample_count(p, every);
+    let n = p.run.periods * p.run.steps_per_period / every + 1;
     let sample = |t: &ControlledTrajectory| {
         let x = t.state();
         [t.tau(), x[0], x[1], t.u(), t.mu().unwrap_or(f64::NAN)]
@@ -49,7 +48,7 @@ pub fn for_each_controlled_sample(
     for i in 1..n {
         traj.advance(every)?;
         row(sample(&traj))?;
-        if i % 4096 == 0 {
+        if i % PROGRESS_STRIDE == 0 {
             progress.set_position(i as u64);
         }
     }
@@ -69,7 +68,7 @@ pub fn simulate(
     require_rk4(p, integrator)?;
     let adaptive = p.control.scheme == SchemeKind::Adaptive;
     if json {
-        let mut rows = Vec::with_capacity(sample_count(p, every));
+        let mut rows = Vec::new();
         for_each_controlled_sample(p, every, progress, |r| {
             rows.push(r);
             Ok(())

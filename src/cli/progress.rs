@@ -8,6 +8,9 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+/// Items (samples) between two position updates of a bar fed from a tight loop.
+pub const PROGRESS_STRIDE: usize = 4096;
+
 /// Counts finished work items; shows itself after [`Progress::DELAY`].
 pub struct Progress {
     bar: ProgressBar,

@@ -6,7 +6,7 @@ use clap::Args;
 use crate::cli::budget::{short, Budget, JSON_NUMBER_BYTES, SAMPLE_BYTES};
 use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, csv_num, num, print_json, Format, Out};
-use crate::cli::progress::Progress;
+use crate::cli::progress::{Progress, PROGRESS_STRIDE};
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
 use crate::preset::Preset;
@@ -25,9 +25,6 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub json: bool,
 }
-
-/// Samples between two updates of the progress bar.
-const PROGRESS_STRIDE: usize = 4096;
 
 /// The number of samples a run of `p` records every `every` steps (both ends included).
 pub fn sample_count(p: &Preset, every: usize) -> usize {

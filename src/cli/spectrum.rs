@@ -6,7 +6,7 @@ use crate::analysis::{choose_observable, power_spectrum, sample_stride, Observab
 use crate::cli::budget::SAMPLE_BYTES;
 use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
-use crate::cli::progress::Progress;
+use crate::cli::progress::{Progress, PROGRESS_STRIDE};
 use crate::cli::simulate::{check_history, sample_count, sample_estimate, time_history};
 use crate::error::Result;
 use crate::preset::Preset;
@@ -92,7 +92,7 @@ pub fn controlled_spectrum(
         let x = traj.state();
         beta.push(x[0]);
         v.push(x[1]);
-        if i % 4096 == 0 {
+        if i % PROGRESS_STRIDE == 0 {
             progress.set_position(i as u64);
         }
     }
