@@ -19,7 +19,8 @@ pub enum Error {
         rule: String,
         value: f64,
     },
-    /// The trajectory left the finite world (non-finite state or |v| beyond the bound).
+    /// The trajectory left the range where RK4 is accurate (non-finite state, |v| or |β| beyond
+    /// their bounds).
     Divergence { tau: f64, beta: f64, v: f64 },
     /// A preset file or `--set` value could not be read.
     Preset(String),
@@ -113,7 +114,8 @@ impl fmt::Display for Error {
             Error::Divergence { tau, beta, v } => write!(
                 w,
                 "the trajectory diverged at tau = {tau:.6} (beta = {beta:.6e}, v = {v:.6e}): \
-                 the state is non-finite or |v| > 1e6; reduce gamma/rho or increase steps per period"
+                 the state is non-finite, |v| > 1e6 or |beta| > 8.6e9 (beyond the range where RK4 \
+                 is accurate); reduce gamma/rho or increase steps per period"
             ),
             Error::Preset(m) | Error::Input(m) | Error::NoConvergence(m) | Error::Usage(m) => {
                 w.write_str(m)

@@ -11,7 +11,7 @@ use toml::de::{DeTable, ValueDeserializer};
 
 use crate::control::ControlSpec;
 use crate::error::{Error, Result};
-use crate::integrate::{Rk4, Section, Trajectory};
+use crate::integrate::{check_step, Rk4, Section, Trajectory};
 use crate::model::{Model, Params};
 use crate::registry::{self, ModelParam, ParamId, RunParam};
 
@@ -251,6 +251,14 @@ impl Preset {
         registry::check_finite(&registry::RUN, value)?;
         registry::check_rules(&registry::RUN, value)?;
         self.control.validate()
+    }
+
+    /// The step rule for an integration on this preset's RK4 grid ([`check_step`],
+    /// docs/model.md §3, "Step size"): its parameters validated, the step h = Ts /
+    /// steps_per_period fine enough for the model's fastest rate. The integrating commands and
+    /// the dashboard's parameter edits call it; the adaptive integrator does not need it.
+    pub fn check_step(&self) -> Result<()> {
+        check_step(&self.model()?, self.run.section, self.run.steps_per_period)
     }
 
     /// The value of a run setting as a number (`None` for the section, a word).

@@ -50,6 +50,27 @@ pub fn classify(points: &[[f64; 2]], lambda1: f64, lambda1_error: f64, tol: f64)
     }
 }
 
+/// The classification of a run whose λ1 or error bar may be missing (docs/model.md §4,
+/// "Classification"), or why there is none. A period found on the section stands by itself;
+/// otherwise "chaotic" and "quasi-periodic" are judged on λ1 against its error bar, so without
+/// a finite λ1 or an error bar (a run too short for one) the run is left unclassified, the
+/// reason given.
+pub fn classify_checked(
+    points: &[[f64; 2]],
+    lambda1: f64,
+    lambda1_error: std::result::Result<f64, String>,
+    tol: f64,
+) -> std::result::Result<Attractor, String> {
+    if let Some((period, rotation)) = detect_period(points, MAX_PERIOD, tol) {
+        return Ok(Attractor::Periodic { period, rotation });
+    }
+    if !lambda1.is_finite() {
+        return Err(format!("λ1 is not a finite number ({lambda1})"));
+    }
+    let error = lambda1_error?;
+    Ok(classify(points, lambda1, error, tol))
+}
+
 /// λ1 > 0 beyond its error bar (and above a floor of 1e-3 per unit τ).
 pub fn is_chaotic(lambda1: f64, lambda1_error: f64) -> bool {
     lambda1 > 1e-3 && lambda1 > 2.0 * lambda1_error

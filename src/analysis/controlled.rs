@@ -9,8 +9,8 @@
 //! jitcdde does for delay equations); the result is the largest exponent of the delay system.
 //! With adaptive control μ is part of the state.
 
-use crate::analysis::classify::{classify, PERIOD_TOL};
-use crate::analysis::lyapunov::{Benettin, RunningMean};
+use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
+use crate::analysis::lyapunov::{require_periods, Benettin, RunningMean};
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::control::{ControlledTrajectory, Effort, SchemeKind};
 use crate::error::Result;
@@ -112,6 +112,7 @@ impl ControlledLyapunov {
 /// `transient` periods discarded (the control switches on at its `start`), then `periods`
 /// averaged.
 pub fn controlled_lyapunov(p: &Preset) -> Result<ControlledLyapunov> {
+    require_periods(p.run.periods)?;
     let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
     let mut two = ControlledTwoTrajectory::new(traj, TWO_TRAJECTORY_D0);
@@ -142,6 +143,7 @@ pub struct ControlledSpectrum {
 /// Benettin's spectrum of the preset's controlled flow when the law is stateless (none, torque,
 /// periodic, sliding); `None` for delayed and adaptive control, whose state is larger.
 pub fn controlled_lyapunov_spectrum(p: &Preset) -> Result<Option<ControlledSpectrum>> {
+    require_periods(p.run.periods)?;
     let mut traj = p.controlled_trajectory()?;
     if !traj.is_stateless() {
         return Ok(None);
@@ -157,6 +159,21 @@ pub fn controlled_lyapunov_spectrum(p: &Preset) -> Result<Option<ControlledSpect
         estimate: b.estimate(),
         mean_divergence: b.mean_divergence().unwrap_or(f64::NAN),
     }))
+}
+
+/// The classification of a controlled run by the exponents of the controlled flow (docs/model.md
+/// §4, "Classification"): λ1 of Benettin's spectrum with the law's Jacobian when the law is
+/// stateless and the spectrum was computed, else λ1 by two trajectories over the whole
+/// controlled state; or why there is none (a run too short for an error bar, a λ1 that is not
+/// finite).
+pub fn classify_controlled(
+    points: &[[f64; 2]],
+    two_trajectory: &LyapunovEstimate,
+    spectrum: Option<&ControlledSpectrum>,
+) -> std::result::Result<Attractor, String> {
+    let est = spectrum.map_or(two_trajectory, |s| &s.estimate);
+    let error = est.checked_error().map(|e| e[0]);
+    classify_checked(points, est.exponents[0], error, PERIOD_TOL)
 }
 
 /// Section points of a preset's controlled run after its transient (β unwrapped).

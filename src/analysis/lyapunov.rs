@@ -35,20 +35,51 @@ impl LyapunovEstimate {
     pub fn kaplan_yorke_map(&self) -> f64 {
         kaplan_yorke_map(self.exponents)
     }
+
+    /// The error bars ([`error_bar`]), or why the run is too short to have them: fewer than
+    /// [`MIN_ERROR_BAR_PERIODS`] periods leave fewer than four running values in the last
+    /// quarter, and a deviation from so few is no error bar.
+    pub fn checked_error(&self) -> std::result::Result<[f64; 2], String> {
+        if self.periods < MIN_ERROR_BAR_PERIODS {
+            return Err(format!(
+                "run too short for an error bar: {} periods, need ≥ {MIN_ERROR_BAR_PERIODS}",
+                self.periods
+            ));
+        }
+        Ok(self.error)
+    }
 }
 
-/// D_KY of the flow (λ1, 0, λ2) (docs/model.md §4).
+/// The fewest averaged periods an error bar is given for: the last quarter of the run must
+/// hold at least four running values (docs/model.md §4, "Classification").
+pub const MIN_ERROR_BAR_PERIODS: usize = 16;
+
+/// Refuse a Lyapunov run that averages nothing: `periods` = 0 leaves no exponent to report.
+pub fn require_periods(periods: usize) -> Result<()> {
+    if periods == 0 {
+        return Err(Error::Input(
+            "--periods must be at least 1 to average Lyapunov exponents, got 0".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// D_KY of the flow (λ1, 0, λ2) (docs/model.md §4); NaN when an exponent is not finite.
 pub fn kaplan_yorke_flow(l: [f64; 2]) -> f64 {
-    if l[0] >= 0.0 {
+    if !(l[0].is_finite() && l[1].is_finite()) {
+        f64::NAN
+    } else if l[0] >= 0.0 {
         2.0 + l[0] / l[1].abs()
     } else {
         1.0
     }
 }
 
-/// D_KY of the section map (λ1, λ2) (docs/model.md §4).
+/// D_KY of the section map (λ1, λ2) (docs/model.md §4); NaN when an exponent is not finite.
 pub fn kaplan_yorke_map(l: [f64; 2]) -> f64 {
-    if l[0] >= 0.0 {
+    if !(l[0].is_finite() && l[1].is_finite()) {
+        f64::NAN
+    } else if l[0] >= 0.0 {
         1.0 + l[0] / l[1].abs()
     } else {
         0.0
@@ -290,6 +321,7 @@ pub fn lyapunov_spectrum(
     transient: usize,
     periods: usize,
 ) -> Result<(LyapunovEstimate, Vec<[f64; 2]>)> {
+    require_periods(periods)?;
     let mut traj = Trajectory::new(rk, x0);
     traj.skip_periods(transient)?;
     let mut b = Benettin::new(traj);
@@ -310,6 +342,7 @@ pub fn lyapunov_spectrum_dopri(
     periods: usize,
     opts: &DopriOptions,
 ) -> Result<(LyapunovEstimate, Vec<[f64; 2]>)> {
+    require_periods(periods)?;
     let xs = dopri_advance(model, x0, tau0, period, transient, opts)?;
     let rhs = tangent_rhs(model);
     let mut w = [[1.0, 0.0], [0.0, 1.0]];
@@ -413,6 +446,7 @@ pub fn largest_lyapunov_two_trajectory(
     transient: usize,
     periods: usize,
 ) -> Result<LyapunovEstimate> {
+    require_periods(periods)?;
     let mut traj = Trajectory::new(rk, x0);
     traj.skip_periods(transient)?;
     let mut t = TwoTrajectory::new(traj, 1e-8);

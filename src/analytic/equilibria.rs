@@ -20,6 +20,7 @@
 use serde::Serialize;
 
 use super::Unperturbed;
+use crate::error::{fmt_num, Error, Result};
 use crate::model::{wrap_angle, Params};
 
 /// Intervals of the periodic bracketing grid over one turn.
@@ -310,6 +311,25 @@ pub struct UprightCriterion {
     pub verdict: String,
 }
 
+/// Refuse parameters whose derived quantities overflow (docs/model.md §4, "Relative
+/// equilibria"): k = aρ² and ρ² j23 must be finite numbers, or U, U'' and the eigenvalues of
+/// every equilibrium would be infinite.
+pub fn check_derived(u: &Unperturbed) -> Result<()> {
+    let k = u.k();
+    let tilt = u.rho * u.rho * u.j23;
+    if k.is_finite() && tilt.is_finite() {
+        return Ok(());
+    }
+    Err(Error::Input(format!(
+        "rho = {} makes {} not a finite number (a = {}, j23/j11 = {}): the potential U of the \
+         relative equilibria overflows; lower rho",
+        fmt_num(u.rho),
+        if k.is_finite() { "ρ² j23" } else { "k = aρ²" },
+        fmt_num(u.a),
+        fmt_num(u.j23)
+    )))
+}
+
 /// Which side of (J33 − J22)ω0² > m g0 h, i.e. −aρ² > 1 (paper (3.9)), `params` are on.
 pub fn upright_criterion(params: &Params) -> UprightCriterion {
     let a = params.a();
@@ -320,14 +340,17 @@ pub fn upright_criterion(params: &Params) -> UprightCriterion {
     let star = match rho_star {
         Some(r) => format!(
             "critical spin ρ* = 1/sqrt(−a) = {r:.6} (ρ = {})",
-            params.rho
+            fmt_num(params.rho)
         ),
-        None => format!("a = {a} ≥ 0: no spin rate stabilises the upright position"),
+        None => format!(
+            "a = {} ≥ 0: no spin rate stabilises the upright position",
+            fmt_num(a)
+        ),
     };
     let verdict = if !applies {
         format!(
             "j23 = {} ≠ 0: β = 0 is not an equilibrium, (3.9) does not apply; {star}",
-            params.j23
+            fmt_num(params.j23)
         )
     } else if -k > 1.0 {
         format!("−aρ² = {:.6} > 1: upright stable (3.9); {star}", -k)

@@ -12,7 +12,7 @@ use crate::analysis::bifurcation::{
 use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{check_outputs, num, print_json, write_csv, Format};
 use crate::cli::progress::Progress;
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};
 
@@ -153,8 +153,8 @@ pub fn csv_header(d: &Diagram) -> String {
     h
 }
 
-/// The CSV rows of a diagram (shortest round-trip number format); a diverged value is one row
-/// of NaN.
+/// The CSV rows of a diagram (shortest round-trip number format); a diverged value has no
+/// points, so no row ([`diverged_warning`] says which were left out).
 pub fn csv_rows(d: &Diagram) -> Vec<String> {
     let lyap = d.columns.iter().any(|c| c.lambda1.is_some());
     let dirs = d.columns.iter().any(|c| c.direction == Direction::Down);
@@ -173,14 +173,31 @@ pub fn csv_rows(d: &Diagram) -> Vec<String> {
     };
     let mut out = Vec::new();
     for c in &d.columns {
-        if c.points.is_empty() {
-            out.push(row(c, f64::NAN, f64::NAN));
-        }
         for p in &c.points {
             out.push(row(c, wrap_angle(p[0]), p[1]));
         }
     }
     out
+}
+
+/// "bifurcation: 3 of 20 columns diverged (gamma = 38, 39, 40); they are left out", or None
+/// when every column ran.
+pub fn diverged_warning(command: &str, d: &Diagram) -> Option<String> {
+    let diverged: Vec<String> = d
+        .columns
+        .iter()
+        .filter(|c| c.diverged.is_some())
+        .map(|c| fmt_num(c.value))
+        .collect();
+    (!diverged.is_empty()).then(|| {
+        format!(
+            "{command}: {} of {} columns diverged ({} = {}); they are left out",
+            diverged.len(),
+            d.columns.len(),
+            d.param,
+            diverged.join(", ")
+        )
+    })
 }
 
 /// Read a CSV written by `bifurcation --out` back (the header decides the columns).
@@ -237,7 +254,8 @@ pub fn diagram_json(d: &Diagram) -> serde_json::Value {
                 "classification": c.attractor.as_ref().map(|a| a.label()),
                 "period": c.period(),
                 "lambda1": c.lambda1.map(num),
-                "diverged": c.diverged,
+                "diverged": c.diverged.is_some(),
+                "reason": c.diverged,
                 "points": c.points.iter().map(|p| [num(wrap_angle(p[0])), num(p[1])]).collect::<Vec<_>>(),
             })
         })
@@ -287,6 +305,9 @@ pub fn run(a: &BifurcationArgs) -> Result<()> {
     for path in [&a.png, &a.svg].into_iter().flatten() {
         bifurcation_image(&d, obs, Path::new(path), size)?;
         eprintln!("wrote {path}");
+    }
+    if let Some(w) = diverged_warning("bifurcation", &d) {
+        eprintln!("{w}");
     }
     if a.json {
         return print_json(&diagram_json(&d));

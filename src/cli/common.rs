@@ -50,7 +50,8 @@ impl From<IntegratorArg> for Integrator {
 }
 
 impl CommonArgs {
-    /// The preset with `--set` and the numeric options applied and validated.
+    /// The preset with `--set` and the numeric options applied and validated, and for RK4 the
+    /// step rule checked ([`Preset::check_step`]).
     pub fn preset(&self) -> Result<Preset> {
         let mut p = Preset::load(&self.preset)?;
         if let Some(s) = &self.control {
@@ -67,6 +68,9 @@ impl CommonArgs {
             p.run.steps_per_period = n;
         }
         p.validate()?;
+        if self.integrator == IntegratorArg::Rk4 {
+            p.check_step()?;
+        }
         Ok(p)
     }
 

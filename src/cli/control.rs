@@ -5,11 +5,14 @@ use clap::Args;
 
 use crate::analysis::control_scan::{control_scan, scan_values, ScanRow};
 use crate::analysis::controlled::{
-    controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov,
+    classify_controlled, controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov,
 };
-use crate::analysis::Attractor;
+use crate::analysis::LyapunovEstimate;
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::output::{
+    attractor_fields, attractor_text, check_outputs, error_text, num, print_json, write_csv,
+    Fields, Format, Out,
+};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{Error, Result};
 use crate::preset::Preset;
@@ -88,53 +91,69 @@ pub fn simulate(
 pub use crate::analysis::controlled::controlled_section_points;
 
 /// `lyapunov` under control: λ1 by two trajectories (of the delay system for delayed
-/// feedback), the classification and the effort.
+/// feedback), the full spectrum for the stateless laws, the classification by the controlled
+/// exponents ([`classify_controlled`]) and the effort.
 pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()> {
     require_rk4(p, integrator)?;
     let r = controlled_lyapunov(p)?;
     let spectrum = controlled_lyapunov_spectrum(p)?;
     let l = &r.lambda1;
-    let rotation = match r.attractor {
-        Attractor::Periodic { rotation, .. } => num(rotation),
-        _ => serde_json::Value::Null,
+    let classified = classify_controlled(&r.points, l, spectrum.as_ref());
+    let (attractor, unclassified) = match &classified {
+        Ok(a) => (a.clone(), None),
+        Err(why) => (r.attractor.clone(), Some(why.clone())),
     };
+    let error_of = |e: &LyapunovEstimate, i: usize| e.checked_error().map(|x| x[i]);
     if json {
-        let (exponents, errors, sum, expected) = match &spectrum {
+        let stateful = format!(
+            "the law of scheme {} has a state of its own: only lambda1, by two trajectories",
+            r.scheme.name()
+        );
+        let f = match &spectrum {
             Some(s) => {
                 let e = &s.estimate;
-                (
-                    serde_json::json!([num(e.exponents[0]), num(e.exponents[1])]),
-                    serde_json::json!([num(e.error[0]), num(e.error[1])]),
-                    num(e.exponents[0] + e.exponents[1]),
-                    num(s.mean_divergence),
-                )
+                Fields::default()
+                    .value(
+                        "exponents",
+                        Ok(serde_json::json!([num(e.exponents[0]), num(e.exponents[1])])),
+                    )
+                    .value(
+                        "errors",
+                        e.checked_error()
+                            .map(|x| serde_json::json!([num(x[0]), num(x[1])])),
+                    )
+                    .num("sum", Ok(e.exponents[0] + e.exponents[1]))
+                    .num("expected_sum", Ok(s.mean_divergence))
             }
-            None => (
-                serde_json::json!([num(l.exponents[0]), serde_json::Value::Null]),
-                serde_json::json!([num(l.error[0]), serde_json::Value::Null]),
-                serde_json::Value::Null,
-                serde_json::Value::Null,
-            ),
+            None => Fields::default()
+                .value("exponents", Err(stateful.clone()))
+                .value("errors", Err(stateful.clone()))
+                .value("sum", Err(stateful.clone()))
+                .value("expected_sum", Err(stateful)),
         };
-        return print_json(&serde_json::json!({
-            "exponents": exponents,
-            "errors": errors,
-            "sum": sum,
-            "expected_sum": expected,
-            "error": num(l.error[0]),
-            "classification": r.attractor.label(),
-            "period": r.attractor.period(),
-            "rotation_number": rotation,
-            "periods_integrated": l.periods,
-            "units": "natural log per unit tau",
-            "method": if spectrum.is_some() {
-                "Benettin with the control law's Jacobian; lambda1 also by two trajectories"
-            } else {
-                "two trajectories (Wolf), renormalised every section period"
-            },
-            "lambda1_two_trajectory": {"value": num(l.exponents[0]), "error": num(l.error[0])},
-            "control": control_json(&r),
-        }));
+        let f = f
+            .num("error", error_of(l, 0))
+            .value("periods_integrated", Ok(l.periods.into()))
+            .value("units", Ok("natural log per unit tau".into()))
+            .value(
+                "method",
+                Ok(if spectrum.is_some() {
+                    "Benettin with the control law's Jacobian; lambda1 also by two trajectories"
+                } else {
+                    "two trajectories (Wolf), renormalised every section period"
+                }
+                .into()),
+            )
+            .value(
+                "lambda1_two_trajectory",
+                Ok(Fields::default()
+                    .num("value", Ok(l.exponents[0]))
+                    .num("error", error_of(l, 0))
+                    .build()),
+            )
+            .value("control", Ok(control_json(&r)));
+        let f = attractor_fields(f, &attractor, unclassified.as_ref());
+        return print_json(&f.build());
     }
     let mut out = Out::stdout();
     out.line(format_args!("preset            {}", p.name))?;
@@ -142,8 +161,11 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
     if let Some(s) = &spectrum {
         let e = &s.estimate;
         out.line(format_args!(
-            "exponents         λ1 = {:+.6} ± {:.1e}   λ2 = {:+.6} ± {:.1e}   (Benettin with the control's Jacobian)",
-            e.exponents[0], e.error[0], e.exponents[1], e.error[1]
+            "exponents         λ1 = {:+.6} {}   λ2 = {:+.6} {}   (Benettin with the control's Jacobian)",
+            e.exponents[0],
+            error_text(error_of(e, 0)),
+            e.exponents[1],
+            error_text(error_of(e, 1))
         ))?;
         out.line(format_args!(
             "sum               {:+.8}   (expected mean divergence −c + ⟨∂u/∂v⟩ = {:+.8})",
@@ -152,21 +174,19 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
         ))?;
     }
     out.line(format_args!(
-        "λ1 two-trajectory {:+.6} ± {:.1e}   (per unit τ; {})",
+        "λ1 two-trajectory {:+.6} {}   (per unit τ; {})",
         l.exponents[0],
-        l.error[0],
+        error_text(error_of(l, 0)),
         if r.is_delay_system() {
             "the largest exponent of the delay system, separation over the whole history segment"
         } else {
             "of the controlled flow"
         }
     ))?;
-    match r.attractor {
-        Attractor::Periodic { period, rotation } if rotation != 0.0 => out.line(format_args!(
-            "attractor         period-{period}, rotating: {rotation:+.4} turns per period"
-        ))?,
-        ref a => out.line(format_args!("attractor         {}", a.label()))?,
-    }
+    out.line(format_args!(
+        "attractor         {}",
+        attractor_text(&attractor, unclassified.as_ref())
+    ))?;
     out.line(format_args!(
         "effort            rms |u| = {:.4e}, max |u| = {:.4e} over the last {} periods (first period on: max |u| = {})",
         r.effort.rms,

@@ -3,14 +3,15 @@
 
 use clap::Args;
 
-use crate::analysis::classify::{classify, PERIOD_TOL};
+use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
+use crate::analysis::lyapunov::require_periods;
 use crate::analysis::{
     largest_lyapunov_two_trajectory, lyapunov_spectrum, lyapunov_spectrum_dopri, Attractor,
     LyapunovEstimate,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{num, print_json, Out};
-use crate::error::Result;
+use crate::cli::output::{attractor_fields, attractor_text, error_text, num, print_json, Fields, Out};
+use crate::error::{fmt_num, Error, Result};
 use crate::integrate::DopriOptions;
 use crate::preset::Preset;
 
@@ -32,7 +33,11 @@ pub struct LyapunovArgs {
 pub struct LyapunovReport {
     pub benettin: LyapunovEstimate,
     pub two_trajectory: Option<LyapunovEstimate>,
+    /// What [`classify`] makes of the run (with no error bar it cannot say "chaotic").
     pub attractor: Attractor,
+    /// Why the run is left unclassified, when it is ([`classify_checked`]): a run too short
+    /// for an error bar, or a λ1 that is not finite.
+    pub unclassified: Option<String>,
     pub expected_sum: f64,
 }
 
@@ -43,22 +48,34 @@ pub fn lyapunov_report(
     integrator: IntegratorArg,
     two_trajectory: bool,
 ) -> Result<LyapunovReport> {
-    let rk = p.rk4()?;
+    require_periods(p.run.periods)?;
+    let model = p.model()?;
+    let period = std::f64::consts::TAU / p.run.section.omega(&p.params);
     let (est, pts) = match integrator {
-        IntegratorArg::Rk4 => lyapunov_spectrum(rk.clone(), p.x0, p.run.transient, p.run.periods)?,
+        IntegratorArg::Rk4 => {
+            lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)?
+        }
         IntegratorArg::Dopri => lyapunov_spectrum_dopri(
-            &rk.model,
+            &model,
             p.x0,
             p.run.tau0,
-            rk.period,
+            period,
             p.run.transient,
             p.run.periods,
             &DopriOptions::default(),
         )?,
     };
+    if est.exponents.iter().any(|l| !l.is_finite()) {
+        return Err(Error::NoConvergence(format!(
+            "lyapunov: the exponents are not finite (λ = {}, {}): the tangent frame overflowed; \
+             raise --steps-per-period or use --integrator dopri",
+            fmt_num(est.exponents[0]),
+            fmt_num(est.exponents[1])
+        )));
+    }
     let two = if two_trajectory {
         Some(largest_lyapunov_two_trajectory(
-            rk,
+            p.rk4()?,
             p.x0,
             p.run.transient,
             p.run.periods,
@@ -66,40 +83,55 @@ pub fn lyapunov_report(
     } else {
         None
     };
+    let error = est.checked_error().map(|e| e[0]);
     Ok(LyapunovReport {
         attractor: classify(&pts, est.exponents[0], est.error[0], PERIOD_TOL),
+        unclassified: classify_checked(&pts, est.exponents[0], error, PERIOD_TOL).err(),
         benettin: est,
         two_trajectory: two,
         expected_sum: -p.params.c,
     })
 }
 
+/// The error bar of exponent `i`, or why there is none.
+fn error_of(e: &LyapunovEstimate, i: usize) -> std::result::Result<f64, String> {
+    e.checked_error().map(|err| err[i])
+}
+
 impl LyapunovReport {
-    /// The JSON object of `lyapunov --json`.
+    /// The JSON object of `lyapunov --json`: every value that cannot be given is null with a
+    /// `KEY_reason`.
     pub fn to_json(&self) -> serde_json::Value {
         let e = &self.benettin;
-        let rotation = match self.attractor {
-            Attractor::Periodic { rotation, .. } => num(rotation),
-            _ => serde_json::Value::Null,
-        };
-        serde_json::json!({
+        let errors = e.checked_error();
+        let f = Fields::from(serde_json::json!({
             "exponents": [num(e.exponents[0]), num(e.exponents[1])],
-            "sum": num(e.exponents[0] + e.exponents[1]),
-            "expected_sum": num(self.expected_sum),
-            "error": num(e.error[0].max(e.error[1])),
-            "errors": [num(e.error[0]), num(e.error[1])],
-            "kaplan_yorke_flow": num(e.kaplan_yorke_flow()),
-            "kaplan_yorke_map": num(e.kaplan_yorke_map()),
-            "classification": self.attractor.label(),
-            "period": self.attractor.period(),
-            "rotation_number": rotation,
             "periods_integrated": e.periods,
             "units": "natural log per unit tau",
             "control": {"scheme": "none", "rms_u": 0.0, "max_u": 0.0},
-            "lambda1_two_trajectory": self.two_trajectory.as_ref().map(|t| serde_json::json!({
-                "value": num(t.exponents[0]), "error": num(t.error[0]),
-            })),
-        })
+        }))
+        .num("sum", Ok(e.exponents[0] + e.exponents[1]))
+        .num("expected_sum", Ok(self.expected_sum))
+        .num("error", errors.clone().map(|x| x[0].max(x[1])))
+        .value(
+            "errors",
+            errors.map(|x| serde_json::json!([num(x[0]), num(x[1])])),
+        )
+        .num("kaplan_yorke_flow", Ok(e.kaplan_yorke_flow()))
+        .num("kaplan_yorke_map", Ok(e.kaplan_yorke_map()));
+        let f = attractor_fields(f, &self.attractor, self.unclassified.as_ref());
+        let two = self.two_trajectory.as_ref().map(|t| {
+            Fields::default()
+                .num("value", Ok(t.exponents[0]))
+                .num("error", error_of(t, 0))
+                .build()
+        });
+        f.opt(
+            "lambda1_two_trajectory",
+            two,
+            "not computed (--no-two-trajectory)",
+        )
+        .build()
     }
 }
 
@@ -116,8 +148,11 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
     let mut out = Out::stdout();
     out.line(format_args!("preset            {}", p.name))?;
     out.line(format_args!(
-        "exponents         λ1 = {:+.6} ± {:.1e}   λ2 = {:+.6} ± {:.1e}   (per unit τ; × 1/ln 2 for bits)",
-        e.exponents[0], e.error[0], e.exponents[1], e.error[1]
+        "exponents         λ1 = {:+.6} {}   λ2 = {:+.6} {}   (per unit τ; × 1/ln 2 for bits)",
+        e.exponents[0],
+        error_text(error_of(e, 0)),
+        e.exponents[1],
+        error_text(error_of(e, 1))
     ))?;
     out.line(format_args!(
         "sum               {:+.8}   (expected −c = {:+.8})",
@@ -126,8 +161,9 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
     ))?;
     if let Some(t) = &r.two_trajectory {
         out.line(format_args!(
-            "λ1 two-trajectory {:+.6} ± {:.1e}",
-            t.exponents[0], t.error[0]
+            "λ1 two-trajectory {:+.6} {}",
+            t.exponents[0],
+            error_text(error_of(t, 0))
         ))?;
     }
     out.line(format_args!(
@@ -135,12 +171,10 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
         e.kaplan_yorke_flow(),
         e.kaplan_yorke_map()
     ))?;
-    match r.attractor {
-        Attractor::Periodic { period, rotation } if rotation != 0.0 => out.line(format_args!(
-            "attractor         period-{period}, rotating: {rotation:+.4} turns per period"
-        ))?,
-        ref a => out.line(format_args!("attractor         {}", a.label()))?,
-    }
+    out.line(format_args!(
+        "attractor         {}",
+        attractor_text(&r.attractor, r.unclassified.as_ref())
+    ))?;
     out.line(format_args!("periods averaged  {}", e.periods))?;
     out.finish()
 }

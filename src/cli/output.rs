@@ -11,7 +11,8 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, ErrorKind, Write};
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::analysis::Attractor;
+use crate::error::{fmt_num, Error, Result};
 
 /// A buffered writer to standard output or to a file; [`Out::finish`] flushes it and must end
 /// every use (a write error found by the final flush is reported there).
@@ -246,6 +247,142 @@ pub fn num(x: f64) -> serde_json::Value {
         serde_json::json!(x)
     } else {
         serde_json::Value::Null
+    }
+}
+
+/// A JSON object built field by field where every value that cannot be given says why: a
+/// field is either its value or `null` together with `KEY_reason`, a sentence
+/// (`"error": null, "error_reason": "run too short for an error bar: 1 periods, need ≥ 16"`).
+/// A number that is not finite counts as missing.
+#[derive(Debug, Clone, Default)]
+pub struct Fields(serde_json::Map<String, serde_json::Value>);
+
+impl Fields {
+    /// Start from the fields of a JSON object (anything else starts empty).
+    pub fn from(v: serde_json::Value) -> Self {
+        match v {
+            serde_json::Value::Object(m) => Fields(m),
+            _ => Fields::default(),
+        }
+    }
+
+    /// `key` = `value`, or `null` with `KEY_reason` = the reason when there is none. A value
+    /// that holds a non-finite number (shown as `null` by [`num`]) takes the reason too.
+    pub fn value(
+        mut self,
+        key: &str,
+        value: std::result::Result<serde_json::Value, String>,
+    ) -> Self {
+        let value = value.and_then(|v| {
+            if holds_null(&v) {
+                Err(format!("{key} is not a finite number"))
+            } else {
+                Ok(v)
+            }
+        });
+        match value {
+            Ok(v) => {
+                self.0.insert(key.into(), v);
+            }
+            Err(why) => {
+                self.0.insert(key.into(), serde_json::Value::Null);
+                self.0
+                    .insert(format!("{key}_reason"), serde_json::Value::String(why));
+            }
+        }
+        self
+    }
+
+    /// `key` = the number `x` when it is finite and no reason is given, else `null` with the
+    /// reason.
+    pub fn num(self, key: &str, x: std::result::Result<f64, String>) -> Self {
+        let v = x.and_then(|x| {
+            if x.is_finite() {
+                Ok(serde_json::json!(x))
+            } else {
+                Err(format!("{key} is not a finite number ({x})"))
+            }
+        });
+        self.value(key, v)
+    }
+
+    /// `key` = `value` when there is one, else `null` with `why`.
+    pub fn opt(self, key: &str, value: Option<serde_json::Value>, why: &str) -> Self {
+        self.value(key, value.ok_or_else(|| why.to_string()))
+    }
+
+    /// The object.
+    pub fn build(self) -> serde_json::Value {
+        serde_json::Value::Object(self.0)
+    }
+}
+
+/// Whether `v` is or holds (in an array) a `null`.
+fn holds_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => true,
+        serde_json::Value::Array(a) => a.iter().any(holds_null),
+        _ => false,
+    }
+}
+
+/// `± 1.2e-2`, or `± n/a (run too short)`.
+pub fn error_text(e: std::result::Result<f64, String>) -> String {
+    match e {
+        Ok(x) if x.is_finite() => format!("± {x:.1e}"),
+        Ok(_) => "± n/a (not finite)".into(),
+        Err(_) => "± n/a (run too short)".into(),
+    }
+}
+
+/// The classification, the period and the rotation number of a run as JSON fields (each a
+/// value or null with its reason).
+pub fn attractor_fields(
+    f: Fields,
+    attractor: &Attractor,
+    unclassified: Option<&String>,
+) -> Fields {
+    let (label, period, rotation) = match (unclassified, attractor) {
+        (Some(why), _) => (Err(why.clone()), Err(why.clone()), Err(why.clone())),
+        (None, Attractor::Periodic { period, rotation }) => {
+            (Ok(attractor.label()), Ok(*period), Ok(*rotation))
+        }
+        (None, a) => {
+            let why = format!("not periodic on the section ({})", a.label());
+            (Ok(a.label()), Err(why.clone()), Err(why))
+        }
+    };
+    f.value("classification", label.map(serde_json::Value::from))
+        .value("period", period.map(serde_json::Value::from))
+        .num("rotation_number", rotation)
+}
+
+/// The attractor line of the text output.
+pub fn attractor_text(attractor: &Attractor, unclassified: Option<&String>) -> String {
+    match (unclassified, attractor) {
+        (Some(why), _) => format!("unclassified ({why})"),
+        (None, Attractor::Periodic { period, rotation }) if *rotation != 0.0 => {
+            format!("period-{period}, rotating: {rotation:+.4} turns per period")
+        }
+        (None, a) => a.label(),
+    }
+}
+
+/// A number for text output: fixed with `decimals` places (and a sign when `signed`) while
+/// 1e-4 ≤ |x| < 1e6 or x = 0, beyond that the few digits of [`fmt_num`] (so 1e200 is not two
+/// hundred digits).
+pub fn fixed(x: f64, decimals: usize, signed: bool) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e6).contains(&a) {
+        if signed {
+            format!("{x:+.decimals$}")
+        } else {
+            format!("{x:.decimals$}")
+        }
+    } else if signed && x >= 0.0 {
+        format!("+{}", fmt_num(x))
+    } else {
+        fmt_num(x)
     }
 }
 

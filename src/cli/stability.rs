@@ -4,11 +4,11 @@
 use clap::Args;
 
 use crate::analytic::chart::{chart_csv_rows, stability_chart, Axis, StabilityChart};
-use crate::analytic::equilibria::{relative_equilibria, upright_criterion};
+use crate::analytic::equilibria::{check_derived, relative_equilibria, upright_criterion};
 use crate::analytic::plot::stability_chart_png;
 use crate::analytic::Unperturbed;
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
-use crate::error::{Error, Result};
+use crate::cli::output::{check_outputs, fixed, num, print_json, write_csv, Fields, Format, Out};
+use crate::error::{fmt_num, Error, Result};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -46,9 +46,9 @@ fn parse_chart(spec: &str) -> Result<(Axis, Axis)> {
 fn eig_text(e: [[f64; 2]; 2]) -> String {
     let one = |z: [f64; 2]| {
         if z[1] == 0.0 {
-            format!("{:+.6}", z[0])
+            fixed(z[0], 6, true)
         } else {
-            format!("{:+.6}{:+.6}i", z[0], z[1])
+            format!("{}{}i", fixed(z[0], 6, true), fixed(z[1], 6, true))
         }
     };
     format!("{}, {}", one(e[0]), one(e[1]))
@@ -70,6 +70,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         ("--csv", a.csv.as_deref(), Format::Csv),
     ])?;
     let u = Unperturbed::from_params(&params)?;
+    check_derived(&u)?;
     let eqs = relative_equilibria(&u);
     let crit = upright_criterion(&params);
     let chart: Option<StabilityChart> = match &a.chart {
@@ -105,9 +106,22 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
             .collect()
     });
     if a.json {
+        let upright = Fields::from(serde_json::json!({
+            "applies": crit.applies, "minus_a_rho2": num(-crit.k), "verdict": crit.verdict,
+        }))
+        .opt(
+            "upright_stable",
+            crit.upright_stable.map(Into::into),
+            "j23 ≠ 0: β = 0 is not an equilibrium",
+        )
+        .opt(
+            "rho_star",
+            crit.rho_star.map(num),
+            "a ≥ 0: no spin rate stabilises the upright position",
+        )
+        .build();
         let v = serde_json::json!({
             "a": num(u.a), "j23": num(u.j23), "rho": num(u.rho), "c": num(u.c), "k": num(u.k()),
-            "note": note,
             "equilibria": eqs.iter().map(|e| serde_json::json!({
                 "beta": num(e.beta), "name": e.name, "potential": num(e.potential),
                 "curvature": num(e.curvature),
@@ -115,26 +129,33 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
                 "stability": e.stability, "verdict": e.stability.label(),
                 "eigenvalues": e.eigenvalues.iter().map(|z| [num(z[0]), num(z[1])]).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
-            "upright": {
-                "applies": crit.applies, "minus_a_rho2": num(-crit.k),
-                "upright_stable": crit.upright_stable,
-                "rho_star": crit.rho_star.map(num), "verdict": crit.verdict,
-            },
-            "chart": chart.as_ref().map(|ch| serde_json::json!({
-                "x": ch.x, "y": ch.y,
-                "categories": categories.iter().map(|(k, n)| serde_json::json!({"category": k, "cells": n})).collect::<Vec<_>>(),
-            })),
+            "upright": upright,
         });
+        let v = Fields::from(v)
+            .opt(
+                "note",
+                note.clone().map(Into::into),
+                "d = γ = 0 already: the system is autonomous",
+            )
+            .opt(
+                "chart",
+                chart.as_ref().map(|ch| serde_json::json!({
+                    "x": ch.x, "y": ch.y,
+                    "categories": categories.iter().map(|(k, n)| serde_json::json!({"category": k, "cells": n})).collect::<Vec<_>>(),
+                })),
+                "no chart asked for (--chart X:A:B:N,Y:A:B:N)",
+            )
+            .build();
         return print_json(&v);
     }
     let mut out = Out::stdout();
     out.line(format_args!(
-        "parameters  a = {:.6}  j23/j11 = {:.6}  ρ = {}  c = {}  (k = aρ² = {:.6})",
-        u.a,
-        u.j23,
-        u.rho,
-        u.c,
-        u.k()
+        "parameters  a = {}  j23/j11 = {}  ρ = {}  c = {}  (k = aρ² = {})",
+        fixed(u.a, 6, false),
+        fixed(u.j23, 6, false),
+        fmt_num(u.rho),
+        fmt_num(u.c),
+        fixed(u.k(), 6, false)
     ))?;
     if let Some(n) = &note {
         out.line(format_args!("note        {n}"))?;
@@ -142,12 +163,12 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     out.line("equilibria  β in (−π, π]; V = U(β); eigenvalues of λ² + cλ + U'' = 0")?;
     for e in &eqs {
         out.line(format_args!(
-            "  β = {:+.8} ({:+8.3}°) {:8} U = {:+.6}  U'' = {:+.6}  λ = {}  → {}",
+            "  β = {:+.8} ({:+8.3}°) {:8} U = {}  U'' = {}  λ = {}  → {}",
             e.beta,
             e.beta.to_degrees(),
             e.name,
-            e.potential,
-            e.curvature,
+            fixed(e.potential, 6, true),
+            fixed(e.curvature, 6, true),
             eig_text(e.eigenvalues),
             e.stability.label()
         ))?;

@@ -10,7 +10,10 @@ pub mod simd_math;
 
 pub use dopri::{dopri5, dopri5_sampled, DenseStep, DopriOptions};
 pub use rhs::{NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque, TorqueGradient};
-pub use rk4::{check_finite, drive_is_tabulated, Rk4, Section, Trajectory, V_LIMIT};
+pub use rk4::{
+    check_finite, check_step, drive_is_tabulated, fastest_rate, Rk4, Section, Trajectory, BETA_LIMIT,
+    MAX_STEP_RATE, MIN_STEP, V_LIMIT,
+};
 
 use crate::model::Model;
 

@@ -12,6 +12,109 @@ use crate::model::{Drive, Model};
 /// Bound on |v| beyond which a run is declared divergent.
 pub const V_LIMIT: f64 = 1e6;
 
+/// Bound on |β| beyond which the state has lost the precision RK4 needs: 2³³ ≈ 8.6e9, the
+/// magnitude where the spacing of doubles (ulp(β) = 2⁻¹⁹ ≈ 1.9e-6) exceeds 1e-6 rad, so β
+/// could no longer follow the step's increments h·v (docs/model.md §3, "Step size").
+pub const BETA_LIMIT: f64 = 8_589_934_592.0;
+
+/// The largest h × (fastest rate) the step rule lets RK4 take (docs/model.md §3, "Step size"):
+/// RK4's stability region reaches |hλ| ≈ 2.83 on the imaginary axis and 2.79 on the negative
+/// real one; 0.5 keeps a margin of more than 5 below both, at least 12 steps per turn of the
+/// fastest oscillation, and a relative amplitude error per step of (hλ)⁶/144 ≈ 1e-4.
+pub const MAX_STEP_RATE: f64 = 0.5;
+
+/// The shortest step the rule accepts, in units of 1/ωn: below it an O(1) state changes by
+/// less per step than ten million times its round-off, and the run spans no time to speak of.
+pub const MIN_STEP: f64 = 1e-9;
+
+/// The fastest rate of the model (per unit τ) at its parameters, and what sets it
+/// (docs/model.md §3, "Step size"): the largest eigenvalue modulus of the frozen Jacobian
+/// [[0, 1], [k, −c]], (c + √(c² + 4k))/2, with k the bound on |∂f/∂β| of docs/model.md §1,
+///
+/// k = ρ η_s d √(j12² + j13²) + ρ² (1 + d)² √(a² + 4 j23²) + (1 + γ),
+///
+/// or a drive frequency η, η_s when it is faster.
+pub fn fastest_rate(model: &Model) -> (f64, String) {
+    let p = &model.params;
+    let spin = (p.rho * p.eta_s * p.d).abs() * model.j12.hypot(model.j13);
+    let centrifugal = (p.rho * (1.0 + p.d)).powi(2) * model.a.hypot(2.0 * model.j23);
+    let gravity = 1.0 + p.gamma.abs();
+    let k = spin + centrifugal + gravity;
+    let linear = 0.5 * (p.c + (p.c * p.c + 4.0 * k).sqrt());
+    let n = crate::error::fmt_num;
+    let stiffness = if gravity >= spin.max(centrifugal) {
+        format!("gamma = {}", n(p.gamma))
+    } else if centrifugal >= spin {
+        format!(
+            "rho = {} with a = (j22 − j33)/j11 = {}, j23/j11 = {}",
+            n(p.rho),
+            n(model.a),
+            n(model.j23)
+        )
+    } else {
+        format!(
+            "rho = {}, eta_s = {}, d = {} with j12/j11 = {}, j13/j11 = {}",
+            n(p.rho),
+            n(p.eta_s),
+            n(p.d),
+            n(model.j12),
+            n(model.j13)
+        )
+    };
+    let what = if p.c * p.c >= 4.0 * k { format!("c = {}", n(p.c)) } else { stiffness };
+    [
+        (linear, what),
+        (p.eta, format!("eta = {}", n(p.eta))),
+        (p.eta_s, format!("eta_s = {}", n(p.eta_s))),
+    ]
+    .into_iter()
+    .fold((0.0, String::new()), |best, r| if r.0 > best.0 || r.0.is_nan() { r } else { best })
+}
+
+/// The step rule (docs/model.md §3, "Step size"): refuse an RK4 grid whose step h = Ts/n is
+/// too coarse for the fastest rate r of the model (h r > [`MAX_STEP_RATE`], naming the
+/// `steps_per_period` that would do) or too fine to change the state ([`MIN_STEP`]).
+pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> Result<()> {
+    let period = std::f64::consts::TAU / section.omega(&model.params);
+    let n = steps_per_period.max(1);
+    let h = period / n as f64;
+    let (rate, what) = fastest_rate(model);
+    let num = crate::error::fmt_num;
+    if !(h * rate <= MAX_STEP_RATE) {
+        let needed = if (period * rate).is_finite() {
+            format!(
+                "steps_per_period ≥ {}",
+                num(round_up_2(period * rate / MAX_STEP_RATE))
+            )
+        } else {
+            "a finite number of steps per period, which no count gives".into()
+        };
+        return Err(Error::Input(format!(
+            "{what} makes the fastest time scale {:.1e}; RK4 needs {needed} (got {n}); raise \
+             --steps-per-period or use --integrator dopri",
+            1.0 / rate
+        )));
+    }
+    if !(h >= MIN_STEP) {
+        return Err(Error::Input(format!(
+            "the RK4 step {:.1e} (section period {:.1e} over {n} steps) is below {:.0e} of the \
+             pendulum's time scale 1/ωn: the state would not change within the round-off; lower \
+             eta (or eta_s) or steps_per_period",
+            h, period, MIN_STEP
+        )));
+    }
+    Ok(())
+}
+
+/// `x` rounded up to two significant digits (6283.2 → 6300).
+fn round_up_2(x: f64) -> f64 {
+    if !(x > 0.0) {
+        return x.max(1.0);
+    }
+    let scale = 10f64.powi(x.log10().floor() as i32 - 1);
+    ((x / scale).ceil() * scale).max(1.0)
+}
+
 /// Which period the stroboscopic section (and the step grid) uses (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -175,10 +278,11 @@ pub fn drive_is_tabulated(p: &crate::model::Params, section: Section) -> bool {
     }
 }
 
-/// Err(Divergence) when the state is non-finite or |v| exceeds [`V_LIMIT`].
+/// Err(Divergence) when the state has left the range where RK4 is accurate: non-finite, |v|
+/// beyond [`V_LIMIT`] or |β| beyond [`BETA_LIMIT`].
 #[inline(always)]
 pub fn check_finite(tau: f64, x: [f64; 2]) -> Result<()> {
-    if x[0].is_finite() && x[1].abs() <= V_LIMIT {
+    if x[0].abs() <= BETA_LIMIT && x[1].abs() <= V_LIMIT {
         Ok(())
     } else {
         Err(Error::Divergence {

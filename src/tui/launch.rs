@@ -94,6 +94,7 @@ pub fn run(a: &LaunchArgs) -> Result<()> {
     let started = Instant::now();
     let mut preset = Preset::load(&a.preset)?;
     preset.apply_overrides(&a.sets)?;
+    preset.check_step()?;
     if !std::io::stdout().is_terminal() {
         return Err(Error::Input(NOT_A_TERMINAL.into()));
     }

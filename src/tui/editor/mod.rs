@@ -17,8 +17,8 @@ use std::collections::BTreeMap;
 use ratatui::crossterm::event::KeyCode;
 
 use crate::control::ControlSpec;
-use crate::integrate::Section;
-use crate::model::Params;
+use crate::integrate::{check_step, Section};
+use crate::model::{Model, Params};
 use crate::preset::Preset;
 use crate::registry::{self, ModelParam};
 use crate::tui::keys::{bind, key, KeyTable};
@@ -277,8 +277,10 @@ impl ParamEditor {
                 return Edit::None;
             }
         }
+        let (section, steps_per_period) = self.grid;
         let checked = candidate
             .validate()
+            .and_then(|()| check_step(&Model::new(candidate)?, section, steps_per_period))
             .and_then(|()| self.check_control(&self.effective_control(), &candidate));
         if let Err(e) = checked {
             msg.error(format!("{e}; nothing changed"));
