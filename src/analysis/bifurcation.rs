@@ -95,7 +95,7 @@ impl SweptParameter {
     }
 
     /// The preset with this parameter set to `value` (typed, through the registry), validated
-    /// (the error names the field).
+    /// (the error names the field) and its RK4 step checked ([`Preset::check_step`]).
     pub fn apply(&self, preset: &Preset, value: f64) -> Result<Preset> {
         let swept = |e: Error| match e {
             Error::InvalidParameter { field, rule, value } => Error::InvalidParameter {
@@ -121,6 +121,8 @@ impl SweptParameter {
         };
         p.set_value(id, value).map_err(swept)?;
         p.validate().map_err(swept)?;
+        // sweeps integrate on the RK4 grid: a value too fast for the step is refused
+        p.check_step()?;
         Ok(p)
     }
 }

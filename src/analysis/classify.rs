@@ -54,7 +54,8 @@ pub fn classify(points: &[[f64; 2]], lambda1: f64, lambda1_error: f64, tol: f64)
 /// "Classification"), or why there is none. A period found on the section stands by itself;
 /// otherwise "chaotic" and "quasi-periodic" are judged on λ1 against its error bar, so without
 /// a finite λ1 or an error bar (a run too short for one) the run is left unclassified, the
-/// reason given.
+/// reason given. A λ1 clearly below 0 on a section that does not repeat is a run still
+/// settling on a periodic orbit, not a quasi-periodic one (λ1 ≈ 0): unclassified too.
 pub fn classify_checked(
     points: &[[f64; 2]],
     lambda1: f64,
@@ -68,6 +69,15 @@ pub fn classify_checked(
         return Err(format!("λ1 is not a finite number ({lambda1})"));
     }
     let error = lambda1_error?;
+    if is_chaotic(-lambda1, error) {
+        return Err(format!(
+            "λ1 = {} < 0 beyond its error bar, but the {} section points do not repeat to {}: \
+             still settling on a periodic orbit; run longer (--periods, --transient)",
+            crate::error::fmt_num(lambda1),
+            points.len(),
+            crate::error::fmt_num(tol)
+        ));
+    }
     Ok(classify(points, lambda1, error, tol))
 }
 

@@ -10,7 +10,7 @@ use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format};
 use crate::cli::progress::Progress;
 use crate::error::{fmt_num, Error, Result};
 use crate::model::wrap_angle;
@@ -247,17 +247,41 @@ pub fn diagram_json(d: &Diagram) -> serde_json::Value {
         .columns
         .iter()
         .map(|c| {
-            serde_json::json!({
+            let diverged = c.diverged.as_ref().map(|e| format!("the run diverged: {e}"));
+            let missing = |otherwise: &str| {
+                if diverged.is_some() {
+                    "the run diverged (see reason)".into()
+                } else {
+                    otherwise.to_string()
+                }
+            };
+            let f = Fields::from(serde_json::json!({
                 "index": c.index,
                 "value": num(c.value),
                 "direction": c.direction,
-                "classification": c.attractor.as_ref().map(|a| a.label()),
-                "period": c.period(),
-                "lambda1": c.lambda1.map(num),
                 "diverged": c.diverged.is_some(),
-                "reason": c.diverged,
                 "points": c.points.iter().map(|p| [num(wrap_angle(p[0])), num(p[1])]).collect::<Vec<_>>(),
-            })
+            }))
+            .opt(
+                "classification",
+                c.attractor.as_ref().map(|a| a.label().into()),
+                &missing("not periodic on the section; chaos needs λ1 (--lyapunov)"),
+            )
+            .opt(
+                "period",
+                c.period().map(Into::into),
+                &missing("not periodic on the section"),
+            )
+            .opt(
+                "lambda1",
+                c.lambda1.map(num),
+                &missing("not computed (--lyapunov)"),
+            );
+            match &diverged {
+                Some(why) => f.value("reason", Ok(why.clone().into())),
+                None => f,
+            }
+            .build()
         })
         .collect();
     serde_json::json!({

@@ -7,10 +7,12 @@ use std::path::Path;
 use clap::{Args, ValueEnum};
 
 use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
-use crate::analysis::regime::{check_axes, regime_map, Colouring, RegimeAxis, RegimeMap};
+use crate::analysis::regime::{
+    check_axes, regime_map, CellClass, Colouring, RegimeAxis, RegimeMap,
+};
 use crate::cli::bifurcation::parse_size;
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::plot::regime_image;
@@ -99,7 +101,7 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
             &format!("{xn},{yn},classification,period,lambda1"),
             map.cells.iter().map(|c| {
                 let period = match c.class {
-                    crate::analysis::regime::CellClass::Periodic { period } => period.to_string(),
+                    CellClass::Periodic { period } => period.to_string(),
                     _ => String::new(),
                 };
                 let l = c.lambda1.map_or(String::new(), |l| l.to_string());
@@ -108,20 +110,43 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
         )?;
     }
     let counts = class_counts(&map);
+    let divergent = map
+        .cells
+        .iter()
+        .filter(|c| c.class == CellClass::Divergent)
+        .count();
+    if divergent > 0 {
+        eprintln!(
+            "regime: {divergent} of {} cells diverged; they are classified divergent, with no \
+             period or λ1",
+            map.cells.len()
+        );
+    }
     if a.json {
         let cells: Vec<serde_json::Value> = map
             .cells
             .iter()
             .map(|c| {
-                serde_json::json!({
+                let why = match c.class {
+                    CellClass::Divergent => "the run diverged",
+                    _ if colouring == Colouring::Lyapunov => "λ1 is not finite",
+                    CellClass::Periodic { .. } => {
+                        "periodic on the section: λ1 only with --colour lyapunov"
+                    }
+                    _ => "λ1 is not finite",
+                };
+                let period = match c.class {
+                    CellClass::Periodic { period } => Ok(period.into()),
+                    CellClass::Divergent => Err("the run diverged".to_string()),
+                    _ => Err(format!("not periodic on the section ({})", c.class.label())),
+                };
+                Fields::from(serde_json::json!({
                     "x": num(c.x), "y": num(c.y),
                     "classification": c.class.label(),
-                    "period": match c.class {
-                        crate::analysis::regime::CellClass::Periodic { period } => Some(period),
-                        _ => None,
-                    },
-                    "lambda1": c.lambda1.map(num),
-                })
+                }))
+                .value("period", period)
+                .opt("lambda1", c.lambda1.map(num), why)
+                .build()
             })
             .collect();
         return print_json(&serde_json::json!({
