@@ -126,7 +126,22 @@ fn bad_input_exits_with_a_message() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("d must be in [0, 1), got 1.5"), "{err}");
+    // four RK4 steps per period at gamma = 1e6 are now refused before the run by the step
+    // rule (docs/model.md §3, "Step size"); a run that really diverges — an undamped constant
+    // torque spinning the pendulum past |v| = 1e6 — still stops with where it diverged
     let out = pendulab(&["lyapunov", "--set", "gamma=1e6", "--steps-per-period", "4"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("RK4 needs steps_per_period ≥"), "{err}");
+    let out = pendulab(&[
+        "lyapunov",
+        "--control",
+        "torque",
+        "--set",
+        "c=0",
+        "--set",
+        "control.T0=1e4",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("diverged at tau"), "{err}");

@@ -324,7 +324,11 @@ pub fn check_derived(u: &Unperturbed) -> Result<()> {
         "rho = {} makes {} not a finite number (a = {}, j23/j11 = {}): the potential U of the \
          relative equilibria overflows; lower rho",
         fmt_num(u.rho),
-        if k.is_finite() { "ρ² j23" } else { "k = aρ²" },
+        if k.is_finite() {
+            "ρ² j23"
+        } else {
+            "k = aρ²"
+        },
         fmt_num(u.a),
         fmt_num(u.j23)
     )))
@@ -347,15 +351,21 @@ pub fn upright_criterion(params: &Params) -> UprightCriterion {
             fmt_num(a)
         ),
     };
+    // −aρ² with six decimals, or a few digits once it is large (k = 1e200 is one short number)
+    let minus_k = if k.abs() < 1e6 {
+        format!("{:.6}", -k)
+    } else {
+        fmt_num(-k)
+    };
     let verdict = if !applies {
         format!(
             "j23 = {} ≠ 0: β = 0 is not an equilibrium, (3.9) does not apply; {star}",
             fmt_num(params.j23)
         )
     } else if -k > 1.0 {
-        format!("−aρ² = {:.6} > 1: upright stable (3.9); {star}", -k)
+        format!("−aρ² = {minus_k} > 1: upright stable (3.9); {star}")
     } else if -k < 1.0 {
-        format!("−aρ² = {:.6} < 1: upright unstable (3.13); {star}", -k)
+        format!("−aρ² = {minus_k} < 1: upright unstable (3.13); {star}")
     } else {
         format!("−aρ² = 1: borderline, the upright is a quartic maximum of V (unstable); {star}")
     };

@@ -115,7 +115,10 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
                 Fields::default()
                     .value(
                         "exponents",
-                        Ok(serde_json::json!([num(e.exponents[0]), num(e.exponents[1])])),
+                        Ok(serde_json::json!([
+                            num(e.exponents[0]),
+                            num(e.exponents[1])
+                        ])),
                     )
                     .value(
                         "errors",
@@ -280,31 +283,44 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
 }
 
 fn row_json(r: &ScanRow) -> serde_json::Value {
-    serde_json::json!({
+    Fields::from(serde_json::json!({
         "value": num(r.value),
         "classification": r.classification,
-        "period": r.period,
-        "lambda1": num(r.lambda1),
-        "lambda1_error": num(r.lambda1_error),
-        "rms_u": num(r.rms_u),
-        "max_u": num(r.max_u),
-        "mu": r.mu.map(num),
-    })
+    }))
+    .opt(
+        "period",
+        r.period.map(Into::into),
+        &format!("not periodic on the section ({})", r.classification),
+    )
+    .num("lambda1", Ok(r.lambda1))
+    .num("lambda1_error", Ok(r.lambda1_error))
+    .num("rms_u", Ok(r.rms_u))
+    .num("max_u", Ok(r.max_u))
+    .opt("mu", r.mu.map(num), NO_MU)
+    .build()
 }
+
+/// Why a controlled run has no adapted μ.
+const NO_MU: &str = "only adaptive control adapts a parameter";
 
 /// The `"control"` object of `lyapunov --json`.
 fn control_json(r: &ControlledLyapunov) -> serde_json::Value {
-    serde_json::json!({
+    Fields::from(serde_json::json!({
         "scheme": r.scheme.name(),
-        "rms_u": num(r.effort.rms),
-        "max_u": num(r.effort.max),
         "effort_periods": r.effort.periods,
-        "initial_max_u": r.initial_max_u.map(num),
-        "mu": r.mu.map(num),
         "lambda1_of": if r.is_delay_system() {
             "the delay system (separation over the whole history segment)"
         } else {
             "the controlled flow"
         },
-    })
+    }))
+    .num("rms_u", Ok(r.effort.rms))
+    .num("max_u", Ok(r.effort.max))
+    .opt(
+        "initial_max_u",
+        r.initial_max_u.map(num),
+        "the control was not on for a whole section period of the run",
+    )
+    .opt("mu", r.mu.map(num), NO_MU)
+    .build()
 }

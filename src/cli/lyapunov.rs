@@ -10,7 +10,9 @@ use crate::analysis::{
     LyapunovEstimate,
 };
 use crate::cli::common::{CommonArgs, IntegratorArg};
-use crate::cli::output::{attractor_fields, attractor_text, error_text, num, print_json, Fields, Out};
+use crate::cli::output::{
+    attractor_fields, attractor_text, error_text, num, print_json, Fields, Out,
+};
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::DopriOptions;
 use crate::preset::Preset;
@@ -52,9 +54,7 @@ pub fn lyapunov_report(
     let model = p.model()?;
     let period = std::f64::consts::TAU / p.run.section.omega(&p.params);
     let (est, pts) = match integrator {
-        IntegratorArg::Rk4 => {
-            lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)?
-        }
+        IntegratorArg::Rk4 => lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)?,
         IntegratorArg::Dopri => lyapunov_spectrum_dopri(
             &model,
             p.x0,

@@ -337,11 +337,7 @@ pub fn error_text(e: std::result::Result<f64, String>) -> String {
 
 /// The classification, the period and the rotation number of a run as JSON fields (each a
 /// value or null with its reason).
-pub fn attractor_fields(
-    f: Fields,
-    attractor: &Attractor,
-    unclassified: Option<&String>,
-) -> Fields {
+pub fn attractor_fields(f: Fields, attractor: &Attractor, unclassified: Option<&String>) -> Fields {
     let (label, period, rotation) = match (unclassified, attractor) {
         (Some(why), _) => (Err(why.clone()), Err(why.clone()), Err(why.clone())),
         (None, Attractor::Periodic { period, rotation }) => {

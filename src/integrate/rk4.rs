@@ -61,14 +61,24 @@ pub fn fastest_rate(model: &Model) -> (f64, String) {
             n(model.j13)
         )
     };
-    let what = if p.c * p.c >= 4.0 * k { format!("c = {}", n(p.c)) } else { stiffness };
+    let what = if p.c * p.c >= 4.0 * k {
+        format!("c = {}", n(p.c))
+    } else {
+        stiffness
+    };
     [
         (linear, what),
         (p.eta, format!("eta = {}", n(p.eta))),
         (p.eta_s, format!("eta_s = {}", n(p.eta_s))),
     ]
     .into_iter()
-    .fold((0.0, String::new()), |best, r| if r.0 > best.0 || r.0.is_nan() { r } else { best })
+    .fold((0.0, String::new()), |best, r| {
+        if r.0 > best.0 || r.0.is_nan() {
+            r
+        } else {
+            best
+        }
+    })
 }
 
 /// The step rule (docs/model.md §3, "Step size"): refuse an RK4 grid whose step h = Ts/n is
