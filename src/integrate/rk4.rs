@@ -3,6 +3,8 @@
 //! tabulated once per period at the step and half-step times instead of calling sin/cos of τ at
 //! every stage.
 
+use std::ops::Not;
+
 use crate::error::{Error, Result};
 use crate::integrate::rhs::{
     pack_tangent, unpack_tangent, NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque,
@@ -90,7 +92,8 @@ pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> R
     let h = period / n as f64;
     let (rate, what) = fastest_rate(model);
     let num = crate::error::fmt_num;
-    if !(h * rate <= MAX_STEP_RATE) {
+    // NaN (an overflowing rate) fails the comparison and is refused too
+    if (h * rate <= MAX_STEP_RATE).not() {
         let needed = if (period * rate).is_finite() {
             format!(
                 "steps_per_period ≥ {}",
@@ -105,7 +108,7 @@ pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> R
             1.0 / rate
         )));
     }
-    if !(h >= MIN_STEP) {
+    if (h >= MIN_STEP).not() {
         return Err(Error::Input(format!(
             "the RK4 step {:.1e} (section period {:.1e} over {n} steps) is below {:.0e} of the \
              pendulum's time scale 1/ωn: the state would not change within the round-off; lower \
@@ -118,8 +121,8 @@ pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> R
 
 /// `x` rounded up to two significant digits (6283.2 → 6300).
 fn round_up_2(x: f64) -> f64 {
-    if !(x > 0.0) {
-        return x.max(1.0);
+    if x.is_nan() || x <= 0.0 {
+        return 1.0;
     }
     let scale = 10f64.powi(x.log10().floor() as i32 - 1);
     ((x / scale).ceil() * scale).max(1.0)
