@@ -11,9 +11,9 @@ use crate::analysis::bifurcation::{
 };
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{check_width, finite, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format};
 use crate::cli::progress::Progress;
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};
 
@@ -194,8 +194,8 @@ pub fn csv_header(d: &Diagram) -> String {
     h
 }
 
-/// The CSV rows of a diagram (shortest round-trip number format); a diverged value is one row
-/// of NaN.
+/// The CSV rows of a diagram (shortest round-trip number format); a diverged value has no
+/// points, so no row ([`diverged_warning`] says which were left out).
 pub fn csv_rows(d: &Diagram) -> Vec<String> {
     let lyap = d.columns.iter().any(|c| c.lambda1.is_some());
     let dirs = d.columns.iter().any(|c| c.direction == Direction::Down);
@@ -214,14 +214,31 @@ pub fn csv_rows(d: &Diagram) -> Vec<String> {
     };
     let mut out = Vec::new();
     for c in &d.columns {
-        if c.points.is_empty() {
-            out.push(row(c, f64::NAN, f64::NAN));
-        }
         for p in &c.points {
             out.push(row(c, wrap_angle(p[0]), p[1]));
         }
     }
     out
+}
+
+/// "bifurcation: 3 of 20 columns diverged (gamma = 38, 39, 40); they are left out", or None
+/// when every column ran.
+pub fn diverged_warning(command: &str, d: &Diagram) -> Option<String> {
+    let diverged: Vec<String> = d
+        .columns
+        .iter()
+        .filter(|c| c.diverged.is_some())
+        .map(|c| fmt_num(c.value))
+        .collect();
+    (!diverged.is_empty()).then(|| {
+        format!(
+            "{command}: {} of {} columns diverged ({} = {}); they are left out",
+            diverged.len(),
+            d.columns.len(),
+            d.param,
+            diverged.join(", ")
+        )
+    })
 }
 
 /// Read a CSV written by `bifurcation --out` back (the header decides the columns).
@@ -271,16 +288,41 @@ pub fn diagram_json(d: &Diagram) -> serde_json::Value {
         .columns
         .iter()
         .map(|c| {
-            serde_json::json!({
+            let diverged = c.diverged.as_ref().map(|e| format!("the run diverged: {e}"));
+            let missing = |otherwise: &str| {
+                if diverged.is_some() {
+                    "the run diverged (see reason)".into()
+                } else {
+                    otherwise.to_string()
+                }
+            };
+            let f = Fields::from(serde_json::json!({
                 "index": c.index,
                 "value": num(c.value),
                 "direction": c.direction,
-                "classification": c.attractor.as_ref().map(|a| a.label()),
-                "period": c.period(),
-                "lambda1": c.lambda1.map(num),
-                "diverged": c.diverged,
+                "diverged": c.diverged.is_some(),
                 "points": c.points.iter().map(|p| [num(wrap_angle(p[0])), num(p[1])]).collect::<Vec<_>>(),
-            })
+            }))
+            .opt(
+                "classification",
+                c.attractor.as_ref().map(|a| a.label().into()),
+                &missing("not periodic on the section; chaos needs λ1 (--lyapunov)"),
+            )
+            .opt(
+                "period",
+                c.period().map(Into::into),
+                &missing("not periodic on the section"),
+            )
+            .opt(
+                "lambda1",
+                c.lambda1.map(num),
+                &missing("not computed (--lyapunov)"),
+            );
+            match &diverged {
+                Some(why) => f.value("reason", Ok(why.clone().into())),
+                None => f,
+            }
+            .build()
         })
         .collect();
     serde_json::json!({
@@ -328,6 +370,9 @@ pub fn run(a: &BifurcationArgs) -> Result<()> {
     for path in [&a.png, &a.svg].into_iter().flatten() {
         bifurcation_image(&d, obs, Path::new(path), size)?;
         eprintln!("wrote {path}");
+    }
+    if let Some(w) = diverged_warning("bifurcation", &d) {
+        eprintln!("{w}");
     }
     if a.json {
         return print_json(&diagram_json(&d));

@@ -183,7 +183,8 @@ impl From<IntegratorArg> for Integrator {
 }
 
 impl CommonArgs {
-    /// The preset with `--set` and the numeric options applied and validated.
+    /// The preset with `--set` and the numeric options applied and validated, and for RK4 the
+    /// step rule checked ([`Preset::check_step`]).
     pub fn preset(&self) -> Result<Preset> {
         self.preset_with_scheme(self.control.as_deref())
     }
@@ -206,6 +207,9 @@ impl CommonArgs {
             p.run.steps_per_period = n;
         }
         p.validate()?;
+        if self.integrator == IntegratorArg::Rk4 {
+            p.check_step()?;
+        }
         Ok(p)
     }
 
