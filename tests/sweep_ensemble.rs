@@ -125,3 +125,33 @@ fn a_lane_does_not_depend_on_its_batch() {
         assert_eq!(full[i], rev[LANES - 1 - i], "lane {i} reversed");
     }
 }
+
+#[test]
+fn every_vector_kernel_gives_the_same_bits() {
+    // AVX-512 (8 lanes per vector) and AVX2 (4) do the same operations, fused multiply–adds in
+    // the same places: identical results; the portable kernel agrees to rounding level
+    use pendulab::integrate::ensemble::Kernel;
+    let models: Vec<Model> = (0..LANES)
+        .map(|i| Model::new(bench_params(1.8 + 0.04 * i as f64)).unwrap())
+        .collect();
+    let run = |kernel: Kernel| {
+        let e = Ensemble::new(&models, &[BENCH_X0; LANES], Section::Eta, 100, 0.0).unwrap();
+        let mut e = e.with_kernel(kernel).unwrap();
+        assert_eq!(e.kernel(), kernel);
+        e.skip_periods(10);
+        (0..LANES).map(|i| e.state(i)).collect::<Vec<_>>()
+    };
+    let kernels: Vec<Kernel> = Kernel::ALL.into_iter().filter(|k| k.is_available()).collect();
+    assert_eq!(kernels[0], Kernel::detect());
+    let first = run(kernels[0]);
+    for &k in &kernels[1..] {
+        let other = run(k);
+        if k == Kernel::Portable {
+            for (a, b) in first.iter().zip(&other) {
+                assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9);
+            }
+        } else {
+            assert_eq!(first, other, "{} vs {}", kernels[0].name(), k.name());
+        }
+    }
+}

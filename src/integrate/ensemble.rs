@@ -1,16 +1,18 @@
 //! Ensemble RK4: [`LANES`] independent trajectories — each with its own parameters and initial
-//! state — advanced together in SIMD lanes (`wide::f64x4`, [`BLOCKS`] vectors side by side so
-//! the out-of-order core overlaps their dependency chains).
+//! state — advanced together in SIMD lanes, several vectors side by side so that the
+//! out-of-order core overlaps their dependency chains (4 × 8 lanes with AVX-512, 8 × 4 lanes
+//! with AVX2 or the portable `wide::f64x4`; the kernel is picked at run time, [`Kernel`]).
 //!
 //! Every lane does exactly the arithmetic of the scalar [`Rk4::step`] with [`NoTorque`]: the same
 //! step grid, the same drive coefficients (copied from each lane's own [`Rk4`]: filled once when
 //! every lane's stepper tabulates the drive, by the one rule [`drive_is_tabulated`], refilled
 //! every period otherwise), the same operation order in f(τ, β, v) (docs/model.md §1) and in
 //! the RK4 combination, no fused multiply–adds. The only
-//! difference is sin/cos of β, computed by [`simd_math::sin_cos`] instead of `std` (≲ 2 ulp), so
-//! lanes agree with the scalar integrator to rounding level on regular orbits and for the first
-//! periods of chaotic ones. Lanes are independent: a lane's result does not depend on which other
-//! trajectories share its batch, nor on its position in it.
+//! difference is sin/cos of β, computed by [`simd_math::sin_cos_v`] instead of `std` (≲ 2 ulp),
+//! so lanes agree with the scalar integrator to rounding level on regular orbits and for the
+//! first periods of chaotic ones. The AVX-512 and AVX2 kernels give the same bits. Lanes are
+//! independent: a lane's result does not depend on which other trajectories share its batch,
+//! nor on its position in it.
 //!
 //! Divergence is checked as the scalar [`check_finite`] does (β finite, |v| ≤ [`V_LIMIT`] after
 //! every step, through a running max of |v|) but reported at the end of the period; a diverged
@@ -24,59 +26,237 @@ use wide::f64x4;
 
 use crate::error::{Error, Result};
 use crate::integrate::rk4::{Rk4, Section, V_LIMIT};
-use crate::integrate::simd_math;
-use crate::model::{Drive, Model};
+use crate::integrate::simd_math::sin_cos_v;
+#[cfg(target_arch = "x86_64")]
+use crate::integrate::simd_vec::{Avx2, Avx512};
+pub use crate::integrate::simd_vec::Kernel;
+use crate::integrate::simd_vec::SimdF64;
+use crate::model::Model;
 
-/// f64x4 vectors integrated side by side.
-pub const BLOCKS: usize = 2;
 /// Trajectories per ensemble.
-pub const LANES: usize = 4 * BLOCKS;
+pub const LANES: usize = 32;
 
-/// The drive coefficients of four lanes at one instant.
+/// Values of one quantity for every lane, aligned for vector loads.
 #[derive(Debug, Clone, Copy)]
-struct DriveX4 {
-    g: f64x4,
-    m: f64x4,
-    z: f64x4,
+#[repr(C, align(64))]
+pub(crate) struct LaneArray(pub [f64; LANES]);
+
+impl LaneArray {
+    pub(crate) fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        LaneArray(std::array::from_fn(f))
+    }
+
+    /// Block `j` of vectors of `V::WIDTH` lanes.
+    #[inline(always)]
+    pub(crate) fn get<V: SimdF64>(&self, j: usize) -> V {
+        debug_assert!((j + 1) * V::WIDTH <= LANES);
+        // SAFETY: the kernels only ask for blocks j < LANES / WIDTH
+        unsafe { V::load(self.0.as_ptr().add(j * V::WIDTH)) }
+    }
+
+    #[inline(always)]
+    pub(crate) fn set<V: SimdF64>(&mut self, j: usize, x: V) {
+        debug_assert!((j + 1) * V::WIDTH <= LANES);
+        // SAFETY: as in `get`
+        unsafe { x.store(self.0.as_mut_ptr().add(j * V::WIDTH)) }
+    }
 }
 
-/// The per-lane constants of f and of the RK4 combination, in the form the scalar code computes
-/// them (2.0 * a, 2.0 * j23, 0.5 * h, h / 6.0).
-#[derive(Debug, Clone, Copy)]
-struct LaneConstants {
-    two_a: f64x4,
-    j12: f64x4,
-    j13: f64x4,
-    two_j23: f64x4,
-    c: f64x4,
-    h: f64x4,
-    half_h: f64x4,
-    sixth_h: f64x4,
+/// The per-lane constants of f, ∂f/∂β and of the RK4 combination, in the form the scalar code
+/// computes them (2.0 * a, 2.0 * j23, 0.5 * h, h / 6.0).
+#[derive(Debug, Clone)]
+pub(crate) struct LaneConstants {
+    pub a: LaneArray,
+    pub two_a: LaneArray,
+    pub j12: LaneArray,
+    pub j13: LaneArray,
+    pub two_j23: LaneArray,
+    pub c: LaneArray,
+    pub h: LaneArray,
+    pub half_h: LaneArray,
+    pub sixth_h: LaneArray,
+}
+
+/// Drive coefficients (g, m, z) at the start (0), middle (1) or end (2) of each step of one
+/// period, every lane: value (3·(3·step + stage) + field)·LANES + lane.
+#[derive(Debug, Clone)]
+pub(crate) struct DriveTable(Vec<f64>);
+
+impl DriveTable {
+    /// Rows for `steps` steps from grid step `k0` of each lane's stepper.
+    fn fill(&mut self, rks: &[Rk4], steps: usize, k0: u64) {
+        self.0.clear();
+        self.0.resize(9 * LANES * steps, 0.0);
+        for (lane, rk) in rks.iter().enumerate() {
+            for s in 0..steps {
+                for (stage, d) in rk.drives(k0 + s as u64).iter().enumerate() {
+                    let at = |field: usize| (3 * (3 * s + stage) + field) * LANES + lane;
+                    self.0[at(0)] = d.g;
+                    self.0[at(1)] = d.m;
+                    self.0[at(2)] = d.z;
+                }
+            }
+        }
+    }
+
+    /// Whether the table covers `steps` steps.
+    pub(crate) fn covers(&self, steps: usize) -> bool {
+        self.0.len() >= 9 * LANES * steps
+    }
+
+    /// (g, m, z) of block `j` at `stage` of step `s`.
+    ///
+    /// # Safety
+    /// `s` must be below the steps the table was filled for, `j` below LANES / WIDTH.
+    #[inline(always)]
+    pub(crate) unsafe fn drive<V: SimdF64>(&self, s: usize, stage: usize, j: usize) -> [V; 3] {
+        let p = unsafe { self.0.as_ptr().add(3 * (3 * s + stage) * LANES + j * V::WIDTH) };
+        // SAFETY: within the row of step s (the caller's contract)
+        unsafe { [V::load(p), V::load(p.add(LANES)), V::load(p.add(2 * LANES))] }
+    }
+}
+
+/// What every ensemble shares: the lanes' steppers on one step grid (same steps per period and
+/// τ0; the step size h may differ per lane, e.g. when η is swept), their constants, the drive
+/// table of the current period, the step count and each lane's divergence.
+#[derive(Debug, Clone)]
+pub(crate) struct Lanes {
+    /// The scalar stepper of each lane (unused lanes repeat lane 0).
+    pub rks: Vec<Rk4>,
+    pub active: usize,
+    pub steps_per_period: usize,
+    periodic: bool,
+    pub consts: LaneConstants,
+    pub table: DriveTable,
+    /// Grid steps taken.
+    pub k: u64,
+    /// First divergence of each lane.
+    pub diverged: Vec<Option<Error>>,
+    pub kernel: Kernel,
+}
+
+impl Lanes {
+    /// Lanes for `models` (1 to [`LANES`]) with `states` initial states, each on the grid
+    /// `Rk4::new(model, section, steps_per_period, tau0)`.
+    pub(crate) fn new(
+        models: &[Model],
+        states: usize,
+        section: Section,
+        steps_per_period: usize,
+        tau0: f64,
+    ) -> Result<Self> {
+        if models.is_empty() || models.len() > LANES || models.len() != states {
+            return Err(Error::Input(format!(
+                "an ensemble takes 1 to {LANES} models with one initial state each, got {} models \
+                 and {states} states",
+                models.len(),
+            )));
+        }
+        let active = models.len();
+        let rks: Vec<Rk4> = (0..LANES)
+            .map(|i| Rk4::new(models[Lanes::source(active, i)], section, steps_per_period, tau0))
+            .collect();
+        let periodic = rks[..active].iter().all(Rk4::is_tabulated);
+        let f = |g: &dyn Fn(&Rk4) -> f64| LaneArray::from_fn(|i| g(&rks[i]));
+        let consts = LaneConstants {
+            a: f(&|r| r.model.a),
+            two_a: f(&|r| 2.0 * r.model.a),
+            j12: f(&|r| r.model.j12),
+            j13: f(&|r| r.model.j13),
+            two_j23: f(&|r| 2.0 * r.model.j23),
+            c: f(&|r| r.model.params.c),
+            h: f(&|r| r.h),
+            half_h: f(&|r| 0.5 * r.h),
+            sixth_h: f(&|r| r.h / 6.0),
+        };
+        let n = rks[0].steps_per_period;
+        let mut table = DriveTable(Vec::new());
+        table.fill(&rks, n, 0);
+        Ok(Lanes {
+            active,
+            steps_per_period: n,
+            periodic,
+            consts,
+            table,
+            k: 0,
+            diverged: vec![None; active],
+            kernel: Kernel::detect(),
+            rks,
+        })
+    }
+
+    /// The trajectory lane `i` repeats (unused lanes repeat lane 0).
+    pub(crate) fn source(active: usize, i: usize) -> usize {
+        if i < active {
+            i
+        } else {
+            0
+        }
+    }
+
+    /// Choose the kernel (the detected one by default); Err if this CPU cannot run it.
+    pub(crate) fn set_kernel(&mut self, kernel: Kernel) -> Result<()> {
+        if !kernel.is_available() {
+            return Err(Error::Input(format!(
+                "kernel: this CPU cannot run the {} kernel",
+                kernel.name()
+            )));
+        }
+        self.kernel = kernel;
+        Ok(())
+    }
+
+    /// Make the drive table hold the period about to be integrated.
+    pub(crate) fn prepare_period(&mut self) {
+        if !self.periodic && self.k > 0 {
+            self.table.fill(&self.rks, self.steps_per_period, self.k);
+        }
+    }
+
+    /// After a period: record divergence (non-finite β, or |v| beyond [`V_LIMIT`] at some
+    /// step) and park the lane at (0, 0); returns whether any lane was parked.
+    pub(crate) fn finish_period(
+        &mut self,
+        beta: &mut LaneArray,
+        v: &mut LaneArray,
+        vmax: &LaneArray,
+    ) -> bool {
+        self.k += self.steps_per_period as u64;
+        let mut parked = false;
+        for i in 0..self.active {
+            let ok = beta.0[i].is_finite() && v.0[i].abs() <= V_LIMIT && vmax.0[i] <= V_LIMIT;
+            if !ok {
+                if self.diverged[i].is_none() {
+                    self.diverged[i] = Some(Error::Divergence {
+                        tau: self.rks[i].tau(self.k),
+                        beta: beta.0[i],
+                        v: v.0[i],
+                    });
+                }
+                beta.0[i] = 0.0;
+                v.0[i] = 0.0;
+                parked = true;
+            }
+        }
+        parked
+    }
+
+    /// Ok while lane `i` has stayed finite; its divergence error otherwise.
+    pub(crate) fn status(&self, i: usize) -> Result<()> {
+        match &self.diverged[i] {
+            None => Ok(()),
+            Some(e) => Err(e.clone()),
+        }
+    }
 }
 
 /// Up to [`LANES`] trajectories on a common step grid (same steps per period and τ0; the step
 /// size h may differ per lane, e.g. when η is swept).
 #[derive(Debug, Clone)]
 pub struct Ensemble {
-    /// The scalar stepper of each lane (unused lanes repeat lane 0).
-    rks: Vec<Rk4>,
-    active: usize,
-    steps_per_period: usize,
-    periodic: bool,
-    consts: [LaneConstants; BLOCKS],
-    /// Drive at the start, middle and end of each step of the current period:
-    /// index (3·step + stage)·BLOCKS + block.
-    table: Vec<DriveX4>,
-    beta: [f64x4; BLOCKS],
-    v: [f64x4; BLOCKS],
-    /// Grid steps taken.
-    k: u64,
-    /// First divergence of each lane.
-    diverged: Vec<Option<Error>>,
-}
-
-fn gather<const N: usize>(values: impl Fn(usize) -> f64) -> [f64x4; N] {
-    std::array::from_fn(|b| f64x4::from(std::array::from_fn::<f64, 4, _>(|i| values(4 * b + i))))
+    lanes: Lanes,
+    beta: LaneArray,
+    v: LaneArray,
 }
 
 impl Ensemble {
@@ -89,126 +269,74 @@ impl Ensemble {
         steps_per_period: usize,
         tau0: f64,
     ) -> Result<Self> {
-        if models.is_empty() || models.len() > LANES || models.len() != x0.len() {
-            return Err(Error::Input(format!(
-                "an ensemble takes 1 to {LANES} models with one initial state each, got {} models \
-                 and {} states",
-                models.len(),
-                x0.len()
-            )));
-        }
-        let active = models.len();
-        let lane = |i: usize| if i < active { i } else { 0 };
-        let rks: Vec<Rk4> = (0..LANES)
-            .map(|i| Rk4::new(models[lane(i)], section, steps_per_period, tau0))
-            .collect();
-        let periodic = rks[..active].iter().all(Rk4::is_tabulated);
-        let consts = std::array::from_fn(|b| {
-            let f = |g: &dyn Fn(&Rk4) -> f64| {
-                f64x4::from(std::array::from_fn::<f64, 4, _>(|i| g(&rks[4 * b + i])))
-            };
-            LaneConstants {
-                two_a: f(&|r| 2.0 * r.model.a),
-                j12: f(&|r| r.model.j12),
-                j13: f(&|r| r.model.j13),
-                two_j23: f(&|r| 2.0 * r.model.j23),
-                c: f(&|r| r.model.params.c),
-                h: f(&|r| r.h),
-                half_h: f(&|r| 0.5 * r.h),
-                sixth_h: f(&|r| r.h / 6.0),
-            }
-        });
-        let n = rks[0].steps_per_period;
-        let mut e = Ensemble {
-            active,
-            steps_per_period: n,
-            periodic,
-            consts,
-            table: Vec::with_capacity(3 * n * BLOCKS),
-            beta: gather(|i| x0[lane(i)][0]),
-            v: gather(|i| x0[lane(i)][1]),
-            k: 0,
-            diverged: vec![None; active],
-            rks,
-        };
-        e.fill_table(0);
-        Ok(e)
+        let lanes = Lanes::new(models, x0.len(), section, steps_per_period, tau0)?;
+        let at = |i: usize, c: usize| x0[Lanes::source(lanes.active, i)][c];
+        Ok(Ensemble {
+            beta: LaneArray::from_fn(|i| at(i, 0)),
+            v: LaneArray::from_fn(|i| at(i, 1)),
+            lanes,
+        })
+    }
+
+    /// Run on `kernel` instead of the detected one (Err if this CPU cannot run it).
+    pub fn with_kernel(mut self, kernel: Kernel) -> Result<Self> {
+        self.lanes.set_kernel(kernel)?;
+        Ok(self)
+    }
+
+    /// The kernel the lanes run on.
+    pub fn kernel(&self) -> Kernel {
+        self.lanes.kernel
     }
 
     /// Number of trajectories (active lanes).
     pub fn len(&self) -> usize {
-        self.active
+        self.lanes.active
     }
 
     /// Always false: an ensemble has at least one trajectory.
     pub fn is_empty(&self) -> bool {
-        self.active == 0
+        self.lanes.active == 0
     }
 
     /// Grid steps taken since τ0.
     pub fn steps_taken(&self) -> u64 {
-        self.k
+        self.lanes.k
     }
 
     /// The scalar stepper of lane `i`.
     pub fn rk4(&self, i: usize) -> &Rk4 {
-        &self.rks[i]
-    }
-
-    /// Drive values of the period starting at grid step `k0`, from each lane's scalar stepper.
-    fn fill_table(&mut self, k0: u64) {
-        self.table.clear();
-        for s in 0..self.steps_per_period as u64 {
-            let drives: Vec<[Drive; 3]> = self.rks.iter().map(|r| r.drives(k0 + s)).collect();
-            let stages: [Vec<Drive>; 3] =
-                std::array::from_fn(|st| drives.iter().map(|d| d[st]).collect());
-            for lanes in &stages {
-                for d in lanes.chunks(4) {
-                    self.table.push(DriveX4 {
-                        g: f64x4::from([d[0].g, d[1].g, d[2].g, d[3].g]),
-                        m: f64x4::from([d[0].m, d[1].m, d[2].m, d[3].m]),
-                        z: f64x4::from([d[0].z, d[1].z, d[2].z, d[3].z]),
-                    });
-                }
-            }
-        }
+        &self.lanes.rks[i]
     }
 
     /// State (β, v) of lane `i`.
     pub fn state(&self, i: usize) -> [f64; 2] {
-        [
-            self.beta[i / 4].to_array()[i % 4],
-            self.v[i / 4].to_array()[i % 4],
-        ]
+        [self.beta.0[i], self.v.0[i]]
     }
 
     /// Ok while lane `i` has stayed finite; its divergence error otherwise.
     pub fn status(&self, i: usize) -> Result<()> {
-        match &self.diverged[i] {
-            None => Ok(()),
-            Some(e) => Err(e.clone()),
-        }
+        self.lanes.status(i)
     }
 
     /// Whether every lane has diverged (nothing left worth integrating).
     pub fn all_diverged(&self) -> bool {
-        self.diverged.iter().all(Option::is_some)
+        self.lanes.diverged.iter().all(Option::is_some)
     }
 
     /// Advance every lane one section period; the states are then read with [`Ensemble::state`].
     pub fn advance_period(&mut self) {
-        if !self.periodic && self.k > 0 {
-            self.fill_table(self.k);
-        }
+        let l = &mut self.lanes;
+        l.prepare_period();
         let vmax = integrate_period(
-            &self.consts,
-            &self.table,
-            self.steps_per_period,
+            l.kernel,
+            &l.consts,
+            &l.table,
+            l.steps_per_period,
             &mut self.beta,
             &mut self.v,
         );
-        self.k += self.steps_per_period as u64;
-        self.check_lanes(vmax);
+        l.finish_period(&mut self.beta, &mut self.v, &vmax);
     }
 
     /// Advance `periods` section periods.
@@ -217,93 +345,140 @@ impl Ensemble {
             self.advance_period();
         }
     }
+}
 
-    /// Record divergence (non-finite β, or |v| beyond [`V_LIMIT`] at some step) and park the lane.
-    fn check_lanes(&mut self, vmax: [f64x4; BLOCKS]) {
-        for i in 0..self.active {
-            let (b, lane) = (i / 4, i % 4);
-            let beta = self.beta[b].to_array()[lane];
-            let v = self.v[b].to_array()[lane];
-            let peak = vmax[b].to_array()[lane];
-            let ok = beta.is_finite() && v.abs() <= V_LIMIT && peak <= V_LIMIT;
-            if !ok {
-                if self.diverged[i].is_none() {
-                    self.diverged[i] = Some(Error::Divergence {
-                        tau: self.rks[i].tau(self.k),
-                        beta,
-                        v,
-                    });
-                }
-                self.beta[b].as_array_mut()[lane] = 0.0;
-                self.v[b].as_array_mut()[lane] = 0.0;
-            }
-        }
+/// f(τ, β, v) for block `j` from sin β, cos β and the drive (g, m, z) — the operation order of
+/// [`Model::accel_sc`] (docs/model.md §1).
+#[inline(always)]
+pub(crate) fn accel<V: SimdF64>(
+    k: &LaneConstants,
+    j: usize,
+    [g, m, z]: [V; 3],
+    sb: V,
+    cb: V,
+    v: V,
+) -> V {
+    let b = k.j12.get::<V>(j) * sb + k.j13.get::<V>(j) * cb;
+    let zz = k.two_a.get::<V>(j) * sb * cb - k.two_j23.get::<V>(j) * (cb * cb - sb * sb);
+    m * b + z * zz - k.c.get::<V>(j) * v + g * sb
+}
+
+/// One period of RK4 steps on the chosen kernel; returns the running max of |v| per lane.
+pub(crate) fn integrate_period(
+    kernel: Kernel,
+    consts: &LaneConstants,
+    table: &DriveTable,
+    steps: usize,
+    beta: &mut LaneArray,
+    v: &mut LaneArray,
+) -> LaneArray {
+    assert!(table.covers(steps), "drive table shorter than the period");
+    let (k, t) = (consts, table);
+    match kernel {
+        // SAFETY: the kernel is only chosen when the CPU has its features (Kernel::is_available),
+        // and the table covers `steps` steps
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx512 => unsafe { period_avx512(k, t, steps, beta, v) },
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 => unsafe { period_avx2(k, t, steps, beta, v) },
+        // SAFETY: the table covers `steps` steps
+        _ => unsafe { period_kernel::<f64x4, { LANES / 4 }>(k, t, steps, beta, v) },
     }
 }
 
-/// f(τ, β, v) for four lanes from sin β, cos β — the operation order of [`Model::accel_sc`].
-#[inline(always)]
-fn accel(k: &LaneConstants, d: &DriveX4, sb: f64x4, cb: f64x4, v: f64x4) -> f64x4 {
-    let b = k.j12 * sb + k.j13 * cb;
-    let z = k.two_a * sb * cb - k.two_j23 * (cb * cb - sb * sb);
-    d.m * b + d.z * z - k.c * v + d.g * sb
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn period_avx512(
+    k: &LaneConstants,
+    t: &DriveTable,
+    steps: usize,
+    beta: &mut LaneArray,
+    v: &mut LaneArray,
+) -> LaneArray {
+    // SAFETY: the caller's contract
+    unsafe { period_kernel::<Avx512, { LANES / 8 }>(k, t, steps, beta, v) }
 }
 
-/// One period of RK4 steps for all blocks (the arithmetic of [`Rk4::step`]); returns the running
-/// max of |v| per lane.
-#[inline(never)]
-fn integrate_period(
-    consts: &[LaneConstants; BLOCKS],
-    table: &[DriveX4],
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn period_avx2(
+    k: &LaneConstants,
+    t: &DriveTable,
     steps: usize,
-    beta: &mut [f64x4; BLOCKS],
-    v: &mut [f64x4; BLOCKS],
-) -> [f64x4; BLOCKS] {
-    let mut vmax = [f64x4::splat(0.0); BLOCKS];
-    let zero = [f64x4::splat(0.0); BLOCKS];
+    beta: &mut LaneArray,
+    v: &mut LaneArray,
+) -> LaneArray {
+    // SAFETY: the caller's contract
+    unsafe { period_kernel::<Avx2, { LANES / 4 }>(k, t, steps, beta, v) }
+}
+
+/// One period of RK4 steps for all `B` blocks of `V` (the arithmetic of [`Rk4::step`]), each
+/// stage done for every block before the next so that the blocks' chains overlap.
+///
+/// # Safety
+/// The table must cover `steps` steps and `B · V::WIDTH` must be [`LANES`].
+#[inline(always)]
+unsafe fn period_kernel<V: SimdF64, const B: usize>(
+    k: &LaneConstants,
+    table: &DriveTable,
+    steps: usize,
+    beta: &mut LaneArray,
+    v: &mut LaneArray,
+) -> LaneArray {
+    debug_assert_eq!(B * V::WIDTH, LANES);
+    // plain loops, no `array::from_fn`: its closures would be compiled without the target
+    // features of the kernel's entry point
+    let zero = V::splat(0.0);
+    let (mut b, mut vv, mut vmax) = ([zero; B], [zero; B], [zero; B]);
+    for j in 0..B {
+        b[j] = beta.get(j);
+        vv[j] = v.get(j);
+    }
+    let two = V::splat(2.0);
     for s in 0..steps {
-        let row = &table[3 * s * BLOCKS..3 * (s + 1) * BLOCKS];
-        let (d0, d1, d2) = (&row[..BLOCKS], &row[BLOCKS..2 * BLOCKS], &row[2 * BLOCKS..]);
-        let (b, vv) = (*beta, *v);
-        // stage 1
-        let mut k1v = zero;
-        for j in 0..BLOCKS {
-            let (sb, cb) = simd_math::sin_cos(b[j]);
-            k1v[j] = accel(&consts[j], &d0[j], sb, cb, vv[j]);
+        // SAFETY: s < steps, j < B (the caller's contract)
+        let d = |stage: usize, j: usize| unsafe { table.drive::<V>(s, stage, j) };
+        // stage 1 (k1b = v)
+        let mut k1v = [zero; B];
+        for j in 0..B {
+            let (sb, cb) = sin_cos_v(b[j]);
+            k1v[j] = accel(k, j, d(0, j), sb, cb, vv[j]);
         }
-        let k1b = vv;
         // stage 2
-        let (mut k2b, mut k2v) = (zero, zero);
-        for j in 0..BLOCKS {
-            let hh = consts[j].half_h;
-            let (b2, v2) = (b[j] + hh * k1b[j], vv[j] + hh * k1v[j]);
-            let (sb, cb) = simd_math::sin_cos(b2);
-            k2b[j] = v2;
-            k2v[j] = accel(&consts[j], &d1[j], sb, cb, v2);
+        let mut k2 = [(two, two); B];
+        for j in 0..B {
+            let hh = k.half_h.get::<V>(j);
+            let (b2, v2) = (b[j] + hh * vv[j], vv[j] + hh * k1v[j]);
+            let (sb, cb) = sin_cos_v(b2);
+            k2[j] = (v2, accel(k, j, d(1, j), sb, cb, v2));
         }
         // stage 3
-        let (mut k3b, mut k3v) = (zero, zero);
-        for j in 0..BLOCKS {
-            let hh = consts[j].half_h;
-            let (b3, v3) = (b[j] + hh * k2b[j], vv[j] + hh * k2v[j]);
-            let (sb, cb) = simd_math::sin_cos(b3);
-            k3b[j] = v3;
-            k3v[j] = accel(&consts[j], &d1[j], sb, cb, v3);
+        let mut k3 = [(two, two); B];
+        for j in 0..B {
+            let hh = k.half_h.get::<V>(j);
+            let (b3, v3) = (b[j] + hh * k2[j].0, vv[j] + hh * k2[j].1);
+            let (sb, cb) = sin_cos_v(b3);
+            k3[j] = (v3, accel(k, j, d(1, j), sb, cb, v3));
         }
         // stage 4 and the combination
-        for j in 0..BLOCKS {
-            let k = &consts[j];
-            let (b4, v4) = (b[j] + k.h * k3b[j], vv[j] + k.h * k3v[j]);
-            let (sb, cb) = simd_math::sin_cos(b4);
-            let k4b = v4;
-            let k4v = accel(k, &d2[j], sb, cb, v4);
-            let two = f64x4::splat(2.0);
-            beta[j] = b[j] + k.sixth_h * (k1b[j] + two * k2b[j] + two * k3b[j] + k4b);
-            v[j] = vv[j] + k.sixth_h * (k1v[j] + two * k2v[j] + two * k3v[j] + k4v);
-            vmax[j] = vmax[j].max(v[j].abs());
+        for j in 0..B {
+            let h = k.h.get::<V>(j);
+            let (b4, v4) = (b[j] + h * k3[j].0, vv[j] + h * k3[j].1);
+            let (sb, cb) = sin_cos_v(b4);
+            let k4v = accel(k, j, d(2, j), sb, cb, v4);
+            let sixth = k.sixth_h.get::<V>(j);
+            b[j] = b[j] + sixth * (vv[j] + two * k2[j].0 + two * k3[j].0 + v4);
+            vv[j] = vv[j] + sixth * (k1v[j] + two * k2[j].1 + two * k3[j].1 + k4v);
+            vmax[j] = vmax[j].max(vv[j].abs());
         }
     }
-    vmax
+    let mut out = LaneArray([0.0; LANES]);
+    for j in 0..B {
+        beta.set(j, b[j]);
+        v.set(j, vv[j]);
+        out.set(j, vmax[j]);
+    }
+    out
 }
 
 /// Section points of many trajectories: for each (model, x0), `count` points after `transient`

@@ -7,6 +7,8 @@ pub mod rhs;
 pub mod rk4;
 pub mod section;
 pub mod simd_math;
+pub mod simd_vec;
+pub mod tangent_ensemble;
 
 pub use dopri::{dopri5, dopri5_sampled, DenseStep, DopriOptions};
 pub use rhs::{NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque, TorqueGradient};

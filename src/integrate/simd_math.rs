@@ -15,12 +15,16 @@
 //! 3. **Quadrant.** (sin x, cos x) = (s, c), (c, −s), (−s, −c), (−c, s) for q mod 4 = 0, 1, 2, 3:
 //!    a lane blend and sign-bit flips.
 //!
+//! [`sin_cos_v`] is written once against [`SimdF64`], so the AVX-512, AVX2 and portable kernels
+//! compute it with the same operations; [`sin_cos`] is it on `wide::f64x4`.
+//!
 //! Lanes with |x| > [`REDUCTION_LIMIT`] (or ±∞) fall back to `std` for that lane, so the function
 //! is correct for every input; NaN gives NaN. Accuracy against `std` is tested to 1e-14 absolute
 //! over [−10⁴, 10⁴] (in practice ≲ 2 ulp of 1).
 
-use bytemuck::cast;
-use wide::{f64x4, u64x4, CmpGt};
+use wide::f64x4;
+
+use crate::integrate::simd_vec::SimdF64;
 
 /// Beyond this |x| the three-piece reduction is no longer exact and the lane uses `std`.
 pub const REDUCTION_LIMIT: f64 = 1.0e6;
@@ -57,64 +61,70 @@ const C6: f64 = -1.1359647557788195e-11;
 /// (sin x, cos x) lane by lane. See the module documentation for the method and its accuracy.
 #[inline(always)]
 pub fn sin_cos(x: f64x4) -> (f64x4, f64x4) {
-    let limit = f64x4::splat(REDUCTION_LIMIT);
-    if x.abs().cmp_gt(limit).any() {
-        return sin_cos_with_fallback(x);
+    sin_cos_v(x)
+}
+
+/// [`sin_cos`] on any [`SimdF64`] vector: the same operations, so the same results on every
+/// vector type with FMA.
+#[inline(always)]
+pub fn sin_cos_v<V: SimdF64>(x: V) -> (V, V) {
+    let (s, c) = sin_cos_reduced(x);
+    if !x.abs().any_gt(V::splat(REDUCTION_LIMIT)) {
+        return (s, c);
     }
-    sin_cos_reduced(x)
+    let mut buf = [[0.0f64; 8]; 3];
+    // SAFETY: WIDTH ≤ 8 values fit each buffer
+    unsafe {
+        x.store(buf[0].as_mut_ptr());
+        s.store(buf[1].as_mut_ptr());
+        c.store(buf[2].as_mut_ptr());
+    }
+    let [xs, ss, cs] = &mut buf;
+    std_beyond_limit(&xs[..V::WIDTH], &mut ss[..V::WIDTH], &mut cs[..V::WIDTH]);
+    // SAFETY: as above
+    unsafe { (V::load(ss.as_ptr()), V::load(cs.as_ptr())) }
 }
 
 /// The vector path for |x| ≤ [`REDUCTION_LIMIT`] (NaN lanes give NaN).
 #[inline(always)]
-fn sin_cos_reduced(x: f64x4) -> (f64x4, f64x4) {
+fn sin_cos_reduced<V: SimdF64>(x: V) -> (V, V) {
+    let k = V::splat;
     // 1. q = round(x 2/π); `shifted` holds q in its low mantissa bits (two's complement mod 2⁵¹).
-    let shifted = x * f64x4::splat(TWO_OVER_PI) + f64x4::splat(SHIFTER);
-    let q = shifted - f64x4::splat(SHIFTER);
-    let r = (-q).mul_add(f64x4::splat(P1), x);
-    let r = (-q).mul_add(f64x4::splat(P2), r);
-    let r = (-q).mul_add(f64x4::splat(P3), r);
-    let r = (-q).mul_add(f64x4::splat(P3T), r);
+    let shifted = x * k(TWO_OVER_PI) + k(SHIFTER);
+    let q = shifted - k(SHIFTER);
+    let r = (-q).mul_add(k(P1), x);
+    let r = (-q).mul_add(k(P2), r);
+    let r = (-q).mul_add(k(P3), r);
+    let r = (-q).mul_add(k(P3T), r);
     // 2. kernels on |r| ≤ π/4 (slightly beyond when x 2/π rounds across a half-integer)
     let z = r * r;
-    let sp = z.mul_add(f64x4::splat(S6), f64x4::splat(S5));
-    let sp = z.mul_add(sp, f64x4::splat(S4));
-    let sp = z.mul_add(sp, f64x4::splat(S3));
-    let sp = z.mul_add(sp, f64x4::splat(S2));
-    let s = (z * r).mul_add(z.mul_add(sp, f64x4::splat(S1)), r);
-    let cp = z.mul_add(f64x4::splat(C6), f64x4::splat(C5));
-    let cp = z.mul_add(cp, f64x4::splat(C4));
-    let cp = z.mul_add(cp, f64x4::splat(C3));
-    let cp = z.mul_add(cp, f64x4::splat(C2));
-    let cp = z.mul_add(cp, f64x4::splat(C1));
-    let hz = f64x4::splat(0.5) * z;
-    let w = f64x4::splat(1.0) - hz;
+    let sp = z.mul_add(k(S6), k(S5));
+    let sp = z.mul_add(sp, k(S4));
+    let sp = z.mul_add(sp, k(S3));
+    let sp = z.mul_add(sp, k(S2));
+    let s = (z * r).mul_add(z.mul_add(sp, k(S1)), r);
+    let cp = z.mul_add(k(C6), k(C5));
+    let cp = z.mul_add(cp, k(C4));
+    let cp = z.mul_add(cp, k(C3));
+    let cp = z.mul_add(cp, k(C2));
+    let cp = z.mul_add(cp, k(C1));
+    let hz = k(0.5) * z;
+    let w = k(1.0) - hz;
     // fdlibm's compensated form: w + ((1 − w) − hz) recovers the rounding error of 1 − hz
-    let c = w + (z * z).mul_add(cp, (f64x4::splat(1.0) - w) - hz);
+    let c = w + (z * z).mul_add(cp, (k(1.0) - w) - hz);
     // 3. quadrant: swap for odd q, then flip the signs
-    let qbits: u64x4 = cast(shifted);
-    let one = u64x4::splat(1);
-    let odd = (qbits & one).cmp_eq(one);
-    let odd: f64x4 = cast(odd);
-    let sin_base = odd.blend(c, s);
-    let cos_base = odd.blend(s, c);
-    // sin is negative in quadrants 2, 3 (bit 1 of q); cos in quadrants 1, 2 (bit 1 of q + 1)
-    let sin_sign: f64x4 = cast((qbits & u64x4::splat(2)) << 62);
-    let cos_sign: f64x4 = cast(((qbits + one) & u64x4::splat(2)) << 62);
-    (sin_base ^ sin_sign, cos_base ^ cos_sign)
+    V::quadrant(shifted, s, c)
 }
 
-/// Lanes beyond the reduction limit go through `std`; the others through the vector path.
+/// Lanes beyond the reduction limit (or ±∞) go through `std`.
 #[cold]
 #[inline(never)]
-fn sin_cos_with_fallback(x: f64x4) -> (f64x4, f64x4) {
-    let (vs, vc) = sin_cos_reduced(x);
-    let (mut s, mut c) = (vs.to_array(), vc.to_array());
-    for (i, xi) in x.to_array().into_iter().enumerate() {
+fn std_beyond_limit(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    for (i, xi) in x.iter().enumerate() {
         if xi.abs() > REDUCTION_LIMIT {
             (s[i], c[i]) = xi.sin_cos();
         }
     }
-    (f64x4::from(s), f64x4::from(c))
 }
 
 #[cfg(test)]
