@@ -24,9 +24,10 @@ use rayon::prelude::*;
 use crate::analysis::classify::{classify, detect_period, Attractor, MAX_PERIOD, PERIOD_TOL};
 use crate::analysis::controlled::controlled_lyapunov;
 use crate::analysis::controlled::controlled_section_points;
-use crate::analysis::lyapunov::lyapunov_spectrum;
+use crate::analysis::lyapunov::{error_bar, lyapunov_spectrum};
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, Ensemble, LANES};
+use crate::integrate::tangent_ensemble::{ensemble_lyapunov_spectra, LaneSpectrum};
 use crate::model::Model;
 use crate::preset::Preset;
 use crate::registry::{self, linspace, ControlParam, ModelParam, ParamId, Spacing};
@@ -353,6 +354,13 @@ fn lyapunov_run(p: &Preset, x0: [f64; 2]) -> Result<LyapunovRun> {
     })
 }
 
+/// λ1 (value, error bar) of one lane of the tangent ensemble: the last running value and the
+/// error bar of [`Benettin`](crate::analysis::lyapunov::Benettin)'s estimate.
+pub(crate) fn lane_lambda1(s: &LaneSpectrum) -> (f64, f64) {
+    let l1 = s.running.last().map_or(f64::NAN, |r| r[0]);
+    (l1, error_bar(&s.running)[0])
+}
+
 /// Section points (and λ1 by two trajectories) of one value with the preset's control scheme
 /// on, from `x0`, by the scalar controlled RK4 (the SIMD ensemble has no control laws).
 fn controlled_run(p: &Preset, x0: [f64; 2], lyapunov: bool) -> Result<LyapunovRunOrPoints> {
@@ -431,21 +439,44 @@ fn fresh_columns(
 ) -> Result<Vec<Column>> {
     let base = &spec.base;
     let indices: Vec<usize> = (0..presets.len()).collect();
+    let (section, n, tau0) = grid(base);
     let batches: Vec<Vec<Column>> = if spec.lyapunov {
+        // the section points and λ1 of every value from the SIMD tangent ensemble
         indices
-            .par_iter()
-            .map(|&i| {
+            .par_chunks(LANES)
+            .map(|chunk| {
                 if stopped() {
                     return Ok(Vec::new());
                 }
-                let run = lyapunov_run(&presets[i], base.x0).map(|r| (r.points, Some(r.lambda1)));
-                let col = Column::new(i, spec.values[i], Direction::Up, run);
-                on_column(&col);
-                Ok(vec![col])
+                let models: Vec<Model> = chunk
+                    .iter()
+                    .map(|&i| presets[i].model())
+                    .collect::<Result<_>>()?;
+                let runs = ensemble_lyapunov_spectra(
+                    &models,
+                    &vec![base.x0; chunk.len()],
+                    section,
+                    n,
+                    tau0,
+                    base.run.transient,
+                    base.run.periods,
+                )?;
+                Ok(chunk
+                    .iter()
+                    .zip(runs)
+                    .map(|(&i, run)| {
+                        let run = run.map(|s| {
+                            let lambda1 = lane_lambda1(&s);
+                            (s.points, Some(lambda1))
+                        });
+                        let col = Column::new(i, spec.values[i], Direction::Up, run);
+                        on_column(&col);
+                        col
+                    })
+                    .collect())
             })
             .collect::<Result<_>>()?
     } else {
-        let (section, n, tau0) = grid(base);
         indices
             .par_chunks(LANES)
             .map(|chunk| {

@@ -12,13 +12,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use crate::analysis::bifurcation::{sweep_values, SweptParameter};
+use crate::analysis::bifurcation::{lane_lambda1, sweep_values, SweptParameter};
 use crate::analysis::classify::{detect_period, is_chaotic, MAX_PERIOD, PERIOD_TOL};
 use crate::analysis::controlled::controlled_lyapunov;
 use crate::analysis::controlled::controlled_section_points;
-use crate::analysis::lyapunov::lyapunov_spectrum;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::{batch_section_points, LANES};
+use crate::integrate::tangent_ensemble::ensemble_lyapunov_spectra;
 use crate::model::Model;
 use crate::preset::Preset;
 
@@ -191,32 +191,38 @@ pub fn regime_map(
         .into_iter()
         .flatten()
         .collect();
-    // 2. λ1 where needed
-    let cells: Vec<Cell> = presets
-        .par_iter()
-        .zip(coords.par_iter())
-        .zip(periods.par_iter())
-        .map(|((p, &(vx, vy)), period)| {
-            let need_lambda = match period {
-                None => false,
-                Some(Some(_)) => colouring == Colouring::Lyapunov,
-                Some(None) => true,
-            };
-            let lambda = if need_lambda {
-                let estimate = if p.control.is_active() {
-                    controlled_lyapunov(p).map(|r| r.lambda1)
-                } else {
-                    lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)
-                        .map(|(est, _)| est)
-                };
-                match estimate {
-                    Ok(est) => Some((est.exponents[0], est.error[0])),
-                    Err(Error::Divergence { .. }) => None,
-                    Err(e) => return Err(e),
+    // 2. λ1 where needed: the SIMD tangent ensemble, or the scalar controlled estimate
+    let needs: Vec<bool> = periods
+        .iter()
+        .map(|period| match period {
+            None => false,
+            Some(Some(_)) => colouring == Colouring::Lyapunov,
+            Some(None) => true,
+        })
+        .collect();
+    let lambdas: Vec<Option<(f64, f64)>> = if base.control.is_active() {
+        presets
+            .par_iter()
+            .zip(needs.par_iter())
+            .map(|(p, &need)| {
+                if !need {
+                    return Ok(None);
                 }
-            } else {
-                None
-            };
+                match controlled_lyapunov(p) {
+                    Ok(r) => Ok(Some((r.lambda1.exponents[0], r.lambda1.error[0]))),
+                    Err(Error::Divergence { .. }) => Ok(None),
+                    Err(e) => Err(e),
+                }
+            })
+            .collect::<Result<_>>()?
+    } else {
+        ensemble_lambdas(&presets, &needs, cancel)?
+    };
+    let cells: Vec<Cell> = coords
+        .par_iter()
+        .zip(periods.par_iter())
+        .zip(lambdas.par_iter())
+        .map(|((&(vx, vy), period), &lambda)| {
             let class = match (period, lambda) {
                 (None, _) => CellClass::Divergent,
                 (Some(Some(period)), _) => CellClass::Periodic { period: *period },
@@ -224,18 +230,60 @@ pub fn regime_map(
                 (Some(None), Some(_)) => CellClass::QuasiPeriodic,
                 (Some(None), None) => CellClass::Divergent,
             };
-            Ok(Cell {
+            Cell {
                 x: vx,
                 y: vy,
                 class,
                 lambda1: lambda.map(|l| l.0),
-            })
+            }
         })
-        .collect::<Result<_>>()?;
+        .collect();
     Ok(RegimeMap {
         x,
         y,
         cells,
         colouring,
     })
+}
+
+/// λ1 (value, error bar) of the cells marked in `needs` (None elsewhere and where the run
+/// diverged), by the SIMD tangent ensemble, [`LANES`] cells at a time.
+fn ensemble_lambdas(
+    presets: &[Preset],
+    needs: &[bool],
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<Option<(f64, f64)>>> {
+    let wanted: Vec<usize> = (0..presets.len()).filter(|&i| needs[i]).collect();
+    let found: Vec<Vec<(usize, Option<(f64, f64)>)>> = wanted
+        .par_chunks(LANES)
+        .map(|chunk| {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return Err(Error::Input("the regime map was cancelled".into()));
+            }
+            let p = &presets[chunk[0]];
+            let models: Vec<Model> = chunk
+                .iter()
+                .map(|&i| presets[i].model())
+                .collect::<Result<_>>()?;
+            let x0: Vec<[f64; 2]> = chunk.iter().map(|&i| presets[i].x0).collect();
+            let (section, n, tau0) = (p.run.section, p.run.steps_per_period, p.run.tau0);
+            let (transient, periods) = (p.run.transient, p.run.periods);
+            let spectra =
+                ensemble_lyapunov_spectra(&models, &x0, section, n, tau0, transient, periods)?;
+            chunk
+                .iter()
+                .zip(spectra)
+                .map(|(&i, s)| match s {
+                    Ok(s) => Ok((i, Some(lane_lambda1(&s)))),
+                    Err(Error::Divergence { .. }) => Ok((i, None)),
+                    Err(e) => Err(e),
+                })
+                .collect()
+        })
+        .collect::<Result<_>>()?;
+    let mut out = vec![None; presets.len()];
+    for (i, l) in found.into_iter().flatten() {
+        out[i] = l;
+    }
+    Ok(out)
 }
