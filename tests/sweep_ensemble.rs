@@ -31,9 +31,10 @@ fn max_deviation(
 
 #[test]
 fn regular_orbits_match_scalar_rk4_to_1e9() {
-    // γ = 1.8 … 1.9 of the benchmark model settle on period-1/period-2 orbits
+    // γ = 1.80, 1.81, …, 1.90 of the benchmark model settle on period-1/period-2 orbits (each
+    // repeated, to fill more than one batch at several lane positions)
     let models: Vec<Model> = (0..LANES + 3)
-        .map(|i| Model::new(bench_params(1.80 + 0.01 * i as f64)).unwrap())
+        .map(|i| Model::new(bench_params(1.80 + 0.01 * (i % 11) as f64)).unwrap())
         .collect();
     let dev = max_deviation(&models, BENCH_X0, Section::Eta, 100, 400);
     assert!(dev < 1e-9, "deviation {dev:e}");

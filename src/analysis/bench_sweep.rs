@@ -10,7 +10,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::integrate::ensemble::{batch_section_points, LANES};
+use crate::integrate::ensemble::{batch_section_points, Kernel, LANES};
 use crate::integrate::Section;
 use crate::model::{Model, Params};
 use crate::registry::{linspace, Spacing};
@@ -60,7 +60,10 @@ pub struct BenchReport {
     pub checksum: f64,
     /// Values whose trajectory diverged (none on this workload).
     pub diverged: usize,
+    /// Trajectories per ensemble.
     pub lanes: usize,
+    /// The vector kernel the ensemble ran on (the widest the CPU has).
+    pub kernel: Kernel,
 }
 
 /// The section points of the workload: for each γ, the recorded (β, v) (or the divergence).
@@ -122,6 +125,7 @@ pub fn run_bench_sweep(count: usize) -> Result<BenchRun> {
         checksum,
         diverged,
         lanes: LANES,
+        kernel: Kernel::detect(),
     };
     Ok(BenchRun {
         report,
