@@ -142,7 +142,10 @@ fn every_vector_kernel_gives_the_same_bits() {
         e.skip_periods(10);
         (0..LANES).map(|i| e.state(i)).collect::<Vec<_>>()
     };
-    let kernels: Vec<Kernel> = Kernel::ALL.into_iter().filter(|k| k.is_available()).collect();
+    let kernels: Vec<Kernel> = Kernel::ALL
+        .into_iter()
+        .filter(|k| k.is_available())
+        .collect();
     assert_eq!(kernels[0], Kernel::detect());
     let first = run(kernels[0]);
     for &k in &kernels[1..] {

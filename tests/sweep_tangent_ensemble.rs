@@ -48,11 +48,15 @@ fn periodic_orbits_match_scalar_benettin_to_rounding() {
         let (est, pts) =
             lyapunov_spectrum(Rk4::new(*m, Section::Eta, N, 0.0), BENCH_X0, 200, 200).unwrap();
         let last = *e.running.last().unwrap();
-        for c in 0..2 {
-            let d = (last[c] - est.exponents[c]).abs();
-            assert!(d < 1e-9, "lane {i} λ{}: {} vs {} ({d:e})", c + 1, last[c], est.exponents[c]);
+        for (c, (ours, scalar)) in last.iter().zip(est.exponents).enumerate() {
+            let d = (ours - scalar).abs();
+            assert!(d < 1e-9, "lane {i} λ{}: {ours} vs {scalar} ({d:e})", c + 1);
         }
-        assert!(last[0] < 0.0, "lane {i}: λ1 = {} on a periodic orbit", last[0]);
+        assert!(
+            last[0] < 0.0,
+            "lane {i}: λ1 = {} on a periodic orbit",
+            last[0]
+        );
         let err = error_bar(&e.running);
         assert!((err[0] - est.error[0]).abs() < 1e-9, "lane {i} error bar");
         assert_eq!(e.running.len(), est.periods);
@@ -75,7 +79,11 @@ fn chaotic_orbits_agree_within_error_bars() {
             lyapunov_spectrum(Rk4::new(*m, Section::Eta, N, 0.0), BENCH_X0, 100, 1500).unwrap();
         let last = *e.running.last().unwrap();
         let err = error_bar(&e.running);
-        assert!(last[0] > 0.05, "lane {i}: λ1 = {} on a chaotic orbit", last[0]);
+        assert!(
+            last[0] > 0.05,
+            "lane {i}: λ1 = {} on a chaotic orbit",
+            last[0]
+        );
         let d = (last[0] - est.exponents[0]).abs();
         let bars = err[0] + est.error[0];
         assert!(
@@ -111,7 +119,9 @@ fn the_exponents_add_up_to_minus_c() {
 
 #[test]
 fn every_kernel_gives_the_same_spectra_and_the_ensemble_points() {
-    let models: Vec<Model> = (0..40).map(|i| model(1.8 + 0.035 * i as f64, None)).collect();
+    let models: Vec<Model> = (0..40)
+        .map(|i| model(1.8 + 0.035 * i as f64, None))
+        .collect();
     let x0 = vec![BENCH_X0; 32];
     let run = |kernel: Kernel| {
         let e = TangentEnsemble::new(&models[..32], &x0, Section::Eta, 50, 0.0).unwrap();
@@ -121,7 +131,10 @@ fn every_kernel_gives_the_same_spectra_and_the_ensemble_points() {
             .map(|r| r.unwrap())
             .collect::<Vec<_>>()
     };
-    let kernels: Vec<Kernel> = Kernel::ALL.into_iter().filter(|k| k.is_available()).collect();
+    let kernels: Vec<Kernel> = Kernel::ALL
+        .into_iter()
+        .filter(|k| k.is_available())
+        .collect();
     let first = run(kernels[0]);
     for &k in &kernels[1..] {
         let other = run(k);
@@ -129,7 +142,12 @@ fn every_kernel_gives_the_same_spectra_and_the_ensemble_points() {
             // the portable kernel fuses multiply–adds only where the build target has FMA
             for (a, b) in first.iter().zip(&other) {
                 let (la, lb) = (a.running.last().unwrap(), b.running.last().unwrap());
-                assert!((la[0] - lb[0]).abs() < 1e-6, "{} vs {}: {la:?} {lb:?}", kernels[0].name(), k.name());
+                assert!(
+                    (la[0] - lb[0]).abs() < 1e-6,
+                    "{} vs {}: {la:?} {lb:?}",
+                    kernels[0].name(),
+                    k.name()
+                );
             }
         } else {
             assert_eq!(first, other, "{} vs {}", kernels[0].name(), k.name());
@@ -141,10 +159,12 @@ fn every_kernel_gives_the_same_spectra_and_the_ensemble_points() {
         assert_eq!(a.points, b.unwrap(), "lane {i}");
     }
     // grouping does not matter: 40 values in two batches, lane by lane as alone
-    let all = ensemble_lyapunov_spectra(&models, &vec![BENCH_X0; 40], Section::Eta, 50, 0.0, 20, 30)
-        .unwrap();
-    let alone = ensemble_lyapunov_spectra(&models[35..36], &[BENCH_X0], Section::Eta, 50, 0.0, 20, 30)
-        .unwrap();
+    let all =
+        ensemble_lyapunov_spectra(&models, &vec![BENCH_X0; 40], Section::Eta, 50, 0.0, 20, 30)
+            .unwrap();
+    let alone =
+        ensemble_lyapunov_spectra(&models[35..36], &[BENCH_X0], Section::Eta, 50, 0.0, 20, 30)
+            .unwrap();
     assert_eq!(all[35].as_ref().unwrap(), alone[0].as_ref().unwrap());
 }
 

@@ -246,15 +246,18 @@ pub fn regime_map(
     })
 }
 
+/// λ1 and its error bar, where computed.
+type Lambda1 = Option<(f64, f64)>;
+
 /// λ1 (value, error bar) of the cells marked in `needs` (None elsewhere and where the run
 /// diverged), by the SIMD tangent ensemble, [`LANES`] cells at a time.
 fn ensemble_lambdas(
     presets: &[Preset],
     needs: &[bool],
     cancel: Option<&AtomicBool>,
-) -> Result<Vec<Option<(f64, f64)>>> {
+) -> Result<Vec<Lambda1>> {
     let wanted: Vec<usize> = (0..presets.len()).filter(|&i| needs[i]).collect();
-    let found: Vec<Vec<(usize, Option<(f64, f64)>)>> = wanted
+    let found: Vec<Vec<(usize, Lambda1)>> = wanted
         .par_chunks(LANES)
         .map(|chunk| {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {

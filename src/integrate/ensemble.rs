@@ -27,10 +27,10 @@ use wide::f64x4;
 use crate::error::{Error, Result};
 use crate::integrate::rk4::{Rk4, Section, V_LIMIT};
 use crate::integrate::simd_math::sin_cos_v;
-#[cfg(target_arch = "x86_64")]
-use crate::integrate::simd_vec::{Avx2, Avx512};
 pub use crate::integrate::simd_vec::Kernel;
 use crate::integrate::simd_vec::SimdF64;
+#[cfg(target_arch = "x86_64")]
+use crate::integrate::simd_vec::{Avx2, Avx512};
 use crate::model::Model;
 
 /// Trajectories per ensemble.
@@ -110,7 +110,11 @@ impl DriveTable {
     /// `s` must be below the steps the table was filled for, `j` below LANES / WIDTH.
     #[inline(always)]
     pub(crate) unsafe fn drive<V: SimdF64>(&self, s: usize, stage: usize, j: usize) -> [V; 3] {
-        let p = unsafe { self.0.as_ptr().add(3 * (3 * s + stage) * LANES + j * V::WIDTH) };
+        let p = unsafe {
+            self.0
+                .as_ptr()
+                .add(3 * (3 * s + stage) * LANES + j * V::WIDTH)
+        };
         // SAFETY: within the row of step s (the caller's contract)
         unsafe { [V::load(p), V::load(p.add(LANES)), V::load(p.add(2 * LANES))] }
     }
@@ -154,7 +158,14 @@ impl Lanes {
         }
         let active = models.len();
         let rks: Vec<Rk4> = (0..LANES)
-            .map(|i| Rk4::new(models[Lanes::source(active, i)], section, steps_per_period, tau0))
+            .map(|i| {
+                Rk4::new(
+                    models[Lanes::source(active, i)],
+                    section,
+                    steps_per_period,
+                    tau0,
+                )
+            })
             .collect();
         let periodic = rks[..active].iter().all(Rk4::is_tabulated);
         let f = |g: &dyn Fn(&Rk4) -> f64| LaneArray::from_fn(|i| g(&rks[i]));

@@ -25,9 +25,9 @@ use crate::integrate::ensemble::{
 };
 use crate::integrate::rk4::Section;
 use crate::integrate::simd_math::sin_cos_v;
+use crate::integrate::simd_vec::SimdF64;
 #[cfg(target_arch = "x86_64")]
 use crate::integrate::simd_vec::{Avx2, Avx512};
-use crate::integrate::simd_vec::SimdF64;
 use crate::model::Model;
 
 /// The state and tangent frame of every lane: β, v, w00, w01, w10, w11 (rows δβ, δv; the
@@ -327,9 +327,9 @@ unsafe fn tangent_kernel<V: SimdF64, const B: usize>(
     // features of the kernel's entry point
     let zero = V::splat(0.0);
     let mut state = [[zero; 6]; B];
-    for j in 0..B {
-        for c in 0..6 {
-            state[j][c] = y[c].get(j);
+    for (j, sj) in state.iter_mut().enumerate() {
+        for (c, x) in sj.iter_mut().enumerate() {
+            *x = y[c].get(j);
         }
     }
     let mut vmax = [zero; B];
@@ -354,8 +354,8 @@ unsafe fn tangent_kernel<V: SimdF64, const B: usize>(
             let k4 = tangent_deriv(k, j, d(2, j), &yj);
             let sixth = k.sixth_h.get::<V>(j);
             for c in 0..6 {
-                state[j][c] = state[j][c]
-                    + sixth * (k1[j][c] + two * k2[j][c] + two * k3[j][c] + k4[c]);
+                state[j][c] =
+                    state[j][c] + sixth * (k1[j][c] + two * k2[j][c] + two * k3[j][c] + k4[c]);
             }
             vmax[j] = vmax[j].max(state[j][1].abs());
         }
