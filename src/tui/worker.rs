@@ -32,6 +32,16 @@ pub const SETTLE_PERIODS: usize = 20;
 /// [`WorkerConfig::lyapunov_cap`]).
 pub const LYAPUNOV_CAP: usize = 1_000_000;
 
+/// The test hook (docs/testing.md): with this environment variable set to 1 the worker panics
+/// on its first period, so that the dashboard's handling of an integrator panic can be tested.
+pub const PANIC_HOOK: &str = "PENDULAB_TEST_WORKER_PANIC";
+
+/// Whether [`PANIC_HOOK`] asks for the panic (read once).
+fn panic_requested() -> bool {
+    static REQUESTED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *REQUESTED.get_or_init(|| std::env::var(PANIC_HOOK).is_ok_and(|v| v == "1"))
+}
+
 /// Sizes and policies of the worker.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorkerConfig {
@@ -357,6 +367,9 @@ impl Worker {
     pub fn step_period(&mut self, record: bool) {
         if self.divergence.is_some() {
             return;
+        }
+        if self.periods_total == 0 && panic_requested() {
+            panic!("{PANIC_HOOK}=1 asked the integrator to panic on its first period");
         }
         if self.control.is_some() {
             return self.step_period_controlled(record);

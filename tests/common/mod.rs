@@ -2,6 +2,9 @@
 //! synchronous step function, and rendering into a `TestBackend`.
 #![allow(dead_code)]
 
+#[cfg(unix)]
+pub mod pty;
+
 use pendulab::preset::Preset;
 use pendulab::tui::app::{App, AppOptions};
 use pendulab::tui::worker::{Worker, WorkerConfig};
