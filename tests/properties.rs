@@ -451,10 +451,7 @@ fn edit() -> impl Strategy<Value = Edit> {
 /// A bundled preset's text with 1–4 edits.
 fn mutated_preset() -> impl Strategy<Value = String> {
     let texts = bundled_texts();
-    (
-        0..texts.len(),
-        prop::collection::vec(edit(), 1..5),
-    )
+    (0..texts.len(), prop::collection::vec(edit(), 1..5))
         .prop_map(move |(i, edits)| apply_edits(&texts[i], &edits))
 }
 
@@ -684,17 +681,51 @@ use Val::{File, Of, Switch};
 const SIM_FLAGS: &[(&str, Val)] = &[
     (
         "--preset",
-        Of(&["chaos", "period-one", "control-delayed", "heavy-damping", "nosuch", "/nonexistent.toml"]),
+        Of(&[
+            "chaos",
+            "period-one",
+            "control-delayed",
+            "heavy-damping",
+            "nosuch",
+            "/nonexistent.toml",
+        ]),
     ),
     (
         "--set",
-        Of(&["gamma=2.0", "d=0", "rho=1e3", "j22=1e6", "eta=1e300", "beta0=1e30", "control.tau_d=1e16", "c=-1", "nosuch=1"]),
+        Of(&[
+            "gamma=2.0",
+            "d=0",
+            "rho=1e3",
+            "j22=1e6",
+            "eta=1e300",
+            "beta0=1e30",
+            "control.tau_d=1e16",
+            "c=-1",
+            "nosuch=1",
+        ]),
     ),
     ("--periods", Of(&["1", "5", "20", "0", "1e7", "1e12", "-3"])),
     ("--transient", Of(&["0", "2", "5", "1e12", "-1"])),
-    ("--steps-per-period", Of(&["20", "50", "200", "0", "1", "3", "1e9", "18446744073709551615"])),
+    (
+        "--steps-per-period",
+        Of(&[
+            "20",
+            "50",
+            "200",
+            "0",
+            "1",
+            "3",
+            "1e9",
+            "18446744073709551615",
+        ]),
+    ),
     ("--integrator", Of(&["rk4", "dopri", "euler"])),
-    ("--control", Of(&["none", "torque", "periodic", "delayed", "adaptive", "sliding", "bogus"])),
+    (
+        "--control",
+        Of(&[
+            "none", "torque", "periodic", "delayed", "adaptive", "sliding", "bogus",
+        ]),
+    ),
 ];
 
 /// Each subcommand: the flags it always gets (cheap values; the generator may override them),
@@ -729,7 +760,11 @@ const SUBS: &[Sub] = &[
         name: &["poincare"],
         sim: true,
         base: CHEAP,
-        flags: &[("--unwrapped", Switch), ("--out", File("csv")), ("--json", Switch)],
+        flags: &[
+            ("--unwrapped", Switch),
+            ("--out", File("csv")),
+            ("--json", Switch),
+        ],
     },
     Sub {
         name: &["spectrum"],
@@ -754,7 +789,10 @@ const SUBS: &[Sub] = &[
         base: &[],
         flags: &[
             ("--preset", Of(&["chaos", "upright-spin", "nosuch"])),
-            ("--set", Of(&["d=0", "gamma=0", "rho=1e200", "rho=nan", "a=1"])),
+            (
+                "--set",
+                Of(&["d=0", "gamma=0", "rho=1e200", "rho=nan", "a=1"]),
+            ),
             ("--json", Switch),
             (
                 "--chart",
@@ -778,7 +816,19 @@ const SUBS: &[Sub] = &[
         sim: true,
         base: CHEAP,
         flags: &[
-            ("--eta", Of(&["1:3:5", "0.5:1:2", "1e8:1e9:3", "1e15:1e16:3", "0:0:1", "nan:1:3", "1:3:0", "3:1:1000000000"])),
+            (
+                "--eta",
+                Of(&[
+                    "1:3:5",
+                    "0.5:1:2",
+                    "1e8:1e9:3",
+                    "1e15:1e16:3",
+                    "0:0:1",
+                    "nan:1:3",
+                    "1:3:0",
+                    "3:1:1000000000",
+                ]),
+            ),
             ("--json", Switch),
             ("--csv", File("csv")),
             ("--compare", Switch),
@@ -796,7 +846,16 @@ const SUBS: &[Sub] = &[
             ("--harmonics", Of(&["2", "6", "0", "10000", "1e9"])),
             ("--guess", Of(&["from-simulation", "zero", "x"])),
             ("--rotation", Of(&["0", "1", "-1", "1e9", "nan"])),
-            ("--continue", Of(&["gamma:1.9:1.85", "gamma:1:1", "nosuch:0:1", "gamma:nan:1", "gamma:0:1e308"])),
+            (
+                "--continue",
+                Of(&[
+                    "gamma:1.9:1.85",
+                    "gamma:1:1",
+                    "nosuch:0:1",
+                    "gamma:nan:1",
+                    "gamma:0:1e308",
+                ]),
+            ),
             ("--step", Of(&["0.01", "0", "-1", "1e-300", "inf"])),
             ("--max-points", Of(&["3", "0", "1e9"])),
             ("--switch-at-pd", Switch),
@@ -817,11 +876,24 @@ const SUBS: &[Sub] = &[
             ("--count", "2"),
         ],
         flags: &[
-            ("--scheme", Of(&["torque", "periodic", "delayed", "adaptive", "sliding", "none", "bogus"])),
-            ("--param", Of(&["T0", "K", "gamma", "beta0", "tau_d", "zeta", "lambda", "nosuch"])),
+            (
+                "--scheme",
+                Of(&[
+                    "torque", "periodic", "delayed", "adaptive", "sliding", "none", "bogus",
+                ]),
+            ),
+            (
+                "--param",
+                Of(&[
+                    "T0", "K", "gamma", "beta0", "tau_d", "zeta", "lambda", "nosuch",
+                ]),
+            ),
             ("--from", Of(&["0", "0.1", "-0.2", "1e308", "nan"])),
             ("--to", Of(&["1", "0.3", "1e308", "-inf"])),
-            ("--count", Of(&["1", "2", "3", "0", "1e7", "18446744073709551616"])),
+            (
+                "--count",
+                Of(&["1", "2", "3", "0", "1e7", "18446744073709551616"]),
+            ),
             ("--out", File("csv")),
             ("--json", Switch),
         ],
@@ -838,7 +910,10 @@ const SUBS: &[Sub] = &[
             ("--count", "3"),
         ],
         flags: &[
-            ("--param", Of(&["gamma", "d", "rho", "c", "nosuch", "steps_per_period"])),
+            (
+                "--param",
+                Of(&["gamma", "d", "rho", "c", "nosuch", "steps_per_period"]),
+            ),
             ("--from", Of(&["0", "1", "-1", "1e308", "nan"])),
             ("--to", Of(&["1", "2", "inf", "1e308"])),
             ("--count", Of(&["1", "2", "3", "0", "10000000", "1e12"])),
@@ -864,8 +939,21 @@ const SUBS: &[Sub] = &[
             ("--y", "d:0:0.5:2"),
         ],
         flags: &[
-            ("--x", Of(&["gamma:1.8:2.4:3", "rho:0:1:2", "gamma:1:2:0", "gamma:1:2:100000", "nosuch:0:1:2", "gamma"])),
-            ("--y", Of(&["d:0:0.5:3", "c:0.1:0.2:2", "d:0:0.5:100000", "d:nan:1:2"])),
+            (
+                "--x",
+                Of(&[
+                    "gamma:1.8:2.4:3",
+                    "rho:0:1:2",
+                    "gamma:1:2:0",
+                    "gamma:1:2:100000",
+                    "nosuch:0:1:2",
+                    "gamma",
+                ]),
+            ),
+            (
+                "--y",
+                Of(&["d:0:0.5:3", "c:0.1:0.2:2", "d:0:0.5:100000", "d:nan:1:2"]),
+            ),
             ("--colour", Of(&["period", "lyapunov", "red"])),
             ("--png", File("png")),
             ("--csv", File("csv")),
@@ -879,8 +967,20 @@ const SUBS: &[Sub] = &[
         sim: true,
         base: &[("--grid", "8x8"), ("--transient", "5"), ("--periods", "5")],
         flags: &[
-            ("--grid", Of(&["6x6", "10x8", "0x0", "5000x5000", "1x1", "x"])),
-            ("--window", Of(&["-pi:pi:-3:3", "0:1:0:1", "1:0:0:1", "nan:1:0:1", "0:100:0:1"])),
+            (
+                "--grid",
+                Of(&["6x6", "10x8", "0x0", "5000x5000", "1x1", "x"]),
+            ),
+            (
+                "--window",
+                Of(&[
+                    "-pi:pi:-3:3",
+                    "0:1:0:1",
+                    "1:0:0:1",
+                    "nan:1:0:1",
+                    "0:100:0:1",
+                ]),
+            ),
             ("--context-v", Of(&["-5:5", "5:-5", "nan:1"])),
             ("--context-grid", Of(&["10x10", "0x0", "100000x100000"])),
             ("--node-steps", Of(&["20", "100", "0", "1e9"])),

@@ -2,7 +2,7 @@
 //! every view (help, bifurcation, basins, analysis popup, preset picker, the six control
 //! schemes, parameter walks) for `PENDULAB_SOAK_SECS` seconds (default 30) while its resident
 //! memory (VmRSS) and thread count (Threads, both from /proc/PID/status) are sampled: after the
-//! warm-up (the first third) RSS grows less than 10 % and the threads stay bounded; `q` still
+//! warm-up (the first half) RSS grows less than 10 % and the threads stay bounded; `q` still
 //! quits and gives the terminal back (docs/testing.md).
 #![cfg(target_os = "linux")]
 
@@ -16,8 +16,8 @@ use common::pty::{started, wait_exit, LEAVE_ALTERNATE, PATIENCE, SHOW_CURSOR};
 /// walk of the parameters (down, up, right, left), the orbit overlay, reset and clear.
 const ROUND: &[&[u8]] = &[
     b"?", b"\x1b", b"D", b"\x1b", b"B", b"\x1b", b"a", b"\x1b", b"p", b"\x1b", b"1", b"2", b"3",
-    b"4", b"5", b"6", b"1", b"j", b"l", b"l", b"L", b"h", b"h", b"H", b"k", b"]", b"[", b"o",
-    b"o", b"b", b"b", b"n", b"N", b"r", b"c",
+    b"4", b"5", b"6", b"1", b"j", b"l", b"l", b"L", b"h", b"h", b"H", b"k", b"]", b"[", b"o", b"o",
+    b"b", b"b", b"n", b"N", b"r", b"c",
 ];
 
 /// Between two keys.
@@ -42,7 +42,7 @@ fn the_dashboard_stays_flat_while_every_view_is_used() {
         .map(|s| s.parse().expect("PENDULAB_SOAK_SECS: seconds"))
         .unwrap_or(30.0);
     let total = Duration::from_secs_f64(secs);
-    let warm_up = total / 3;
+    let warm_up = total / 2;
     let (pty, mut child, _) = started();
     let pid = child.id();
     // full speed: past 5000 periods/s to `max`

@@ -164,8 +164,10 @@ fn an_integrator_panic_is_shown_and_q_still_restores_the_terminal() {
     let err = stderr_of(&mut child);
     assert_eq!(status.code(), Some(1), "{status:?} {err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // the panic's location, then its message
     assert!(
-        err.starts_with("pendulab: the integrator thread panicked: PENDULAB_TEST_WORKER_PANIC=1"),
+        err.starts_with("pendulab: the integrator thread panicked: ")
+            && err.contains("PENDULAB_TEST_WORKER_PANIC=1 asked the integrator to panic"),
         "{err}"
     );
     assert_restored(&pty, &out, "q after the integrator panicked");

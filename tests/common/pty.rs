@@ -138,7 +138,11 @@ pub fn wait_for(pty: &Pty, out: &mut Vec<u8>, needle: &[u8]) -> bool {
 }
 
 /// Wait for the child to end, reading its output meanwhile; killed after [`PATIENCE`].
-pub fn wait_exit(pty: &Pty, child: &mut Child, out: &mut Vec<u8>) -> Option<std::process::ExitStatus> {
+pub fn wait_exit(
+    pty: &Pty,
+    child: &mut Child,
+    out: &mut Vec<u8>,
+) -> Option<std::process::ExitStatus> {
     let t = Instant::now();
     while t.elapsed() < PATIENCE {
         pty.drain(out);
