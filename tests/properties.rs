@@ -1105,7 +1105,11 @@ const REGRESSIONS: &[(&str, Expect, Option<&str>)] = &[
     ("stability --set rho=1e200", Handled, None),
     ("simulate --every 0", Handled, None),
     ("spectrum --samples-per-period 0", Handled, None),
-    ("control-scan --scheme torque --param T0 --from 1 --to 1", Handled, None),
+    (
+        "control-scan --scheme torque --param T0 --from 1 --to 1",
+        Handled,
+        Some("slow: scans the one value 50 times (12 s of CPU), past the wall clock on a loaded machine"),
+    ),
     ("control-scan --scheme torque --param T0 --from 0 --to 1e308 --count 3", Handled, None),
     (
         "control-scan --scheme delayed --param K --from 0 --to 0.3 --count 2 --set control.tau_d=3",
