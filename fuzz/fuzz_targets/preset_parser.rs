@@ -13,7 +13,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(p) = Preset::from_toml("fuzz", text, "fuzz.toml") else {
         return;
     };
-    p.validate().expect("from_toml accepted a preset validate() refuses");
+    p.validate()
+        .expect("from_toml accepted a preset validate() refuses");
     let written = p.to_toml();
     let again = Preset::from_toml("fuzz", &written, "written.toml")
         .expect("to_toml wrote a preset from_toml refuses");
