@@ -214,10 +214,22 @@ fn a_state_beyond_the_accurate_range_is_a_numerical_failure() {
 
 #[test]
 fn zero_periods_are_refused_and_a_short_run_has_no_error_bar() {
-    let err = refused(&["lyapunov", "--periods", "0", "--json"]);
-    assert!(err.contains("--periods"), "{err}");
-    let err = refused(&["lyapunov", "--preset", "control-torque", "--periods", "0"]);
-    assert!(err.contains("--periods"), "{err}");
+    // the flag is refused by its parser (a usage error), the setting by the analysis itself
+    for args in [
+        &["lyapunov", "--periods", "0", "--json"][..],
+        &["lyapunov", "--preset", "control-torque", "--periods", "0"],
+    ] {
+        let out = pendulab(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&out).contains("--periods"), "{args:?}");
+    }
+    for args in [
+        &["lyapunov", "--set", "periods=0", "--json"][..],
+        &["lyapunov", "--preset", "control-torque", "--set", "periods=0"],
+    ] {
+        let err = refused(args);
+        assert!(err.contains("periods"), "{err}");
+    }
     let v = json_of(&["lyapunov", "--periods", "1", "--json"]);
     let why = "run too short for an error bar: 1 periods, need ≥ 16";
     assert!(v["error"].is_null());

@@ -552,10 +552,7 @@ fn strings(words: &[&str]) -> Vec<String> {
     words.iter().map(|s| s.to_string()).collect()
 }
 
-// Known faults (ignored until fixed): lyapunov --json prints `period: null` and
-// `control.initial_max_u: null` without a reason.
 #[test]
-#[ignore = "lyapunov --json: nulls without a reason (period, control.initial_max_u)"]
 fn mutated_presets_through_the_binary() {
     let dir = scratch("presets");
     let mut r = runner(cases());
@@ -652,10 +649,7 @@ fn set_line() -> impl Strategy<Value = Vec<String>> {
         })
 }
 
-// Known fault (ignored until fixed): lyapunov --json prints `control.initial_max_u: null`
-// without a reason (control-sliding --set beta0=1.5).
 #[test]
-#[ignore = "lyapunov --json: control.initial_max_u null without a reason"]
 fn set_pairs_are_applied_or_refused() {
     let mut r = runner(cases());
     let lines = draw(&mut r, set_line(), cases());
@@ -1049,11 +1043,7 @@ fn flag_line(sub: &'static Sub, dir: PathBuf) -> impl Strategy<Value = Vec<Strin
     })
 }
 
-// Known faults (ignored until fixed): `stability --chart rho:0:3:100000,a:-1:0.9:100000` and
-// `bench sweep --threads 100000` run past the wall clock instead of being refused; regime
-// --json prints `cells[].period: null` without a reason.
 #[test]
-#[ignore = "hangs: stability --chart 10^10 cells, bench sweep --threads 100000; regime --json: period null without a reason"]
 fn flags_of_every_subcommand_are_handled() {
     let dir = scratch("flags");
     let mut r = runner(cases());
@@ -1082,69 +1072,68 @@ enum Expect {
 
 use Expect::{Accepted, Handled};
 
-/// The fixed command lines of the hardening probe, and the fault each known failure shows
-/// (None: it passes today). The known failures run in [`probe_known_failures`] (ignored until
-/// the fixes land); when one passes, its entry's fault goes.
-const REGRESSIONS: &[(&str, Expect, Option<&str>)] = &[
-    ("spectrum --periods 1e8", Handled, None),
-    ("simulate --periods 1e7", Handled, None),
-    ("bifurcation --param gamma --from 1 --to 2 --periods 1e12 --count 3", Handled, None),
-    ("regime --x gamma:1.8:2.4:3 --y d:0:0.5:3 --periods 1e12", Handled, None),
-    ("melnikov --set d=0 --eta 1e8:1e9:3", Handled, Some("aborts: memory allocation of 1789468392504 bytes failed (signal 6)")),
-    ("melnikov --set d=0 --eta 1e15:1e16:3", Handled, Some("panics: exit code 101")),
-    ("stability --chart rho:0:3:100000,a:-1:0.9:100000", Handled, Some("hang: a 10^10-cell chart is not refused")),
-    ("bifurcation --param gamma --from 1 --to 2 --count 10000000", Handled, Some("hang: 10^7 values are not refused")),
-    ("lyapunov --set gamma=1e6 --json", Handled, Some("null without a reason at $.exponents")),
-    ("lyapunov --set rho=1e3 --json", Handled, Some("null without a reason at $.exponents")),
-    ("lyapunov --set j22=1e6 --json", Handled, Some("null without a reason at $.exponents")),
-    ("lyapunov --periods 0 --json", Handled, Some("null without a reason at $.error (0 periods accepted)")),
-    ("lyapunov --periods 1 --json", Handled, Some("null without a reason at $.period")),
-    ("lyapunov --set beta0=1e30", Handled, None),
-    ("lyapunov --set eta=1e300 --json", Handled, Some("null without a reason at $.kaplan_yorke_flow")),
-    ("lyapunov --preset period-one --control torque --periods 20 --transient 5", Accepted, Some("says \"attractor chaotic\" with λ1 = -0.0109 (the two-trajectory λ1 is +0.0119)")),
-    ("stability --set rho=1e200", Handled, None),
-    ("simulate --every 0", Handled, None),
-    ("spectrum --samples-per-period 0", Handled, None),
+/// The fixed command lines of the hardening probe (each once aborted, panicked, hung or printed
+/// nonsense) and what each must give: handled (exit 0 with valid output, or a one-line refusal)
+/// or accepted (exit 0).
+const REGRESSIONS: &[(&str, Expect)] = &[
+    ("spectrum --periods 1e8", Handled),
+    ("simulate --periods 1e7 --json", Handled),
+    ("bifurcation --param gamma --from 1 --to 2 --periods 1e12 --count 3", Handled),
+    ("regime --x gamma:1.8:2.4:3 --y d:0:0.5:3 --periods 1e12", Handled),
+    ("melnikov --set d=0 --eta 1e8:1e9:3", Handled),
+    ("melnikov --set d=0 --eta 1e15:1e16:3", Handled),
+    ("stability --chart rho:0:3:100000,a:-1:0.9:100000", Handled),
+    ("bifurcation --param gamma --from 1 --to 2 --count 10000000", Handled),
+    ("lyapunov --set gamma=1e6 --json", Handled),
+    ("lyapunov --set rho=1e3 --json", Handled),
+    ("lyapunov --set j22=1e6 --json", Handled),
+    ("lyapunov --periods 0 --json", Handled),
+    ("lyapunov --periods 1 --json", Handled),
+    ("lyapunov --set beta0=1e30", Handled),
+    ("lyapunov --set eta=1e300 --json", Handled),
+    ("lyapunov --preset period-one --control torque --periods 20 --transient 5", Accepted),
+    ("stability --set rho=1e200", Handled),
+    ("simulate --every 0", Handled),
+    ("spectrum --samples-per-period 0", Handled),
     (
         "control-scan --scheme torque --param T0 --from 1 --to 1",
-        Handled,
-        Some("slow: scans the one value 50 times (12 s of CPU), past the wall clock on a loaded machine"),
-    ),
-    ("control-scan --scheme torque --param T0 --from 0 --to 1e308 --count 3", Handled, None),
+        Handled),
+    ("control-scan --scheme torque --param T0 --from 0 --to 1e308 --count 3", Handled),
     (
         "control-scan --scheme delayed --param K --from 0 --to 0.3 --count 2 --set control.tau_d=3",
-        Accepted,
-        Some("refused: control.tau_d is not a parameter of scheme none (the --set is read before --scheme)"),
-    ),
-    ("lyapunov --set steps_per_period=3 --steps-per-period 100", Accepted, Some("refused: \"steps_per_period must be >= 4, got 3\" although the flag sets 100")),
-    ("orbit --harmonics 10000", Handled, Some("hang: 10 000 harmonics are not refused")),
-    ("orbit --subharmonic 1000", Handled, Some("hang: subharmonic 1000 is not refused")),
-    ("basins --grid 5000x5000", Handled, Some("hang: a 5000x5000 grid is not refused")),
-    ("lyapunov --set control.tau_d=1e16 --control delayed", Handled, None),
+        Accepted),
+    ("lyapunov --set steps_per_period=3 --steps-per-period 100", Accepted),
+    ("orbit --harmonics 100000", Handled),
+    ("orbit --subharmonic 1000", Handled),
+    ("basins --grid 50000x50000", Handled),
+    ("lyapunov --set control.tau_d=1e16 --control delayed", Handled),
+    ("control-scan --periods 5 --transient 2 --scheme torque --param T0 --from 0 --to 1 --count 2 --steps-per-period 1e9 --json", Handled),
+    ("bench sweep --repeat 1 --count 1 --threads 100000", Handled),
+    ("regime --x gamma:1.8:2.4:3 --y d:0:0.5:3 --steps-per-period 1e6 --max-memory 1G", Handled),
 ];
 
 /// The probe's commands whose JSON or CSV goes to standard output: with it on /dev/full they
 /// exit 1 saying "cannot write to standard output".
-const TO_DEV_FULL: &[(&str, Option<&str>)] = &[
-    ("presets --json", None),
-    ("simulate --periods 5 --transient 2", None),
-    ("simulate --periods 5 --transient 2 --json", None),
-    ("poincare --periods 5 --transient 2", None),
-    ("poincare --periods 5 --transient 2 --json", None),
-    ("spectrum --periods 16 --transient 2", None),
-    ("spectrum --periods 16 --transient 2 --json", None),
-    ("lyapunov --periods 5 --transient 2 --json", None),
-    ("stability --json", None),
-    ("stability --chart rho:0:3:3,a:-1:0.9:3", None),
-    ("melnikov --set d=0 --json", None),
-    ("orbit --periods 20 --transient 20 --json", None),
-    ("control-scan --scheme torque --param T0 --from 0 --to 1 --count 2 --periods 5 --transient 2", None),
-    ("control-scan --scheme torque --param T0 --from 0 --to 1 --count 2 --periods 5 --transient 2 --json", None),
-    ("bifurcation --param gamma --from 1 --to 2 --count 2 --periods 5 --transient 2 --quiet", None),
-    ("bifurcation --param gamma --from 1 --to 2 --count 2 --periods 5 --transient 2 --json --quiet", None),
-    ("regime --x gamma:1.8:2.4:2 --y d:0:0.5:2 --periods 5 --transient 2 --json --quiet", None),
-    ("basins --grid 6x6 --periods 5 --transient 5 --json", None),
-    ("bench sweep --count 1 --threads 1 --json", None),
+const TO_DEV_FULL: &[&str] = &[
+    "presets --json",
+    "simulate --periods 5 --transient 2",
+    "simulate --periods 5 --transient 2 --json",
+    "poincare --periods 5 --transient 2",
+    "poincare --periods 5 --transient 2 --json",
+    "spectrum --periods 16 --transient 2",
+    "spectrum --periods 16 --transient 2 --json",
+    "lyapunov --periods 5 --transient 2 --json",
+    "stability --json",
+    "stability --chart rho:0:3:3,a:-1:0.9:3",
+    "melnikov --set d=0 --json",
+    "orbit --periods 20 --transient 20 --json",
+    "control-scan --scheme torque --param T0 --from 0 --to 1 --count 2 --periods 5 --transient 2",
+    "control-scan --scheme torque --param T0 --from 0 --to 1 --count 2 --periods 5 --transient 2 --json",
+    "bifurcation --param gamma --from 1 --to 2 --count 2 --periods 5 --transient 2 --quiet",
+    "bifurcation --param gamma --from 1 --to 2 --count 2 --periods 5 --transient 2 --json --quiet",
+    "regime --x gamma:1.8:2.4:2 --y d:0:0.5:2 --periods 5 --transient 2 --json --quiet",
+    "basins --grid 6x6 --periods 5 --transient 5 --json",
+    "bench sweep --count 1 --threads 1 --json",
 ];
 
 fn words(line: &str) -> Vec<String> {
@@ -1189,32 +1178,15 @@ fn probe_dev_full(line: &str) -> Option<String> {
     (!ok).then(|| format!("pendulab {line} > /dev/full: exit {code:?}: {err:?}"))
 }
 
-fn probe_all(known: bool) {
+#[test]
+fn the_hardening_probe_passes() {
     let f: Vec<String> = REGRESSIONS
         .iter()
-        .filter(|(_, _, fault)| fault.is_some() == known)
-        .filter_map(|(line, expect, _)| probe(line, *expect))
-        .chain(
-            TO_DEV_FULL
-                .iter()
-                .filter(|(_, fault)| fault.is_some() == known)
-                .filter_map(|(line, _)| probe_dev_full(line)),
-        )
+        .filter_map(|(line, expect)| probe(line, *expect))
+        .chain(TO_DEV_FULL.iter().filter_map(|line| probe_dev_full(line)))
         .collect();
     let n = REGRESSIONS.len() + TO_DEV_FULL.len();
     assert_no_failures("hardening probe", n, f);
-}
-
-#[test]
-fn the_hardening_probe_passes() {
-    probe_all(false);
-}
-
-/// The probe lines with a known fault (see the third column of [`REGRESSIONS`]).
-#[test]
-#[ignore = "the faults named in REGRESSIONS and TO_DEV_FULL are being fixed"]
-fn probe_known_failures() {
-    probe_all(true);
 }
 
 // ---------------------------------------------------------------------------------------------

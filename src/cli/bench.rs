@@ -52,9 +52,18 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     }
 }
 
+/// The most worker threads a benchmark starts.
+pub const MAX_THREADS: usize = 1024;
+
 /// Refuse a benchmark whose RK4 steps (per value and repetition) are absurd, or whose section
 /// points (kept for the checksum and --out) exceed the memory limit.
 fn check_bench_cost(a: &BenchSweepArgs) -> Result<()> {
+    if let Some(n) = a.threads.filter(|&n| n > MAX_THREADS) {
+        return Err(Error::Input(format!(
+            "bench sweep: --threads {} is more than {MAX_THREADS} threads",
+            short(n as f64)
+        )));
+    }
     let budget = Budget::current();
     let values = a.count as f64;
     let cause = format!(

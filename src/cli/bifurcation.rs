@@ -137,6 +137,7 @@ pub fn sweep_spec(a: &BifurcationArgs) -> Result<SweepSpec> {
 /// (every section point of every value, and the CSV or JSON text of them) exceed the memory
 /// limit.
 fn check_sweep_cost(a: &BifurcationArgs, base: &crate::preset::Preset) -> Result<()> {
+    crate::cli::budget::check_ensembles("bifurcation", base.run.steps_per_period)?;
     let budget = Budget::current();
     let columns = a.count as f64 * if a.both_ways { 2.0 } else { 1.0 };
     let periods = base.run.periods as f64;
@@ -202,7 +203,8 @@ pub fn csv_rows(d: &Diagram) -> Vec<String> {
     let row = |c: &Column, b: f64, v: f64| {
         let mut r = format!("{},{},{}", c.value, b, v);
         if lyap {
-            r.push_str(&format!(",{}", c.lambda1.unwrap_or(f64::NAN)));
+            let l = c.lambda1.filter(|l| l.is_finite());
+            r.push_str(&format!(",{}", l.map_or(String::new(), |l| l.to_string())));
         }
         if dirs {
             r.push_str(match c.direction {

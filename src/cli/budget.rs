@@ -134,6 +134,20 @@ impl Budget {
     }
 }
 
+/// Refuse ensembles (one per core, each with its drive table of one period) whose tables exceed
+/// the memory limit: `cause` is the flag that set the steps per period.
+pub fn check_ensembles(command: &str, steps_per_period: usize) -> Result<()> {
+    let budget = Budget::current();
+    budget.keep(
+        command,
+        &format!("steps_per_period {}", short(steps_per_period as f64)),
+        (budget.cores * steps_per_period) as f64,
+        "drive-table steps",
+        crate::integrate::ensemble::DRIVE_TABLE_BYTES_PER_STEP as f64,
+        "lower --steps-per-period",
+    )
+}
+
 /// Refuse a stability chart `X:A:B:N,Y:A:B:M` whose N·M cells (and their CSV rows) exceed the
 /// memory limit. A spec that does not parse is left to the chart's own parser and its message.
 pub fn check_chart(spec: &str) -> Result<()> {

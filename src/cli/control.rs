@@ -11,12 +11,12 @@ use crate::analysis::LyapunovEstimate;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES};
 use crate::cli::common::{check_range, finite, positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{
-    attractor_fields, attractor_text, check_outputs, error_text, num, print_json, write_csv,
-    Fields, Format, Out,
+    attractor_fields, attractor_text, check_outputs, csv_num, error_text, num, print_json,
+    write_csv, Fields, Format, Out,
 };
 use crate::cli::progress::{Progress, PROGRESS_STRIDE};
 use crate::control::{ControlledTrajectory, SchemeKind};
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::preset::Preset;
 
 /// Controlled runs integrate with RK4 only (the delay history lives on the RK4 grid).
@@ -313,6 +313,20 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
         progress.inc(chunk.len() as u64);
     }
     progress.finish();
+    let diverged: Vec<String> = rows
+        .iter()
+        .filter(|r| !r.lambda1.is_finite())
+        .map(|r| fmt_num(r.value))
+        .collect();
+    if !diverged.is_empty() {
+        eprintln!(
+            "control-scan: {} of {} values gave no exponent ({} = {}); their fields are empty",
+            diverged.len(),
+            rows.len(),
+            a.param,
+            diverged.join(", ")
+        );
+    }
     if a.json {
         let list: Vec<_> = rows.iter().map(row_json).collect();
         return print_json(&serde_json::json!({
@@ -323,20 +337,28 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
             "rows": list,
         }));
     }
+    // a number that could not be computed is an empty field; its row's classification says why
+    let field = |x: f64| {
+        if x.is_finite() {
+            csv_num(x)
+        } else {
+            String::new()
+        }
+    };
     write_csv(
         a.out.as_deref(),
         "value,classification,period,lambda1,lambda1_error,rms_u,max_u,mu",
         rows.iter().map(|r| {
             format!(
                 "{},{},{},{},{},{},{},{}",
-                r.value,
+                field(r.value),
                 r.classification,
                 r.period.map_or(String::new(), |p| p.to_string()),
-                r.lambda1,
-                r.lambda1_error,
-                r.rms_u,
-                r.max_u,
-                r.mu.map_or(String::new(), |m| m.to_string())
+                field(r.lambda1),
+                field(r.lambda1_error),
+                field(r.rms_u),
+                field(r.max_u),
+                r.mu.map_or(String::new(), field)
             )
         }),
     )

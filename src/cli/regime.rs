@@ -14,7 +14,7 @@ use crate::analysis::regime::{
 use crate::cli::bifurcation::parse_size;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::LANES;
@@ -72,6 +72,7 @@ pub fn class_counts(map: &RegimeMap) -> BTreeMap<String, usize> {
 /// each while the map is computed, the section points of the cells in flight, the output text)
 /// exceed the memory limit.
 fn check_regime_cost(a: &RegimeArgs, base: &Preset) -> Result<()> {
+    crate::cli::budget::check_ensembles("regime", base.run.steps_per_period)?;
     let budget = Budget::current();
     let cells = range_count(&a.x) as f64 * range_count(&a.y) as f64;
     let cause = format!(
@@ -145,8 +146,13 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
                     CellClass::Periodic { period } => period.to_string(),
                     _ => String::new(),
                 };
-                let l = c.lambda1.map_or(String::new(), |l| l.to_string());
-                format!("{},{},{},{period},{l}", c.x, c.y, c.class.label())
+                let l = c.lambda1.map_or(String::new(), csv_num);
+                format!(
+                    "{},{},{},{period},{l}",
+                    csv_num(c.x),
+                    csv_num(c.y),
+                    c.class.label()
+                )
             }),
         )?;
     }

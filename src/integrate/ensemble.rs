@@ -77,6 +77,10 @@ pub(crate) struct LaneConstants {
     pub sixth_h: LaneArray,
 }
 
+/// Bytes of one ensemble's drive table per RK4 step of the period (three stages × (g, m, z) ×
+/// [`LANES`] f64): an ensemble holds `steps_per_period` of them.
+pub const DRIVE_TABLE_BYTES_PER_STEP: usize = 9 * LANES * std::mem::size_of::<f64>();
+
 /// Drive coefficients (g, m, z) at the start (0), middle (1) or end (2) of each step of one
 /// period, every lane: value (3·(3·step + stage) + field)·LANES + lane.
 #[derive(Debug, Clone)]

@@ -10,7 +10,7 @@
 //! string formatted and parsed back. This module sits below the model and imports nothing but
 //! the error type.
 
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 
 mod tables;
 
@@ -130,6 +130,8 @@ pub enum Rule {
     /// Strictly greater than the bound, and finite (for values whose finiteness is not checked
     /// before, such as the delay).
     AboveFinite(f64),
+    /// In [lo, hi].
+    Between(f64, f64),
     /// A rule with a remark on what its edge means.
     Noted(&'static Rule, &'static str),
 }
@@ -142,6 +144,7 @@ impl Rule {
             Rule::Above(b) => x > b,
             Rule::AtLeast(b) => x >= b,
             Rule::NonZero => x != 0.0,
+            Rule::Between(lo, hi) => (lo..=hi).contains(&x),
             Rule::Fraction => (0.0..1.0).contains(&x),
             Rule::AboveFinite(b) => x.is_finite() && x > b,
             Rule::Noted(rule, _) => rule.holds(x),
@@ -156,6 +159,7 @@ impl Rule {
             Rule::AtLeast(b) => format!(">= {b}"),
             Rule::NonZero => "non-zero".into(),
             Rule::Fraction => "in [0, 1)".into(),
+            Rule::Between(lo, hi) => format!("in [{}, {}]", fmt_num(lo), fmt_num(hi)),
             Rule::AboveFinite(b) => format!("> {b} and finite"),
             Rule::Noted(rule, note) => format!("{} ({note})", rule.text()),
         }

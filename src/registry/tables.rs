@@ -136,7 +136,10 @@ pub static RUN: [Entry; 7] = {
             "steps_per_period",
             "RK4 steps per section period",
             Count,
-            Some(Rule::AtLeast(4.0)),
+            Some(Rule::Noted(
+                &Rule::Between(4.0, 1e6),
+                "finer steps: --integrator dopri",
+            )),
         ),
         run(
             Transient,

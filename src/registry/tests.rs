@@ -109,7 +109,13 @@ fn rule_texts_are_the_messages_of_the_checks() {
     assert_eq!(control(ControlParam::ModelError).as_deref(), Some("> -1"));
     assert_eq!(control(ControlParam::Zeta).as_deref(), Some("non-zero"));
     let e = RunParam::StepsPerPeriod.entry().check(3.0).unwrap_err();
-    assert_eq!(e.to_string(), "steps_per_period must be >= 4, got 3");
+    assert_eq!(
+        e.to_string(),
+        "steps_per_period must be in [4, 1e6] (finer steps: --integrator dopri), got 3"
+    );
+    let entry = RunParam::StepsPerPeriod.entry();
+    assert!(entry.check(4.0).is_ok() && entry.check(1e6).is_ok());
+    assert!(entry.check(1e6 + 1.0).is_err());
 }
 
 #[test]
