@@ -225,7 +225,13 @@ fn zero_periods_are_refused_and_a_short_run_has_no_error_bar() {
     }
     for args in [
         &["lyapunov", "--set", "periods=0", "--json"][..],
-        &["lyapunov", "--preset", "control-torque", "--set", "periods=0"],
+        &[
+            "lyapunov",
+            "--preset",
+            "control-torque",
+            "--set",
+            "periods=0",
+        ],
     ] {
         let err = refused(args);
         assert!(err.contains("periods"), "{err}");
