@@ -196,9 +196,20 @@ fn the_step_rule_is_a_pure_function_of_the_parameters() {
 
 #[test]
 fn a_state_beyond_the_accurate_range_is_a_numerical_failure() {
+    // an initial state outside the range is refused by its rule, one reached is a divergence
     let err = refused(&["lyapunov", "--set", "beta0=1e30", "--json"]);
+    assert!(
+        err.contains("beta0 must be in [-8.58993e9, 8.58993e9]"),
+        "{err}"
+    );
+    let err = refused(&["lyapunov", "--set", "v0=-2e6"]);
+    assert!(err.contains("v0 must be in [-1e6, 1e6]"), "{err}");
+    let err = pendulab::integrate::check_finite(1.0, [1e10, 0.0])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("diverged at tau"), "{err}");
     assert!(err.contains("|beta| > 8.6e9"), "{err}");
+    assert!(pendulab::integrate::check_finite(1.0, [8.5e9, -1e6]).is_ok());
     // an undamped constant torque spins the pendulum up without bound: v passes 1e6
     let err = refused(&[
         "lyapunov",

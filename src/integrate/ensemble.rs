@@ -14,8 +14,8 @@
 //! independent: a lane's result does not depend on which other trajectories share its batch,
 //! nor on its position in it.
 //!
-//! Divergence is checked as the scalar [`check_finite`] does (β finite, |v| ≤ [`V_LIMIT`] after
-//! every step, through a running max of |v|) but reported at the end of the period; a diverged
+//! Divergence is checked as the scalar [`check_finite`] does (|β| ≤ [`BETA_LIMIT`] at the end of
+//! the period, |v| ≤ [`V_LIMIT`] after every step, through a running max of |v|) but reported at the end of the period; a diverged
 //! lane is parked at (0, 0) and its error kept.
 //!
 //! [`NoTorque`]: crate::integrate::NoTorque
@@ -25,7 +25,7 @@
 use wide::f64x4;
 
 use crate::error::{Error, Result};
-use crate::integrate::rk4::{Rk4, Section, V_LIMIT};
+use crate::integrate::rk4::{Rk4, Section, BETA_LIMIT, V_LIMIT};
 use crate::integrate::simd_math::sin_cos_v;
 pub use crate::integrate::simd_vec::Kernel;
 use crate::integrate::simd_vec::SimdF64;
@@ -228,7 +228,7 @@ impl Lanes {
         }
     }
 
-    /// After a period: record divergence (non-finite β, or |v| beyond [`V_LIMIT`] at some
+    /// After a period: record divergence (|β| beyond [`BETA_LIMIT`], or |v| beyond [`V_LIMIT`] at some
     /// step) and park the lane at (0, 0); returns whether any lane was parked.
     pub(crate) fn finish_period(
         &mut self,
@@ -239,7 +239,8 @@ impl Lanes {
         self.k += self.steps_per_period as u64;
         let mut parked = false;
         for i in 0..self.active {
-            let ok = beta.0[i].is_finite() && v.0[i].abs() <= V_LIMIT && vmax.0[i] <= V_LIMIT;
+            let ok =
+                beta.0[i].abs() <= BETA_LIMIT && v.0[i].abs() <= V_LIMIT && vmax.0[i] <= V_LIMIT;
             if !ok {
                 if self.diverged[i].is_none() {
                     self.diverged[i] = Some(Error::Divergence {

@@ -11,13 +11,9 @@ use crate::integrate::rhs::{
 };
 use crate::model::{Drive, Model};
 
-/// Bound on |v| beyond which a run is declared divergent.
-pub const V_LIMIT: f64 = 1e6;
-
-/// Bound on |β| beyond which the state has lost the precision RK4 needs: 2³³ ≈ 8.6e9, the
-/// magnitude where the spacing of doubles (ulp(β) = 2⁻¹⁹ ≈ 1.9e-6) exceeds 1e-6 rad, so β
-/// could no longer follow the step's increments h·v (docs/model.md §3, "Step size").
-pub const BETA_LIMIT: f64 = 8_589_934_592.0;
+/// The state's accurate range (|β| ≤ [`BETA_LIMIT`], |v| ≤ [`V_LIMIT`]), kept with the rules of
+/// β0 and v0 in the registry.
+pub use crate::registry::{BETA_LIMIT, V_LIMIT};
 
 /// The largest h × (fastest rate) the step rule lets RK4 take (docs/model.md §3, "Step size"):
 /// RK4's stability region reaches |hλ| ≈ 2.83 on the imaginary axis and 2.79 on the negative

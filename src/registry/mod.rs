@@ -183,6 +183,14 @@ impl Rule {
     }
 }
 
+/// Bound on |v| beyond which a run is declared divergent; also the rule of v0.
+pub const V_LIMIT: f64 = 1e6;
+
+/// Bound on |β| beyond which the state has lost the precision RK4 needs: 2³³ ≈ 8.6e9, the
+/// magnitude where the spacing of doubles (ulp(β) = 2⁻¹⁹ ≈ 1.9e-6) exceeds 1e-6 rad, so β
+/// could no longer follow the step's increments h·v (docs/model.md §3, "Step size"); also the rule of β0.
+pub const BETA_LIMIT: f64 = 8_589_934_592.0;
+
 /// Which control schemes read a parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Uses {

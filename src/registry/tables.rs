@@ -120,7 +120,10 @@ pub static RUN: [Entry; 7] = {
             "β0",
             "initial angle β(τ0)",
             Number,
-            Some(Rule::Finite),
+            Some(Rule::Noted(
+                &Rule::Between(-BETA_LIMIT, BETA_LIMIT),
+                "the range where RK4 keeps its accuracy",
+            )),
         ),
         run(
             V0,
@@ -128,7 +131,10 @@ pub static RUN: [Entry; 7] = {
             "v0",
             "initial angular velocity β'(τ0)",
             Number,
-            Some(Rule::Finite),
+            Some(Rule::Noted(
+                &Rule::Between(-V_LIMIT, V_LIMIT),
+                "the range where RK4 keeps its accuracy",
+            )),
         ),
         run(
             StepsPerPeriod,
