@@ -265,7 +265,12 @@ pub fn chart_csv_rows(chart: &StabilityChart) -> (String, Vec<String>) {
                 c.n_unstable,
                 c.n_degenerate,
                 c.stable_above_horizontal,
-                c.minus_a_rho2,
+                // empty for a cell whose parameters are invalid (its category says so)
+                if c.minus_a_rho2.is_finite() {
+                    c.minus_a_rho2.to_string()
+                } else {
+                    String::new()
+                },
                 join(&c.stable_betas),
                 join(&c.unstable_betas),
                 c.category()

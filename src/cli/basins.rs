@@ -13,7 +13,7 @@ use crate::basins::{
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::plot::{draw_error, label_colour};
@@ -255,11 +255,17 @@ fn bench(
 }
 
 fn fit_json(f: &DimensionFit) -> serde_json::Value {
-    serde_json::json!({
-        "dimension": num(f.dimension),
-        "slope": num(f.slope),
+    let why = "too few boundary cells at the box sizes for a fit";
+    Fields::from(serde_json::json!({
         "points": f.points.iter().map(|(s, v)| serde_json::json!([s, num(*v)])).collect::<Vec<_>>(),
-    })
+    }))
+    .opt(
+        "dimension",
+        f.dimension.is_finite().then(|| num(f.dimension)),
+        why,
+    )
+    .opt("slope", f.slope.is_finite().then(|| num(f.slope)), why)
+    .build()
 }
 
 fn to_json(
@@ -274,18 +280,27 @@ fn to_json(
         .iter()
         .enumerate()
         .map(|(k, a)| {
-            serde_json::json!({
+            Fields::from(serde_json::json!({
                 "label": k,
                 "name": a.name(),
                 "kind": a.kind.label(),
-                "period": a.period(),
                 "rotation": num(a.rotation),
-                "lambda1": a.lambda1.map(num),
                 "basin_fraction": num(a.basin_fraction),
                 "cells": a.cells,
                 "candidates_merged": a.candidates,
                 "points": a.points.iter().map(|x| serde_json::json!([num(x[0]), num(x[1])])).collect::<Vec<_>>(),
-            })
+            }))
+            .opt(
+                "period",
+                a.period().map(Into::into),
+                &format!("not periodic on the section ({})", a.kind.label()),
+            )
+            .opt(
+                "lambda1",
+                a.lambda1.map(num),
+                "not computed: the attractor is periodic (its section repeats)",
+            )
+            .build()
         })
         .collect();
     let boundary_cells = map.boundary().iter().filter(|&&b| b).count();

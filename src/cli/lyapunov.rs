@@ -9,6 +9,7 @@ use crate::analysis::{
     largest_lyapunov_two_trajectory, lyapunov_spectrum, lyapunov_spectrum_dopri, Attractor,
     LyapunovEstimate,
 };
+use crate::cli::budget::short;
 use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{
     attractor_fields, attractor_text, error_text, num, print_json, Fields, Out,
@@ -137,6 +138,18 @@ impl LyapunovReport {
 
 pub fn run(a: &LyapunovArgs) -> Result<()> {
     let p = a.common.preset()?;
+    // Benettin's run, and as many steps again for the two trajectories
+    let runs = if a.no_two_trajectory { 1.0 } else { 2.0 };
+    crate::cli::budget::Budget::current().steps(
+        "lyapunov",
+        &format!(
+            "--transient {} --periods {}",
+            short(p.run.transient as f64),
+            short(p.run.periods as f64)
+        ),
+        runs * (p.run.transient + p.run.periods) as f64 * p.run.steps_per_period as f64,
+        "lower --periods or --transient",
+    )?;
     if p.control.is_active() {
         return crate::cli::control::lyapunov(&p, a.common.integrator, a.json);
     }

@@ -11,7 +11,7 @@ use rustfft::num_complex::Complex64;
 
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, positive_count, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
@@ -235,7 +235,7 @@ pub fn orbit_json(o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) -> serde_jso
         })
         .collect();
     let x0 = o.state(0.0);
-    serde_json::json!({
+    let v = serde_json::json!({
         "subharmonic": o.config.subharmonic,
         "least_subharmonic": o.least_subharmonic(),
         "harmonics": o.config.harmonics,
@@ -255,8 +255,14 @@ pub fn orbit_json(o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) -> serde_jso
         "det_error": num(f.det_error),
         "stability": f.stability.label(),
         "stable": f.stability.is_stable(),
-        "rk4_max_error": rk4_error.map(num),
-    })
+    });
+    Fields::from(v)
+        .opt(
+            "rk4_max_error",
+            rk4_error.map(num),
+            "skipped: the orbit is unstable, RK4 leaves it",
+        )
+        .build()
 }
 
 fn branch_rows(b: &Branch) -> Vec<String> {
