@@ -90,12 +90,12 @@ fn cursor_moves_and_clamps_and_the_range_keys_restart() {
         press(&mut a, KeyCode::Char('H'));
     }
     assert_eq!(a.bifurcation().unwrap().cursor(), 0);
-    // − halves the range around the same live value, + doubles it
-    press(&mut a, KeyCode::Char('-'));
+    // + zooms in (halves the range around the same live value), − zooms out (doubles it)
+    press(&mut a, KeyCode::Char('+'));
     let (f, t) = a.bifurcation().unwrap().range().unwrap();
     assert!((f - 1.995).abs() < 1e-12 && (t - 2.205).abs() < 1e-12);
-    press(&mut a, KeyCode::Char('+'));
-    press(&mut a, KeyCode::Char('+'));
+    press(&mut a, KeyCode::Char('-'));
+    press(&mut a, KeyCode::Char('-'));
     let (f, t) = a.bifurcation().unwrap().range().unwrap();
     assert!((f - 1.68).abs() < 1e-12 && (t - 2.52).abs() < 1e-12);
     assert_eq!(a.mode(), Mode::Bifurcation);
@@ -143,7 +143,7 @@ fn snapshot_of_a_finished_sweep_through_the_cascade() {
     // γ 1.93, range narrowed to ±5 %: 1.8335 … 2.0265, below the onset of chaos near 2.03
     let mut a = App::new(common::preset("period-doubling", &["gamma=1.93"]), manual());
     press(&mut a, KeyCode::Char('D'));
-    press(&mut a, KeyCode::Char('-'));
+    press(&mut a, KeyCode::Char('+'));
     let columns = feed_sweep(&mut a);
     // the diagram is the cascade: the first period-2, period-4 and period-8 values in order
     let first = |p: usize| {

@@ -195,7 +195,7 @@ fn bifurcation_view_renders_at_any_size() {
         ) {
             break;
         }
-        press(&mut bad, KeyCode::Char('+'));
+        press(&mut bad, KeyCode::Char('-'));
     }
     assert!(matches!(
         bad.bifurcation().unwrap().status(),

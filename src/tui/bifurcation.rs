@@ -41,7 +41,7 @@ pub enum BifurcationAction {
     Cursor(i64),
     /// Jump the live panes to the cursor's value.
     Jump,
-    /// Double / halve the swept range and sweep again.
+    /// Double (zoom out, `-`) / halve (zoom in, `+`) the swept range and sweep again.
     Widen,
     Narrow,
     /// Show β or v.
@@ -60,7 +60,7 @@ pub const KEYS: KeyTable<BifurcationAction> = KeyTable {
             &[ch('D'), key(KeyCode::Esc)],
             "back to the dashboard (stops the sweep)",
             A::Back,
-            hint_keys(1, "B/Esc", "back"),
+            hint_keys(1, "Esc", "back"),
         ),
         bind(
             &[key(KeyCode::Left), ch('h')],
@@ -94,14 +94,14 @@ pub const KEYS: KeyTable<BifurcationAction> = KeyTable {
         ),
         bind(
             &[ch('+'), ch('=')],
-            "widen the range 2× and sweep again",
-            A::Widen,
-            hint_keys(4, "+-", "range"),
+            "zoom in: narrow the range 2× and sweep again",
+            A::Narrow,
+            hint_keys(4, "+-", "zoom"),
         ),
         bind(
             &[ch('-')],
-            "narrow the range 2× and sweep again",
-            A::Narrow,
+            "zoom out: widen the range 2× and sweep again",
+            A::Widen,
             None,
         ),
         bind(

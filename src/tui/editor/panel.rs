@@ -68,7 +68,8 @@ impl ParamEditor {
         for (i, name) in PARAM_ORDER.iter().enumerate() {
             let value = self.params.get(name).unwrap_or(f64::NAN);
             let changed = info.preset.params.get(name) != Some(value);
-            let selected = i == self.selected;
+            // with a control parameter selected, the model row loses its marker and cursor
+            let selected = i == self.selected && self.control_selected.is_none();
             let mark = if selected { "▶" } else { " " };
             let value_text = match (&self.typing, selected) {
                 (Some(buffer), true) => format!("{buffer}_"),
