@@ -211,12 +211,20 @@ pub fn lines(view: &AnalysisView) -> Vec<Line<'static>> {
         out.push(Line::raw(""));
         for n in &s.notes {
             out.push(Line::styled(
-                format!("note: {n}"),
+                format!("note: {}", dashboard_advice(n)),
                 Style::default().fg(Color::Yellow),
             ));
         }
     }
     out
+}
+
+/// The command-line advice of the analysis ("rerun with --set d=0") as the dashboard's key.
+pub fn dashboard_advice(note: &str) -> String {
+    match note.split_once("; rerun with --set d=0") {
+        Some((before, after)) => format!("{before}{after} (z sets d = 0)"),
+        None => note.to_string(),
+    }
 }
 
 /// Word-wrap `line` to `width` columns, keeping the styles of its spans; continuation rows
@@ -290,6 +298,15 @@ mod tests {
 
     fn text(l: &Line) -> String {
         l.spans.iter().map(|s| s.content.as_ref()).collect()
+    }
+
+    #[test]
+    fn command_line_advice_becomes_the_key() {
+        let note = "Melnikov: d must be 0: the spin modulation is left out; rerun with --set d=0, got 0.2";
+        let shown = dashboard_advice(note);
+        assert!(!shown.contains("--set"), "{shown}");
+        assert!(shown.ends_with("got 0.2 (z sets d = 0)"), "{shown}");
+        assert_eq!(dashboard_advice("no advice"), "no advice");
     }
 
     #[test]

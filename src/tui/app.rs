@@ -243,6 +243,7 @@ impl App {
     /// The terminal is `width` × `height` characters (the basin view sizes its grid by it).
     pub fn resize(&mut self, width: u16, height: u16) {
         self.basins.set_screen(width, height);
+        self.help.set_screen(height);
         self.dirty = true;
     }
 

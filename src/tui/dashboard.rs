@@ -48,6 +48,8 @@ pub enum DashboardAction {
     ToggleAnalysis,
     /// Open the bifurcation view.
     Bifurcation,
+    /// Set d = 0 (a constant spin rate: Melnikov's method applies).
+    ZeroSpinModulation,
 }
 
 use DashboardAction as A;
@@ -212,6 +214,12 @@ pub const KEYS: KeyTable<DashboardAction> = KeyTable {
             A::Bifurcation,
             hint(14, "bifurcation"),
         ),
+        bind(
+            &[ch('z')],
+            "set d = 0: a constant spin rate, as Melnikov's method assumes",
+            A::ZeroSpinModulation,
+            None,
+        ),
     ],
 };
 
@@ -235,6 +243,9 @@ pub struct DashboardFrame<'a> {
     /// Ts of the current parameters.
     pub section_period: f64,
     pub ascii: bool,
+    /// The hints of the component that has the keyboard (the dashboard's, the typing
+    /// line's, the help's or the picker's).
+    pub hints: &'a [String],
 }
 
 impl DashboardFrame<'_> {
@@ -339,7 +350,7 @@ impl Dashboard {
             lyapunov_area,
             buf,
         );
-        self.render_status(frame, &KEYS.hints(), status_area, buf);
+        self.render_status(frame, frame.hints, status_area, buf);
         self.analysis.render(&frame.preset.name, plots, buf);
     }
 

@@ -10,7 +10,7 @@ use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget};
 
 use crate::preset::{bundled_names, BUNDLED};
-use crate::tui::keys::{bind, ch, key, KeyTable};
+use crate::tui::keys::{bind, ch, hint, hint_keys, key, KeyTable};
 use crate::tui::panes::centered;
 
 /// Keys of the picker.
@@ -30,7 +30,7 @@ pub const KEYS: KeyTable<PickerAction> = KeyTable {
             &[key(KeyCode::Up), ch('k')],
             "previous preset",
             PickerAction::Up,
-            None,
+            hint_keys(1, "↑↓", "select"),
         ),
         bind(
             &[key(KeyCode::Down), ch('j')],
@@ -42,15 +42,15 @@ pub const KEYS: KeyTable<PickerAction> = KeyTable {
             &[key(KeyCode::Enter)],
             "load the highlighted preset",
             PickerAction::Load,
-            None,
+            hint(2, "load"),
         ),
         bind(
             &[key(KeyCode::Esc)],
             "close the picker",
             PickerAction::Close,
-            None,
+            hint(0, "close"),
         ),
-        bind(&[ch('q')], "quit", PickerAction::Quit, None),
+        bind(&[ch('q')], "quit", PickerAction::Quit, hint(3, "quit")),
     ],
 };
 

@@ -36,6 +36,16 @@ impl App {
                 }
             }
             Mode::Input => self.input_key(&ev),
+            Mode::Help if self.help.search().is_some() => {
+                match help::SEARCH_KEYS.action_for(&ev) {
+                    Some(a) => self.help.search_action(a),
+                    None => {
+                        if let KeyCode::Char(c) = ev.code {
+                            self.help.type_char(c);
+                        }
+                    }
+                }
+            }
             Mode::Help => {
                 if let Some(a) = help::KEYS.action_for(&ev) {
                     match self.help.action(a) {
@@ -177,6 +187,7 @@ impl App {
                 let params = *self.editor.params();
                 self.dashboard.analysis_mut().toggle(&params);
             }
+            A::ZeroSpinModulation => self.set_param("d", 0.0),
             A::Bifurcation => {
                 let name = self.editor.selected_name();
                 let current = self.editor.params().get(name).unwrap_or(f64::NAN);

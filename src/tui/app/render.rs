@@ -9,13 +9,14 @@ use ratatui::widgets::Widget;
 
 use super::{App, Mode};
 use crate::tui::basins_view::render::BasinsFrame;
-use crate::tui::bifurcation;
-use crate::tui::dashboard::DashboardFrame;
+use crate::tui::dashboard::{self, DashboardFrame};
+use crate::tui::editor::INPUT_KEYS;
+use crate::tui::{basins_view, bifurcation, picker};
 use crate::tui::glyphs;
 use crate::tui::panes::{too_small, MIN_HEIGHT, MIN_WIDTH};
 
 impl App {
-    fn dashboard_frame(&self) -> DashboardFrame<'_> {
+    fn dashboard_frame<'a>(&'a self, hints: &'a [String]) -> DashboardFrame<'a> {
         DashboardFrame {
             preset: &self.preset,
             editor: &self.editor,
@@ -23,6 +24,21 @@ impl App {
             message: self.message.get(),
             section_period: self.section_period(),
             ascii: self.options.ascii,
+            hints,
+        }
+    }
+}
+
+impl App {
+    /// The status-bar hints of the component that has the keyboard, from its key table.
+    pub fn hints(&self) -> Vec<String> {
+        match self.mode {
+            Mode::Dashboard => dashboard::KEYS.hints(),
+            Mode::Input => INPUT_KEYS.hints(),
+            Mode::Help => self.help.hints(),
+            Mode::Picker => picker::KEYS.hints(),
+            Mode::Basins => basins_view::KEYS.hints(),
+            Mode::Bifurcation => bifurcation::KEYS.hints(),
         }
     }
 }
@@ -48,12 +64,14 @@ impl Widget for &App {
                     if let Some(view) = &self.bifurcation {
                         view.render(ascii, body, buf);
                     }
-                    let hints = bifurcation::KEYS.hints();
+                    let hints = self.hints();
                     self.dashboard
-                        .render_status(&self.dashboard_frame(), &hints, status, buf);
+                        .render_status(&self.dashboard_frame(&hints), &hints, status, buf);
                 }
                 Mode::Dashboard | Mode::Input | Mode::Help | Mode::Picker => {
-                    self.dashboard.render(&self.dashboard_frame(), area, buf);
+                    let hints = self.hints();
+                    self.dashboard
+                        .render(&self.dashboard_frame(&hints), area, buf);
                     match self.mode {
                         Mode::Help => self.help.render(area, buf),
                         Mode::Picker => self.picker.render(area, buf),

@@ -21,7 +21,7 @@ use crate::integrate::{check_step, Section};
 use crate::model::{Model, Params};
 use crate::preset::Preset;
 use crate::registry::{self, ModelParam};
-use crate::tui::keys::{bind, key, KeyTable};
+use crate::tui::keys::{bind, hint, key, KeyTable};
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::ControlStatus;
 use crate::tui::speed::Speed;
@@ -97,7 +97,7 @@ pub const INPUT_KEYS: KeyTable<InputAction> = KeyTable {
             &[key(KeyCode::Enter)],
             "apply the typed value (checked first)",
             InputAction::Confirm,
-            None,
+            hint(0, "apply"),
         ),
         bind(
             &[key(KeyCode::Backspace)],
@@ -105,7 +105,12 @@ pub const INPUT_KEYS: KeyTable<InputAction> = KeyTable {
             InputAction::DeleteChar,
             None,
         ),
-        bind(&[key(KeyCode::Esc)], "cancel", InputAction::Cancel, None),
+        bind(
+            &[key(KeyCode::Esc)],
+            "cancel",
+            InputAction::Cancel,
+            hint(1, "cancel"),
+        ),
     ],
 };
 

@@ -170,7 +170,7 @@ pub fn render(bar: &StatusBar, area: Rect, buf: &mut Buffer) {
                 format!(" {} = {buffer}_", bar.editor.selected_label()),
                 Style::default().add_modifier(Modifier::REVERSED),
             )];
-            spans.push(Span::raw("  Enter apply · Esc cancel"));
+            spans.push(Span::raw(format!("  {}", bar.hints.join(" · "))));
             if let Some(m) = msg.filter(|m| m.error) {
                 spans.push(Span::styled(
                     format!("  {}", m.text),
