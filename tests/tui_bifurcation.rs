@@ -42,7 +42,7 @@ fn feed_sweep(app: &mut App) -> Vec<Column> {
 }
 
 #[test]
-fn b_opens_the_view_around_the_selected_value_and_b_or_esc_close_it() {
+fn d_opens_the_view_around_the_selected_value_and_d_or_esc_close_it() {
     let mut a = App::new(common::preset("chaos", &[]), manual());
     press(&mut a, KeyCode::Char('D'));
     assert_eq!(a.mode(), Mode::Bifurcation);
@@ -67,9 +67,10 @@ fn b_opens_the_view_around_the_selected_value_and_b_or_esc_close_it() {
     press(&mut a, KeyCode::Down);
     press(&mut a, KeyCode::Char('D'));
     assert_eq!(a.bifurcation().unwrap().param(), "eta");
-    // the status bar shows the view's keys
+    // the status bar shows the view's keys, and only keys that work there (B does not)
     let s = screen(&a, 120, 40);
-    assert!(s.contains("B/Esc back"), "{s}");
+    assert!(s.contains("Esc back"), "{s}");
+    assert!(!s.contains("B/Esc"), "{s}");
 }
 
 #[test]

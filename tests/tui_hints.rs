@@ -41,7 +41,11 @@ const NO_OPS: &[(View, &str, &str)] = &[
     (View::Help, "PgUp", "the help opens at the top"),
     (View::Basins, "-", "the map opens on the full window"),
     (View::Basins, "0", "the map opens on the full window"),
-    (View::Bifurcation, "←", "the cursor starts on the first column"),
+    (
+        View::Bifurcation,
+        "←",
+        "γ = 0 is the range's lowest value: the cursor starts on the first column",
+    ),
 ];
 
 /// The split parameters of docs/model.md §4 (two tilted equilibria), whose small basin map
@@ -77,13 +81,20 @@ fn press(app: &mut App, code: KeyCode) {
     app.handle_key(KeyEvent::new(code, KeyModifiers::NONE));
 }
 
-/// A fresh App in `view` (sweeps fed by hand, the basin map already computed).
+/// Where `s` of these tests writes its presets.
+fn save_dir() -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("pendulab-tui-hints-{}", std::process::id()))
+}
+
+/// A fresh App in `view` (sweeps fed by hand, the basin map already computed, presets saved
+/// into [`save_dir`]).
 fn fresh(view: View, map: &BasinMap) -> App {
     let p = common::preset("chaos", SPLIT);
     let mut a = App::new(
         p.clone(),
         AppOptions {
             background_sweeps: false,
+            save_dir: save_dir(),
             ..AppOptions::default()
         },
     );
@@ -188,6 +199,7 @@ fn fingerprint(a: &mut App) -> String {
 #[test]
 fn every_hinted_key_works_in_its_view() {
     let map = split_map();
+    std::fs::create_dir_all(save_dir()).unwrap();
     let mut failures = Vec::new();
     for view in VIEWS {
         let (keys, labels, hints) = table(view);
@@ -221,6 +233,7 @@ fn every_hinted_key_works_in_its_view() {
             }
         }
     }
+    std::fs::remove_dir_all(save_dir()).unwrap();
     assert!(failures.is_empty(), "{failures:#?}");
 }
 

@@ -334,3 +334,33 @@ fn every_key_is_bound_once_per_table() {
         }
     }
 }
+
+#[test]
+fn one_marker_and_one_cursor_with_a_control_parameter_selected() {
+    let mut a = app();
+    a.resize(120, 40);
+    press(&mut a, KeyCode::Char('2'));
+    // ↑ from the first model parameter wraps to the last control parameter
+    press(&mut a, KeyCode::Up);
+    assert!(a.editor().control_selected().is_some());
+    // the panel's rows are those with a step (±); the status bar's ▶ says "running"
+    let marked = |s: &str| {
+        s.lines()
+            .filter(|l| l.contains('±'))
+            .map(|l| l.matches('▶').count())
+            .sum::<usize>()
+    };
+    let s = common::screen(&a, 120, 40);
+    assert_eq!(marked(&s), 1, "{s}");
+    press(&mut a, KeyCode::Enter);
+    chars(&mut a, "7");
+    let s = common::screen(&a, 120, 40);
+    assert_eq!(marked(&s), 1, "{s}");
+    // the panel row and the status line's prompt, never a model row too
+    let panel_rows = s
+        .lines()
+        .filter(|l| l.contains("7_") && l.contains('▶'))
+        .count();
+    assert_eq!(panel_rows, 1, "{s}");
+    assert!(!s.contains("▶γ"), "{s}");
+}
