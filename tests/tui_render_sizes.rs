@@ -37,7 +37,7 @@ fn any_size_renders() {
     let empty = App::new(common::preset("chaos", &[]), AppOptions::default());
     render_all(&empty, &mut t);
     let mut app = app_after("chaos", &[], 400, AppOptions::default());
-    // the dashboard with the time history, the help scrolled past its end without it, the
+    // the dashboard with the time history, the help scrolled to its end without it, the
     // picker three entries down with it, typing "2.0" without it
     press(&mut app, KeyCode::Char('b'));
     assert!(app.dashboard().show_history());
@@ -47,7 +47,9 @@ fn any_size_renders() {
     for _ in 0..99 {
         press(&mut app, KeyCode::Down);
     }
-    assert_eq!((app.mode(), app.help().scroll()), (Mode::Help, 99));
+    // scrolling stops at the last line (before any resize the help knows no screen height)
+    let last = pendulab::tui::help::lines().len() - 1;
+    assert_eq!((app.mode(), app.help().scroll()), (Mode::Help, last));
     render_all(&app, &mut t);
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('b'));

@@ -69,18 +69,6 @@ pub fn axes(inner: Rect, buf: &mut Buffer, x_labels: &[String], y_labels: &[Stri
     graph
 }
 
-/// Paint the dots from grid point `a` (already painted) to `b` by DDA. Consecutive samples are
-/// a few dots apart, so this is much cheaper than clipping a canvas `Line` per segment.
-pub fn grid_line(painter: &mut Painter, a: (usize, usize), b: (usize, usize), color: Color) {
-    let (dx, dy) = (b.0 as i64 - a.0 as i64, b.1 as i64 - a.1 as i64);
-    let n = dx.abs().max(dy.abs());
-    for i in 1..=n {
-        let x = a.0 as i64 + dx * i / n;
-        let y = a.1 as i64 + dy * i / n;
-        painter.paint(x as usize, y as usize, color);
-    }
-}
-
 /// A polyline through the points of up to two slices (a ring buffer's halves), in order.
 pub struct Path<'a> {
     pub parts: [&'a [(f64, f64)]; 2],
@@ -89,20 +77,88 @@ pub struct Path<'a> {
 
 impl Shape for Path<'_> {
     fn draw(&self, painter: &mut Painter) {
-        let mut prev: Option<(usize, usize)> = None;
-        for &(x, y) in self.parts[0].iter().chain(self.parts[1]) {
-            // non-finite or out of range: get_point says None and the line breaks
-            let p = if x.is_finite() && y.is_finite() {
-                painter.get_point(x, y)
-            } else {
-                None
-            };
-            match (prev, p) {
-                (Some(a), Some(b)) => grid_line(painter, a, b, self.color),
-                (None, Some(b)) => painter.paint(b.0, b.1, self.color),
-                _ => {}
-            }
-            prev = p;
+        polyline(painter, self.parts, self.color, Dash::Solid);
+    }
+}
+
+/// A line style that survives the loss of colour: which dots along the line are painted,
+/// counted from the line's first dot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dash {
+    Solid,
+    /// Four dots on, two off.
+    Dashed,
+    /// One dot in three.
+    Dotted,
+    /// Five on, two off, one on, one off.
+    DashDot,
+}
+
+impl Dash {
+    /// Is dot `k` of the line painted?
+    pub fn paints(self, k: usize) -> bool {
+        match self {
+            Dash::Solid => true,
+            Dash::Dashed => k % 6 < 4,
+            Dash::Dotted => k % 3 == 0,
+            Dash::DashDot => matches!(k % 9, 0..=4 | 7),
         }
+    }
+
+    /// How a legend draws the style.
+    pub fn swatch(self) -> &'static str {
+        match self {
+            Dash::Solid => "━━",
+            Dash::Dashed => "╍╍",
+            Dash::Dotted => "┈┈",
+            Dash::DashDot => "─·",
+        }
+    }
+}
+
+/// A [`Path`] drawn in a line style.
+pub struct DashedPath<'a> {
+    pub parts: [&'a [(f64, f64)]; 2],
+    pub color: Color,
+    pub dash: Dash,
+}
+
+impl Shape for DashedPath<'_> {
+    fn draw(&self, painter: &mut Painter) {
+        polyline(painter, self.parts, self.color, self.dash);
+    }
+}
+
+/// The polyline through `parts` in `dash`: consecutive points joined dot by dot (DDA;
+/// consecutive samples are a few dots apart, so this is much cheaper than clipping a canvas
+/// `Line` per segment), a non-finite or out-of-range point breaking the line.
+fn polyline(painter: &mut Painter, parts: [&[(f64, f64)]; 2], color: Color, dash: Dash) {
+    let mut prev: Option<(usize, usize)> = None;
+    let mut k = 0usize;
+    let mut dot = |painter: &mut Painter, x: i64, y: i64| {
+        if dash.paints(k) {
+            painter.paint(x as usize, y as usize, color);
+        }
+        k += 1;
+    };
+    for &(x, y) in parts[0].iter().chain(parts[1]) {
+        // non-finite or out of range: get_point says None and the line breaks
+        let p = if x.is_finite() && y.is_finite() {
+            painter.get_point(x, y)
+        } else {
+            None
+        };
+        match (prev, p) {
+            (Some(a), Some(b)) => {
+                let (dx, dy) = (b.0 as i64 - a.0 as i64, b.1 as i64 - a.1 as i64);
+                let n = dx.abs().max(dy.abs());
+                for i in 1..=n {
+                    dot(painter, a.0 as i64 + dx * i / n, a.1 as i64 + dy * i / n);
+                }
+            }
+            (None, Some(b)) => dot(painter, b.0 as i64, b.1 as i64),
+            _ => {}
+        }
+        prev = p;
     }
 }

@@ -7,9 +7,9 @@
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
-use ratatui::text::Line;
+use ratatui::text::{Line, Span};
 
-use super::axes::Path;
+use super::axes::{Dash, DashedPath, Path};
 use super::{axis_label, plot, pm, Look};
 use crate::analysis::LyapunovEstimate;
 use crate::control::SchemeKind;
@@ -17,6 +17,28 @@ use crate::tui::live::{Live, RunState};
 use crate::tui::protocol::ControlStatus;
 use crate::tui::traces::LyapunovSeries;
 use crate::tui::worker::LYAPUNOV_CAP;
+
+/// The curves of the pane, as the legend lists them: name, colour and a line style that tells
+/// them apart without colour.
+const CURVES: [(&str, Color, Dash); 4] = [
+    ("λ1", Color::LightRed, Dash::Solid),
+    ("λ2", Color::LightBlue, Dash::Dashed),
+    ("Σλ", Color::Gray, Dash::Dotted),
+    ("−c", Color::Magenta, Dash::DashDot),
+];
+
+/// The legend: each curve's line style and name in its colour (`reference` names the line
+/// the sum follows: −c, or −c+⟨∂u/∂v⟩ under control).
+fn legend(reference: &'static str) -> Line<'static> {
+    let spans = CURVES.iter().flat_map(|&(name, color, dash)| {
+        let name = if name == "−c" { reference } else { name };
+        [
+            Span::styled(dash.swatch(), Style::default().fg(color)),
+            Span::styled(format!("{name} "), Style::default().fg(color)),
+        ]
+    });
+    Line::from(spans.collect::<Vec<_>>())
+}
 
 /// y range covering the latter four fifths of the curves, 0 and the line λ1 + λ2 follows
 /// (`reference`: −c, or −c + ⟨∂u/∂v⟩ under control), with a margin.
@@ -61,18 +83,24 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
         &[round(lo), round(hi)],
         |ctx| {
             let reference_line: &[(f64, f64)] = if two_trajectories { &[] } else { &minus_c };
-            for (data, color) in [
-                (&zero[..], Color::DarkGray),
-                (reference_line, Color::Magenta),
-                (&s.sum[..], Color::Gray),
-                (&s.lambda2[..], Color::LightBlue),
-                (&s.lambda1[..], Color::LightRed),
-            ] {
-                ctx.draw(&Path {
+            ctx.draw(&Path {
+                parts: [&zero[..], &[]],
+                color: Color::DarkGray,
+            });
+            ctx.layer();
+            for (data, (_, color, dash)) in [reference_line, &s.sum[..], &s.lambda2[..], &s.lambda1[..]]
+                .into_iter()
+                .zip(CURVES.iter().rev())
+            {
+                ctx.draw(&DashedPath {
                     parts: [data, &[]],
-                    color,
+                    color: *color,
+                    dash: *dash,
                 });
                 ctx.layer();
+            }
+            if !two_trajectories {
+                ctx.print(0.0, lo, legend(reference_label));
             }
             if status.is_some() && !two_trajectories {
                 ctx.print(
