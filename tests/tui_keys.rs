@@ -364,3 +364,34 @@ fn one_marker_and_one_cursor_with_a_control_parameter_selected() {
     assert_eq!(panel_rows, 1, "{s}");
     assert!(!s.contains("▶γ"), "{s}");
 }
+
+#[test]
+fn u_undoes_and_ctrl_r_redoes_parameter_changes() {
+    let mut a = app();
+    press(&mut a, KeyCode::Char('u'));
+    assert!(a.message().unwrap().text.starts_with("nothing to undo"));
+    press(&mut a, KeyCode::Right); // gamma 2.1 -> 2.11
+    press(&mut a, KeyCode::Char('z')); // d 0.2 -> 0
+    assert_eq!((a.params().gamma, a.params().d), (2.11, 0.0));
+    a.take_commands();
+    press(&mut a, KeyCode::Char('u'));
+    assert_eq!((a.params().gamma, a.params().d), (2.11, 0.2));
+    let text = a.message().unwrap().text.clone();
+    assert!(text.starts_with("undid d 0.2 -> 0"), "{text}");
+    assert!(text.contains("history: gamma 2.1 -> 2.11 · 1 to redo"), "{text}");
+    // the worker gets the parameters undone to
+    assert_eq!(last_params(&a.take_commands()).unwrap().d, 0.2);
+    press(&mut a, KeyCode::Char('u'));
+    assert_eq!(a.params().gamma, 2.1);
+    let redo = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
+    a.handle_key(redo);
+    assert_eq!(a.params().gamma, 2.11);
+    assert!(a.message().unwrap().text.starts_with("redid gamma 2.1 -> 2.11"));
+    // a new change forgets what could be redone
+    press(&mut a, KeyCode::Left);
+    a.handle_key(redo);
+    assert!(a.message().unwrap().text.starts_with("nothing to redo"));
+    assert_eq!((a.params().gamma, a.params().d), (2.1, 0.2));
+    // Ctrl-R is not r: the state was not reset
+    assert!(!a.take_commands().contains(&Command::Reset));
+}

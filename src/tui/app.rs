@@ -29,6 +29,7 @@ use crate::tui::orbit::OrbitState;
 use crate::tui::picker::Picker;
 use crate::tui::protocol::{Command, Snapshot};
 use crate::tui::speed::Speed;
+use crate::tui::undo::{Change, UndoHistory};
 
 /// How the App was started.
 #[derive(Debug, Clone)]
@@ -87,6 +88,10 @@ pub struct App {
     bifurcation: Option<BifurcationView>,
     help: Help,
     picker: Picker,
+    /// The parameter changes that `u` undoes and `Ctrl-R` redoes.
+    undo: UndoHistory,
+    /// The parameters as of the last change recorded.
+    recorded: Params,
 }
 
 impl App {
@@ -107,6 +112,8 @@ impl App {
             bifurcation: None,
             help: Help::default(),
             picker: Picker::new(&preset.name),
+            undo: UndoHistory::default(),
+            recorded: preset.params,
             preset,
         }
     }
@@ -290,6 +297,7 @@ impl App {
         match edit {
             Edit::None => {}
             Edit::Params => {
+                self.record_change();
                 self.params_changed();
                 self.stop_sweep();
                 self.outbox.push(Command::SetParams(*self.editor.params()));
@@ -298,6 +306,47 @@ impl App {
                 self.editor.effective_control(),
             ))),
         }
+    }
+
+    /// Record the change from the last recorded parameters, if there is one.
+    fn record_change(&mut self) {
+        let now = *self.editor.params();
+        if now != self.recorded {
+            self.undo.record(Change {
+                before: self.recorded,
+                after: now,
+                what: self.editor.changes_from(&self.recorded).join(", "),
+            });
+            self.recorded = now;
+        }
+    }
+
+    /// `u` (`redo` false) or `Ctrl-R`: go back to the parameters before the last change, or
+    /// forward to those after the change undone last; the message says which and shows the
+    /// history.
+    pub fn undo_redo(&mut self, redo: bool) {
+        let change = if redo {
+            self.undo.redo()
+        } else {
+            self.undo.undo()
+        };
+        let Some(change) = change else {
+            let what = if redo { "nothing to redo" } else { "nothing to undo" };
+            self.message.info(format!("{what} · {}", self.undo.line()));
+            return;
+        };
+        let target = if redo { change.after } else { change.before };
+        let mut ignored = MessageLine::default();
+        for name in crate::tui::editor::PARAM_ORDER {
+            if let Some(v) = target.get(name).filter(|v| self.editor.params().get(name) != Some(*v)) {
+                self.editor.set_param(name, v, &mut ignored);
+            }
+        }
+        self.recorded = *self.editor.params();
+        self.after_edit(Edit::Params);
+        let verb = if redo { "redid" } else { "undid" };
+        self.message
+            .info(format!("{verb} {} · {}", change.what, self.undo.line()));
     }
 
     /// The parameters changed: the orbit belonged to the old ones, the analysis is redone.

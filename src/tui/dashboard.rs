@@ -11,7 +11,9 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use crate::preset::Preset;
 use crate::tui::analysis_popup::AnalysisPopup;
 use crate::tui::editor::{EditorAction, PanelInfo, ParamEditor};
-use crate::tui::keys::{bind, bind_labelled, ch, hint, hint_keys, key, shift, KeyTable};
+use crate::tui::keys::{
+    bind, bind_labelled, ch, ctrl, hint, hint_keys, key, shift, KeyTable,
+};
 use crate::tui::live::Live;
 use crate::tui::message::Message;
 use crate::tui::orbit::OrbitState;
@@ -50,6 +52,9 @@ pub enum DashboardAction {
     Bifurcation,
     /// Set d = 0 (a constant spin rate: Melnikov's method applies).
     ZeroSpinModulation,
+    /// Undo / redo the last parameter change.
+    Undo,
+    Redo,
 }
 
 use DashboardAction as A;
@@ -218,6 +223,18 @@ pub const KEYS: KeyTable<DashboardAction> = KeyTable {
             &[ch('z')],
             "set d = 0: a constant spin rate, as Melnikov's method assumes",
             A::ZeroSpinModulation,
+            None,
+        ),
+        bind(
+            &[ch('u')],
+            "undo the last parameter change (the message shows the last few)",
+            A::Undo,
+            None,
+        ),
+        bind(
+            &[ctrl('r')],
+            "redo the parameter change undone last",
+            A::Redo,
             None,
         ),
     ],

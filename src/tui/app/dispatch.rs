@@ -188,6 +188,8 @@ impl App {
                 self.dashboard.analysis_mut().toggle(&params);
             }
             A::ZeroSpinModulation => self.set_param("d", 0.0),
+            A::Undo => self.undo_redo(false),
+            A::Redo => self.undo_redo(true),
             A::Bifurcation => {
                 let name = self.editor.selected_name();
                 let current = self.editor.params().get(name).unwrap_or(f64::NAN);
@@ -295,6 +297,8 @@ impl App {
                 self.stop_sweep();
                 self.picker.set_current(i);
                 self.editor.load(&p);
+                self.undo.clear();
+                self.recorded = p.params;
                 self.params_changed();
                 self.message
                     .info(format!("loaded preset {}: {}", p.name, p.description));
