@@ -127,7 +127,11 @@ fn keys_and_hints<A: Copy>(t: &KeyTable<A>) -> (Vec<(Key, String)>, Vec<String>,
         .iter()
         .flat_map(|b| b.keys.iter().map(|k| (*k, k.label())))
         .collect();
-    let labels = t.bindings.iter().filter_map(|b| b.label).map(str::to_string);
+    let labels = t
+        .bindings
+        .iter()
+        .filter_map(|b| b.label)
+        .map(str::to_string);
     let hint_labels = t
         .bindings
         .iter()

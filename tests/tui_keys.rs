@@ -378,7 +378,10 @@ fn u_undoes_and_ctrl_r_redoes_parameter_changes() {
     assert_eq!((a.params().gamma, a.params().d), (2.11, 0.2));
     let text = a.message().unwrap().text.clone();
     assert!(text.starts_with("undid d 0.2 -> 0"), "{text}");
-    assert!(text.contains("history: gamma 2.1 -> 2.11 · 1 to redo"), "{text}");
+    assert!(
+        text.contains("history: gamma 2.1 -> 2.11 · 1 to redo"),
+        "{text}"
+    );
     // the worker gets the parameters undone to
     assert_eq!(last_params(&a.take_commands()).unwrap().d, 0.2);
     press(&mut a, KeyCode::Char('u'));
@@ -386,7 +389,11 @@ fn u_undoes_and_ctrl_r_redoes_parameter_changes() {
     let redo = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
     a.handle_key(redo);
     assert_eq!(a.params().gamma, 2.11);
-    assert!(a.message().unwrap().text.starts_with("redid gamma 2.1 -> 2.11"));
+    assert!(a
+        .message()
+        .unwrap()
+        .text
+        .starts_with("redid gamma 2.1 -> 2.11"));
     // a new change forgets what could be redone
     press(&mut a, KeyCode::Left);
     a.handle_key(redo);

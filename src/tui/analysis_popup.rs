@@ -302,7 +302,8 @@ mod tests {
 
     #[test]
     fn command_line_advice_becomes_the_key() {
-        let note = "Melnikov: d must be 0: the spin modulation is left out; rerun with --set d=0, got 0.2";
+        let note =
+            "Melnikov: d must be 0: the spin modulation is left out; rerun with --set d=0, got 0.2";
         let shown = dashboard_advice(note);
         assert!(!shown.contains("--set"), "{shown}");
         assert!(shown.ends_with("got 0.2 (z sets d = 0)"), "{shown}");

@@ -331,14 +331,21 @@ impl App {
             self.undo.undo()
         };
         let Some(change) = change else {
-            let what = if redo { "nothing to redo" } else { "nothing to undo" };
+            let what = if redo {
+                "nothing to redo"
+            } else {
+                "nothing to undo"
+            };
             self.message.info(format!("{what} · {}", self.undo.line()));
             return;
         };
         let target = if redo { change.after } else { change.before };
         let mut ignored = MessageLine::default();
         for name in crate::tui::editor::PARAM_ORDER {
-            if let Some(v) = target.get(name).filter(|v| self.editor.params().get(name) != Some(*v)) {
+            if let Some(v) = target
+                .get(name)
+                .filter(|v| self.editor.params().get(name) != Some(*v))
+            {
                 self.editor.set_param(name, v, &mut ignored);
             }
         }

@@ -11,9 +11,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use crate::preset::Preset;
 use crate::tui::analysis_popup::AnalysisPopup;
 use crate::tui::editor::{EditorAction, PanelInfo, ParamEditor};
-use crate::tui::keys::{
-    bind, bind_labelled, ch, ctrl, hint, hint_keys, key, shift, KeyTable,
-};
+use crate::tui::keys::{bind, bind_labelled, ch, ctrl, hint, hint_keys, key, shift, KeyTable};
 use crate::tui::live::Live;
 use crate::tui::message::Message;
 use crate::tui::orbit::OrbitState;

@@ -57,7 +57,12 @@ pub const KEYS: KeyTable<HelpAction> = KeyTable {
             HelpAction::PageDown,
             hint_keys(2, "PgUp/PgDn", "page"),
         ),
-        bind(&[key(KeyCode::Home), ch('g')], "to the top", HelpAction::Top, None),
+        bind(
+            &[key(KeyCode::Home), ch('g')],
+            "to the top",
+            HelpAction::Top,
+            None,
+        ),
         bind(
             &[key(KeyCode::End), ch('G')],
             "to the bottom",

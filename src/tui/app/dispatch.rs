@@ -36,16 +36,14 @@ impl App {
                 }
             }
             Mode::Input => self.input_key(&ev),
-            Mode::Help if self.help.search().is_some() => {
-                match help::SEARCH_KEYS.action_for(&ev) {
-                    Some(a) => self.help.search_action(a),
-                    None => {
-                        if let KeyCode::Char(c) = ev.code {
-                            self.help.type_char(c);
-                        }
+            Mode::Help if self.help.search().is_some() => match help::SEARCH_KEYS.action_for(&ev) {
+                Some(a) => self.help.search_action(a),
+                None => {
+                    if let KeyCode::Char(c) = ev.code {
+                        self.help.type_char(c);
                     }
                 }
-            }
+            },
             Mode::Help => {
                 if let Some(a) = help::KEYS.action_for(&ev) {
                     match self.help.action(a) {

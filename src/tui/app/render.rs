@@ -11,9 +11,9 @@ use super::{App, Mode};
 use crate::tui::basins_view::render::BasinsFrame;
 use crate::tui::dashboard::{self, DashboardFrame};
 use crate::tui::editor::INPUT_KEYS;
-use crate::tui::{basins_view, bifurcation, picker};
 use crate::tui::glyphs;
 use crate::tui::panes::{too_small, MIN_HEIGHT, MIN_WIDTH};
+use crate::tui::{basins_view, bifurcation, picker};
 
 impl App {
     fn dashboard_frame<'a>(&'a self, hints: &'a [String]) -> DashboardFrame<'a> {
@@ -65,8 +65,12 @@ impl Widget for &App {
                         view.render(ascii, body, buf);
                     }
                     let hints = self.hints();
-                    self.dashboard
-                        .render_status(&self.dashboard_frame(&hints), &hints, status, buf);
+                    self.dashboard.render_status(
+                        &self.dashboard_frame(&hints),
+                        &hints,
+                        status,
+                        buf,
+                    );
                 }
                 Mode::Dashboard | Mode::Input | Mode::Help | Mode::Picker => {
                     let hints = self.hints();

@@ -88,9 +88,10 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
                 color: Color::DarkGray,
             });
             ctx.layer();
-            for (data, (_, color, dash)) in [reference_line, &s.sum[..], &s.lambda2[..], &s.lambda1[..]]
-                .into_iter()
-                .zip(CURVES.iter().rev())
+            for (data, (_, color, dash)) in
+                [reference_line, &s.sum[..], &s.lambda2[..], &s.lambda1[..]]
+                    .into_iter()
+                    .zip(CURVES.iter().rev())
             {
                 ctx.draw(&DashedPath {
                     parts: [data, &[]],
