@@ -83,8 +83,10 @@ mod tests {
     use super::*;
 
     fn change(g0: f64, g1: f64) -> Change {
-        let mut before = Params::default();
-        before.gamma = g0;
+        let before = Params {
+            gamma: g0,
+            ..Params::default()
+        };
         let mut after = before;
         after.gamma = g1;
         Change {

@@ -100,7 +100,7 @@ impl Dash {
         match self {
             Dash::Solid => true,
             Dash::Dashed => k % 6 < 4,
-            Dash::Dotted => k % 3 == 0,
+            Dash::Dotted => k.is_multiple_of(3),
             Dash::DashDot => matches!(k % 9, 0..=4 | 7),
         }
     }
