@@ -11,7 +11,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use crate::preset::Preset;
 use crate::tui::analysis_popup::AnalysisPopup;
 use crate::tui::editor::{EditorAction, PanelInfo, ParamEditor};
-use crate::tui::keys::{bind, bind_labelled, ch, hint, hint_keys, key, shift, KeyTable};
+use crate::tui::keys::{bind, bind_labelled, ch, ctrl, hint, hint_keys, key, shift, KeyTable};
 use crate::tui::live::Live;
 use crate::tui::message::Message;
 use crate::tui::orbit::OrbitState;
@@ -48,6 +48,11 @@ pub enum DashboardAction {
     ToggleAnalysis,
     /// Open the bifurcation view.
     Bifurcation,
+    /// Set d = 0 (a constant spin rate: Melnikov's method applies).
+    ZeroSpinModulation,
+    /// Undo / redo the last parameter change.
+    Undo,
+    Redo,
 }
 
 use DashboardAction as A;
@@ -212,6 +217,24 @@ pub const KEYS: KeyTable<DashboardAction> = KeyTable {
             A::Bifurcation,
             hint(14, "bifurcation"),
         ),
+        bind(
+            &[ch('z')],
+            "set d = 0: a constant spin rate, as Melnikov's method assumes",
+            A::ZeroSpinModulation,
+            None,
+        ),
+        bind(
+            &[ch('u')],
+            "undo the last parameter change (the message shows the last few)",
+            A::Undo,
+            None,
+        ),
+        bind(
+            &[ctrl('r')],
+            "redo the parameter change undone last",
+            A::Redo,
+            None,
+        ),
     ],
 };
 
@@ -235,6 +258,9 @@ pub struct DashboardFrame<'a> {
     /// Ts of the current parameters.
     pub section_period: f64,
     pub ascii: bool,
+    /// The hints of the component that has the keyboard (the dashboard's, the typing
+    /// line's, the help's or the picker's).
+    pub hints: &'a [String],
 }
 
 impl DashboardFrame<'_> {
@@ -339,7 +365,7 @@ impl Dashboard {
             lyapunov_area,
             buf,
         );
-        self.render_status(frame, &KEYS.hints(), status_area, buf);
+        self.render_status(frame, frame.hints, status_area, buf);
         self.analysis.render(&frame.preset.name, plots, buf);
     }
 

@@ -36,6 +36,14 @@ impl App {
                 }
             }
             Mode::Input => self.input_key(&ev),
+            Mode::Help if self.help.search().is_some() => match help::SEARCH_KEYS.action_for(&ev) {
+                Some(a) => self.help.search_action(a),
+                None => {
+                    if let KeyCode::Char(c) = ev.code {
+                        self.help.type_char(c);
+                    }
+                }
+            },
             Mode::Help => {
                 if let Some(a) = help::KEYS.action_for(&ev) {
                     match self.help.action(a) {
@@ -177,6 +185,9 @@ impl App {
                 let params = *self.editor.params();
                 self.dashboard.analysis_mut().toggle(&params);
             }
+            A::ZeroSpinModulation => self.set_param("d", 0.0),
+            A::Undo => self.undo_redo(false),
+            A::Redo => self.undo_redo(true),
             A::Bifurcation => {
                 let name = self.editor.selected_name();
                 let current = self.editor.params().get(name).unwrap_or(f64::NAN);
@@ -284,6 +295,8 @@ impl App {
                 self.stop_sweep();
                 self.picker.set_current(i);
                 self.editor.load(&p);
+                self.undo.clear();
+                self.recorded = p.params;
                 self.params_changed();
                 self.message
                     .info(format!("loaded preset {}: {}", p.name, p.description));
