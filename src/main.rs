@@ -26,6 +26,7 @@ fn main() {
     }
     let cli = Cli::parse();
     pendulab::cli::budget::set_max_memory(cli.max_memory);
+    pendulab::cli::budget::set_max_time(cli.max_time);
     let result = match cli.command {
         // bare `pendulab`: the dashboard on the chaos preset, or the help without a terminal
         None => launch::run_default(|| Cli::command().render_help().to_string()),

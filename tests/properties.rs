@@ -30,7 +30,10 @@ use serde_json::Value;
 const DEFAULT_CASES: u32 = 24;
 /// The seed of every class (ChaCha).
 const SEED: [u8; 32] = *b"pendulab hardening property seed";
-/// A run still going after this is a hang.
+/// The time limit every run gets (`--max-time`): a command whose own estimate is longer refuses
+/// before it starts, so an accepted run is stated to end within it.
+const MAX_TIME: &str = "5s";
+/// A run still going after this (four times [`MAX_TIME`], for a loaded machine) is a hang.
 const WALL_CLOCK: Duration = Duration::from_secs(20);
 
 fn cases() -> u32 {
@@ -73,10 +76,12 @@ enum Stdout {
     DevFull,
 }
 
-/// Run the release binary with `args`, stdin null, killed after [`WALL_CLOCK`].
+/// Run the release binary with `--max-time` [`MAX_TIME`] and `args`, stdin null, killed after
+/// [`WALL_CLOCK`].
 fn run(args: &[String], stdout: Stdout) -> Outcome {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_pendulab"));
-    cmd.args(args)
+    cmd.args(["--max-time", MAX_TIME])
+        .args(args)
         .env_remove("PENDULAB_TEST_WORKER_PANIC")
         .stdin(Stdio::null())
         .stderr(Stdio::piped());

@@ -71,7 +71,7 @@ fn check_bench_cost(a: &BenchSweepArgs) -> Result<()> {
         short(values),
         short(a.repeat as f64)
     );
-    budget.steps(
+    budget.lane_steps(
         "bench sweep",
         &cause,
         values

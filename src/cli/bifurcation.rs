@@ -142,16 +142,23 @@ fn check_sweep_cost(a: &BifurcationArgs, base: &crate::preset::Preset) -> Result
     let columns = a.count as f64 * if a.both_ways { 2.0 } else { 1.0 };
     let periods = base.run.periods as f64;
     let steps = columns * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64;
-    budget.steps(
-        "bifurcation",
-        &format!(
-            "--count {} × --periods {}",
-            short(a.count as f64),
-            short(periods)
-        ),
-        steps,
-        "lower --count, --periods or --transient",
-    )?;
+    let cause = format!(
+        "--count {} × --periods {}",
+        short(a.count as f64),
+        short(periods)
+    );
+    let remedy = "lower --count, --periods or --transient";
+    // controlled values run on the scalar stepper, a followed sweep one value after another
+    // on an ensemble, fresh values fill the ensembles' lanes
+    if base.control.is_active() {
+        budget.steps("bifurcation", &cause, steps, remedy)?;
+    } else if a.follow {
+        budget
+            .serial()
+            .ensemble_steps("bifurcation", &cause, steps, remedy)?;
+    } else {
+        budget.lane_steps("bifurcation", &cause, steps, remedy)?;
+    }
     let text = if a.json {
         2.0 * (8.0 + JSON_NUMBER_BYTES) + 32.0
     } else {

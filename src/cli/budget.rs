@@ -7,6 +7,13 @@
 //! the flag and its value, the estimate, the limit and what to change:
 //! "simulate: --periods 1e7 would keep 2e9 samples (180 GB), more than the memory limit 12 GB;
 //! lower --periods or raise --every, or raise --max-memory".
+//!
+//! The time limit is what [`MAX_STEPS`] RK4 steps take, or the global `--max-time DURATION`
+//! when that is shorter: a command whose estimated run time exceeds it is refused with the
+//! estimate ("regime: --x gamma:0:2:1000 would take 4e11 RK4 steps (about 2.2 h on 2 cores),
+//! more than --max-time 10 min; …"). The estimates count [`SECONDS_PER_STEP`] a step, a
+//! generous figure (the scalar stepper runs at about half of it), so a run accepted under a
+//! limit finishes within it.
 
 use std::sync::OnceLock;
 
@@ -19,11 +26,16 @@ pub const DEFAULT_MEMORY_SHARE: f64 = 0.5;
 /// The limit when the physical memory cannot be read (4 GiB).
 pub const FALLBACK_MEMORY: u64 = 4 << 30;
 
-/// Runs of more RK4 steps than this are refused (at ~40 ns a step, days of computing).
+/// Runs of more RK4 steps than this are refused (weeks of computing on the scalar stepper).
 pub const MAX_STEPS: f64 = 1e13;
 
-/// Roughly what one RK4 step of the pendulum costs on one core, in seconds.
-pub const SECONDS_PER_STEP: f64 = 40e-9;
+/// What one scalar RK4 step of the pendulum (the drive and sin/cos of β at each stage) costs on
+/// one core, in seconds, with or without a control law: a generous figure (120–250 ns measured
+/// without control, 420 ns with the constant torque, on a shared x86-64-v3 core).
+pub const SECONDS_PER_STEP: f64 = 500e-9;
+
+/// What one RK4 step of one lane of the SIMD ensemble costs on one core (about 25 ns measured).
+pub const SECONDS_PER_LANE_STEP: f64 = 50e-9;
 
 /// Bytes of one recorded sample (τ, β, v) as three f64.
 pub const SAMPLE_BYTES: f64 = 24.0;
@@ -48,6 +60,7 @@ pub struct Budget {
 }
 
 static LIMIT: OnceLock<u64> = OnceLock::new();
+static TIME_LIMIT: OnceLock<f64> = OnceLock::new();
 
 /// Set the memory limit of this process (the `--max-memory` flag); `None` keeps the default.
 /// Only the first call has an effect.
@@ -55,6 +68,14 @@ pub fn set_max_memory(bytes: Option<u64>) {
     if let Some(b) = bytes {
         // a second call keeps the first limit: one command line, one limit
         let _ = LIMIT.set(b);
+    }
+}
+
+/// Set the time limit of this process in seconds (the `--max-time` flag); `None` keeps the
+/// default. Only the first call has an effect.
+pub fn set_max_time(seconds: Option<f64>) {
+    if let Some(s) = seconds {
+        let _ = TIME_LIMIT.set(s);
     }
 }
 
@@ -98,19 +119,48 @@ impl Budget {
         )))
     }
 
-    /// Seconds `steps` RK4 steps take on this budget's cores (a rough estimate).
+    /// This budget for work done on one thread (the time estimates divide by one core).
+    pub fn serial(self) -> Budget {
+        Budget { cores: 1, ..self }
+    }
+
+    /// Seconds `steps` scalar RK4 steps take on this budget's cores (a rough estimate).
     pub fn seconds(&self, steps: f64) -> f64 {
         steps * SECONDS_PER_STEP / self.cores as f64
     }
 
-    /// Refuse a run of more than [`MAX_STEPS`] RK4 steps, with the time it would take.
+    /// Refuse a run of more than [`MAX_STEPS`] scalar RK4 steps (or longer than `--max-time`),
+    /// with the time it would take.
     pub fn steps(&self, command: &str, cause: &str, steps: f64, remedy: &str) -> Result<()> {
         let what = format!("{} RK4 steps", short(steps));
         self.work(command, cause, &what, self.seconds(steps), remedy)
     }
 
+    /// [`Self::steps`] for `steps` lane steps of SIMD ensembles whose lanes are filled.
+    pub fn lane_steps(&self, command: &str, cause: &str, steps: f64, remedy: &str) -> Result<()> {
+        let what = format!("{} RK4 steps", short(steps));
+        let seconds = steps * SECONDS_PER_LANE_STEP / self.cores as f64;
+        self.work(command, cause, &what, seconds, remedy)
+    }
+
+    /// [`Self::steps`] for `steps` steps each taken by a whole ensemble of which only one or
+    /// two lanes are in use (a sweep that follows its attractor from value to value).
+    pub fn ensemble_steps(
+        &self,
+        command: &str,
+        cause: &str,
+        steps: f64,
+        remedy: &str,
+    ) -> Result<()> {
+        let what = format!("{} RK4 steps", short(steps));
+        let lanes = crate::integrate::ensemble::LANES as f64;
+        let seconds = steps * lanes * SECONDS_PER_LANE_STEP / self.cores as f64;
+        self.work(command, cause, &what, seconds, remedy)
+    }
+
     /// Refuse work (`what`, e.g. "2e14 RK4 steps") estimated at `seconds` on this budget's cores
-    /// when that is longer than [`MAX_STEPS`] RK4 steps would take.
+    /// when that is longer than [`MAX_STEPS`] scalar RK4 steps would take on them, or than
+    /// `--max-time`.
     pub fn work(
         &self,
         command: &str,
@@ -120,16 +170,33 @@ impl Budget {
         remedy: &str,
     ) -> Result<()> {
         let max = self.seconds(MAX_STEPS);
-        if seconds <= max {
+        let limit = TIME_LIMIT.get().copied().filter(|&l| l < max);
+        if seconds <= limit.unwrap_or(max) {
             return Ok(());
         }
+        let (bound, raise) = match limit {
+            Some(l) => (
+                format!("--max-time {}", duration_text(l)),
+                ", or raise --max-time",
+            ),
+            None => (
+                format!(
+                    "the {} {} RK4 steps take",
+                    duration_text(max),
+                    short(MAX_STEPS)
+                ),
+                "",
+            ),
+        };
         Err(Error::Input(format!(
-            "{command}: {cause} would take {what} (about {} on {} cores), more than the {} \
-             {} RK4 steps take; {remedy}",
+            "{command}: {cause} would take {what} (about {} on {}), more than \
+             {bound}; {remedy}{raise}",
             duration_text(seconds),
-            self.cores,
-            duration_text(max),
-            short(MAX_STEPS)
+            if self.cores == 1 {
+                "1 core".to_string()
+            } else {
+                format!("{} cores", self.cores)
+            },
         )))
     }
 }
@@ -232,6 +299,36 @@ pub fn parse_size(text: &str) -> std::result::Result<u64, String> {
     Ok(bytes as u64)
 }
 
+/// The clap value parser of `--max-time`: seconds (`90`, `0.5`) or a number with a unit s, m
+/// (or min), h or d (`90s`, `20m`, `2h`, `1d`).
+pub fn parse_duration(text: &str) -> std::result::Result<f64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
+        .unwrap_or(t.len());
+    let (digits, unit) = t.split_at(split);
+    let scale = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "s" => 1.0,
+        "m" | "min" => 60.0,
+        "h" => 3600.0,
+        "d" => 86_400.0,
+        _ => {
+            return Err(format!(
+                "'{t}' is not a duration (e.g. 90s, 20m, 2h, 1d or seconds)"
+            ))
+        }
+    };
+    let x: f64 = digits
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{t}' is not a duration (e.g. 90s, 20m, 2h, 1d or seconds)"))?;
+    let seconds = x * scale;
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!("'{t}' must be a positive, finite duration"));
+    }
+    Ok(seconds)
+}
+
 /// A count in the short form a user types: `400`, `1e7`, `2.5e9`.
 pub fn short(x: f64) -> String {
     if x.abs() < 1e5 && x.fract() == 0.0 {
@@ -289,6 +386,20 @@ mod tests {
         assert!(parse_size("nanG").is_err());
         assert!(parse_size("-1G").is_err());
         assert!(parse_size("lots").is_err());
+    }
+
+    #[test]
+    fn durations_parse_with_units() {
+        assert_eq!(parse_duration("90"), Ok(90.0));
+        assert_eq!(parse_duration("90s"), Ok(90.0));
+        assert_eq!(parse_duration("20m"), Ok(1200.0));
+        assert_eq!(parse_duration("20min"), Ok(1200.0));
+        assert_eq!(parse_duration("1.5h"), Ok(5400.0));
+        assert_eq!(parse_duration("1d"), Ok(86_400.0));
+        assert_eq!(parse_duration("1e2s"), Ok(100.0));
+        for bad in ["0", "-1s", "nan", "inf", "5 years", "", "h"] {
+            assert!(parse_duration(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

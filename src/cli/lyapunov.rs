@@ -140,7 +140,7 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
     let p = a.common.preset()?;
     // Benettin's run, and as many steps again for the two trajectories
     let runs = if a.no_two_trajectory { 1.0 } else { 2.0 };
-    crate::cli::budget::Budget::current().steps(
+    crate::cli::budget::Budget::current().serial().steps(
         "lyapunov",
         &format!(
             "--transient {} --periods {}",

@@ -41,6 +41,11 @@ pub struct Cli {
     /// before it starts.
     #[arg(long, global = true, value_name = "SIZE", value_parser = budget::parse_size)]
     pub max_memory: Option<u64>,
+    /// The longest run a command may start: seconds or a duration with a unit (90s, 20m, 2h,
+    /// 1d; default: no limit below the 1e13 RK4 steps every command refuses). A command line
+    /// whose time estimate is longer is refused before it starts.
+    #[arg(long, global = true, value_name = "DURATION", value_parser = budget::parse_duration)]
+    pub max_time: Option<f64>,
 }
 
 /// The subcommands.

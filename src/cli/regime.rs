@@ -82,12 +82,14 @@ fn check_regime_cost(a: &RegimeArgs, base: &Preset) -> Result<()> {
         short(base.run.periods as f64)
     );
     let periods = base.run.periods as f64;
-    budget.steps(
-        "regime",
-        &cause,
-        cells * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64,
-        "lower the axis counts, --periods or --transient",
-    )?;
+    let steps = cells * (base.run.transient as f64 + periods) * base.run.steps_per_period as f64;
+    let remedy = "lower the axis counts, --periods or --transient";
+    // controlled cells run on the scalar stepper, the others fill the ensembles' lanes
+    if base.control.is_active() {
+        budget.steps("regime", &cause, steps, remedy)?;
+    } else {
+        budget.lane_steps("regime", &cause, steps, remedy)?;
+    }
     let text = if a.json {
         6.0 * (8.0 + JSON_NUMBER_BYTES)
     } else {

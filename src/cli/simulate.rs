@@ -43,7 +43,7 @@ pub fn check_history(
     let budget = Budget::current();
     let (periods, n) = (p.run.periods as f64, p.run.steps_per_period as f64);
     let cause = format!("--periods {}", short(periods));
-    budget.steps(
+    budget.serial().steps(
         command,
         &format!(
             "{cause} (with --transient {})",
