@@ -20,8 +20,14 @@ pub enum Error {
         value: f64,
     },
     /// The trajectory left the range where RK4 is accurate (non-finite state, |v| or |β| beyond
-    /// their bounds).
-    Divergence { tau: f64, beta: f64, v: f64 },
+    /// their bounds). `steps_needed`: when the speed |v| outran the step (|v| h beyond
+    /// `integrate::MAX_SPEED_STEP`), the steps per period that would resolve it.
+    Divergence {
+        tau: f64,
+        beta: f64,
+        v: f64,
+        steps_needed: Option<f64>,
+    },
     /// A preset file or `--set` value could not be read.
     Preset(String),
     /// Any other input the user gave that cannot be used (ranges, counts, names).
@@ -111,11 +117,31 @@ impl fmt::Display for Error {
             Error::InvalidParameter { field, rule, value } => {
                 write!(w, "{field} must be {rule}, got {}", fmt_num(*value))
             }
-            Error::Divergence { tau, beta, v } => write!(
+            Error::Divergence {
+                tau,
+                beta,
+                v,
+                steps_needed: Some(n),
+            } => write!(
                 w,
-                "the trajectory diverged at tau = {tau:.6} (beta = {beta:.6e}, v = {v:.6e}): \
-                 the state is non-finite, |v| > 1e6 or |beta| > 8.6e9 (beyond the range where RK4 \
-                 is accurate); reduce gamma/rho or increase steps per period"
+                "the trajectory left the range where RK4 is accurate at tau = {} (beta = {}, \
+                 v = {}): the speed |v| outruns the step (steps_per_period ≥ {} would resolve \
+                 this speed, more if it still grows); raise steps_per_period, or lower what \
+                 drives the rotation (gamma, rho, a control torque)",
+                fmt_num(*tau),
+                fmt_num(*beta),
+                fmt_num(*v),
+                fmt_num(n.ceil())
+            ),
+            Error::Divergence { tau, beta, v, .. } => write!(
+                w,
+                "the trajectory diverged at tau = {} (beta = {}, v = {}): the state is \
+                 non-finite, |v| > 1e6 or |beta| > 8.6e9 (beyond the range where RK4 is \
+                 accurate); lower the drive (gamma, rho) or a control torque, or raise \
+                 steps_per_period",
+                fmt_num(*tau),
+                fmt_num(*beta),
+                fmt_num(*v)
             ),
             Error::Preset(m) | Error::Input(m) | Error::NoConvergence(m) | Error::Usage(m) => {
                 w.write_str(m)
@@ -233,6 +259,7 @@ mod tests {
                 tau: 1.0,
                 beta: 0.0,
                 v: 1e7,
+                steps_needed: None,
             },
             Error::io("cannot create out.csv", std::io::ErrorKind::NotFound.into()),
             Error::draw("cannot draw a.png", "backend error"),

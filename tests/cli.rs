@@ -127,8 +127,9 @@ fn bad_input_exits_with_a_message() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("d must be in [0, 1), got 1.5"), "{err}");
     // four RK4 steps per period at gamma = 1e6 are now refused before the run by the step
-    // rule (docs/model.md §3, "Step size"); a run that really diverges — an undamped constant
-    // torque spinning the pendulum past |v| = 1e6 — still stops with where it diverged
+    // rule (docs/model.md §3, "Step size"); a run that leaves RK4's range on the way — an
+    // undamped constant torque spinning the pendulum up until |v| h > 1 — stops with where it
+    // left it and the steps per period that speed needs (docs/model.md §3, "Speed")
     let out = pendulab(&["lyapunov", "--set", "gamma=1e6", "--steps-per-period", "4"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -144,7 +145,11 @@ fn bad_input_exits_with_a_message() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("diverged at tau"), "{err}");
+    assert!(
+        err.contains("left the range where RK4 is accurate at tau"),
+        "{err}"
+    );
+    assert!(err.contains("steps_per_period ≥"), "{err}");
 }
 
 #[test]

@@ -210,7 +210,7 @@ fn a_state_beyond_the_accurate_range_is_a_numerical_failure() {
     assert!(err.contains("diverged at tau"), "{err}");
     assert!(err.contains("|beta| > 8.6e9"), "{err}");
     assert!(pendulab::integrate::check_finite(1.0, [8.5e9, -1e6]).is_ok());
-    // an undamped constant torque spins the pendulum up without bound: v passes 1e6
+    // an undamped constant torque spins the pendulum up without bound: |v| h passes 1
     let err = refused(&[
         "lyapunov",
         "--control",
@@ -220,7 +220,62 @@ fn a_state_beyond_the_accurate_range_is_a_numerical_failure() {
         "--set",
         "control.T0=1e4",
     ]);
-    assert!(err.contains("diverged at tau"), "{err}");
+    assert!(
+        err.contains("left the range where RK4 is accurate"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_speed_the_step_cannot_resolve_is_a_numerical_failure() {
+    // T0 = 1e5 spins the damped pendulum up towards T0/c = 5e5: the run once printed exponents
+    // and "chaotic"; now it stops one step after the torque starts, naming what that speed needs
+    let err = refused(&[
+        "lyapunov",
+        "--preset",
+        "control-torque",
+        "--set",
+        "control.T0=1e5",
+        "--periods",
+        "50",
+    ]);
+    assert!(err.contains("the speed |v| outruns the step"), "{err}");
+    let needed: f64 = err
+        .split("steps_per_period ≥ ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .expect("the steps per period the speed needs");
+    // with that many steps the same speed is resolved: |v| h ≤ 1 at the reported v
+    let v: f64 = err
+        .split("v = ")
+        .nth(1)
+        .and_then(|t| t.split(')').next())
+        .and_then(|n| n.parse().ok())
+        .expect("the speed reached");
+    let h = |n: f64| std::f64::consts::PI / n; // Ts = 2π/η with η = 2
+    assert!(
+        v.abs() * h(needed) <= 1.0 && v.abs() * h(200.0) > 1.0,
+        "{v} {needed}"
+    );
+    // the scalar stepper's bound: |v| h ≤ 1
+    let rk = pendulab::preset::Preset::bundled("chaos")
+        .unwrap()
+        .rk4()
+        .unwrap();
+    assert!(rk.check_state(0.0, [0.0, 0.99 / rk.h]).is_ok());
+    assert!(rk.check_state(0.0, [0.0, -1.01 / rk.h]).is_err());
+    // a constant torque whose terminal speed the step resolves still runs
+    let out = pendulab(&[
+        "lyapunov",
+        "--preset",
+        "control-torque",
+        "--set",
+        "control.T0=5",
+        "--periods",
+        "50",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
 }
 
 #[test]
@@ -329,8 +384,8 @@ fn stability_refuses_overflowing_derived_quantities_and_prints_short_numbers() {
     json_of(&["stability", "--json"]);
 }
 
-/// A sweep whose upper values diverge: an undamped constant torque of 6667 and 10000 spins the
-/// pendulum past |v| = 1e6 within the transient.
+/// A sweep whose upper values diverge: an undamped constant torque of 3333, 6667 and 10000
+/// spins the pendulum up past the speed the step resolves (|v| h > 1) within the transient.
 const SPIN_UP: [&str; 9] = [
     "--control",
     "torque",
@@ -360,15 +415,15 @@ fn diverged_sweep_columns_are_left_out_and_counted() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(
         stderr(&out),
-        "bifurcation: 2 of 4 columns diverged (T0 = 6666.67, 10000); they are left out\n"
+        "bifurcation: 3 of 4 columns diverged (T0 = 3333.33, 6666.67, 10000); they are left out\n"
     );
     let csv = String::from_utf8_lossy(&out.stdout);
     assert!(!csv.contains("NaN"), "{csv}");
-    assert_eq!(csv.lines().count(), 1 + 2 * 5, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 5, "{csv}");
     let v = json_of(&[&sweep[..], &SPIN_UP[..], &["--json"]].concat());
     let cols = v["columns"].as_array().unwrap();
     let diverged: Vec<_> = cols.iter().filter(|c| c["diverged"] == true).collect();
-    assert_eq!(diverged.len(), 2);
+    assert_eq!(diverged.len(), 3);
     for c in diverged {
         assert!(c["reason"].as_str().unwrap().contains("diverged"), "{c}");
         assert_eq!(c["points"].as_array().unwrap().len(), 0);

@@ -273,7 +273,7 @@ impl<F: TangentFlow> Benettin<F> {
             }
         }
         let x = self.traj.state();
-        check_finite(self.traj.tau(), x)?;
+        self.traj.stepper().check_state(self.traj.tau(), x)?;
         let t = (self.history.running.len() + 1) as f64 * period;
         self.history
             .running

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::basins::{cell_size, Grid, Window};
 use crate::error::Result;
-use crate::integrate::{check_finite, NoTorque, Rk4};
+use crate::integrate::{NoTorque, Rk4};
 
 /// The exact section map P: one section period of RK4 from τ0 (the drive is Ts-periodic, so
 /// every period is the same map). Err on divergence.
@@ -28,7 +28,7 @@ pub fn section_map(rk: &Rk4, x: [f64; 2]) -> Result<[f64; 2]> {
     for k in 0..n {
         x = rk.step(k, x, &NoTorque);
     }
-    check_finite(rk.tau(n), x)?;
+    rk.check_state(rk.tau(n), x)?;
     Ok(x)
 }
 

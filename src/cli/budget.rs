@@ -37,6 +37,10 @@ pub const SECONDS_PER_STEP: f64 = 500e-9;
 /// What one RK4 step of one lane of the SIMD ensemble costs on one core (about 25 ns measured).
 pub const SECONDS_PER_LANE_STEP: f64 = 50e-9;
 
+/// What classifying one stability-chart cell (its equilibria and their stability) costs on one
+/// core: a generous figure (about 0.3 ms measured on a shared core).
+pub const SECONDS_PER_CHART_CELL: f64 = 1e-3;
+
 /// Bytes of one recorded sample (τ, β, v) as three f64.
 pub const SAMPLE_BYTES: f64 = 24.0;
 
@@ -216,7 +220,7 @@ pub fn check_ensembles(command: &str, steps_per_period: usize) -> Result<()> {
 }
 
 /// Refuse a stability chart `X:A:B:N,Y:A:B:M` whose N·M cells (and their CSV rows) exceed the
-/// memory limit. A spec that does not parse is left to the chart's own parser and its message.
+/// memory limit or whose classification would take longer than the time limit. A spec that does not parse is left to the chart's own parser and its message.
 pub fn check_chart(spec: &str) -> Result<()> {
     let Some((x, y)) = spec.split_once(',') else {
         return Ok(());
@@ -225,12 +229,21 @@ pub fn check_chart(spec: &str) -> Result<()> {
         return Ok(());
     };
     let cells = x.n as f64 * y.n as f64;
-    Budget::current().keep(
+    let budget = Budget::current();
+    let cause = format!("--chart {spec}");
+    budget.keep(
         "stability",
-        &format!("--chart {spec}"),
+        &cause,
         cells,
         "chart cells",
         std::mem::size_of::<ChartCell>() as f64 + CSV_ROW_BYTES,
+        "lower the counts N of --chart",
+    )?;
+    budget.work(
+        "stability",
+        &cause,
+        &format!("{} chart cells", short(cells)),
+        cells * SECONDS_PER_CHART_CELL / budget.cores as f64,
         "lower the counts N of --chart",
     )
 }

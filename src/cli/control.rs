@@ -41,7 +41,7 @@ pub fn for_each_controlled_sample(
 ) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.controlled_trajectory()?;
-    traj.skip_periods(p.run.transient)?;
+    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
     let n = p.run.periods * p.run.steps_per_period / every + 1;
     let sample = |t: &ControlledTrajectory| {
         let x = t.state();
@@ -111,8 +111,10 @@ pub use crate::analysis::controlled::controlled_section_points;
 /// exponents ([`classify_controlled`]) and the effort.
 pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()> {
     require_rk4(p, integrator)?;
+    let spinner = Progress::spinner("Lyapunov exponents", false);
     let r = controlled_lyapunov(p)?;
     let spectrum = controlled_lyapunov_spectrum(p)?;
+    spinner.finish();
     let l = &r.lambda1;
     let classified = classify_controlled(&r.points, l, spectrum.as_ref());
     let (attractor, unclassified) = match &classified {

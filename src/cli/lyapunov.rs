@@ -14,6 +14,7 @@ use crate::cli::common::{CommonArgs, IntegratorArg};
 use crate::cli::output::{
     attractor_fields, attractor_text, error_text, num, print_json, Fields, Out,
 };
+use crate::cli::progress::Progress;
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::DopriOptions;
 use crate::preset::Preset;
@@ -153,7 +154,9 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
     if p.control.is_active() {
         return crate::cli::control::lyapunov(&p, a.common.integrator, a.json);
     }
+    let spinner = Progress::spinner("Lyapunov exponents", false);
     let r = lyapunov_report(&p, a.common.integrator, !a.no_two_trajectory)?;
+    spinner.finish();
     if a.json {
         return print_json(&r.to_json());
     }

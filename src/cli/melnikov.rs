@@ -13,7 +13,7 @@ use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, range_spec, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
 use crate::registry::{linspace, Spacing};
@@ -61,6 +61,33 @@ impl CompareRow<'_> {
     fn bound_holds(&self) -> Option<bool> {
         self.scan.onset.map(|g| self.gamma_crit <= g)
     }
+}
+
+/// One η of the comparison as JSON: a missing onset, bound or λ1 has its reason.
+fn compare_json(r: &CompareRow) -> serde_json::Value {
+    let no_onset = "no γ of the scan had λ1 above --lambda-min";
+    let lambda1: Vec<_> = r.scan.lambda1.iter().map(|&l| num(l)).collect();
+    let diverged = lambda1.iter().any(|l| l.is_null());
+    let mut f = Fields::from(serde_json::json!({
+        "eta": num(r.scan.eta),
+        "gammas": r.scan.gammas,
+    }))
+    .num("melnikov_gamma_crit", Ok(r.gamma_crit))
+    .opt("simulated_onset", r.scan.onset.map(num), no_onset)
+    .opt(
+        "bound_holds",
+        r.bound_holds().map(serde_json::Value::Bool),
+        no_onset,
+    );
+    f = if diverged {
+        f.value(
+            "lambda1",
+            Err("null at a γ whose run left the range where RK4 is accurate".into()),
+        )
+    } else {
+        f.value("lambda1", Ok(serde_json::Value::Array(lambda1)))
+    };
+    f.build()
 }
 
 fn grid(spec: &str, what: &str) -> Result<Vec<f64>> {
@@ -250,14 +277,24 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                     "gamma_over_c_crit": num(p.ratio),
                 })).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
-            "min_gamma_over_c_crit": curves.min_ratio.iter().map(|&r| num(r)).collect::<Vec<_>>(),
-            "gamma_crit": curves.min_ratio.iter().map(|&r| num(c * r)).collect::<Vec<_>>(),
-            "compare": cmp.as_ref().map(|_| rows.iter().map(|r| serde_json::json!({
-                "eta": num(r.scan.eta), "melnikov_gamma_crit": num(r.gamma_crit),
-                "simulated_onset": r.scan.onset.map(num), "bound_holds": r.bound_holds(),
-                "gammas": r.scan.gammas, "lambda1": r.scan.lambda1.iter().map(|&l| num(l)).collect::<Vec<_>>(),
-            })).collect::<Vec<_>>()),
         });
+        let no_threshold = "null at an η where no orbit gives a finite threshold (B = 0)";
+        let list = |scale: f64| {
+            let v: Vec<_> = curves.min_ratio.iter().map(|&r| num(scale * r)).collect();
+            if v.iter().any(|x| x.is_null()) {
+                Err(no_threshold.to_string())
+            } else {
+                Ok(serde_json::Value::Array(v))
+            }
+        };
+        let compare = cmp
+            .as_ref()
+            .map(|_| serde_json::Value::Array(rows.iter().map(compare_json).collect()));
+        let v = Fields::from(v)
+            .value("min_gamma_over_c_crit", list(1.0))
+            .value("gamma_crit", list(c))
+            .opt("compare", compare, "not computed (no --compare)")
+            .build();
         return print_json(&v);
     }
     let mut out = Out::stdout();

@@ -80,7 +80,7 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
         let mut out = Out::to(a.out.as_deref())?;
         out.line("k,tau,beta,v")?;
         let mut traj = p.trajectory()?;
-        traj.skip_periods(p.run.transient)?;
+        crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
         for k in 0..p.run.periods {
             let x = traj.advance_period()?;
             out.line(format_args!(

@@ -97,6 +97,28 @@ impl Progress {
     }
 }
 
+/// Periods of transient advanced per position update of [`transient`]'s bar.
+const TRANSIENT_CHUNK: usize = 64;
+
+/// Advance `periods` transient periods through `advance` (called with at most
+/// [`TRANSIENT_CHUNK`] periods at a time, in order, so the result is that of one call) under a
+/// bar of their own, drawn once the transient has lasted [`Progress::DELAY`].
+pub fn transient(
+    periods: usize,
+    mut advance: impl FnMut(usize) -> crate::error::Result<()>,
+) -> crate::error::Result<()> {
+    let bar = Progress::new(periods as u64, "transient", false);
+    let mut done = 0;
+    while done < periods {
+        let n = TRANSIENT_CHUNK.min(periods - done);
+        advance(n)?;
+        done += n;
+        bar.set_position(done as u64);
+    }
+    bar.finish();
+    Ok(())
+}
+
 impl Drop for Progress {
     /// A run that ends early (an error) clears its bar too.
     fn drop(&mut self) {

@@ -71,7 +71,7 @@ pub fn for_each_sample(
 ) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.trajectory()?;
-    traj.skip_periods(p.run.transient)?;
+    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
     let n_samples = sample_count(p, every);
     match integrator {
         IntegratorArg::Rk4 => {

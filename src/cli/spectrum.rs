@@ -84,7 +84,7 @@ pub fn controlled_spectrum(
     let n = p.run.steps_per_period;
     let stride = sample_stride(n, samples_per_period);
     let mut traj = p.controlled_trajectory()?;
-    traj.skip_periods(p.run.transient)?;
+    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
     let count = p.run.periods * (n / stride);
     let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
     for i in 0..count {

@@ -76,7 +76,10 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     let chart: Option<StabilityChart> = match &a.chart {
         Some(spec) => {
             let (x, y) = parse_chart(spec)?;
-            Some(stability_chart(&params, &x, &y)?)
+            let spinner = crate::cli::progress::Progress::spinner("stability chart", false);
+            let chart = stability_chart(&params, &x, &y)?;
+            spinner.finish();
+            Some(chart)
         }
         None => None,
     };

@@ -32,7 +32,7 @@ pub use torque::ConstantTorque;
 
 use crate::error::{Error, Result};
 use crate::integrate::rhs::{pack_tangent, unpack_tangent};
-use crate::integrate::{check_finite, Rk4, Section, Tangent, Torque, TorqueGradient};
+use crate::integrate::{Rk4, Section, Tangent, Torque, TorqueGradient};
 use crate::model::Model;
 
 /// Periods over which the control effort is reported by default.
@@ -317,7 +317,7 @@ impl RunState {
     #[inline(always)]
     fn accept(&mut self, rk: &Rk4, xn: [f64; 2], u0: f64, on: bool) -> Result<()> {
         self.k += 1;
-        check_finite(rk.tau(self.k), xn)?;
+        rk.check_state(rk.tau(self.k), xn)?;
         self.x = xn;
         self.u = u0;
         self.meter.record(u0, on);

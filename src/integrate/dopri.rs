@@ -177,6 +177,7 @@ where
                 tau: t,
                 beta: y[0],
                 v: if N > 1 { y[1] } else { f64::NAN },
+                steps_needed: None,
             });
         }
         // PI step-size control (Hairer's beta = 0.04)

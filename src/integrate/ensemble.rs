@@ -25,7 +25,7 @@
 use wide::f64x4;
 
 use crate::error::{Error, Result};
-use crate::integrate::rk4::{Rk4, Section, BETA_LIMIT, V_LIMIT};
+use crate::integrate::rk4::{check_finite, Rk4, Section, BETA_LIMIT, V_LIMIT};
 use crate::integrate::simd_math::sin_cos_v;
 pub use crate::integrate::simd_vec::Kernel;
 use crate::integrate::simd_vec::SimdF64;
@@ -228,8 +228,9 @@ impl Lanes {
         }
     }
 
-    /// After a period: record divergence (|β| beyond [`BETA_LIMIT`], or |v| beyond [`V_LIMIT`] at some
-    /// step) and park the lane at (0, 0); returns whether any lane was parked.
+    /// After a period: record divergence (|β| beyond [`BETA_LIMIT`], or |v| beyond the step's
+    /// [`Rk4::speed_limit`] at some step) and park the lane at (0, 0); returns whether any lane
+    /// was parked.
     pub(crate) fn finish_period(
         &mut self,
         beta: &mut LaneArray,
@@ -239,14 +240,15 @@ impl Lanes {
         self.k += self.steps_per_period as u64;
         let mut parked = false;
         for i in 0..self.active {
-            let ok =
-                beta.0[i].abs() <= BETA_LIMIT && v.0[i].abs() <= V_LIMIT && vmax.0[i] <= V_LIMIT;
+            let rk = &self.rks[i];
+            let fast = vmax.0[i] > rk.speed_limit();
+            let ok = beta.0[i].abs() <= BETA_LIMIT && v.0[i].abs() <= V_LIMIT && !fast;
             if !ok {
                 if self.diverged[i].is_none() {
-                    self.diverged[i] = Some(Error::Divergence {
-                        tau: self.rks[i].tau(self.k),
-                        beta: beta.0[i],
-                        v: v.0[i],
+                    let (tau, x) = (rk.tau(self.k), [beta.0[i], v.0[i]]);
+                    self.diverged[i] = Some(match check_finite(tau, x) {
+                        Err(e) => e,
+                        Ok(()) => rk.too_fast(tau, [x[0], vmax.0[i]]),
                     });
                 }
                 beta.0[i] = 0.0;

@@ -151,6 +151,33 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
+    /// The largest |v| this step resolves: [`MAX_SPEED_STEP`]/h, at most [`V_LIMIT`].
+    pub fn speed_limit(&self) -> f64 {
+        (MAX_SPEED_STEP / self.h).min(V_LIMIT)
+    }
+
+    /// Err(Divergence) when the state at `tau` has left the range where this stepper is
+    /// accurate: [`check_finite`]'s bounds, and |v| beyond [`Rk4::speed_limit`] (then the error
+    /// names the steps per period that would resolve the speed).
+    #[inline(always)]
+    pub fn check_state(&self, tau: f64, x: [f64; 2]) -> Result<()> {
+        check_finite(tau, x)?;
+        if x[1].abs() <= self.speed_limit() {
+            return Ok(());
+        }
+        Err(self.too_fast(tau, x))
+    }
+
+    /// The divergence error of a speed beyond [`Rk4::speed_limit`] at (`tau`, `x`).
+    pub fn too_fast(&self, tau: f64, x: [f64; 2]) -> Error {
+        Error::Divergence {
+            tau,
+            beta: x[0],
+            v: x[1],
+            steps_needed: Some(self.steps_per_period as f64 * x[1].abs() * self.h / MAX_SPEED_STEP),
+        }
+    }
+
     /// A stepper with `steps_per_period` steps per section period, the grid starting at `tau0`.
     pub fn new(model: Model, section: Section, steps_per_period: usize, tau0: f64) -> Self {
         let n = steps_per_period.max(1);
@@ -287,8 +314,9 @@ pub fn drive_is_tabulated(p: &crate::model::Params, section: Section) -> bool {
     }
 }
 
-/// Err(Divergence) when the state has left the range where RK4 is accurate: non-finite, |v|
-/// beyond [`V_LIMIT`] or |β| beyond [`BETA_LIMIT`].
+/// Err(Divergence) when the state has left the range where any integrator is accurate:
+/// non-finite, |v| beyond [`V_LIMIT`] or |β| beyond [`BETA_LIMIT`]. The RK4 grid checks
+/// [`Rk4::check_state`], which bounds the speed by the step as well.
 #[inline(always)]
 pub fn check_finite(tau: f64, x: [f64; 2]) -> Result<()> {
     if x[0].abs() <= BETA_LIMIT && x[1].abs() <= V_LIMIT {
@@ -298,9 +326,16 @@ pub fn check_finite(tau: f64, x: [f64; 2]) -> Result<()> {
             tau,
             beta: x[0],
             v: x[1],
+            steps_needed: None,
         })
     }
 }
+
+/// The largest |v| h a fixed step resolves (docs/model.md §3, "Step size"): β turns by at most
+/// one radian a step, 2π steps a turn. Beyond it sin β and cos β change faster than RK4 samples
+/// them (its stability bound on an oscillation is |h ω| ≈ 2.83) and the run is a numerical
+/// failure, whatever it prints.
+pub const MAX_SPEED_STEP: f64 = 1.0;
 
 /// A trajectory on the RK4 grid: the stepper, the state and the step counter.
 #[derive(Debug, Clone)]
@@ -327,7 +362,7 @@ impl Trajectory {
         for _ in 0..n {
             let x = self.rk.step(self.k, self.x, u);
             self.k += 1;
-            check_finite(self.rk.tau(self.k), x)?;
+            self.rk.check_state(self.rk.tau(self.k), x)?;
             self.x = x;
         }
         Ok(())
