@@ -8,10 +8,19 @@
 //! difference of (β, v) over [τ − τd, τ] and the renormalisation rescales the whole segment (as
 //! jitcdde does for delay equations); the result is the largest exponent of the delay system.
 //! With adaptive control μ is part of the state.
+//!
+//! The laws with a state of their own have their spectrum too ([`stateful_lyapunov_spectrum`]):
+//! the k largest exponents of the delay system on its discretised history segment, and the
+//! three of (β, v, μ) under adaptive control, by Benettin's method ([`crate::analysis::delay_lyapunov`]).
 
 use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
+use crate::analysis::delay_lyapunov::{
+    delay_tangent_bytes, discretised_dimension, AdaptiveSpectrum, DelaySpectrum,
+    SpectrumEstimate,
+};
 use crate::analysis::lyapunov::{require_periods, Benettin, RunningMean};
 use crate::analysis::{Attractor, LyapunovEstimate};
+use crate::control::delayed::{delay_window, history_samples};
 use crate::control::{ControlledTrajectory, Effort, SchemeKind};
 use crate::error::Result;
 use crate::preset::Preset;
@@ -181,4 +190,100 @@ pub fn controlled_section_points(p: &Preset) -> Result<Vec<[f64; 2]>> {
     let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
     (0..p.run.periods).map(|_| traj.advance_period()).collect()
+}
+
+/// Exponents the delay system's spectrum has by default.
+pub const DELAY_EXPONENTS: usize = 4;
+
+/// How many exponents the spectrum of a law with a state of its own has by default: 4 of the
+/// delay system, the 3 of (β, v, μ) under adaptive control; `None` for the stateless laws
+/// (their spectrum is the 2 of (β, v)).
+pub fn default_exponent_count(scheme: SchemeKind) -> Option<usize> {
+    match scheme {
+        SchemeKind::Delayed => Some(DELAY_EXPONENTS),
+        SchemeKind::Adaptive => Some(3),
+        _ => None,
+    }
+}
+
+/// The k largest exponents of a controlled run whose law has a state of its own.
+#[derive(Debug, Clone)]
+pub struct StatefulSpectrum {
+    pub estimate: SpectrumEstimate,
+    /// −c + ⟨∂u/∂v⟩ of adaptive control, what λ1 + λ2 + λ3 equals while μ stays off its
+    /// bounds; `None` for the delay system.
+    pub mean_divergence: Option<f64>,
+    /// The dimension of the state the exponents are of (N + 2⌈τd/h⌉ for the delay system).
+    pub dimension: usize,
+}
+
+/// What the spectrum of k exponents of a preset's stateful law costs before anything is
+/// allocated: (bytes of tangent functions and running values kept, RK4 steps with a tangent
+/// step counted as one); `None` for a stateless law.
+pub fn stateful_spectrum_cost(p: &Preset, k: usize) -> Result<Option<(f64, f64)>> {
+    let running = (p.run.periods * k) as f64 * 8.0;
+    let (spp, periods) = (p.run.steps_per_period as f64, p.run.periods as f64);
+    let steps = (p.run.transient as f64 + periods * (1 + k) as f64) * spp;
+    match p.control.scheme {
+        SchemeKind::Delayed => {
+            let rk = p.rk4()?;
+            let tau_d = p.control.tau_d.resolve(rk.period);
+            crate::control::delayed::check_delay(tau_d, rk.h)?;
+            let capacity = history_samples(tau_d, rk.h).unwrap_or(usize::MAX);
+            // the steps to fill one delay of history after the transient
+            let fill = delay_window(tau_d, rk.h) as f64;
+            Ok(Some((delay_tangent_bytes(k, capacity) + running, steps + fill)))
+        }
+        SchemeKind::Adaptive => Ok(Some((running, steps))),
+        _ => Ok(None),
+    }
+}
+
+/// The dimension of the state a preset's stateful law's exponents are of: N + 2⌈τd/h⌉ for the
+/// delay system, 3 for adaptive control; `None` for a stateless law.
+pub fn stateful_dimension(p: &Preset) -> Result<Option<usize>> {
+    match p.control.scheme {
+        SchemeKind::Delayed => {
+            let rk = p.rk4()?;
+            let w = delay_window(p.control.tau_d.resolve(rk.period), rk.h);
+            Ok(Some(discretised_dimension(2, w)))
+        }
+        SchemeKind::Adaptive => Ok(Some(3)),
+        _ => Ok(None),
+    }
+}
+
+/// Benettin's spectrum of k exponents of the preset's controlled run when the law has a state
+/// of its own: the delay system on its discretised history ([`DelaySpectrum`]) or (β, v, μ)
+/// under adaptive control ([`AdaptiveSpectrum`]); `transient` periods discarded, then
+/// `periods` averaged. `None` for the stateless laws.
+pub fn stateful_lyapunov_spectrum(p: &Preset, k: usize) -> Result<Option<StatefulSpectrum>> {
+    require_periods(p.run.periods)?;
+    let scheme = p.control.scheme;
+    if default_exponent_count(scheme).is_none() {
+        return Ok(None);
+    }
+    let mut traj = p.controlled_trajectory()?;
+    traj.skip_periods(p.run.transient)?;
+    Ok(Some(if scheme == SchemeKind::Delayed {
+        let mut s = DelaySpectrum::new(traj, k)?;
+        for _ in 0..p.run.periods {
+            s.advance_period()?;
+        }
+        StatefulSpectrum {
+            estimate: s.estimate(),
+            mean_divergence: None,
+            dimension: s.dimension(),
+        }
+    } else {
+        let mut s = AdaptiveSpectrum::new(traj, k)?;
+        for _ in 0..p.run.periods {
+            s.advance_period()?;
+        }
+        StatefulSpectrum {
+            estimate: s.estimate(),
+            mean_divergence: s.mean_divergence(),
+            dimension: 3,
+        }
+    }))
 }

@@ -6,6 +6,7 @@ pub mod bifurcation;
 pub mod classify;
 pub mod control_scan;
 pub mod controlled;
+pub mod delay_lyapunov;
 pub mod lyapunov;
 pub mod observable;
 pub mod poincare;

@@ -14,8 +14,21 @@
 
 use crate::control::spec::{AdaptedParam, Difference};
 use crate::control::target::Target;
+use crate::error::{Error, Result};
 use crate::integrate::{Rhs, Rk4, Stage};
 use crate::model::{Drive, Model};
+
+/// sin ητ of the vibration term (docs/model.md §1), from the drive's g = 1 + γ0 sin ητ when
+/// γ0 ≠ 0.
+#[inline(always)]
+fn sin_eta_tau(model: &Model, dr: &Drive, tau: f64) -> f64 {
+    let gamma0 = model.params.gamma;
+    if gamma0 != 0.0 {
+        (dr.g - 1.0) / gamma0
+    } else {
+        (model.params.eta * tau).sin()
+    }
+}
 
 /// The adaptive law and its state μ.
 #[derive(Debug, Clone)]
@@ -52,14 +65,28 @@ impl AdaptiveControl {
         let dmu = mu - self.nominal;
         match self.parameter {
             AdaptedParam::C => -dmu * v,
+            AdaptedParam::Gamma => dmu * sin_eta_tau(model, dr, tau) * sb,
+        }
+    }
+
+    /// The gradient (∂/∂β, ∂/∂v, ∂/∂μ) of [`Self::torque_equivalent`]: (0, −(μ − μ0), −v) for
+    /// the damping, ((μ − μ0) sin ητ cos β, 0, sin ητ sin β) for the vibration amplitude.
+    #[inline(always)]
+    fn torque_equivalent_gradient(
+        &self,
+        model: &Model,
+        dr: &Drive,
+        tau: f64,
+        (sb, cb): (f64, f64),
+        v: f64,
+        mu: f64,
+    ) -> [f64; 3] {
+        let dmu = mu - self.nominal;
+        match self.parameter {
+            AdaptedParam::C => [0.0, -dmu, -v],
             AdaptedParam::Gamma => {
-                let gamma0 = model.params.gamma;
-                let s_eta = if gamma0 != 0.0 {
-                    (dr.g - 1.0) / gamma0
-                } else {
-                    (model.params.eta * tau).sin()
-                };
-                dmu * s_eta * sb
+                let s_eta = sin_eta_tau(model, dr, tau);
+                [dmu * s_eta * cb, 0.0, s_eta * sb]
             }
         }
     }
@@ -85,6 +112,70 @@ impl AdaptiveControl {
         self.mu = yn[2].clamp(self.mu_min, self.mu_max);
         ([yn[0], yn[1]], u0)
     }
+
+    /// [`Self::step`] with a tangent frame `w` of (β, v, μ) (columns; rows δβ, δv, δμ)
+    /// advanced by the variational equation of the same RK4 step, W' = J W with
+    ///
+    /// ```text
+    /// J = [[0, 1, 0], [∂f/∂β + ∂u/∂β, −c + ∂u/∂v, ∂u/∂μ], [−ζ, 0, 0]]
+    /// ```
+    ///
+    /// (u the torque equivalent, ζ → 0 before `start`). While μ sits on a bound the clamp holds
+    /// it there and the δμ row is zeroed. Returns the new state, the frame, the equivalent
+    /// torque at the step start and the divergence tr J = −c + ∂u/∂v there.
+    pub fn step_tangent(
+        &mut self,
+        rk: &Rk4,
+        k: u64,
+        x: [f64; 2],
+        w: [[f64; 3]; 3],
+    ) -> ([f64; 2], [[f64; 3]; 3], f64, f64) {
+        let model = &rk.model;
+        let system = AdaptiveTangent {
+            law: self,
+            model,
+        };
+        let mut y = [0.0; 12];
+        y[..3].copy_from_slice(&[x[0], x[1], self.mu]);
+        for (r, row) in w.iter().enumerate() {
+            y[3 + 3 * r..6 + 3 * r].copy_from_slice(row);
+        }
+        let yn = rk.step_with(k, y, &system);
+        let (d0, t) = (rk.drives(k)[0], rk.tau(k));
+        let sc = x[0].sin_cos();
+        let u0 = self.torque_equivalent(model, &d0, t, sc.0, x[1], self.mu);
+        let div = -model.params.c
+            + self.torque_equivalent_gradient(model, &d0, t, sc, x[1], self.mu)[1];
+        let mu = yn[2].clamp(self.mu_min, self.mu_max);
+        let mut wn: [[f64; 3]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| yn[3 + 3 * r + c])
+        });
+        if mu != yn[2] {
+            wn[2] = [0.0; 3];
+        }
+        self.mu = mu;
+        ([yn[0], yn[1]], wn, u0, div)
+    }
+}
+
+/// The adaptive run as a flow in (β, v, μ) with its tangent frame.
+impl super::ControlledTrajectory {
+    /// One grid step with the tangent frame `w` of (β, v, μ) ([`AdaptiveControl::step_tangent`]);
+    /// the state, μ and the effort advance as [`Self::advance`] advances them. Returns the new
+    /// frame and the divergence at the step start.
+    pub fn step_adaptive_tangent(&mut self, w: [[f64; 3]; 3]) -> Result<([[f64; 3]; 3], f64)> {
+        let (rk, run) = (&self.rk, &mut self.run);
+        let super::Law::Adaptive(a) = &mut self.law else {
+            return Err(Error::Input(format!(
+                "control.scheme: the tangent frame of (β, v, μ) needs adaptive control, not {}",
+                self.spec.scheme.name()
+            )));
+        };
+        let t = rk.tau(run.k);
+        let (xn, wn, u0, div) = a.step_tangent(rk, run.k, run.x, w);
+        run.accept(rk, xn, u0, t >= a.start)?;
+        Ok((wn, div))
+    }
 }
 
 /// The pendulum with the adapted parameter as a third state variable, y = (β, v, μ):
@@ -106,5 +197,40 @@ impl Rhs for AdaptiveSystem<'_> {
                 .law
                 .torque_equivalent(self.model, s.drive, s.tau, sb, v, mu);
         [v, f, self.law.mu_rate(s.tau, b)]
+    }
+}
+
+/// (β, v, μ) with its tangent frame, y = (β, v, μ, W row by row): the right-hand side of
+/// [`AdaptiveSystem`] and W' = J W ([`AdaptiveControl::step_tangent`]).
+struct AdaptiveTangent<'a> {
+    law: &'a AdaptiveControl,
+    model: &'a Model,
+}
+
+impl Rhs for AdaptiveTangent<'_> {
+    type State = [f64; 12];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, y: &[f64; 12]) -> [f64; 12] {
+        let (b, v, mu) = (y[0], y[1], y[2]);
+        let (law, m) = (self.law, self.model);
+        let (sb, cb) = b.sin_cos();
+        let f = m.accel_sc(s.drive, sb, cb, v)
+            + law.torque_equivalent(m, s.drive, s.tau, sb, v, mu);
+        let g = law.torque_equivalent_gradient(m, s.drive, s.tau, (sb, cb), v, mu);
+        let jb = m.df_dbeta_sc(s.drive, sb, cb) + g[0];
+        let jv = -m.params.c + g[1];
+        let zeta = if s.tau < law.start { 0.0 } else { law.zeta };
+        let mut out = [0.0; 12];
+        out[0] = v;
+        out[1] = f;
+        out[2] = law.mu_rate(s.tau, b);
+        for c in 0..3 {
+            let (wb, wv, wm) = (y[3 + c], y[6 + c], y[9 + c]);
+            out[3 + c] = wv;
+            out[6 + c] = jb * wb + jv * wv + g[2] * wm;
+            out[9 + c] = -zeta * wb;
+        }
+        out
     }
 }

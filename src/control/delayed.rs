@@ -8,9 +8,13 @@
 //! (the continuous extension used by DDE solvers, e.g. Bellen & Zennaro, *Numerical Methods
 //! for Delay Differential Equations*, §4.1). Before the history starts, β is the initial β0.
 
+use std::marker::PhantomData;
+
 use crate::control::spec::Difference;
 use crate::error::{Error, Result};
+use crate::integrate::rhs::StateVector;
 use crate::integrate::{Rhs, Rk4, Stage};
+use crate::model::Model;
 
 /// Most samples a delay history may hold: 2^24 samples of (β, β'), 256 MiB. A delay needing
 /// more RK4 steps of history is refused by [`check_delay`] before anything is allocated.
@@ -258,6 +262,70 @@ impl DelayHistory {
         sum / m as f64
     }
 
+    /// An empty history on the same grid and ring length, zero before its first sample (for
+    /// the tangent functions of a delay system).
+    pub fn blank_like(&self) -> DelayHistory {
+        DelayHistory {
+            t0: self.t0,
+            h: self.h,
+            y_before: 0.0,
+            samples: vec![[0.0; 2]; self.samples.len()],
+            mask: self.mask,
+            newest: 0,
+            count: 0,
+        }
+    }
+
+    /// Samples reached back from the newest by a window of `window`: at most the samples held.
+    fn reach(&self, window: usize) -> u64 {
+        (window as u64)
+            .min(self.count.saturating_sub(1))
+            .min(self.samples.len() as u64 - 1)
+    }
+
+    /// Ring slot of the sample `back` samples before the newest.
+    #[inline(always)]
+    fn slot_back(&self, back: u64) -> usize {
+        ((self.newest - back) & self.mask) as usize
+    }
+
+    /// Mean of the products of the (y, y') samples with `other`'s over the `window` samples
+    /// before the newest (the history part of [`DelayTangent::dot`], the inner product whose
+    /// norm [`Self::mean_square_difference`] is).
+    pub fn window_dot(&self, other: &DelayHistory, window: usize) -> f64 {
+        let m = self.reach(window);
+        if m == 0 {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for back in 1..=m {
+            let i = self.slot_back(back);
+            let (a, b) = (self.samples[i], other.samples[i]);
+            sum += a[0] * b[0] + a[1] * b[1];
+        }
+        sum / m as f64
+    }
+
+    /// self ← self + a · other on the newest sample and the `window` before it.
+    pub fn window_add_scaled(&mut self, a: f64, other: &DelayHistory, window: usize) {
+        for back in 0..=self.reach(window) {
+            let i = self.slot_back(back);
+            let o = other.samples[i];
+            let s = &mut self.samples[i];
+            s[0] += a * o[0];
+            s[1] += a * o[1];
+        }
+    }
+
+    /// self ← s · self on the newest sample and the `window` before it.
+    pub fn window_scale(&mut self, s: f64, window: usize) {
+        for back in 0..=self.reach(window) {
+            let i = self.slot_back(back);
+            self.samples[i][0] *= s;
+            self.samples[i][1] *= s;
+        }
+    }
+
     /// Move every sample of `self` towards `fiducial`: y ← y_f + scale (y − y_f) (the
     /// renormalisation of the whole history segment in the two-trajectory method).
     pub fn rescale_towards(&mut self, fiducial: &DelayHistory, scale: f64) {
@@ -326,14 +394,21 @@ impl DelayedFeedback {
         })
     }
 
+    /// The right-hand side of the pendulum under this law on the model of `rk`.
+    #[inline(always)]
+    pub fn rhs<'a>(&self, model: &'a Model) -> PyragasRhs<'a> {
+        PyragasRhs {
+            model,
+            gain: self.gain,
+            difference: self.difference,
+            start: self.start,
+        }
+    }
+
     /// u = K · diff(β(τ − τd) − β(τ)) when on (equation (10.1)).
     #[inline(always)]
     pub fn torque(&self, tau: f64, beta_delayed: f64, beta: f64) -> f64 {
-        if tau >= self.start {
-            self.gain * self.difference.apply(beta_delayed - beta)
-        } else {
-            0.0
-        }
+        pyragas_torque(self.gain, self.difference, self.start, tau, beta_delayed, beta)
     }
 
     /// One RK4 step of the pendulum with delayed feedback from grid step `k` (history index
@@ -341,21 +416,370 @@ impl DelayedFeedback {
     /// u at the step start.
     #[inline(always)]
     pub fn step(&mut self, rk: &Rk4, k: u64, j: u64, x: [f64; 2]) -> ([f64; 2], f64) {
-        let delayed = self.history.delayed_at_stages(j, &self.stencil);
-        let m = &rk.model;
-        let system = WithDelayed {
+        self.step_with_tangents(rk, k, j, x, &mut [])
+    }
+
+    /// [`Self::step`] with tangent functions advanced by the linearised delay equation of the
+    /// same step ([`step_delay`]).
+    #[inline(always)]
+    pub fn step_with_tangents(
+        &mut self,
+        rk: &Rk4,
+        k: u64,
+        j: u64,
+        x: [f64; 2],
+        tangents: &mut [DelayTangent<2>],
+    ) -> ([f64; 2], f64) {
+        let sys = self.rhs(&rk.model);
+        let (xn, delayed0) = step_delay(rk, k, j, &sys, x, &mut self.history, &self.stencil, tangents);
+        (xn, self.torque(rk.tau(k), delayed0, x[0]))
+    }
+
+    /// Samples of one delay on the grid: ⌈τd/h⌉, the reach of the stencil back from the newest
+    /// sample (the history part of the delay system's state and of its separation norm).
+    pub fn window(&self) -> usize {
+        delay_window(self.tau_d, self.stencil.h)
+    }
+}
+
+/// u = K · diff(β(τ − τd) − β(τ)) for τ ≥ start, 0 before (equation (10.1)).
+#[inline(always)]
+fn pyragas_torque(
+    gain: f64,
+    difference: Difference,
+    start: f64,
+    tau: f64,
+    beta_delayed: f64,
+    beta: f64,
+) -> f64 {
+    if tau >= start {
+        gain * difference.apply(beta_delayed - beta)
+    } else {
+        0.0
+    }
+}
+
+/// Samples of one delay τd on a grid of step h: ⌈τd/h⌉ (a delay within 1e-9 steps of a whole
+/// number of steps counts as that number, as in [`DelayStencil::new`]).
+pub fn delay_window(tau_d: f64, h: f64) -> usize {
+    let d = tau_d / h;
+    if (d - d.round()).abs() < 1e-9 {
+        d.round() as usize
+    } else {
+        d.ceil() as usize
+    }
+}
+
+/// A delay differential equation x' = F(τ, x, y(τ − τd)) in ℝᴺ whose delayed argument is the
+/// scalar y = x₀, kept on the RK4 grid by a [`DelayHistory`] of samples (y, y'), with its
+/// variational equation δx' = ∂F/∂x δx + ∂F/∂y_d δy_d. The pendulum under Pyragas control
+/// ([`PyragasRhs`]) is one; the linear scalar equation x' = a x + b x(τ − τd) is another.
+pub trait DelayRhs<const N: usize> {
+    /// F at a stage with the delayed value y_d = y(τ − τd).
+    fn deriv(&self, s: &Stage, x: [f64; N], yd: f64) -> [f64; N];
+    /// F and the variational right-hand side at (x, y_d) for the tangent (δx, δy_d).
+    fn deriv_tangent(
+        &self,
+        s: &Stage,
+        x: [f64; N],
+        yd: f64,
+        dx: [f64; N],
+        dyd: f64,
+    ) -> ([f64; N], [f64; N]);
+    /// The history sample (y, y') of state x at time τ (y_d the delayed value at τ).
+    fn sample(&self, tau: f64, x: [f64; N], yd: f64) -> [f64; 2];
+    /// The tangent history sample (δy, δy') of the tangent δx (δy_d its delayed value at τ).
+    fn sample_tangent(&self, tau: f64, x: [f64; N], yd: f64, dx: [f64; N], dyd: f64) -> [f64; 2];
+}
+
+/// The pendulum under Pyragas control as a delay equation: x = (β, v),
+/// x' = (v, f(τ, β, v) + K diff(β(τ − τd) − β)) (equation (10.1), docs/model.md §5); the
+/// history sample is (β, v), and the variational equation
+/// δx' = (δv, (∂f/∂β − K') δβ − c δv + K' δβ(τ − τd)), K' = K when on (diff' = 1).
+#[derive(Debug, Clone, Copy)]
+pub struct PyragasRhs<'a> {
+    pub model: &'a Model,
+    pub gain: f64,
+    pub difference: Difference,
+    pub start: f64,
+}
+
+impl DelayRhs<2> for PyragasRhs<'_> {
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, x: [f64; 2], yd: f64) -> [f64; 2] {
+        let u = pyragas_torque(self.gain, self.difference, self.start, s.tau, yd, x[0]);
+        [x[1], self.model.accel(s.drive, x[0], x[1]) + u]
+    }
+
+    #[inline(always)]
+    fn deriv_tangent(
+        &self,
+        s: &Stage,
+        x: [f64; 2],
+        yd: f64,
+        dx: [f64; 2],
+        dyd: f64,
+    ) -> ([f64; 2], [f64; 2]) {
+        let m = self.model;
+        let (sb, cb) = x[0].sin_cos();
+        let on = s.tau >= self.start;
+        let u = pyragas_torque(self.gain, self.difference, self.start, s.tau, yd, x[0]);
+        let k = if on { self.gain } else { 0.0 };
+        let jb = m.df_dbeta_sc(s.drive, sb, cb) - k;
+        (
+            [x[1], m.accel_sc(s.drive, sb, cb, x[1]) + u],
+            [dx[1], jb * dx[0] - m.params.c * dx[1] + k * dyd],
+        )
+    }
+
+    #[inline(always)]
+    fn sample(&self, _tau: f64, x: [f64; 2], _yd: f64) -> [f64; 2] {
+        x
+    }
+
+    #[inline(always)]
+    fn sample_tangent(&self, _tau: f64, _x: [f64; 2], _yd: f64, dx: [f64; 2], _dyd: f64) -> [f64; 2] {
+        dx
+    }
+}
+
+/// A delay equation's right-hand side with the delayed values of one step's three stage times.
+struct DelayStep<'a, S, const N: usize> {
+    sys: &'a S,
+    delayed: [f64; 3],
+    dim: PhantomData<[f64; N]>,
+}
+
+impl<const N: usize, S: DelayRhs<N>> Rhs for DelayStep<'_, S, N> {
+    type State = [f64; N];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, x: &[f64; N]) -> [f64; N] {
+        self.sys.deriv(s, *x, self.delayed[s.index])
+    }
+}
+
+/// A state with one tangent vector, stepped together by the one RK4 stepper so that the
+/// tangent follows the derivative of the very step the state takes.
+#[derive(Debug, Clone, Copy)]
+struct WithTangent<const N: usize> {
+    x: [f64; N],
+    dx: [f64; N],
+}
+
+impl<const N: usize> StateVector for WithTangent<N> {
+    #[inline(always)]
+    fn axpy(&self, a: f64, k: &Self) -> Self {
+        WithTangent {
+            x: self.x.axpy(a, &k.x),
+            dx: self.dx.axpy(a, &k.dx),
+        }
+    }
+
+    #[inline(always)]
+    fn rk4_combine(&self, s: f64, [k1, k2, k3, k4]: [&Self; 4]) -> Self {
+        WithTangent {
+            x: self.x.rk4_combine(s, [&k1.x, &k2.x, &k3.x, &k4.x]),
+            dx: self.dx.rk4_combine(s, [&k1.dx, &k2.dx, &k3.dx, &k4.dx]),
+        }
+    }
+}
+
+/// The variational equation of a delay step: the delayed values of the state and of the
+/// tangent at the three stage times.
+struct DelayTangentStep<'a, S, const N: usize> {
+    sys: &'a S,
+    delayed: [f64; 3],
+    delayed_tangent: [f64; 3],
+    dim: PhantomData<[f64; N]>,
+}
+
+impl<const N: usize, S: DelayRhs<N>> Rhs for DelayTangentStep<'_, S, N> {
+    type State = WithTangent<N>;
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, y: &WithTangent<N>) -> WithTangent<N> {
+        let (x, dx) = self.sys.deriv_tangent(
+            s,
+            y.x,
+            self.delayed[s.index],
+            y.dx,
+            self.delayed_tangent[s.index],
+        );
+        WithTangent { x, dx }
+    }
+}
+
+/// A tangent vector of a delay system discretised on the RK4 grid: a function on the history
+/// segment, its tangent state δx at the newest grid time and its samples (δy, δy') at the grid
+/// times of one delay back (Farmer 1982), kept in a [`DelayHistory`] on the state's grid.
+#[derive(Debug, Clone)]
+pub struct DelayTangent<const N: usize> {
+    pub dx: [f64; N],
+    pub history: DelayHistory,
+}
+
+impl<const N: usize> DelayTangent<N> {
+    /// The inner product of the history segment: δx · δx' plus the mean of the sample products
+    /// over the `window` samples before the newest (the mean square over [τ − τd, τ) on the
+    /// grid; the same norm as the two-trajectory separation).
+    pub fn dot(&self, other: &Self, window: usize) -> f64 {
+        let point: f64 = self.dx.iter().zip(&other.dx).map(|(a, b)| a * b).sum();
+        point + self.history.window_dot(&other.history, window)
+    }
+
+    /// self ← self + a · other over the state and the samples the window reaches.
+    pub fn add_scaled(&mut self, a: f64, other: &Self, window: usize) {
+        for (x, y) in self.dx.iter_mut().zip(&other.dx) {
+            *x += a * y;
+        }
+        self.history.window_add_scaled(a, &other.history, window);
+    }
+
+    /// self ← s · self over the state and the samples the window reaches.
+    pub fn scale(&mut self, s: f64, window: usize) {
+        for x in &mut self.dx {
+            *x *= s;
+        }
+        self.history.window_scale(s, window);
+    }
+}
+
+/// A tangent function of a delay system whose history (newest sample at index `j`) is full
+/// for one delay: samples j − window … j − 1 from `fill`, δx from `fill`, and the newest sample
+/// from δx as the system defines it (so that the tangent is a point of the same discretised
+/// state space as the state).
+#[allow(clippy::too_many_arguments)]
+pub fn start_tangent<const N: usize, S: DelayRhs<N>>(
+    sys: &S,
+    tau: f64,
+    x: [f64; N],
+    history: &DelayHistory,
+    stencil: &DelayStencil,
+    j: u64,
+    window: usize,
+    mut fill: impl FnMut() -> f64,
+) -> DelayTangent<N> {
+    let mut th = history.blank_like();
+    for back in (1..=window as u64).rev() {
+        let (a, b) = (fill(), fill());
+        th.push(j - back, a, b);
+    }
+    let dx = std::array::from_fn(|_| fill());
+    let yd = history.delayed_at_stages(j, stencil)[0];
+    let dyd = th.delayed_at_stages(j, stencil)[0];
+    let [a, b] = sys.sample_tangent(tau, x, yd, dx, dyd);
+    th.push(j, a, b);
+    DelayTangent { dx, history: th }
+}
+
+/// One RK4 step of a delay system from grid step `k` (history index `j`, the newest sample)
+/// with its tangent functions: the state by the one stepper with the delayed values at the
+/// stage times from the precomputed Hermite stencil, each tangent by the variational equation
+/// of the same step with its delayed values from the same stencil on its own samples (the
+/// discretised linearised delay equation). Records the new samples; returns the new state and
+/// the delayed value at the step start.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn step_delay<const N: usize, S: DelayRhs<N>>(
+    rk: &Rk4,
+    k: u64,
+    j: u64,
+    sys: &S,
+    x: [f64; N],
+    history: &mut DelayHistory,
+    stencil: &DelayStencil,
+    tangents: &mut [DelayTangent<N>],
+) -> ([f64; N], f64) {
+    let delayed = history.delayed_at_stages(j, stencil);
+    let step = DelayStep {
+        sys,
+        delayed,
+        dim: PhantomData,
+    };
+    let xn = rk.step_with(k, x, &step);
+    let t1 = rk.tau(k) + rk.h;
+    for t in tangents.iter_mut() {
+        let delayed_tangent = t.history.delayed_at_stages(j, stencil);
+        let rhs = DelayTangentStep {
+            sys,
             delayed,
-            // x' = (v, f + K diff(β(τ − τd) − β)) (equation (10.1))
-            f: |s: &Stage, x: [f64; 2], yd: f64| {
-                [
-                    x[1],
-                    m.accel(s.drive, x[0], x[1]) + self.torque(s.tau, yd, x[0]),
-                ]
-            },
+            delayed_tangent,
+            dim: PhantomData,
         };
-        let xn = rk.step_with(k, x, &system);
-        self.history.push(j + 1, xn[0], xn[1]);
-        (xn, self.torque(rk.tau(k), delayed[0], x[0]))
+        let y = rk.step_with(k, WithTangent { x, dx: t.dx }, &rhs);
+        t.dx = y.dx;
+        let [a, b] = sys.sample_tangent(t1, xn, delayed[2], y.dx, delayed_tangent[2]);
+        t.history.push(j + 1, a, b);
+    }
+    let [a, b] = sys.sample(t1, xn, delayed[2]);
+    history.push(j + 1, a, b);
+    (xn, delayed[0])
+}
+
+/// The refusal of a delay-system operation on a run under another scheme.
+fn not_delayed(scheme: super::SchemeKind) -> Error {
+    Error::Input(format!(
+        "control.scheme: the delay system's tangent functions need delayed feedback, not {}",
+        scheme.name()
+    ))
+}
+
+/// The delay-controlled run as a discretised delay system: its state is (β, v) plus the
+/// history of one delay on the RK4 grid, and its tangent vectors are [`DelayTangent`]s.
+impl super::ControlledTrajectory {
+    /// The delayed law of this run, or a one-line refusal naming the scheme.
+    fn delayed(&self) -> Result<&DelayedFeedback> {
+        match &self.law {
+            super::Law::Delayed(d) => Ok(d),
+            _ => Err(not_delayed(self.spec.scheme)),
+        }
+    }
+
+    /// Samples of one delay on the grid (the history part of the state).
+    pub fn delay_window(&self) -> Result<usize> {
+        Ok(self.delayed()?.window())
+    }
+
+    /// Steps since the delay history began (the index of its newest sample).
+    pub fn delay_history_index(&self) -> u64 {
+        self.run.k - self.k_law
+    }
+
+    /// A tangent function at the current state, its values drawn from `fill`
+    /// ([`start_tangent`]); the history must hold one delay (see [`Self::delay_history_index`]).
+    pub fn start_delay_tangent(&self, fill: impl FnMut() -> f64) -> Result<DelayTangent<2>> {
+        let d = self.delayed()?;
+        let j = self.delay_history_index();
+        let window = d.window();
+        if j <= window as u64 {
+            return Err(Error::Input(format!(
+                "the delay history holds {j} steps, the tangent functions need more than one                  delay ({window} steps)"
+            )));
+        }
+        Ok(start_tangent(
+            &d.rhs(&self.rk.model),
+            self.tau(),
+            self.run.x,
+            &d.history,
+            &d.stencil,
+            j,
+            window,
+            fill,
+        ))
+    }
+
+    /// One grid step with the tangent functions advanced by the linearised delay equation of
+    /// the same step ([`step_delay`]); the state, the history and the effort advance as
+    /// [`Self::advance`] advances them.
+    pub fn step_delay_tangents(&mut self, tangents: &mut [DelayTangent<2>]) -> Result<()> {
+        let (rk, run) = (&self.rk, &mut self.run);
+        let super::Law::Delayed(d) = &mut self.law else {
+            return Err(not_delayed(self.spec.scheme));
+        };
+        let t = rk.tau(run.k);
+        let (xn, u0) = d.step_with_tangents(rk, run.k, run.k - self.k_law, run.x, tangents);
+        run.accept(rk, xn, u0, t >= d.start)
     }
 }
 
