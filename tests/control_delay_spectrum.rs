@@ -70,7 +70,12 @@ fn characteristic_roots(a: f64, b: f64, tau_d: f64) -> Vec<C> {
 
 #[test]
 fn lambert_w_inverts_w_exp_w_on_every_branch() {
-    for z in [C::new(0.5, 0.0), C::new(-0.3, 0.0), C::new(-2.0, 0.0), C::new(3.0, 1.0)] {
+    for z in [
+        C::new(0.5, 0.0),
+        C::new(-0.3, 0.0),
+        C::new(-2.0, 0.0),
+        C::new(3.0, 1.0),
+    ] {
         for k in -3..=3 {
             let w = lambert_w(k, z);
             assert!((w * w.exp() - z).norm() < 1e-13, "W_{k}({z}) = {w}");
@@ -246,35 +251,199 @@ fn linear_cases_cover_a_complex_rightmost_pair() {
 // ---------------------------------------------------------------------------------------------
 // The pendulum under Pyragas control.
 
+/// The spectrum of the delayed preset with gain `k` (4 exponents, the preset's run).
+fn delayed_spectrum(gain: f64) -> (Preset, pendulab::analysis::controlled::StatefulSpectrum) {
+    let mut p = Preset::bundled("control-delayed").unwrap();
+    p.control.k = gain;
+    let s = stateful_lyapunov_spectrum(&p, 4).unwrap().unwrap();
+    assert_eq!(s.dimension, 2 + 2 * p.run.steps_per_period);
+    (p, s)
+}
+
 #[test]
 fn without_gain_the_two_largest_are_the_flow_exponents() {
-    let mut p = Preset::bundled("control-delayed").unwrap();
-    p.control.k = 0.0;
-    let t0 = std::time::Instant::now();
-    let s = stateful_lyapunov_spectrum(&p, 4).unwrap().unwrap();
-    eprintln!("K=0 delay {:?} ({:?})", s.estimate, t0.elapsed());
-    let (free, _) = lyapunov_spectrum(p.rk4().unwrap(), p.x0, p.run.transient, p.run.periods).unwrap();
-    eprintln!("free {free:?}");
+    let (p, s) = delayed_spectrum(0.0);
     let e = &s.estimate;
-    eprintln!("sum12 + c = {:e}", e.exponents[0] + e.exponents[1] + p.params.c);
+    let (free, _) =
+        lyapunov_spectrum(p.rk4().unwrap(), p.x0, p.run.transient, p.run.periods).unwrap();
+    eprintln!("K = 0: delay system {e:?}, flow {free:?}");
+    let err = e.checked_error().unwrap();
+    // λ1 ≈ +0.2165 within its error bar, and the flow's λ1, λ2 within theirs
+    assert!(
+        (e.exponents[0] - 0.2165).abs() < err[0],
+        "λ1 {}",
+        e.exponents[0]
+    );
+    for i in 0..2 {
+        assert!(
+            (e.exponents[i] - free.exponents[i]).abs() < err[i].max(free.error[i]),
+            "λ{}: {} vs flow {}",
+            i + 1,
+            e.exponents[i],
+            free.exponents[i]
+        );
+    }
+    // λ1 + λ2 = −c up to the boundary term of the history norm, O(1)/(periods T): the area
+    // spanned by the two functions in the history-segment norm is a bounded multiple of their
+    // (δβ, δv) area, which contracts exactly as e^{−cτ} (5e-5 after 2000 periods)
+    let sum = e.exponents[0] + e.exponents[1];
+    let bound = 2.0 / (p.run.periods as f64 * p.rk4().unwrap().period);
+    assert!(
+        (sum + p.params.c).abs() < bound,
+        "λ1 + λ2 = {sum}, bound {bound:e}"
+    );
+    // the history does not act back: the rest sit at the round-off floor of one period's
+    // contraction (ln 1e-16 / T ≈ −12)
+    for l in &e.exponents[2..] {
+        assert!(*l < -10.0, "λ = {l}");
+    }
+    two_trajectory_within_error_bar(&p, e);
+}
+
+/// det(M(μ) − μ I) for the Floquet multiplier μ of the locked orbit of period T = τd: a
+/// Floquet solution has δx(τ − T) = δx(τ)/μ, so the linearised delay equation becomes the ODE
+/// δx' = [[0, 1], [∂f/∂β + K(1/μ − 1), −c]] δx, and μ must be an eigenvalue of its monodromy
+/// matrix M(μ) (Just, Bernard, Ostheimer, Reibold & Benner 1997). The orbit and M(μ) by an RK4
+/// of `steps` steps written here, independent of the delay machinery.
+fn floquet_characteristic(p: &Preset, x0: [f64; 2], tau0: f64, mu: C, steps: usize) -> C {
+    let model = p.model().unwrap();
+    let period = p.rk4().unwrap().period;
+    let g = p.control.k * (1.0 / mu - 1.0);
+    let c = p.params.c;
+    let h = period / steps as f64;
+    type S = ([f64; 2], [[C; 2]; 2]);
+    let f = |tau: f64, (x, w): S| -> S {
+        let dr = model.drive(tau);
+        let jb = model.df_dbeta(tau, x[0]) + g;
+        let dw = |col: usize| [w[1][col], jb * w[0][col] - c * w[1][col]];
+        let (c0, c1) = (dw(0), dw(1));
+        (
+            [x[1], model.accel(&dr, x[0], x[1])],
+            [[c0[0], c1[0]], [c0[1], c1[1]]],
+        )
+    };
+    let add = |(x, w): S, a: f64, (dx, dw): S| -> S {
+        (
+            [x[0] + a * dx[0], x[1] + a * dx[1]],
+            [
+                [w[0][0] + a * dw[0][0], w[0][1] + a * dw[0][1]],
+                [w[1][0] + a * dw[1][0], w[1][1] + a * dw[1][1]],
+            ],
+        )
+    };
+    let one = C::new(1.0, 0.0);
+    let zero = C::new(0.0, 0.0);
+    let mut y: S = (x0, [[one, zero], [zero, one]]);
+    for i in 0..steps {
+        let t = tau0 + i as f64 * h;
+        let k1 = f(t, y);
+        let k2 = f(t + 0.5 * h, add(y, 0.5 * h, k1));
+        let k3 = f(t + 0.5 * h, add(y, 0.5 * h, k2));
+        let k4 = f(t + h, add(y, h, k3));
+        y = add(
+            add(add(add(y, h / 6.0, k1), h / 3.0, k2), h / 3.0, k3),
+            h / 6.0,
+            k4,
+        );
+    }
+    let m = y.1;
+    (m[0][0] - mu) * (m[1][1] - mu) - m[0][1] * m[1][0]
 }
 
 #[test]
-fn locked_orbit_spectrum() {
-    let p = Preset::bundled("control-delayed").unwrap();
-    let t0 = std::time::Instant::now();
-    let s = stateful_lyapunov_spectrum(&p, 4).unwrap().unwrap();
-    eprintln!("locked {:?} ({:?})", s.estimate, t0.elapsed());
-    let two = controlled_lyapunov(&p).unwrap();
-    eprintln!("two {:?} ({:?})", two.lambda1, t0.elapsed());
+fn locked_orbit_exponents_are_negative_and_match_its_floquet_multipliers() {
+    let (p, s) = delayed_spectrum(p_gain());
+    let e = &s.estimate;
+    eprintln!("locked orbit: {e:?}");
+    assert!(e.exponents.iter().all(|l| *l < 0.0), "{:?}", e.exponents);
+    // the locked state after the same transient
+    let mut t = p.controlled_trajectory().unwrap();
+    t.skip_periods(p.run.transient).unwrap();
+    let (x0, tau0) = (t.state(), t.tau());
+    let period = p.rk4().unwrap().period;
+    // the multipliers from a spread of starting points by the secant method
+    let char_fn = |mu: C| floquet_characteristic(&p, x0, tau0, mu, 4000);
+    let mut roots: Vec<C> = Vec::new();
+    for r in [0.99, 0.9, 0.7, 0.5] {
+        for i in 0..12 {
+            let theta = std::f64::consts::TAU * i as f64 / 12.0 + 0.1;
+            let (mut a, mut b) = (
+                C::from_polar(r, theta),
+                C::from_polar(r * 1.01, theta + 0.01),
+            );
+            let (mut fa, mut fb) = (char_fn(a), char_fn(b));
+            for _ in 0..60 {
+                if (fb - fa).norm() == 0.0 {
+                    break;
+                }
+                let next = b - fb * (b - a) / (fb - fa);
+                (a, fa) = (b, fb);
+                b = next;
+                fb = char_fn(b);
+                if (b - a).norm() < 1e-13 {
+                    break;
+                }
+            }
+            if fb.norm() < 1e-10 && b.norm() > 0.05 && roots.iter().all(|q| (q - b).norm() > 1e-7) {
+                roots.push(b);
+            }
+        }
+    }
+    roots.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    eprintln!("Floquet multipliers {roots:?}");
+    let floquet: Vec<f64> = roots.iter().map(|m| m.norm().ln() / period).collect();
+    eprintln!("Floquet exponents {floquet:?}");
+    // λ1, λ2 (a complex pair of multipliers) and λ3 against the Floquet exponents
+    assert!(floquet.len() >= 3, "{roots:?}");
+    for i in 0..3 {
+        assert!(
+            (e.exponents[i] - floquet[i]).abs() < 1e-3,
+            "λ{} {} vs Floquet {}",
+            i + 1,
+            e.exponents[i],
+            floquet[i]
+        );
+    }
+    two_trajectory_within_error_bar(&p, e);
+}
+
+/// The two-trajectory λ1 of the same run lies within the Benettin λ1's error bar.
+fn two_trajectory_within_error_bar(
+    p: &Preset,
+    e: &pendulab::analysis::delay_lyapunov::SpectrumEstimate,
+) {
+    let two = controlled_lyapunov(p).unwrap().lambda1;
+    let err = e.checked_error().unwrap()[0];
+    eprintln!("two trajectories {} ± {}", two.exponents[0], two.error[0]);
+    assert!(
+        (two.exponents[0] - e.exponents[0]).abs() < err,
+        "two trajectories {} vs Benettin {} ± {err}",
+        two.exponents[0],
+        e.exponents[0]
+    );
+}
+
+/// The preset's gain.
+fn p_gain() -> f64 {
+    Preset::bundled("control-delayed").unwrap().control.k
 }
 
 #[test]
-fn adaptive_spectrum() {
+fn adaptive_law_has_three_exponents_summing_to_the_mean_divergence() {
     let p = Preset::bundled("control-adaptive").unwrap();
     assert_eq!(p.control.scheme, SchemeKind::Adaptive);
     let s = stateful_lyapunov_spectrum(&p, 3).unwrap().unwrap();
-    eprintln!("adaptive {:?} div {:?} sum {}", s.estimate, s.mean_divergence, s.estimate.sum());
-    let two = controlled_lyapunov(&p).unwrap();
-    eprintln!("two {:?}", two.lambda1);
+    let e = &s.estimate;
+    eprintln!("adaptive: {e:?}, mean divergence {:?}", s.mean_divergence);
+    assert_eq!((e.exponents.len(), s.dimension), (3, 3));
+    // γ stays off its bounds [1.5, 2.5] (it settles at 1.9): the sum is the mean divergence
+    // −c + ⟨∂u/∂v⟩ (Liouville in (β, v, μ); the Euclidean norm keeps no boundary term)
+    let div = s.mean_divergence.unwrap();
+    assert!(
+        (e.sum() - div).abs() < 1e-6,
+        "Σλ {} vs divergence {div}",
+        e.sum()
+    );
+    // the largest against two trajectories over (β, v, μ)
+    two_trajectory_within_error_bar(&p, e);
 }

@@ -15,8 +15,7 @@
 
 use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
 use crate::analysis::delay_lyapunov::{
-    delay_tangent_bytes, discretised_dimension, AdaptiveSpectrum, DelaySpectrum,
-    SpectrumEstimate,
+    delay_tangent_bytes, discretised_dimension, AdaptiveSpectrum, DelaySpectrum, SpectrumEstimate,
 };
 use crate::analysis::lyapunov::{require_periods, Benettin, RunningMean};
 use crate::analysis::{Attractor, LyapunovEstimate};
@@ -232,7 +231,10 @@ pub fn stateful_spectrum_cost(p: &Preset, k: usize) -> Result<Option<(f64, f64)>
             let capacity = history_samples(tau_d, rk.h).unwrap_or(usize::MAX);
             // the steps to fill one delay of history after the transient
             let fill = delay_window(tau_d, rk.h) as f64;
-            Ok(Some((delay_tangent_bytes(k, capacity) + running, steps + fill)))
+            Ok(Some((
+                delay_tangent_bytes(k, capacity) + running,
+                steps + fill,
+            )))
         }
         SchemeKind::Adaptive => Ok(Some((running, steps))),
         _ => Ok(None),

@@ -272,9 +272,7 @@ impl<const N: usize, F: DelayTangentFlow<N>> DelaySpectrum<F, N> {
         check_exponent_count(
             k,
             discretised_dimension(N, window),
-            &format!(
-                "the delay system's discretised dimension {N} + 2·{window} on the RK4 grid"
-            ),
+            &format!("the delay system's discretised dimension {N} + 2·{window} on the RK4 grid"),
         )?;
         while flow.history_index() <= window as u64 {
             flow.step_tangents(&mut [])?;

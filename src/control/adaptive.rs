@@ -131,10 +131,7 @@ impl AdaptiveControl {
         w: [[f64; 3]; 3],
     ) -> ([f64; 2], [[f64; 3]; 3], f64, f64) {
         let model = &rk.model;
-        let system = AdaptiveTangent {
-            law: self,
-            model,
-        };
+        let system = AdaptiveTangent { law: self, model };
         let mut y = [0.0; 12];
         y[..3].copy_from_slice(&[x[0], x[1], self.mu]);
         for (r, row) in w.iter().enumerate() {
@@ -144,12 +141,11 @@ impl AdaptiveControl {
         let (d0, t) = (rk.drives(k)[0], rk.tau(k));
         let sc = x[0].sin_cos();
         let u0 = self.torque_equivalent(model, &d0, t, sc.0, x[1], self.mu);
-        let div = -model.params.c
-            + self.torque_equivalent_gradient(model, &d0, t, sc, x[1], self.mu)[1];
+        let div =
+            -model.params.c + self.torque_equivalent_gradient(model, &d0, t, sc, x[1], self.mu)[1];
         let mu = yn[2].clamp(self.mu_min, self.mu_max);
-        let mut wn: [[f64; 3]; 3] = std::array::from_fn(|r| {
-            std::array::from_fn(|c| yn[3 + 3 * r + c])
-        });
+        let mut wn: [[f64; 3]; 3] =
+            std::array::from_fn(|r| std::array::from_fn(|c| yn[3 + 3 * r + c]));
         if mu != yn[2] {
             wn[2] = [0.0; 3];
         }
@@ -215,8 +211,8 @@ impl Rhs for AdaptiveTangent<'_> {
         let (b, v, mu) = (y[0], y[1], y[2]);
         let (law, m) = (self.law, self.model);
         let (sb, cb) = b.sin_cos();
-        let f = m.accel_sc(s.drive, sb, cb, v)
-            + law.torque_equivalent(m, s.drive, s.tau, sb, v, mu);
+        let f =
+            m.accel_sc(s.drive, sb, cb, v) + law.torque_equivalent(m, s.drive, s.tau, sb, v, mu);
         let g = law.torque_equivalent_gradient(m, s.drive, s.tau, (sb, cb), v, mu);
         let jb = m.df_dbeta_sc(s.drive, sb, cb) + g[0];
         let jv = -m.params.c + g[1];

@@ -408,7 +408,14 @@ impl DelayedFeedback {
     /// u = K · diff(β(τ − τd) − β(τ)) when on (equation (10.1)).
     #[inline(always)]
     pub fn torque(&self, tau: f64, beta_delayed: f64, beta: f64) -> f64 {
-        pyragas_torque(self.gain, self.difference, self.start, tau, beta_delayed, beta)
+        pyragas_torque(
+            self.gain,
+            self.difference,
+            self.start,
+            tau,
+            beta_delayed,
+            beta,
+        )
     }
 
     /// One RK4 step of the pendulum with delayed feedback from grid step `k` (history index
@@ -431,7 +438,16 @@ impl DelayedFeedback {
         tangents: &mut [DelayTangent<2>],
     ) -> ([f64; 2], f64) {
         let sys = self.rhs(&rk.model);
-        let (xn, delayed0) = step_delay(rk, k, j, &sys, x, &mut self.history, &self.stencil, tangents);
+        let (xn, delayed0) = step_delay(
+            rk,
+            k,
+            j,
+            &sys,
+            x,
+            &mut self.history,
+            &self.stencil,
+            tangents,
+        );
         (xn, self.torque(rk.tau(k), delayed0, x[0]))
     }
 
@@ -538,7 +554,14 @@ impl DelayRhs<2> for PyragasRhs<'_> {
     }
 
     #[inline(always)]
-    fn sample_tangent(&self, _tau: f64, _x: [f64; 2], _yd: f64, dx: [f64; 2], _dyd: f64) -> [f64; 2] {
+    fn sample_tangent(
+        &self,
+        _tau: f64,
+        _x: [f64; 2],
+        _yd: f64,
+        dx: [f64; 2],
+        _dyd: f64,
+    ) -> [f64; 2] {
         dx
     }
 }
