@@ -237,15 +237,17 @@ fn sliding_mode_sum_follows_the_controlled_divergence() {
 }
 
 #[test]
-fn delayed_feedback_reports_lambda1_only() {
+fn delayed_feedback_reports_two_exponents_of_the_delay_system() {
     let p = common::preset("control-delayed", &[]);
     let mut w = Worker::new(p.clone(), common::config()).unwrap();
     let mut app = App::new(p, AppOptions::default());
     classify_after(&mut w, &mut app, 400);
     let e = app.live().traces().estimate.clone().unwrap();
-    assert!(e.exponents[0].is_finite() && e.exponents[1].is_nan());
+    // Benettin on the discretised history: λ1 and λ2, both finite with error bars
+    assert!(e.exponents[0].is_finite() && e.exponents[1].is_finite());
+    assert!(e.error[0].is_finite() && e.error[1].is_finite());
     assert!(
-        app.live().traces().lyapunov.lambda2.is_empty()
+        !app.live().traces().lyapunov.lambda2.is_empty()
             && !app.live().traces().lyapunov.lambda1.is_empty()
     );
     let s = app.live().control_status().cloned().unwrap();

@@ -265,8 +265,8 @@ pub struct DelaySpectrum<F, const N: usize> {
 
 impl<const N: usize, F: DelayTangentFlow<N>> DelaySpectrum<F, N> {
     /// k tangent functions of generic direction at the flow's state, orthonormalised. The
-    /// flow is first advanced until its history holds one delay (the tangent functions live on
-    /// the whole segment). k must not exceed the discretised dimension N + 2m.
+    /// flow is first advanced by whole section periods until its history holds one delay (the
+    /// tangent functions live on the whole segment). k must not exceed the discretised dimension N + 2m.
     pub fn new(mut flow: F, k: usize) -> Result<Self> {
         let window = flow.window()?;
         check_exponent_count(
@@ -274,8 +274,12 @@ impl<const N: usize, F: DelayTangentFlow<N>> DelaySpectrum<F, N> {
             discretised_dimension(N, window),
             &format!("the delay system's discretised dimension {N} + 2·{window} on the RK4 grid"),
         )?;
+        // whole section periods, so that the section points stay on the section
+        let n = flow.stepper().steps_per_period;
         while flow.history_index() <= window as u64 {
-            flow.step_tangents(&mut [])?;
+            for _ in 0..n {
+                flow.step_tangents(&mut [])?;
+            }
         }
         let mut dirs = Directions(0x5EED_0F_DE1A_u64);
         let mut fill = || dirs.next();

@@ -5,8 +5,11 @@ use clap::Args;
 
 use crate::analysis::control_scan::{control_scan, scan_values, ScanRow};
 use crate::analysis::controlled::{
-    classify_controlled, controlled_lyapunov, controlled_lyapunov_spectrum, ControlledLyapunov,
+    classify_controlled, controlled_lyapunov, controlled_lyapunov_spectrum, default_exponent_count,
+    stateful_dimension, stateful_lyapunov_spectrum, stateful_spectrum_cost, ControlledLyapunov,
+    StatefulSpectrum,
 };
+use crate::analysis::delay_lyapunov::check_exponent_count;
 use crate::analysis::LyapunovEstimate;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES};
 use crate::cli::common::{check_range, finite, positive_count, CommonArgs, IntegratorArg};
@@ -107,12 +110,37 @@ pub fn simulate(
 pub use crate::analysis::controlled::controlled_section_points;
 
 /// `lyapunov` under control: λ1 by two trajectories (of the delay system for delayed
-/// feedback), the full spectrum for the stateless laws, the classification by the controlled
-/// exponents ([`classify_controlled`]) and the effort.
-pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()> {
+/// feedback), the full spectrum — Benettin with the law's Jacobian for the stateless laws, the
+/// k largest exponents of the delay system on its discretised history for delayed feedback,
+/// the three of (β, v, μ) for adaptive control ([`stateful_lyapunov_spectrum`]) — the
+/// classification by the controlled exponents ([`classify_controlled`]) and the effort.
+pub fn lyapunov(
+    p: &Preset,
+    integrator: IntegratorArg,
+    exponents: Option<usize>,
+    json: bool,
+) -> Result<()> {
     require_rk4(p, integrator)?;
+    let stateful_k = match (default_exponent_count(p.control.scheme), exponents) {
+        (None, Some(_)) => {
+            return Err(Error::Input(format!(
+                "--exponents applies to delayed feedback and adaptive control; the spectrum of \
+                 scheme {} is the 2 exponents of (β, v)",
+                p.control.scheme.name()
+            )))
+        }
+        (None, None) => None,
+        (Some(default), k) => Some(k.unwrap_or(default)),
+    };
+    if let Some(k) = stateful_k {
+        check_stateful_spectrum(p, k)?;
+    }
     let r = controlled_lyapunov(p)?;
     let spectrum = controlled_lyapunov_spectrum(p)?;
+    let stateful = match stateful_k {
+        Some(k) => stateful_lyapunov_spectrum(p, k)?,
+        None => None,
+    };
     let l = &r.lambda1;
     let classified = classify_controlled(&r.points, l, spectrum.as_ref());
     let (attractor, unclassified) = match &classified {
@@ -121,12 +149,8 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
     };
     let error_of = |e: &LyapunovEstimate, i: usize| e.checked_error().map(|x| x[i]);
     if json {
-        let stateful = format!(
-            "the law of scheme {} has a state of its own: only lambda1, by two trajectories",
-            r.scheme.name()
-        );
-        let f = match &spectrum {
-            Some(s) => {
+        let f = match (&spectrum, &stateful) {
+            (Some(s), _) => {
                 let e = &s.estimate;
                 Fields::default()
                     .value(
@@ -144,25 +168,35 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
                     .num("sum", Ok(e.exponents[0] + e.exponents[1]))
                     .num("expected_sum", Ok(s.mean_divergence))
             }
-            None => Fields::default()
-                .value("exponents", Err(stateful.clone()))
-                .value("errors", Err(stateful.clone()))
-                .value("sum", Err(stateful.clone()))
-                .value("expected_sum", Err(stateful)),
+            (None, Some(s)) => stateful_fields(s, r.scheme),
+            (None, None) => {
+                let why = format!("scheme {} has no spectrum", r.scheme.name());
+                Fields::default()
+                    .value("exponents", Err(why.clone()))
+                    .value("errors", Err(why.clone()))
+                    .value("sum", Err(why.clone()))
+                    .value("expected_sum", Err(why))
+            }
+        };
+        let method = match (&spectrum, r.scheme) {
+            (Some(_), _) => {
+                "Benettin with the control law's Jacobian; lambda1 also by two trajectories"
+            }
+            (None, SchemeKind::Delayed) => {
+                "Benettin on the discretised history segment (tangent functions orthonormalised \
+                 once per section period in the history inner product); lambda1 also by two \
+                 trajectories"
+            }
+            (None, _) => {
+                "Benettin on (beta, v, mu) with the adaptive law's Jacobian; lambda1 also by two \
+                 trajectories"
+            }
         };
         let f = f
             .num("error", error_of(l, 0))
             .value("periods_integrated", Ok(l.periods.into()))
             .value("units", Ok("natural log per unit tau".into()))
-            .value(
-                "method",
-                Ok(if spectrum.is_some() {
-                    "Benettin with the control law's Jacobian; lambda1 also by two trajectories"
-                } else {
-                    "two trajectories (Wolf), renormalised every section period"
-                }
-                .into()),
-            )
+            .value("method", Ok(method.into()))
             .value(
                 "lambda1_two_trajectory",
                 Ok(Fields::default()
@@ -191,6 +225,9 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
             e.exponents[0] + e.exponents[1],
             s.mean_divergence
         ))?;
+    }
+    if let Some(s) = &stateful {
+        stateful_text(&mut out, s, r.scheme)?;
     }
     out.line(format_args!(
         "λ1 two-trajectory {:+.6} {}   (per unit τ; {})",
@@ -221,6 +258,101 @@ pub fn lyapunov(p: &Preset, integrator: IntegratorArg, json: bool) -> Result<()>
     }
     out.line(format_args!("periods averaged  {}", l.periods))?;
     out.finish()
+}
+
+/// Refuse a spectrum of k exponents of a stateful law before allocating: k within the
+/// dimension of the law's state, the tangent functions within the memory limit and the
+/// tangent steps within the bound on run times.
+fn check_stateful_spectrum(p: &Preset, k: usize) -> Result<()> {
+    if let Some(dim) = stateful_dimension(p)? {
+        let what = match p.control.scheme {
+            SchemeKind::Delayed => format!(
+                "the delay system's discretised dimension 2 + 2⌈τd/h⌉ on {} steps per period",
+                p.run.steps_per_period
+            ),
+            _ => "the adaptive law's state (β, v, μ)".into(),
+        };
+        check_exponent_count(k, dim, &what)?;
+    }
+    let Some((bytes, steps)) = stateful_spectrum_cost(p, k)? else {
+        return Ok(());
+    };
+    let budget = Budget::current();
+    let cause = format!("--exponents {k}");
+    budget.keep(
+        "lyapunov",
+        &cause,
+        bytes,
+        "bytes of tangent functions",
+        1.0,
+        "lower --exponents, tau_d or steps_per_period",
+    )?;
+    budget.steps(
+        "lyapunov",
+        &format!("{cause} --periods {}", short(p.run.periods as f64)),
+        steps,
+        "lower --exponents or --periods",
+    )
+}
+
+/// The JSON fields of a stateful law's spectrum: exponents, errors, sum, expected_sum (the
+/// mean divergence, adaptive control only), the Kaplan–Yorke dimensions and the dimension of
+/// the state.
+fn stateful_fields(s: &StatefulSpectrum, scheme: SchemeKind) -> Fields {
+    let e = &s.estimate;
+    let list = |v: &[f64]| serde_json::Value::Array(v.iter().map(|x| num(*x)).collect());
+    let expected = s.mean_divergence.ok_or_else(|| {
+        format!(
+            "scheme {}: the delay system's phase-space contraction is not a pointwise \
+             divergence",
+            scheme.name()
+        )
+    });
+    Fields::default()
+        .value("exponents", Ok(list(&e.exponents)))
+        .value("errors", e.checked_error().map(list))
+        .num("sum", Ok(e.sum()))
+        .num("expected_sum", expected)
+        .num("kaplan_yorke_flow", e.kaplan_yorke_flow())
+        .num("kaplan_yorke_map", e.kaplan_yorke_map())
+        .value("state_dimension", Ok(s.dimension.into()))
+}
+
+/// The text lines of a stateful law's spectrum.
+fn stateful_text(out: &mut Out, s: &StatefulSpectrum, scheme: SchemeKind) -> Result<()> {
+    let e = &s.estimate;
+    let errors = e.checked_error();
+    let list = e
+        .exponents
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let err = errors.clone().map(|x| x[i]);
+            format!("λ{} = {l:+.6} {}", i + 1, error_text(err))
+        })
+        .collect::<Vec<_>>()
+        .join("   ");
+    let of = match scheme {
+        SchemeKind::Delayed => format!(
+            "Benettin on the discretised history, dimension {}",
+            s.dimension
+        ),
+        _ => "Benettin on (β, v, μ)".into(),
+    };
+    out.line(format_args!("exponents         {list}   ({of})"))?;
+    match s.mean_divergence {
+        Some(d) => out.line(format_args!(
+            "sum               {:+.8}   (expected mean divergence −c + ⟨∂u/∂v⟩ = {d:+.8})",
+            e.sum()
+        ))?,
+        None => out.line(format_args!("sum               {:+.8}", e.sum()))?,
+    }
+    let dim = |d: std::result::Result<f64, String>| d.map_or_else(|why| why, |d| format!("{d:.4}"));
+    out.line(format_args!(
+        "Kaplan–Yorke      D = {} (flow), {} (section map)",
+        dim(e.kaplan_yorke_flow()),
+        dim(e.kaplan_yorke_map())
+    ))
 }
 
 /// `scheme k=v k=v …` for display.

@@ -10,7 +10,7 @@ use crate::analysis::{
     LyapunovEstimate,
 };
 use crate::cli::budget::short;
-use crate::cli::common::{CommonArgs, IntegratorArg};
+use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{
     attractor_fields, attractor_text, error_text, num, print_json, Fields, Out,
 };
@@ -25,6 +25,12 @@ pub struct LyapunovArgs {
     /// Skip the two-trajectory (Wolf) estimate of λ1.
     #[arg(long)]
     pub no_two_trajectory: bool,
+    /// How many exponents the spectrum of a law with a state of its own has: the K largest of
+    /// the delay system on its discretised history (delayed feedback, default 4; at most
+    /// 2 + 2⌈τd/h⌉), or of (β, v, μ) under adaptive control (default and at most 3). Example:
+    /// `pendulab lyapunov --preset control-delayed --exponents 6`.
+    #[arg(long, value_name = "K", value_parser = positive_count)]
+    pub exponents: Option<usize>,
     /// Print one JSON object: exponents, sum, expected_sum, error, kaplan_yorke_flow,
     /// kaplan_yorke_map, classification, period, periods_integrated, …
     #[arg(long)]
@@ -151,7 +157,14 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
         "lower --periods or --transient",
     )?;
     if p.control.is_active() {
-        return crate::cli::control::lyapunov(&p, a.common.integrator, a.json);
+        return crate::cli::control::lyapunov(&p, a.common.integrator, a.exponents, a.json);
+    }
+    if a.exponents.is_some() {
+        return Err(Error::Input(
+            "--exponents applies to delayed feedback and adaptive control; the uncontrolled \
+             spectrum is the 2 exponents of (β, v)"
+                .into(),
+        ));
     }
     let r = lyapunov_report(&p, a.common.integrator, !a.no_two_trajectory)?;
     if a.json {

@@ -6,16 +6,20 @@
 //! - stateless laws (constant torque, second periodic torque, sliding mode): [`Benettin`] on the
 //!   controlled flow with the law's own Jacobian, a QR after every step, giving λ1 and λ2; their
 //!   sum follows the mean divergence −c + ⟨∂u/∂v⟩, accumulated alongside;
-//! - delayed feedback and adaptive control, whose state is larger than (β, v): the largest
-//!   exponent from two trajectories renormalised once per period over the whole state (the
-//!   history segment of one delay, μ), [`ControlledTwoTrajectory`]; for delayed feedback it is
-//!   the largest exponent of the delay system.
+//! - delayed feedback: [`DelaySpectrum`], Benettin on the discretised history segment with
+//!   [`DELAY_EXPONENTS`] tangent functions, giving λ1 and λ2 of the delay system (once its
+//!   history holds one delay; two trajectories when the tangent functions would not fit
+//!   [`MAX_TANGENT_BYTES`]);
+//! - adaptive control, whose state is (β, v, μ): the largest exponent from two trajectories
+//!   renormalised once per period over the whole state, [`ControlledTwoTrajectory`].
 //!
 //! The trajectory samples come from the stepping itself, so no replay is needed.
 
+use crate::analysis::controlled::DELAY_EXPONENTS;
+use crate::analysis::delay_lyapunov::{delay_tangent_bytes, DelaySpectrum};
 use crate::analysis::lyapunov::error_bar;
 use crate::analysis::{Benettin, ControlledTwoTrajectory, LyapunovEstimate, TWO_TRAJECTORY_D0};
-use crate::control::{ControlSpec, ControlledTrajectory, Effort, SchemeKind};
+use crate::control::{ControlSpec, ControlledTrajectory, Effort, Law, SchemeKind};
 use crate::error::Result;
 use crate::integrate::{Rk4, Section};
 
@@ -28,7 +32,13 @@ enum Accumulator {
     Tangent(Box<Benettin<ControlledTrajectory>>),
     /// Two trajectories over the whole controlled state.
     Two(Box<ControlledTwoTrajectory>),
+    /// Benettin on the delay system's discretised history.
+    Delay(Box<DelaySpectrum<ControlledTrajectory, 2>>),
 }
+
+/// The most bytes the dashboard gives the delay system's tangent functions (as much as one
+/// delay history may hold, [`crate::control::delayed::MAX_HISTORY_SAMPLES`]).
+pub const MAX_TANGENT_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
 
 /// Which estimator a scheme uses.
 pub fn uses_tangent(scheme: SchemeKind) -> bool {
@@ -36,6 +46,25 @@ pub fn uses_tangent(scheme: SchemeKind) -> bool {
         scheme,
         SchemeKind::Torque | SchemeKind::Periodic | SchemeKind::Sliding
     )
+}
+
+/// Whether the run's exponents are (λ1, λ2) with error bars (every estimator but two
+/// trajectories).
+fn has_lambda2(acc: &Accumulator, scheme: SchemeKind) -> bool {
+    match acc {
+        Accumulator::Off(_) => uses_tangent(scheme) || scheme == SchemeKind::Delayed,
+        Accumulator::Two(_) => false,
+        Accumulator::Tangent(_) | Accumulator::Delay(_) => true,
+    }
+}
+
+/// The delay system's spectrum from the run's state once its history holds one delay.
+fn delay_spectrum(traj: &ControlledTrajectory) -> Option<DelaySpectrum<ControlledTrajectory, 2>> {
+    let full = traj
+        .delay_window()
+        .is_ok_and(|w| traj.delay_history_index() > w as u64);
+    full.then(|| DelaySpectrum::new(traj.clone(), DELAY_EXPONENTS).ok())
+        .flatten()
 }
 
 /// A controlled run and its running exponents.
@@ -64,6 +93,7 @@ impl ControlledRun {
             Accumulator::Off(t) => t,
             Accumulator::Tangent(b) => &b.traj,
             Accumulator::Two(two) => &two.fiducial,
+            Accumulator::Delay(d) => &d.flow,
         }
     }
 
@@ -73,6 +103,7 @@ impl ControlledRun {
             Accumulator::Off(t) => t,
             Accumulator::Tangent(b) => &mut b.traj,
             Accumulator::Two(two) => &mut two.fiducial,
+            Accumulator::Delay(d) => &mut d.flow,
         }
     }
 
@@ -82,14 +113,22 @@ impl ControlledRun {
     }
 
     /// Forget the exponents; start accumulating again from the current state when `on`.
+    /// Under delayed feedback the accumulation waits (off) until the history holds one delay.
     pub fn restart_accumulation(&mut self, on: bool) {
         self.running.clear();
         self.divergence = None;
         let traj = self.traj().clone();
+        let fits = matches!(traj.law(), Law::Delayed(d)
+            if delay_tangent_bytes(DELAY_EXPONENTS, d.history.capacity()) <= MAX_TANGENT_BYTES);
         self.acc = if !on {
             Accumulator::Off(Box::new(traj))
         } else if uses_tangent(self.scheme()) {
             Accumulator::Tangent(Box::new(Benettin::with_reorth(traj, 1)))
+        } else if fits {
+            match delay_spectrum(&traj) {
+                Some(d) => Accumulator::Delay(Box::new(d)),
+                None => Accumulator::Off(Box::new(traj)),
+            }
         } else {
             Accumulator::Two(Box::new(ControlledTwoTrajectory::new(
                 traj,
@@ -131,6 +170,12 @@ impl ControlledRun {
                 self.running.push(last.unwrap_or([f64::NAN; 2]));
                 Ok(x)
             }
+            Accumulator::Delay(d) => {
+                let x = d.advance_period_sampled(stride, sample)?;
+                let e = d.estimate().exponents;
+                self.running.push([e[0], e[1]]);
+                Ok(x)
+            }
         }
     }
 
@@ -145,7 +190,7 @@ impl ControlledRun {
         let n = self.running.len();
         let last = self.running.last().copied().unwrap_or([f64::NAN; 2]);
         let mut err = error_bar(&self.running);
-        if !uses_tangent(self.scheme()) {
+        if !has_lambda2(&self.acc, self.scheme()) {
             err[1] = f64::NAN;
         }
         LyapunovEstimate {

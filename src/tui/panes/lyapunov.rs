@@ -1,8 +1,10 @@
 //! Running Lyapunov exponents (Benettin, docs/model.md §4) against the periods averaged: λ1, λ2,
 //! their sum and the line −c the sum must follow (the flow's divergence is −c everywhere).
 //! Under control (docs/model.md §5) the sum follows −c + ⟨∂u/∂v⟩, the mean divergence of the
-//! controlled flow, the moment the control came on is marked, and the schemes whose state is
-//! larger than (β, v) show λ1 only, saying which exponent it is.
+//! controlled flow, the moment the control came on is marked; under delayed feedback the pane
+//! shows λ1, λ2 of the delay system and their sum (no divergence line: the history segment's
+//! contraction is not a pointwise divergence), and under adaptive control λ1 only, saying
+//! which exponent it is.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -28,14 +30,22 @@ const CURVES: [(&str, Color, Dash); 4] = [
 ];
 
 /// The legend: each curve's line style and name in its colour (`reference` names the line
-/// the sum follows: −c, or −c+⟨∂u/∂v⟩ under control).
-fn legend(reference: &'static str) -> Line<'static> {
+/// the sum follows: −c, or −c+⟨∂u/∂v⟩ under control; `None` when there is none).
+fn legend(reference: Option<&'static str>) -> Line<'static> {
     let spans = CURVES.iter().flat_map(|&(name, color, dash)| {
-        let name = if name == "−c" { reference } else { name };
-        [
-            Span::styled(dash.swatch(), Style::default().fg(color)),
-            Span::styled(format!("{name} "), Style::default().fg(color)),
-        ]
+        let name = if name == "−c" {
+            reference
+        } else {
+            Some(name)
+        };
+        name.map(|name| {
+            [
+                Span::styled(dash.swatch(), Style::default().fg(color)),
+                Span::styled(format!("{name} "), Style::default().fg(color)),
+            ]
+        })
+        .into_iter()
+        .flatten()
     });
     Line::from(spans.collect::<Vec<_>>())
 }
@@ -66,6 +76,7 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
     let (reference, reference_label) = reference_line(status, c);
     let marker = status.and_then(|cs| cs.on_at_period).map(|p| p as f64);
     let two_trajectories = status.is_some_and(lambda1_only);
+    let no_reference = two_trajectories || status.is_some_and(is_delay_system);
     let x_max = s.lambda1.last().map_or(1.0, |p| p.0.max(1.0));
     let minus_c = [(0.0, reference), (x_max, reference)];
     let zero = [(0.0, 0.0), (x_max, 0.0)];
@@ -82,7 +93,7 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
         &["0".into(), format!("{} periods", x_max as u64)],
         &[round(lo), round(hi)],
         |ctx| {
-            let reference_line: &[(f64, f64)] = if two_trajectories { &[] } else { &minus_c };
+            let reference_line: &[(f64, f64)] = if no_reference { &[] } else { &minus_c };
             ctx.draw(&Path {
                 parts: [&zero[..], &[]],
                 color: Color::DarkGray,
@@ -101,9 +112,10 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
                 ctx.layer();
             }
             if !two_trajectories {
-                ctx.print(0.0, lo, legend(reference_label));
+                let reference = (!no_reference).then_some(reference_label);
+                ctx.print(0.0, lo, legend(reference));
             }
-            if status.is_some() && !two_trajectories {
+            if status.is_some() && !no_reference {
                 ctx.print(
                     0.0,
                     reference,
@@ -111,7 +123,13 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
                 );
             }
             if let Some(label) = status.and_then(exponent_label) {
-                for (y, text) in [(lo + 0.2 * (hi - lo), label[0]), (lo, label[1])] {
+                // above the legend when there is one
+                let base = if two_trajectories {
+                    lo
+                } else {
+                    lo + 0.2 * (hi - lo)
+                };
+                for (y, text) in [(base + 0.2 * (hi - lo), label[0]), (base, label[1])] {
                     ctx.print(
                         0.0,
                         y,
@@ -177,16 +195,21 @@ fn reference_line(status: Option<&ControlStatus>, c: f64) -> (f64, &'static str)
     }
 }
 
-/// Whether only λ1 is available (two trajectories: delayed, adaptive).
+/// Whether only λ1 is available (two trajectories: adaptive).
 fn lambda1_only(status: &ControlStatus) -> bool {
-    matches!(status.scheme, SchemeKind::Delayed | SchemeKind::Adaptive)
+    status.scheme == SchemeKind::Adaptive
 }
 
-/// What λ1 is when it is the only exponent shown (drawn inside the Lyapunov pane, so narrow
-/// panes keep it).
+/// Whether the exponents are the delay system's (delayed feedback).
+fn is_delay_system(status: &ControlStatus) -> bool {
+    status.scheme == SchemeKind::Delayed
+}
+
+/// What the exponents are when they are not the flow's in (β, v) (drawn inside the Lyapunov
+/// pane, so narrow panes keep it).
 fn exponent_label(status: &ControlStatus) -> Option<[&'static str; 2]> {
     match status.scheme {
-        SchemeKind::Delayed => Some(["λ1: largest exponent", "of the delay system"]),
+        SchemeKind::Delayed => Some(["λ1, λ2: largest exponents", "of the delay system"]),
         SchemeKind::Adaptive => Some(["λ1: largest exponent", "of (β, v, μ)"]),
         _ => None,
     }
@@ -206,7 +229,28 @@ fn lyapunov_titles(live: &Live, c: f64, status: &ControlStatus) -> Vec<String> {
         ];
     };
     let (l, er) = (e.exponents, e.error);
-    if lambda1_only(status) {
+    if is_delay_system(status) {
+        let what = "delay system";
+        vec![
+            format!(
+                "λ1 {}  λ2 {}  Σ {:+.4} · {what} · {name}{on}",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4),
+                l[0] + l[1],
+            ),
+            format!(
+                "λ1 {}  λ2 {} · {what} · {name}",
+                pm(l[0], er[0], 4),
+                pm(l[1], er[1], 4)
+            ),
+            format!(
+                "λ1 {} λ2 {} ({name})",
+                pm(l[0], er[0], 3),
+                pm(l[1], er[1], 3)
+            ),
+            format!("λ1 {}", pm(l[0], er[0], 3)),
+        ]
+    } else if lambda1_only(status) {
         let what = if status.scheme == SchemeKind::Delayed {
             "largest exponent of the delay system"
         } else {
