@@ -1,8 +1,14 @@
 //! Cost per RK4 step of each control scheme against the uncontrolled integration
 //! (delayed feedback should stay within 1.5× of the uncontrolled cost). Each iteration integrates one
 //! section period (200 steps) on the attractor.
+//!
+//! `delay_spectrum`: the k = 4 spectrum of the delay system (Benettin on the discretised
+//! history, τd = T) over 2000 periods against the two-trajectory λ1 over the same periods
+//! (the spectrum should stay within 10× of the two trajectories).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use pendulab::analysis::controlled::{ControlledTwoTrajectory, TWO_TRAJECTORY_D0};
+use pendulab::analysis::delay_lyapunov::DelaySpectrum;
 use pendulab::control::SchemeKind;
 use pendulab::preset::Preset;
 
@@ -47,5 +53,41 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn delay_spectrum(c: &mut Criterion) {
+    let mut g = c.benchmark_group("delay_spectrum");
+    g.sample_size(10);
+    let p = Preset::bundled("control-delayed").unwrap();
+    let periods = 2000;
+    let mut start = p.controlled_trajectory().unwrap();
+    start.skip_periods(p.run.transient).unwrap();
+    g.bench_function("k=4 delay spectrum, 2000 periods, tau_d=T", |b| {
+        b.iter_batched(
+            || start.clone(),
+            |t| {
+                let mut s = DelaySpectrum::new(t, 4).unwrap();
+                for _ in 0..periods {
+                    s.advance_period().unwrap();
+                }
+                s.estimate()
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    g.bench_function("two-trajectory lambda1, 2000 periods, tau_d=T", |b| {
+        b.iter_batched(
+            || start.clone(),
+            |t| {
+                let mut two = ControlledTwoTrajectory::new(t, TWO_TRAJECTORY_D0);
+                for _ in 0..periods {
+                    two.advance_period().unwrap();
+                }
+                two.estimate()
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, delay_spectrum);
 criterion_main!(benches);
