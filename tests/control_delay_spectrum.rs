@@ -274,13 +274,11 @@ fn without_gain_the_two_largest_are_the_flow_exponents() {
         "λ1 {}",
         e.exponents[0]
     );
-    for i in 0..2 {
+    for (i, (l, f)) in e.exponents.iter().zip(free.exponents).enumerate() {
         assert!(
-            (e.exponents[i] - free.exponents[i]).abs() < err[i].max(free.error[i]),
-            "λ{}: {} vs flow {}",
-            i + 1,
-            e.exponents[i],
-            free.exponents[i]
+            (l - f).abs() < err[i].max(free.error[i]),
+            "λ{}: {l} vs flow {f}",
+            i + 1
         );
     }
     // λ1 + λ2 = −c up to the boundary term of the history norm, O(1)/(periods T): the area
@@ -395,14 +393,8 @@ fn locked_orbit_exponents_are_negative_and_match_its_floquet_multipliers() {
     eprintln!("Floquet exponents {floquet:?}");
     // λ1, λ2 (a complex pair of multipliers) and λ3 against the Floquet exponents
     assert!(floquet.len() >= 3, "{roots:?}");
-    for i in 0..3 {
-        assert!(
-            (e.exponents[i] - floquet[i]).abs() < 1e-3,
-            "λ{} {} vs Floquet {}",
-            i + 1,
-            e.exponents[i],
-            floquet[i]
-        );
+    for (i, (l, f)) in e.exponents.iter().zip(&floquet).take(3).enumerate() {
+        assert!((l - f).abs() < 1e-3, "λ{} {l} vs Floquet {f}", i + 1);
     }
     two_trajectory_within_error_bar(&p, e);
 }

@@ -281,7 +281,7 @@ impl<const N: usize, F: DelayTangentFlow<N>> DelaySpectrum<F, N> {
                 flow.step_tangents(&mut [])?;
             }
         }
-        let mut dirs = Directions(0x5EED_0F_DE1A_u64);
+        let mut dirs = Directions(0x005E_ED0F_DE1A_u64);
         let mut fill = || dirs.next();
         let mut tangents = (0..k)
             .map(|_| flow.start_tangent(&mut fill))

@@ -131,7 +131,7 @@ impl AdaptiveControl {
         w: [[f64; 3]; 3],
     ) -> ([f64; 2], [[f64; 3]; 3], f64, f64) {
         let model = &rk.model;
-        let system = AdaptiveTangent { law: self, model };
+        let system = AdaptiveTangent(AdaptiveSystem { law: self, model });
         let mut y = [0.0; 12];
         y[..3].copy_from_slice(&[x[0], x[1], self.mu]);
         for (r, row) in w.iter().enumerate() {
@@ -181,13 +181,10 @@ struct AdaptiveSystem<'a> {
     model: &'a Model,
 }
 
-impl Rhs for AdaptiveSystem<'_> {
-    type State = [f64; 3];
-
+impl AdaptiveSystem<'_> {
+    /// (β', v', μ') at a stage with sin β, cos β given.
     #[inline(always)]
-    fn deriv(&self, s: &Stage, y: &[f64; 3]) -> [f64; 3] {
-        let (b, v, mu) = (y[0], y[1], y[2]);
-        let (sb, cb) = b.sin_cos();
+    fn rate(&self, s: &Stage, [b, v, mu]: [f64; 3], sb: f64, cb: f64) -> [f64; 3] {
         let f = self.model.accel_sc(s.drive, sb, cb, v)
             + self
                 .law
@@ -196,12 +193,19 @@ impl Rhs for AdaptiveSystem<'_> {
     }
 }
 
+impl Rhs for AdaptiveSystem<'_> {
+    type State = [f64; 3];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, y: &[f64; 3]) -> [f64; 3] {
+        let (sb, cb) = y[0].sin_cos();
+        self.rate(s, *y, sb, cb)
+    }
+}
+
 /// (β, v, μ) with its tangent frame, y = (β, v, μ, W row by row): the right-hand side of
 /// [`AdaptiveSystem`] and W' = J W ([`AdaptiveControl::step_tangent`]).
-struct AdaptiveTangent<'a> {
-    law: &'a AdaptiveControl,
-    model: &'a Model,
-}
+struct AdaptiveTangent<'a>(AdaptiveSystem<'a>);
 
 impl Rhs for AdaptiveTangent<'_> {
     type State = [f64; 12];
@@ -209,18 +213,14 @@ impl Rhs for AdaptiveTangent<'_> {
     #[inline(always)]
     fn deriv(&self, s: &Stage, y: &[f64; 12]) -> [f64; 12] {
         let (b, v, mu) = (y[0], y[1], y[2]);
-        let (law, m) = (self.law, self.model);
+        let AdaptiveSystem { law, model: m } = self.0;
         let (sb, cb) = b.sin_cos();
-        let f =
-            m.accel_sc(s.drive, sb, cb, v) + law.torque_equivalent(m, s.drive, s.tau, sb, v, mu);
         let g = law.torque_equivalent_gradient(m, s.drive, s.tau, (sb, cb), v, mu);
         let jb = m.df_dbeta_sc(s.drive, sb, cb) + g[0];
         let jv = -m.params.c + g[1];
         let zeta = if s.tau < law.start { 0.0 } else { law.zeta };
         let mut out = [0.0; 12];
-        out[0] = v;
-        out[1] = f;
-        out[2] = law.mu_rate(s.tau, b);
+        out[..3].copy_from_slice(&self.0.rate(s, [b, v, mu], sb, cb));
         for c in 0..3 {
             let (wb, wv, wm) = (y[3 + c], y[6 + c], y[9 + c]);
             out[3 + c] = wv;
