@@ -26,6 +26,10 @@ fn main() {
     }
     let cli = Cli::parse();
     pendulab::cli::budget::set_max_memory(cli.max_memory);
+    if let Err(e) = pendulab::cli::set_threads(cli.threads) {
+        eprintln!("pendulab: {e}");
+        std::process::exit(e.exit_code());
+    }
     let result = match cli.command {
         // bare `pendulab`: the dashboard on the chaos preset, or the help without a terminal
         None => launch::run_default(|| Cli::command().render_help().to_string()),

@@ -8,6 +8,7 @@
 //! for every cell when colouring by λ1, otherwise only for the cells that are not periodic. Each
 //! cell is independent of the others, so the map is identical whatever the thread count.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
@@ -145,15 +146,39 @@ pub fn regime_map(
     on_cells: impl Fn(usize) + Sync,
     cancel: Option<&AtomicBool>,
 ) -> Result<RegimeMap> {
-    check_axes(base, &x, &y)?;
+    let total = x.values.len() * y.values.len();
+    let cells = regime_cells(base, &x, &y, colouring, 0..total, on_cells, cancel)?;
+    Ok(RegimeMap {
+        x,
+        y,
+        cells,
+        colouring,
+    })
+}
+
+/// The cells `range` of the map (row-major index: y outer, x inner), each computed exactly as
+/// [`regime_map`] computes it (a cell's run does not depend on the others), so the cells of
+/// several ranges joined in order are the map's.
+pub fn regime_cells(
+    base: &Preset,
+    x: &RegimeAxis,
+    y: &RegimeAxis,
+    colouring: Colouring,
+    range: Range<usize>,
+    on_cells: impl Fn(usize) + Sync,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<Cell>> {
+    check_axes(base, x, y)?;
     let coords: Vec<(f64, f64)> = y
         .values
         .iter()
         .flat_map(|&vy| x.values.iter().map(move |&vx| (vx, vy)))
+        .skip(range.start)
+        .take(range.len())
         .collect();
     let presets: Vec<Preset> = coords
         .iter()
-        .map(|&(vx, vy)| cell_preset(base, &x, &y, vx, vy))
+        .map(|&(vx, vy)| cell_preset(base, x, y, vx, vy))
         .collect::<Result<_>>()?;
     // 1. section points of every cell by the ensemble
     let (section, n, tau0) = (base.run.section, base.run.steps_per_period, base.run.tau0);
@@ -218,7 +243,7 @@ pub fn regime_map(
     } else {
         ensemble_lambdas(&presets, &needs, cancel)?
     };
-    let cells: Vec<Cell> = coords
+    Ok(coords
         .par_iter()
         .zip(periods.par_iter())
         .zip(lambdas.par_iter())
@@ -237,13 +262,7 @@ pub fn regime_map(
                 lambda1: lambda.map(|l| l.0),
             }
         })
-        .collect();
-    Ok(RegimeMap {
-        x,
-        y,
-        cells,
-        colouring,
-    })
+        .collect())
 }
 
 /// λ1 and its error bar, where computed.

@@ -160,14 +160,28 @@ pub(crate) fn run(
     context: Option<&BasinMap>,
 ) -> Result<BasinMap> {
     let t_start = Instant::now();
+    let map = InterpolatedMap::new(&node_stepper(rk, settings), settings.window, settings.grid);
+    run_on(rk, settings, context, map, t_start)
+}
+
+/// The stepper of the node images: `rk`, or with `settings.node_steps_per_period` steps.
+pub(crate) fn node_stepper(rk: &Rk4, settings: &BasinSettings) -> Rk4 {
+    match settings.node_steps_per_period {
+        Some(n) if n != rk.steps_per_period => Rk4::new(rk.model, settings.section, n, rk.tau0),
+        _ => rk.clone(),
+    }
+}
+
+/// The MICM after the node images (`map`, integrated since `t_start`): the cell sorting, the
+/// attractor merging and the settling.
+pub(crate) fn run_on(
+    rk: &Rk4,
+    settings: &BasinSettings,
+    context: Option<&BasinMap>,
+    map: InterpolatedMap,
+    t_start: Instant,
+) -> Result<BasinMap> {
     let mut timing = Timing::default();
-    let map = match settings.node_steps_per_period {
-        Some(n) if n != rk.steps_per_period => {
-            let node_rk = Rk4::new(rk.model, settings.section, n, rk.tau0);
-            InterpolatedMap::new(&node_rk, settings.window, settings.grid)
-        }
-        _ => InterpolatedMap::new(rk, settings.window, settings.grid),
-    };
     timing.node_images = seconds(t_start);
 
     let t = Instant::now();

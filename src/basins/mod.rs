@@ -409,29 +409,126 @@ pub fn require_periodic_section(model: &Model, section: Section) -> Result<()> {
 /// gets a context map (full turn × `context_v` at `context_grid`) on which leaving paths are
 /// continued; see [`zoom`] to reuse an existing map as the context.
 pub fn compute_basins(rk: &Rk4, section: Section, settings: &BasinSettings) -> Result<BasinMap> {
-    settings.validate()?;
-    require_periodic_section(&rk.model, section)?;
-    let mut with_section = settings.clone();
-    with_section.section = section;
-    let settings = &with_section;
-    let w = settings.window;
-    let outer =
-        w.is_full_turn() && w.v_min <= settings.context_v.0 && w.v_max >= settings.context_v.1;
-    if outer {
+    let settings = &with_section(rk, section, settings)?;
+    let Some(ctx_settings) = context_settings(settings) else {
         return micm::run(rk, settings, None);
-    }
-    let mut ctx_settings = settings.clone();
-    ctx_settings.window = Window::full_turn(
-        settings.context_v.0.min(w.v_min),
-        settings.context_v.1.max(w.v_max),
-    );
-    ctx_settings.grid = settings.context_grid;
+    };
     let t = Instant::now();
     let context = micm::run(rk, &ctx_settings, None)?;
     let mut map = micm::run(rk, settings, Some(&context))?;
     map.timing.context = seconds(t) - map.timing.total;
     map.timing.total += map.timing.context;
     Ok(map)
+}
+
+/// `settings` validated for `rk` and `section`, with the section set.
+fn with_section(rk: &Rk4, section: Section, settings: &BasinSettings) -> Result<BasinSettings> {
+    settings.validate()?;
+    require_periodic_section(&rk.model, section)?;
+    let mut s = settings.clone();
+    s.section = section;
+    Ok(s)
+}
+
+/// The settings of the context map of a window smaller than the whole section (None for a
+/// full turn covering the context's v range).
+fn context_settings(settings: &BasinSettings) -> Option<BasinSettings> {
+    let w = settings.window;
+    if w.is_full_turn() && w.v_min <= settings.context_v.0 && w.v_max >= settings.context_v.1 {
+        return None;
+    }
+    let mut ctx = settings.clone();
+    ctx.window = Window::full_turn(
+        settings.context_v.0.min(w.v_min),
+        settings.context_v.1.max(w.v_max),
+    );
+    ctx.grid = settings.context_grid;
+    Some(ctx)
+}
+
+/// The node grids whose images [`compute_basins`] integrates, in order: the context map's (for
+/// a window that needs one), then the window's. Their node rows (n_v + 1 each) are the work
+/// items of a basin map computed in parts ([`node_image_rows`], [`basins_from_images`]).
+pub fn node_grids(
+    rk: &Rk4,
+    section: Section,
+    settings: &BasinSettings,
+) -> Result<Vec<(Window, Grid)>> {
+    let settings = with_section(rk, section, settings)?;
+    Ok(context_settings(&settings)
+        .into_iter()
+        .chain([settings])
+        .map(|s| (s.window, s.grid))
+        .collect())
+}
+
+/// The images of the node rows `rows` (row j at v_min + j h_v) of one grid of [`node_grids`],
+/// in the order of [`InterpolatedMap::nodes`], integrated as [`compute_basins`] integrates
+/// them (each node independent of the others).
+pub fn node_image_rows(
+    rk: &Rk4,
+    section: Section,
+    settings: &BasinSettings,
+    (window, grid): (Window, Grid),
+    rows: std::ops::Range<usize>,
+) -> Result<Vec<[f64; 2]>> {
+    let settings = with_section(rk, section, settings)?;
+    let nodes = InterpolatedMap::nodes(&window, &grid);
+    let cols = nodes.len() / (grid.n_v + 1);
+    let end = rows.end.min(grid.n_v + 1);
+    let start = rows.start.min(end);
+    Ok(map_nodes(
+        &micm::node_stepper(rk, &settings),
+        &nodes[start * cols..end * cols],
+    ))
+}
+
+/// [`compute_basins`] from node images already integrated, one list per grid of
+/// [`node_grids`] in the order of [`InterpolatedMap::nodes`]: the cell sorting, the attractor
+/// merging and the settling, as [`compute_basins`] does them.
+pub fn basins_from_images(
+    rk: &Rk4,
+    section: Section,
+    settings: &BasinSettings,
+    images: Vec<Vec<[f64; 2]>>,
+) -> Result<BasinMap> {
+    let settings = &with_section(rk, section, settings)?;
+    let ctx_settings = context_settings(settings);
+    let grids: Vec<&BasinSettings> = ctx_settings.iter().chain([settings]).collect();
+    if images.len() != grids.len() {
+        return Err(Error::Input(format!(
+            "{} lists of node images for {} node grids",
+            images.len(),
+            grids.len()
+        )));
+    }
+    let mut maps = Vec::with_capacity(grids.len());
+    for (s, im) in grids.iter().zip(images) {
+        let nodes = InterpolatedMap::nodes(&s.window, &s.grid).len();
+        if im.len() != nodes {
+            return Err(Error::Input(format!(
+                "{} node images for the {} nodes of a {}x{} grid",
+                im.len(),
+                nodes,
+                s.grid.n_beta,
+                s.grid.n_v
+            )));
+        }
+        maps.push(InterpolatedMap::from_images(s.window, s.grid, im));
+    }
+    let t = Instant::now();
+    let mut maps = maps.into_iter();
+    let context = match (ctx_settings.as_ref(), &mut maps) {
+        (Some(c), m) => m
+            .next()
+            .map(|m| micm::run_on(rk, c, None, m, t))
+            .transpose()?,
+        (None, _) => None,
+    };
+    let window = maps
+        .next()
+        .ok_or_else(|| Error::Input("no node images for the window".into()))?;
+    micm::run_on(rk, settings, context.as_ref(), window, Instant::now())
 }
 
 /// Recompute the sub-window `window` at resolution `grid`, continuing the paths that leave it

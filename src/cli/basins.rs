@@ -7,14 +7,15 @@ use clap::Args;
 use plotters::prelude::*;
 
 use crate::basins::{
-    box_counting_dimension, brute_force_labels, check_against_brute_force, compute_basins,
-    default_v_range, uncertainty_dimension, BasinMap, BasinSettings, CheckReport, DimensionFit,
-    Grid, Settle, Window, SINK,
+    basins_from_images, box_counting_dimension, brute_force_labels, check_against_brute_force,
+    compute_basins, default_v_range, node_grids, node_image_rows, uncertainty_dimension, BasinMap,
+    BasinSettings, CheckReport, DimensionFit, Grid, Settle, Window, SINK,
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::shard::{bits, from_bits, run_shard, Job, ShardArgs, Shards};
 use crate::error::{Error, Result};
 use crate::plot::{draw_error, label_colour};
 use crate::preset::Preset;
@@ -67,6 +68,11 @@ pub struct BasinsArgs {
     /// Time MICM and brute-force labelling of every cell in one run and report the ratio.
     #[arg(long)]
     pub bench: bool,
+    /// With --shard the part K of N is a share of the node rows (the node images, one period
+    /// of RK4 each); merge does the sorting, the attractor merging, the settling, the boundary
+    /// dimension and --check.
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// Bytes a basin map keeps per cell: its label and step count, its node image, the work arrays
@@ -138,7 +144,8 @@ pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
     Ok(s)
 }
 
-pub fn run(a: &BasinsArgs) -> Result<()> {
+/// A basins command line checked before any work: the preset, its stepper and the settings.
+fn plan(a: &BasinsArgs) -> Result<(Preset, crate::integrate::Rk4, BasinSettings)> {
     if a.common.integrator != IntegratorArg::Rk4 {
         return Err(Error::Usage(
             "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
@@ -152,17 +159,94 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
     let rk = p.rk4()?;
     let s = settings(a, &p)?;
     check_basins_cost(a, &p, &s)?;
+    Ok((p, rk, s))
+}
+
+pub fn run(a: &BasinsArgs) -> Result<()> {
+    let (p, rk, s) = plan(a)?;
+    if let Some(shard) = a.shard.shard {
+        if a.bench {
+            return Err(Error::Usage(
+                "--shard with --bench: the bench times a whole map in one process; drop one".into(),
+            ));
+        }
+        let grids = node_grids(&rk, p.run.section, &s)?;
+        let rows = grids.iter().map(|(_, g)| g.n_v + 1).sum();
+        let job = Job::of_this_run("basins", &p, shard, rows)?;
+        return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
+            let work = Progress::spinner("mapping the node rows", false);
+            let mut body = Vec::new();
+            let mut first = 0;
+            for &grid in &grids {
+                let n = grid.1.n_v + 1;
+                let (lo, hi) = (
+                    range.start.clamp(first, first + n),
+                    range.end.clamp(first, first + n),
+                );
+                if lo < hi {
+                    let images =
+                        node_image_rows(&rk, p.run.section, &s, grid, lo - first..hi - first)?;
+                    let cols = images.len() / (hi - lo);
+                    body.extend(images.chunks(cols).map(|row| {
+                        serde_json::Value::Array(row.iter().flatten().map(|&x| bits(x)).collect())
+                    }));
+                }
+                first += n;
+            }
+            work.finish();
+            Ok(serde_json::Value::Array(body))
+        });
+    }
     let work = Progress::spinner("mapping the basins", false);
     let map = compute_basins(&rk, p.run.section, &s)?;
+    finish(a, (&p, &rk, &s), map, work, None)
+}
+
+/// Join the shards of a basin map (its node rows) into its outputs: the cell sorting, the
+/// attractor merging, the settling, the boundary dimension and --check run here (standard
+/// output into `stdout`).
+pub fn merge(a: &BasinsArgs, shards: &Shards, stdout: Option<&str>) -> Result<()> {
+    let (p, rk, s) = plan(a)?;
+    let grids = node_grids(&rk, p.run.section, &s)?;
+    let rows = grids.iter().map(|(_, g)| g.n_v + 1).sum();
+    shards.check_job(&Job::new("basins", shards.argv(), &p, shards.n(), rows)?)?;
+    let rows: Vec<Vec<f64>> = shards.join(|body, _| {
+        body.as_array()?
+            .iter()
+            .map(|r| r.as_array()?.iter().map(from_bits).collect())
+            .collect()
+    })?;
+    let mut rows = rows.into_iter();
+    let images: Vec<Vec<[f64; 2]>> = grids
+        .iter()
+        .map(|(_, g)| {
+            let flat: Vec<f64> = rows.by_ref().take(g.n_v + 1).flatten().collect();
+            flat.chunks_exact(2).map(|x| [x[0], x[1]]).collect()
+        })
+        .collect();
+    let work = Progress::spinner("mapping the basins", false);
+    let map = basins_from_images(&rk, p.run.section, &s, images)?;
+    finish(a, (&p, &rk, &s), map, work, stdout)
+}
+
+/// What follows the map: the boundary dimensions, --check, --bench and the outputs (the text
+/// or JSON into the file `stdout`, else standard output).
+fn finish(
+    a: &BasinsArgs,
+    (p, rk, s): (&Preset, &crate::integrate::Rk4, &BasinSettings),
+    map: BasinMap,
+    work: Progress,
+    stdout: Option<&str>,
+) -> Result<()> {
     let wrap = map.window.is_full_turn();
     let boxes = box_counting_dimension(&map.labels, map.grid, wrap);
     let uncertainty = uncertainty_dimension(&map.labels, map.grid, wrap);
     let check = match a.check {
-        Some(k) => Some(check_against_brute_force(&rk, &map, k, a.seed, &s.capture)?),
+        Some(k) => Some(check_against_brute_force(rk, &map, k, a.seed, &s.capture)?),
         None => None,
     };
     let bench = if a.bench {
-        Some(bench(&rk, &p, &s, &map)?)
+        Some(bench(rk, p, s, &map)?)
     } else {
         None
     };
@@ -173,16 +257,26 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
     if let Some(path) = &a.csv {
         write_cells_csv(&map, path)?;
     }
+    let mut out = Out::to(stdout)?;
     if a.json {
-        return print_json(&to_json(
+        out.json(&to_json(
             &map,
             &boxes,
             &uncertainty,
             check.as_ref(),
             bench.as_ref(),
-        ));
+        ))?;
+        return out.finish();
     }
-    print_summary(&map, &boxes, &uncertainty, check.as_ref(), bench.as_ref())
+    print_summary(
+        &mut out,
+        &map,
+        &boxes,
+        &uncertainty,
+        check.as_ref(),
+        bench.as_ref(),
+    )?;
+    out.finish()
 }
 
 /// The figures of `--bench`.
@@ -345,6 +439,7 @@ fn to_json(
 }
 
 fn print_summary(
+    stdout: &mut Out,
     map: &BasinMap,
     boxes: &DimensionFit,
     uncertainty: &DimensionFit,
@@ -444,9 +539,7 @@ fn print_summary(
             );
         }
     }
-    let mut stdout = Out::stdout();
-    stdout.text(&out)?;
-    stdout.finish()
+    stdout.text(&out)
 }
 
 /// Width in pixels of the legend beside the map.

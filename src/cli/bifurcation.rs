@@ -9,10 +9,14 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::{
     run_sweep, Column, Diagram, Direction, Seeding, SweepOptions, SweepSpec, DEFAULT_SWEEP_PERIODS,
 };
+use crate::analysis::Attractor;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{check_width, finite, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format};
+use crate::cli::output::{check_outputs, num, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::shard::{
+    bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
+};
 use crate::error::{fmt_num, Error, Result};
 use crate::model::wrap_angle;
 use crate::plot::{bifurcation_image, Observable};
@@ -67,6 +71,8 @@ pub struct BifurcationArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// `--observable` values.
@@ -357,37 +363,172 @@ pub fn summary(d: &Diagram) -> String {
         .join(", ")
 }
 
-pub fn run(a: &BifurcationArgs) -> Result<()> {
+/// Check a command line before any work: its outputs, its sweep and the image size.
+fn plan(a: &BifurcationArgs) -> Result<(SweepSpec, (u32, u32))> {
     check_outputs(&[
         ("--out", a.out.as_deref(), Format::Csv),
         ("--png", a.png.as_deref(), Format::Png),
         ("--svg", a.svg.as_deref(), Format::Svg),
     ])?;
     let spec = sweep_spec(a)?;
-    let size = parse_size(&a.size)?;
+    Ok((spec, parse_size(&a.size)?))
+}
+
+pub fn run(a: &BifurcationArgs) -> Result<()> {
+    let (spec, size) = plan(a)?;
+    if let Some(shard) = a.shard.shard {
+        if spec.seeding == Seeding::Follow {
+            return Err(Error::Usage(
+                "--shard with --follow: each value starts from the last state of the previous \
+                 one, so the sweep cannot be split; shard a --fresh sweep"
+                    .into(),
+            ));
+        }
+        let job = Job::of_this_run("bifurcation", &spec.base, shard, spec.values.len())?;
+        return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
+            let mut part = spec.clone();
+            part.values = spec.values[range.clone()].to_vec();
+            let progress = Progress::new(part.column_count() as u64, "sweeping", a.quiet);
+            let d = run_sweep(&part, |_| progress.inc(1), None)?;
+            progress.finish();
+            Ok(serde_json::Value::Array(
+                d.columns
+                    .iter()
+                    .map(|c| column_body(c, range.start))
+                    .collect(),
+            ))
+        });
+    }
     let progress = Progress::new(spec.column_count() as u64, "sweeping", a.quiet);
     let d = run_sweep(&spec, |_| progress.inc(1), None)?;
     progress.finish();
+    write(a, &spec, &d, size, None)
+}
+
+/// Join the shards of a fresh sweep into its outputs (standard output into `stdout`).
+pub fn merge(a: &BifurcationArgs, shards: &Shards, stdout: Option<&str>) -> Result<()> {
+    let (spec, size) = plan(a)?;
+    let job = Job::new(
+        "bifurcation",
+        shards.argv(),
+        &spec.base,
+        shards.n(),
+        spec.values.len(),
+    )?;
+    shards.check_job(&job)?;
+    let columns = shards.join(|body, _| body.as_array()?.iter().map(column_from_body).collect())?;
+    let d = Diagram {
+        param: spec.param.name(),
+        seeding: spec.seeding,
+        complete: columns.len() == spec.column_count(),
+        columns,
+    };
+    write(a, &spec, &d, size, stdout)
+}
+
+/// A column in a shard body, its index moved on by `offset` (the shard's first value):
+/// [index, value, direction, points, λ1, attractor, diverged], the attractor null or
+/// [class, rotation] (class: the period, or 0 chaotic, -1 quasi-periodic).
+fn column_body(c: &Column, offset: usize) -> serde_json::Value {
+    let attractor = c.attractor.as_ref().map(|a| match a {
+        Attractor::Periodic { period, rotation } => serde_json::json!([period, bits(*rotation)]),
+        Attractor::Chaotic => serde_json::json!([0, null]),
+        Attractor::QuasiPeriodic => serde_json::json!([-1, null]),
+    });
+    let points: Vec<serde_json::Value> = c.points.iter().flatten().map(|&x| bits(x)).collect();
+    serde_json::json!([
+        c.index + offset,
+        bits(c.value),
+        c.direction,
+        points,
+        opt_bits(c.lambda1),
+        attractor,
+        c.diverged,
+    ])
+}
+
+fn column_from_body(v: &serde_json::Value) -> Option<Column> {
+    let [index, value, direction, points, lambda1, attractor, diverged] = v.as_array()?.as_slice()
+    else {
+        return None;
+    };
+    let flat: Vec<f64> = points
+        .as_array()?
+        .iter()
+        .map(from_bits)
+        .collect::<Option<_>>()?;
+    if flat.len() % 2 != 0 {
+        return None;
+    }
+    let attractor = match attractor {
+        serde_json::Value::Null => None,
+        a => {
+            let [class, rotation] = a.as_array()?.as_slice() else {
+                return None;
+            };
+            Some(match class.as_i64()? {
+                0 => Attractor::Chaotic,
+                -1 => Attractor::QuasiPeriodic,
+                p => Attractor::Periodic {
+                    period: usize::try_from(p).ok()?,
+                    rotation: from_bits(rotation)?,
+                },
+            })
+        }
+    };
+    Some(Column {
+        index: usize::try_from(index.as_u64()?).ok()?,
+        value: from_bits(value)?,
+        direction: match direction.as_str()? {
+            "up" => Direction::Up,
+            "down" => Direction::Down,
+            _ => return None,
+        },
+        points: flat.chunks(2).map(|p| [p[0], p[1]]).collect(),
+        lambda1: from_opt_bits(lambda1)?,
+        attractor,
+        diverged: match diverged {
+            serde_json::Value::Null => None,
+            d => Some(d.as_str()?.to_string()),
+        },
+    })
+}
+
+/// Write the outputs of a diagram: the images and CSV its flags name, and its JSON or CSV on
+/// standard output (or into the file `stdout`).
+fn write(
+    a: &BifurcationArgs,
+    spec: &SweepSpec,
+    d: &Diagram,
+    size: (u32, u32),
+    stdout: Option<&str>,
+) -> Result<()> {
     let obs = Observable::from(a.observable);
     for path in [&a.png, &a.svg].into_iter().flatten() {
-        bifurcation_image(&d, obs, Path::new(path), size)?;
+        bifurcation_image(d, obs, Path::new(path), size)?;
         eprintln!("wrote {path}");
     }
-    if let Some(w) = diverged_warning("bifurcation", &d) {
+    if let Some(w) = diverged_warning("bifurcation", d) {
         eprintln!("{w}");
     }
     if a.json {
-        return print_json(&diagram_json(&d));
+        let mut out = Out::to(stdout)?;
+        out.json(&diagram_json(d))?;
+        return out.finish();
     }
     if a.out.is_some() || (a.png.is_none() && a.svg.is_none()) {
-        write_csv(a.out.as_deref(), &csv_header(&d), csv_rows(&d).into_iter())?;
+        write_csv(
+            a.out.as_deref().or(stdout),
+            &csv_header(d),
+            csv_rows(d).into_iter(),
+        )?;
     }
     if !a.quiet {
         eprintln!(
             "{} values of {}: {}",
             spec.values.len(),
             d.param,
-            summary(&d)
+            summary(d)
         );
     }
     Ok(())

@@ -15,6 +15,9 @@ use crate::cli::output::{
     write_csv, Fields, Format, Out,
 };
 use crate::cli::progress::{Progress, PROGRESS_STRIDE};
+use crate::cli::shard::{
+    bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
+};
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{fmt_num, Error, Result};
 use crate::preset::Preset;
@@ -261,6 +264,8 @@ pub struct ControlScanArgs {
     /// Print {"scheme":…,"param":…,"rows":[{value,classification,period,lambda1,…}]}.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// Refuse, before the values are made, a scan whose RK4 steps (two trajectories per value) are
@@ -289,7 +294,8 @@ fn check_scan_cost(a: &ControlScanArgs, p: &Preset) -> Result<()> {
     )
 }
 
-pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
+/// A control-scan command line checked before any work: its preset, scheme and values.
+fn control_scan_plan(a: &ControlScanArgs) -> Result<(Preset, SchemeKind, Vec<f64>)> {
     check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
     let scheme = SchemeKind::parse(&a.scheme)?;
     if let Some(c) = &a.common.control {
@@ -305,14 +311,102 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
     check_range(a.from, a.to, a.count)?;
     check_scan_cost(a, &p)?;
     let values = scan_values(a.from, a.to, a.count)?;
-    // a few values per core at a time, so the bar moves while the scan stays parallel
+    Ok((p, scheme, values))
+}
+
+/// The rows of `values`, a few values per core at a time so the bar moves while the scan
+/// stays parallel.
+fn control_scan_rows(
+    a: &ControlScanArgs,
+    p: &Preset,
+    scheme: SchemeKind,
+    values: &[f64],
+) -> Result<Vec<ScanRow>> {
     let progress = Progress::new(values.len() as u64, "scanning", false);
     let mut rows = Vec::with_capacity(values.len());
     for chunk in values.chunks(2 * rayon::current_num_threads().max(1)) {
-        rows.extend(control_scan(&p, scheme, &a.param, chunk)?);
+        rows.extend(control_scan(p, scheme, &a.param, chunk)?);
         progress.inc(chunk.len() as u64);
     }
     progress.finish();
+    Ok(rows)
+}
+
+pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
+    let (p, scheme, values) = control_scan_plan(a)?;
+    if let Some(shard) = a.shard.shard {
+        let job = Job::of_this_run("control-scan", &p, shard, values.len())?;
+        return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
+            let rows = control_scan_rows(a, &p, scheme, &values[range])?;
+            Ok(serde_json::Value::Array(
+                rows.iter().map(row_body).collect(),
+            ))
+        });
+    }
+    let rows = control_scan_rows(a, &p, scheme, &values)?;
+    control_scan_write(a, &p, scheme, &rows, None)
+}
+
+/// Join the shards of a scan into its outputs (standard output into `stdout`).
+pub fn control_scan_merge(
+    a: &ControlScanArgs,
+    shards: &Shards,
+    stdout: Option<&str>,
+) -> Result<()> {
+    let (p, scheme, values) = control_scan_plan(a)?;
+    shards.check_job(&Job::new(
+        "control-scan",
+        shards.argv(),
+        &p,
+        shards.n(),
+        values.len(),
+    )?)?;
+    let rows = shards.join(|body, _| body.as_array()?.iter().map(row_from_body).collect())?;
+    control_scan_write(a, &p, scheme, &rows, stdout)
+}
+
+/// A row in a shard body: [value, classification, period, λ1, its error, rms u, max u, μ].
+fn row_body(r: &ScanRow) -> serde_json::Value {
+    serde_json::json!([
+        bits(r.value),
+        r.classification,
+        r.period,
+        bits(r.lambda1),
+        bits(r.lambda1_error),
+        bits(r.rms_u),
+        bits(r.max_u),
+        opt_bits(r.mu),
+    ])
+}
+
+fn row_from_body(v: &serde_json::Value) -> Option<ScanRow> {
+    let [value, class, period, l, e, rms, max, mu] = v.as_array()?.as_slice() else {
+        return None;
+    };
+    Some(ScanRow {
+        value: from_bits(value)?,
+        classification: class.as_str()?.to_string(),
+        period: match period {
+            serde_json::Value::Null => None,
+            p => Some(usize::try_from(p.as_u64()?).ok()?),
+        },
+        lambda1: from_bits(l)?,
+        lambda1_error: from_bits(e)?,
+        rms_u: from_bits(rms)?,
+        max_u: from_bits(max)?,
+        mu: from_opt_bits(mu)?,
+    })
+}
+
+/// Write the rows of a scan: its JSON or CSV on standard output (or into the file `stdout`),
+/// the CSV into --out.
+fn control_scan_write(
+    a: &ControlScanArgs,
+    p: &Preset,
+    scheme: SchemeKind,
+    rows: &[ScanRow],
+    stdout: Option<&str>,
+) -> Result<()> {
     let diverged: Vec<String> = rows
         .iter()
         .filter(|r| !r.lambda1.is_finite())
@@ -329,13 +423,15 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
     }
     if a.json {
         let list: Vec<_> = rows.iter().map(row_json).collect();
-        return print_json(&serde_json::json!({
+        let mut out = Out::to(stdout)?;
+        out.json(&serde_json::json!({
             "preset": p.name,
             "scheme": scheme.name(),
             "param": a.param,
             "lambda1_of": if scheme == SchemeKind::Delayed { "the delay system" } else { "the controlled flow" },
             "rows": list,
-        }));
+        }))?;
+        return out.finish();
     }
     // a number that could not be computed is an empty field; its row's classification says why
     let field = |x: f64| {
@@ -346,7 +442,7 @@ pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
         }
     };
     write_csv(
-        a.out.as_deref(),
+        a.out.as_deref().or(stdout),
         "value,classification,period,lambda1,lambda1_error,rms_u,max_u,mu",
         rows.iter().map(|r| {
             format!(

@@ -8,12 +8,14 @@ pub mod common;
 pub mod control;
 pub mod lyapunov;
 pub mod melnikov;
+pub mod merge;
 pub mod orbit;
 pub mod output;
 pub mod poincare;
 pub mod presets;
 pub mod progress;
 pub mod regime;
+pub mod shard;
 pub mod simulate;
 pub mod spectrum;
 pub mod stability;
@@ -41,6 +43,21 @@ pub struct Cli {
     /// before it starts.
     #[arg(long, global = true, value_name = "SIZE", value_parser = budget::parse_size)]
     pub max_memory: Option<u64>,
+    /// Worker threads of the heavy commands (default: all cores), e.g. --threads 4 so that
+    /// several shards share a node.
+    #[arg(long, global = true, value_name = "N", value_parser = common::positive_count)]
+    pub threads: Option<usize>,
+}
+
+/// Start the worker threads of `--threads` (without it rayon starts one per core).
+pub fn set_threads(threads: Option<usize>) -> Result<()> {
+    let Some(n) = threads else {
+        return Ok(());
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| Error::thread_pool(format!("--threads {n}: cannot start the threads"), e))
 }
 
 /// The subcommands.
@@ -115,6 +132,13 @@ pub enum Command {
         after_help = "Example:\n  pendulab basins --preset basins-coexisting --grid 400x400 --check 1000 --png basins.png"
     )]
     Basins(basins::BasinsArgs),
+    /// Join the shard files of a `--shard K/N` run into the outputs of the whole run: the files
+    /// its command line names (--csv, --png, …) and its standard output into OUT (docs/cluster.md).
+    #[command(
+        after_help = "Example:\n  pendulab regime --x gamma:1.8:2.4:600 --y d:0:0.5:400 --csv map.csv --shard 3/8 --shard-out shards\n  \
+                      pendulab merge summary.txt shards"
+    )]
+    Merge(merge::MergeArgs),
 }
 
 /// Run a parsed subcommand that prints results. The dashboard (`tui`, and bare `pendulab`) is
@@ -142,5 +166,6 @@ pub fn run(command: Command) -> Result<()> {
         Command::Bifurcation(a) => bifurcation::run(&a),
         Command::Regime(a) => regime::run(&a),
         Command::Basins(a) => basins::run(&a),
+        Command::Merge(a) => merge::run(&a),
     }
 }

@@ -9,13 +9,16 @@ use clap::{Args, ValueEnum};
 use crate::analysis::bifurcation::DEFAULT_SWEEP_PERIODS;
 use crate::analysis::regime::Cell;
 use crate::analysis::regime::{
-    check_axes, regime_map, CellClass, Colouring, RegimeAxis, RegimeMap,
+    check_axes, regime_cells, regime_map, CellClass, Colouring, RegimeAxis, RegimeMap,
 };
 use crate::cli::bifurcation::parse_size;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, csv_num, num, write_csv, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::shard::{
+    bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
+};
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::LANES;
 use crate::plot::regime_image;
@@ -50,6 +53,8 @@ pub struct RegimeArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// `--colour` values.
@@ -105,7 +110,23 @@ fn check_regime_cost(a: &RegimeArgs, base: &Preset) -> Result<()> {
     )
 }
 
-pub fn run(a: &RegimeArgs) -> Result<()> {
+/// A regime command line checked, with its base preset and axes.
+struct Plan {
+    base: Preset,
+    x: RegimeAxis,
+    y: RegimeAxis,
+    colouring: Colouring,
+    size: (u32, u32),
+}
+
+impl Plan {
+    fn cells(&self) -> usize {
+        self.x.values.len() * self.y.values.len()
+    }
+}
+
+/// Check a command line before any work and make its axes.
+fn plan(a: &RegimeArgs) -> Result<Plan> {
     check_outputs(&[
         ("--png", a.png.as_deref(), Format::PngOrSvg),
         ("--csv", a.csv.as_deref(), Format::Csv),
@@ -128,12 +149,108 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
         ColourArg::Period => Colouring::Period,
         ColourArg::Lyapunov => Colouring::Lyapunov,
     };
-    let total = (x.values.len() * y.values.len()) as u64;
-    let progress = Progress::new(total, "regime map", a.quiet);
-    let map = regime_map(&base, x, y, colouring, |n| progress.inc(n as u64), None)?;
+    Ok(Plan {
+        base,
+        x,
+        y,
+        colouring,
+        size,
+    })
+}
+
+pub fn run(a: &RegimeArgs) -> Result<()> {
+    let plan = plan(a)?;
+    if let Some(shard) = a.shard.shard {
+        let job = Job::of_this_run("regime", &plan.base, shard, plan.cells())?;
+        return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
+            let progress = Progress::new(range.len() as u64, "regime map", a.quiet);
+            let (x, y) = (&plan.x, &plan.y);
+            let cells = regime_cells(
+                &plan.base,
+                x,
+                y,
+                plan.colouring,
+                range,
+                |n| progress.inc(n as u64),
+                None,
+            )?;
+            progress.finish();
+            Ok(serde_json::Value::Array(
+                cells.iter().map(cell_body).collect(),
+            ))
+        });
+    }
+    let progress = Progress::new(plan.cells() as u64, "regime map", a.quiet);
+    let map = regime_map(
+        &plan.base,
+        plan.x,
+        plan.y,
+        plan.colouring,
+        |n| progress.inc(n as u64),
+        None,
+    )?;
     progress.finish();
+    write(a, &map, plan.size, None)
+}
+
+/// Join the shards of a regime run into its outputs (standard output into `stdout`).
+pub fn merge(a: &RegimeArgs, shards: &Shards, stdout: Option<&str>) -> Result<()> {
+    let plan = plan(a)?;
+    shards.check_job(&Job::new(
+        "regime",
+        shards.argv(),
+        &plan.base,
+        shards.n(),
+        plan.cells(),
+    )?)?;
+    let cells = shards.join(|body, _| body.as_array()?.iter().map(cell_from_body).collect())?;
+    let map = RegimeMap {
+        x: plan.x,
+        y: plan.y,
+        cells,
+        colouring: plan.colouring,
+    };
+    write(a, &map, plan.size, stdout)
+}
+
+/// A cell in a shard body: [x, y, class, λ1] (class: the period, or 0 chaotic, -1
+/// quasi-periodic, -2 divergent).
+fn cell_body(c: &Cell) -> serde_json::Value {
+    let class: i64 = match c.class {
+        CellClass::Periodic { period } => period as i64,
+        CellClass::Chaotic => 0,
+        CellClass::QuasiPeriodic => -1,
+        CellClass::Divergent => -2,
+    };
+    serde_json::json!([bits(c.x), bits(c.y), class, opt_bits(c.lambda1)])
+}
+
+fn cell_from_body(v: &serde_json::Value) -> Option<Cell> {
+    let [x, y, class, l] = v.as_array()?.as_slice() else {
+        return None;
+    };
+    let class = match class.as_i64()? {
+        0 => CellClass::Chaotic,
+        -1 => CellClass::QuasiPeriodic,
+        -2 => CellClass::Divergent,
+        p => CellClass::Periodic {
+            period: usize::try_from(p).ok()?,
+        },
+    };
+    Some(Cell {
+        x: from_bits(x)?,
+        y: from_bits(y)?,
+        class,
+        lambda1: from_opt_bits(l)?,
+    })
+}
+
+/// Write the outputs of a map: the image and CSV its flags name, and its JSON or text summary
+/// on standard output (or into the file `stdout`).
+fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>) -> Result<()> {
+    let colouring = map.colouring;
     if let Some(path) = &a.png {
-        regime_image(&map, Path::new(path), size)?;
+        regime_image(map, Path::new(path), size)?;
         eprintln!("wrote {path}");
     }
     let (xn, yn) = (map.x.param.name(), map.y.param.name());
@@ -156,7 +273,7 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
             }),
         )?;
     }
-    let counts = class_counts(&map);
+    let counts = class_counts(map);
     let divergent = map
         .cells
         .iter()
@@ -196,14 +313,16 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
                 .build()
             })
             .collect();
-        return print_json(&serde_json::json!({
+        let mut out = Out::to(stdout)?;
+        out.json(&serde_json::json!({
             "x": {"param": xn, "values": map.x.values},
             "y": {"param": yn, "values": map.y.values},
             "cells": cells,
             "counts": counts,
-        }));
+        }))?;
+        return out.finish();
     }
-    let mut out = Out::stdout();
+    let mut out = Out::to(stdout)?;
     out.line(format_args!(
         "{} × {} cells over ({xn}, {yn}):",
         map.x.values.len(),
