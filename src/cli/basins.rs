@@ -172,7 +172,7 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
         }
         let grids = node_grids(&rk, p.run.section, &s)?;
         let rows = grids.iter().map(|(_, g)| g.n_v + 1).sum();
-        let job = Job::of_this_run("basins", &p, shard, rows)?;
+        let job = Job::of_this_run::<BasinsArgs>("basins", &p, shard, rows)?;
         return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
             let work = Progress::spinner("mapping the node rows", false);
             let mut body = Vec::new();
@@ -209,7 +209,13 @@ pub fn merge(a: &BasinsArgs, shards: &Shards, stdout: Option<&str>) -> Result<()
     let (p, rk, s) = plan(a)?;
     let grids = node_grids(&rk, p.run.section, &s)?;
     let rows = grids.iter().map(|(_, g)| g.n_v + 1).sum();
-    shards.check_job(&Job::new("basins", shards.argv(), &p, shards.n(), rows)?)?;
+    shards.check_job(&Job::new::<BasinsArgs>(
+        "basins",
+        shards.argv(),
+        &p,
+        shards.n(),
+        rows,
+    )?)?;
     let rows: Vec<Vec<f64>> = shards.join(|body, _| {
         body.as_array()?
             .iter()

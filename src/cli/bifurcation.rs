@@ -384,7 +384,12 @@ pub fn run(a: &BifurcationArgs) -> Result<()> {
                     .into(),
             ));
         }
-        let job = Job::of_this_run("bifurcation", &spec.base, shard, spec.values.len())?;
+        let job = Job::of_this_run::<BifurcationArgs>(
+            "bifurcation",
+            &spec.base,
+            shard,
+            spec.values.len(),
+        )?;
         return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
             let mut part = spec.clone();
             part.values = spec.values[range.clone()].to_vec();
@@ -408,7 +413,7 @@ pub fn run(a: &BifurcationArgs) -> Result<()> {
 /// Join the shards of a fresh sweep into its outputs (standard output into `stdout`).
 pub fn merge(a: &BifurcationArgs, shards: &Shards, stdout: Option<&str>) -> Result<()> {
     let (spec, size) = plan(a)?;
-    let job = Job::new(
+    let job = Job::new::<BifurcationArgs>(
         "bifurcation",
         shards.argv(),
         &spec.base,

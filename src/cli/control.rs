@@ -335,7 +335,7 @@ fn control_scan_rows(
 pub fn control_scan_run(a: &ControlScanArgs) -> Result<()> {
     let (p, scheme, values) = control_scan_plan(a)?;
     if let Some(shard) = a.shard.shard {
-        let job = Job::of_this_run("control-scan", &p, shard, values.len())?;
+        let job = Job::of_this_run::<ControlScanArgs>("control-scan", &p, shard, values.len())?;
         return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
             let rows = control_scan_rows(a, &p, scheme, &values[range])?;
             Ok(serde_json::Value::Array(
@@ -354,7 +354,7 @@ pub fn control_scan_merge(
     stdout: Option<&str>,
 ) -> Result<()> {
     let (p, scheme, values) = control_scan_plan(a)?;
-    shards.check_job(&Job::new(
+    shards.check_job(&Job::new::<ControlScanArgs>(
         "control-scan",
         shards.argv(),
         &p,

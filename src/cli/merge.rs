@@ -3,11 +3,11 @@
 //! files its command line names (`--csv`, `--out`, `--png`, `--svg`) and its standard output
 //! (the JSON of `--json`, the CSV or the text summary) into OUT (`-` for standard output).
 
-use clap::{Args, Parser};
+use clap::Args;
 
-use crate::cli::output::{check_outputs, Format};
-use crate::cli::shard::Shards;
-use crate::cli::{basins, bifurcation, control, regime, Cli, Command};
+use crate::cli::output::{check_outputs, print_json, Format};
+use crate::cli::shard::{parse_options, Shards};
+use crate::cli::{basins, bifurcation, control, regime};
 use crate::error::{Error, Result};
 
 #[derive(Debug, Args)]
@@ -19,19 +19,23 @@ pub struct MergeArgs {
     /// The shard files, or directories holding them (every *.shard file inside).
     #[arg(value_name = "SHARD", required = true)]
     pub shards: Vec<String>,
+    /// When OUT is a file: print one JSON object on standard output, the merged run's
+    /// provenance: version, command, preset, fields (every parameter and option the shards
+    /// share), hash, shards, items, files.
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(a: &MergeArgs) -> Result<()> {
     let shards = Shards::read(&a.shards)?;
-    let argv = std::iter::once("pendulab".to_string()).chain(shards.argv().iter().cloned());
-    let cli = Cli::try_parse_from(argv).map_err(|e| {
-        Error::Input(format!(
-            "{}: its command line does not parse with this pendulab: {}",
-            shards.files[0].path,
-            e.to_string().lines().next().unwrap_or_default()
-        ))
-    })?;
     let stdout = (a.out != "-").then_some(a.out.as_str());
+    if a.json && stdout.is_none() {
+        return Err(Error::Usage(
+            "merge --json with OUT -: the run's own output goes to standard output; give OUT a \
+             file name"
+                .into(),
+        ));
+    }
     if let Some(out) = stdout {
         if let Some(f) = shards.files.iter().find(|f| same_file(&f.path, out)) {
             return Err(Error::Input(format!(
@@ -44,18 +48,24 @@ pub fn run(a: &MergeArgs) -> Result<()> {
         // as `COMMAND > OUT` leaves it
         std::fs::File::create(out).map_err(|e| Error::io(format!("cannot create {out}"), e))?;
     }
-    match cli.command {
-        Some(Command::Regime(r)) => regime::merge(&r, &shards, stdout),
-        Some(Command::Bifurcation(b)) => bifurcation::merge(&b, &shards, stdout),
-        Some(Command::ControlScan(c)) => control::control_scan_merge(&c, &shards, stdout),
-        Some(Command::Basins(b)) => basins::merge(&b, &shards, stdout),
+    let (command, argv) = (shards.command(), shards.argv());
+    match command {
+        "regime" => regime::merge(&parse_options(command, argv)?, &shards, stdout),
+        "bifurcation" => bifurcation::merge(&parse_options(command, argv)?, &shards, stdout),
+        "control-scan" => {
+            control::control_scan_merge(&parse_options(command, argv)?, &shards, stdout)
+        }
+        "basins" => basins::merge(&parse_options(command, argv)?, &shards, stdout),
         _ => Err(Error::Input(format!(
-            "{}: shards of {} cannot be merged (regime, bifurcation, control-scan and basins \
-             can)",
+            "{}: shards of {command} cannot be merged (regime, bifurcation, control-scan and \
+             basins can)",
             shards.files[0].path,
-            shards.command()
         ))),
+    }?;
+    if a.json {
+        print_json(&shards.provenance())?;
     }
+    Ok(())
 }
 
 /// Whether two paths name one file.

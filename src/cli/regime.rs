@@ -161,7 +161,7 @@ fn plan(a: &RegimeArgs) -> Result<Plan> {
 pub fn run(a: &RegimeArgs) -> Result<()> {
     let plan = plan(a)?;
     if let Some(shard) = a.shard.shard {
-        let job = Job::of_this_run("regime", &plan.base, shard, plan.cells())?;
+        let job = Job::of_this_run::<RegimeArgs>("regime", &plan.base, shard, plan.cells())?;
         return run_shard(&job, shard, a.shard.shard_out.as_deref(), |range| {
             let progress = Progress::new(range.len() as u64, "regime map", a.quiet);
             let (x, y) = (&plan.x, &plan.y);
@@ -196,7 +196,7 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
 /// Join the shards of a regime run into its outputs (standard output into `stdout`).
 pub fn merge(a: &RegimeArgs, shards: &Shards, stdout: Option<&str>) -> Result<()> {
     let plan = plan(a)?;
-    shards.check_job(&Job::new(
+    shards.check_job(&Job::new::<RegimeArgs>(
         "regime",
         shards.argv(),
         &plan.base,

@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use clap::{Args, CommandFactory};
+use clap::{Args, FromArgMatches};
 use serde::{Deserialize, Serialize};
 
 use crate::cli::common::count;
@@ -68,9 +68,9 @@ pub fn parse_shard(text: &str) -> std::result::Result<Shard, String> {
 /// The options of a sharded run.
 #[derive(Debug, Clone, Args)]
 pub struct ShardArgs {
-    /// Compute only part K of N (K = 0 … N−1) and write it as a shard file; `pendulab merge`
-    /// joins the N shards into the outputs of the whole run (docs/cluster.md). A valid shard
-    /// file already present is kept and the run skipped.
+    /// Compute only part K of N (K = 0 … N−1), e.g. --shard 3/8, and write it as a shard
+    /// file; `pendulab merge` joins the N shards into the outputs of the whole run
+    /// (docs/cluster.md). A valid shard file already present is kept and the run skipped.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
     /// With --shard: the shard file, or an existing directory for it (default: the current
@@ -79,11 +79,11 @@ pub struct ShardArgs {
     pub shard_out: Option<String>,
 }
 
-/// The flags of a command line that do not change its results: left out of the shard's fields.
-const NOT_COMPARED: &[&str] = &["shard", "shard_out", "threads", "quiet", "max_memory"];
+/// The options that do not change a run's results: left out of the shard's fields.
+const NOT_COMPARED: &[&str] = &["shard", "shard_out", "quiet"];
 
-/// What every shard of one run shares: the command, its command line (without the flags of
-/// [`NOT_COMPARED`]), the fields that must match and the number of work items.
+/// What every shard of one run shares: the command, its options (without the shard and global
+/// flags), the fields that must match and the number of work items.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Job {
     pub command: String,
@@ -93,16 +93,24 @@ pub struct Job {
 }
 
 impl Job {
-    /// The job of this process's command line for `command`: the preset as resolved (every
-    /// parameter), each option of the command line (given or default), the version, N and the
-    /// number of items.
-    pub fn of_this_run(command: &str, preset: &Preset, shard: Shard, items: usize) -> Result<Job> {
-        let argv: Vec<String> = std::env::args().skip(1).collect();
-        Job::new(command, &without_shard_flags(&argv), preset, shard.n, items)
+    /// The job of this process's command line for `command` (its options parsed as `A`): the
+    /// preset as resolved (every parameter), each option (given or default), the version, N and
+    /// the number of items.
+    pub fn of_this_run<A: Args>(
+        command: &str,
+        preset: &Preset,
+        shard: Shard,
+        items: usize,
+    ) -> Result<Job> {
+        let argv: Vec<String> = std::env::args_os()
+            .skip(1)
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        Job::new::<A>(command, &command_options(&argv), preset, shard.n, items)
     }
 
-    /// The job of the command line `argv` (as stored in a shard) split into `n` shards.
-    pub fn new(
+    /// The job of the options `argv` of `command` (as stored in a shard) split into `n` shards.
+    pub fn new<A: Args>(
         command: &str,
         argv: &[String],
         preset: &Preset,
@@ -114,7 +122,7 @@ impl Job {
         fields.insert("command".into(), command.into());
         fields.insert("shards".into(), n.to_string());
         fields.insert("items".into(), items.to_string());
-        fields.extend(option_fields(command, argv)?);
+        fields.extend(option_fields::<A>(command, argv)?);
         Ok(Job {
             command: command.into(),
             argv: argv.to_vec(),
@@ -202,37 +210,41 @@ fn preset_fields(p: &Preset) -> Result<BTreeMap<String, String>> {
     Ok(out)
 }
 
-/// Each option of `command` on the command line `argv` (given or default) by its long flag,
-/// except the flags of [`NOT_COMPARED`].
-fn option_fields(command: &str, argv: &[String]) -> Result<BTreeMap<String, String>> {
-    let cli = crate::cli::Cli::command();
-    let matches = cli
-        .clone()
-        .try_get_matches_from(std::iter::once("pendulab".to_string()).chain(argv.iter().cloned()))
+/// The clap definition of a subcommand's options `A` (parsed without a binary name).
+fn definition<A: Args>() -> clap::Command {
+    A::augment_args(clap::Command::new("pendulab").no_binary_name(true))
+}
+
+/// Parse the stored options `argv` of `command` as `A` (what merge runs).
+pub fn parse_options<A: Args + FromArgMatches>(command: &str, argv: &[String]) -> Result<A> {
+    definition::<A>()
+        .try_get_matches_from(argv)
+        .and_then(|m| A::from_arg_matches(&m))
         .map_err(|e| {
             Error::Input(format!(
-                "the stored command line does not parse: {}",
+                "the shards' {command} options do not parse with this pendulab: {}",
                 e.to_string().lines().next().unwrap_or_default()
             ))
-        })?;
-    let (Some((name, sub)), Some(def)) = (matches.subcommand(), cli.find_subcommand(command))
-    else {
-        return Err(Error::Input(format!(
-            "the stored command line is not a {command} command"
-        )));
-    };
-    if name != command {
-        return Err(Error::Input(format!(
-            "the stored command line runs {name}, not {command}"
-        )));
-    }
+        })
+}
+
+/// Each option of `command` in `argv` (given or default) by its long flag, except the flags of
+/// [`NOT_COMPARED`].
+fn option_fields<A: Args>(command: &str, argv: &[String]) -> Result<BTreeMap<String, String>> {
+    let def = definition::<A>();
+    let matches = def.clone().try_get_matches_from(argv).map_err(|e| {
+        Error::Input(format!(
+            "the {command} options do not parse: {}",
+            e.to_string().lines().next().unwrap_or_default()
+        ))
+    })?;
     let mut out = BTreeMap::new();
     for arg in def.get_arguments() {
         let id = arg.get_id().as_str();
         if NOT_COMPARED.contains(&id) {
             continue;
         }
-        let Ok(Some(raw)) = sub.try_get_raw(id) else {
+        let Ok(Some(raw)) = matches.try_get_raw(id) else {
             continue;
         };
         let value: Vec<String> = raw.map(|v| v.to_string_lossy().into_owned()).collect();
@@ -244,9 +256,11 @@ fn option_fields(command: &str, argv: &[String]) -> Result<BTreeMap<String, Stri
     Ok(out)
 }
 
-/// `argv` without `--shard`, `--shard-out` and `--threads` (and their values).
-fn without_shard_flags(argv: &[String]) -> Vec<String> {
-    const DROP: &[&str] = &["--shard", "--shard-out", "--threads"];
+/// The options of the subcommand in a command line `argv` (without the binary name): what
+/// follows the subcommand's name, without the global flags (`--threads`, `--max-memory`) and
+/// `--shard`, `--shard-out` (and their values).
+fn command_options(argv: &[String]) -> Vec<String> {
+    const DROP: &[&str] = &["--shard", "--shard-out", "--threads", "--max-memory"];
     let mut out = Vec::with_capacity(argv.len());
     let mut skip = false;
     for a in argv {
@@ -259,7 +273,8 @@ fn without_shard_flags(argv: &[String]) -> Vec<String> {
             out.push(a.clone());
         }
     }
-    out
+    // the first word left is the subcommand's name
+    out.into_iter().skip(1).collect()
 }
 
 /// The header line of a shard file.
@@ -532,12 +547,28 @@ impl Shards {
         &self.files[0].header.command
     }
 
+    /// The provenance of the merged run: version, command, preset, every field the shards
+    /// share (the parameters and options), the hash, N and the files.
+    pub fn provenance(&self) -> serde_json::Value {
+        let h = &self.files[0].header;
+        serde_json::json!({
+            "version": h.version,
+            "command": h.command,
+            "preset": h.fields.get("preset"),
+            "fields": h.fields,
+            "hash": h.hash,
+            "shards": h.shards,
+            "items": h.items,
+            "files": self.files.iter().map(|f| f.path.as_str()).collect::<Vec<_>>(),
+        })
+    }
+
     /// N, the number of shards.
     pub fn n(&self) -> usize {
         self.files[0].header.shards
     }
 
-    /// The command line the shards ran (without the shard flags).
+    /// The options the shards ran their command with (without the shard and global flags).
     pub fn argv(&self) -> &[String] {
         &self.files[0].header.argv
     }
@@ -644,6 +675,8 @@ mod tests {
     #[test]
     fn the_shard_flags_are_dropped_from_the_stored_command_line() {
         let argv: Vec<String> = [
+            "--max-memory",
+            "1G",
             "regime",
             "--shard",
             "1/4",
@@ -653,6 +686,6 @@ mod tests {
         ]
         .map(String::from)
         .to_vec();
-        assert_eq!(without_shard_flags(&argv), ["regime", "--x", "gamma:1:2:3"]);
+        assert_eq!(command_options(&argv), ["--x", "gamma:1:2:3"]);
     }
 }
