@@ -181,8 +181,10 @@ pub(crate) fn run_on(
     map: InterpolatedMap,
     t_start: Instant,
 ) -> Result<BasinMap> {
-    let mut timing = Timing::default();
-    timing.node_images = seconds(t_start);
+    let mut timing = Timing {
+        node_images: seconds(t_start),
+        ..Timing::default()
+    };
 
     let t = Instant::now();
     let parent = context.map(|c| {

@@ -462,7 +462,7 @@ fn column_from_body(v: &serde_json::Value) -> Option<Column> {
         .iter()
         .map(from_bits)
         .collect::<Option<_>>()?;
-    if flat.len() % 2 != 0 {
+    if !flat.len().is_multiple_of(2) {
         return None;
     }
     let attractor = match attractor {
