@@ -6,6 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The words of a command line.
+fn words(line: &'static str) -> Vec<&'static str> {
+    line.split_whitespace().collect()
+}
+
 fn pendulab(dir: &Path, args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_pendulab"));
     c.current_dir(dir).args(args);
@@ -100,44 +105,19 @@ fn as_is(_: &str, text: String) -> String {
 
 #[test]
 fn a_regime_map_merges_into_the_unsharded_bytes() {
-    let args = [
-        "regime",
-        "--x",
-        "gamma:1.8:2.4:9",
-        "--y",
-        "d:0:0.4:5",
-        "--periods",
-        "60",
-        "--transient",
-        "30",
-        "--colour",
-        "lyapunov",
-        "--csv",
-        "map.csv",
-        "--json",
-        "--quiet",
-    ];
+    let args = words(
+        "regime --x gamma:1.8:2.4:9 --y d:0:0.4:5 --periods 60 --transient 30 \
+        --colour lyapunov --csv map.csv --json --quiet",
+    );
     agrees_unsharded("regime", &args, &["map.csv"], as_is);
 }
 
 #[test]
 fn a_bifurcation_diagram_merges_into_the_unsharded_bytes() {
-    let base = [
-        "bifurcation",
-        "--param",
-        "gamma",
-        "--from",
-        "1.9",
-        "--to",
-        "2.2",
-        "--count",
-        "17",
-        "--periods",
-        "60",
-        "--transient",
-        "40",
-        "--quiet",
-    ];
+    let base = words(
+        "bifurcation --param gamma --from 1.9 --to 2.2 --count 17 --periods 60 \
+        --transient 40 --quiet",
+    );
     let with = |extra: &[&'static str]| [&base[..], extra].concat();
     // the CSV on standard output, and the JSON with λ1 per value
     agrees_unsharded("bifurcation-csv", &with(&[]), &[], as_is);
@@ -151,23 +131,10 @@ fn a_bifurcation_diagram_merges_into_the_unsharded_bytes() {
 
 #[test]
 fn a_control_scan_merges_into_the_unsharded_bytes() {
-    let base = [
-        "control-scan",
-        "--scheme",
-        "torque",
-        "--param",
-        "T0",
-        "--from",
-        "0",
-        "--to",
-        "1.2",
-        "--count",
-        "11",
-        "--periods",
-        "60",
-        "--transient",
-        "30",
-    ];
+    let base = words(
+        "control-scan --scheme torque --param T0 --from 0 --to 1.2 --count 11 \
+        --periods 60 --transient 30",
+    );
     agrees_unsharded(
         "scan-csv",
         &[&base[..], &["--out", "scan.csv"]].concat(),
@@ -194,49 +161,20 @@ fn without_seconds(file: &str, text: String) -> String {
 
 #[test]
 fn a_basin_map_merges_into_the_unsharded_labels() {
-    let full_turn = [
-        "basins",
-        "--preset",
-        "basins-coexisting",
-        "--grid",
-        "28x24",
-        "--check",
-        "25",
-        "--csv",
-        "cells.csv",
-        "--json",
-    ];
+    let full_turn =
+        words("basins --preset basins-coexisting --grid 28x24 --check 25 --csv cells.csv --json");
     agrees_unsharded("basins", &full_turn, &["cells.csv"], without_seconds);
     // a zoom: the context map's node rows are shared out too
-    let zoom = [
-        "basins",
-        "--preset",
-        "basins-coexisting",
-        "--grid",
-        "16x16",
-        "--window",
-        "-1:1:-1:1",
-        "--context-grid",
-        "24x24",
-        "--csv",
-        "cells.csv",
-        "--json",
-    ];
+    let zoom = words(
+        "basins --preset basins-coexisting --grid 16x16 --window -1:1:-1:1 \
+        --context-grid 24x24 --csv cells.csv --json",
+    );
     agrees_unsharded("basins-zoom", &zoom, &["cells.csv"], without_seconds);
 }
 
-const SMALL: [&str; 10] = [
-    "regime",
-    "--x",
-    "gamma:1.8:2.4:6",
-    "--y",
-    "d:0:0.4:4",
-    "--periods",
-    "40",
-    "--transient",
-    "20",
-    "--quiet",
-];
+fn small() -> Vec<&'static str> {
+    words("regime --x gamma:1.8:2.4:6 --y d:0:0.4:4 --periods 40 --transient 20 --quiet")
+}
 
 /// The shards of SMALL (with `extra`) as 3 parts in `dir/shards`, one after another.
 fn small_shards(dir: &Path, extra: &[&str], ks: &[usize]) {
@@ -244,7 +182,7 @@ fn small_shards(dir: &Path, extra: &[&str], ks: &[usize]) {
     for k in ks {
         let shard = format!("{k}/3");
         let a = [
-            &SMALL[..],
+            &small()[..],
             extra,
             &["--shard", &shard, "--shard-out", "shards"],
         ]
@@ -342,14 +280,14 @@ fn merge_names_a_missing_shard_and_rejects_a_truncated_one() {
     );
     // the rerun of that shard recomputes it, and skips the complete ones
     let shard = ["--shard", "1/3", "--shard-out", "shards"];
-    let again = ok(&dir, &[&SMALL[..], &shard].concat());
+    let again = ok(&dir, &[&small()[..], &shard].concat());
     assert!(String::from_utf8_lossy(&again.stderr).contains("recomputing shard 1/3"));
     assert_eq!(
         std::fs::read(&path).expect("shard"),
         bytes,
         "the same shard again"
     );
-    let skip = ok(&dir, &[&SMALL[..], &shard].concat());
+    let skip = ok(&dir, &[&small()[..], &shard].concat());
     assert!(String::from_utf8_lossy(&skip.stderr).contains("skipped"));
     // the merge's provenance: what the shards share
     let merged = ok(&dir, &["merge", "--json", "out.txt", "shards"]);
@@ -366,7 +304,7 @@ fn merge_names_a_missing_shard_and_rejects_a_truncated_one() {
 fn bad_shard_values_are_named() {
     let dir = scratch("bad-values");
     for bad in ["3/3", "1", "x/4", "0/0"] {
-        let out = run(&dir, &[&SMALL[..], &["--shard", bad]].concat());
+        let out = run(&dir, &[&small()[..], &["--shard", bad]].concat());
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -374,20 +312,8 @@ fn bad_shard_values_are_named() {
             "{err}"
         );
     }
-    let follow = [
-        "bifurcation",
-        "--param",
-        "gamma",
-        "--from",
-        "1.9",
-        "--to",
-        "2",
-        "--count",
-        "4",
-        "--follow",
-        "--shard",
-        "0/2",
-    ];
+    let follow =
+        words("bifurcation --param gamma --from 1.9 --to 2 --count 4 --follow --shard 0/2");
     let out = run(&dir, &follow);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--follow"));
