@@ -49,11 +49,20 @@ pub struct Cli {
     pub threads: Option<usize>,
 }
 
-/// Start the worker threads of `--threads` (without it rayon starts one per core).
+/// Start the worker threads of `--threads` (without it rayon starts one per core); at most
+/// [`bench::MAX_THREADS`]. `bench sweep --threads N` also sets this value (clap hands a
+/// subcommand's value of a global flag's name up to it), and its own pool of N still times the
+/// sweep.
 pub fn set_threads(threads: Option<usize>) -> Result<()> {
     let Some(n) = threads else {
         return Ok(());
     };
+    if n > bench::MAX_THREADS {
+        return Err(Error::Input(format!(
+            "--threads {n} is more than {} threads",
+            bench::MAX_THREADS
+        )));
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .build_global()
