@@ -122,16 +122,22 @@ fn cell_preset(base: &Preset, x: &RegimeAxis, y: &RegimeAxis, vx: f64, vy: f64) 
 
 /// Check the two axes before any work: different parameters, every cell a valid model.
 pub fn check_axes(base: &Preset, x: &RegimeAxis, y: &RegimeAxis) -> Result<()> {
+    check_distinct(x, y)?;
+    for &vy in &y.values {
+        for &vx in &x.values {
+            cell_preset(base, x, y, vx, vy)?;
+        }
+    }
+    Ok(())
+}
+
+/// The two axes must sweep different parameters.
+fn check_distinct(x: &RegimeAxis, y: &RegimeAxis) -> Result<()> {
     if x.param == y.param {
         return Err(Error::Input(format!(
             "--x and --y both sweep {}: choose two different parameters",
             x.param.name()
         )));
-    }
-    for &vy in &y.values {
-        for &vx in &x.values {
-            cell_preset(base, x, y, vx, vy)?;
-        }
     }
     Ok(())
 }
@@ -158,7 +164,8 @@ pub fn regime_map(
 
 /// The cells `range` of the map (row-major index: y outer, x inner), each computed exactly as
 /// [`regime_map`] computes it (a cell's run does not depend on the others), so the cells of
-/// several ranges joined in order are the map's.
+/// several ranges joined in order are the map's. Every cell of the range is checked (a valid
+/// model) before any work.
 pub fn regime_cells(
     base: &Preset,
     x: &RegimeAxis,
@@ -168,7 +175,7 @@ pub fn regime_cells(
     on_cells: impl Fn(usize) + Sync,
     cancel: Option<&AtomicBool>,
 ) -> Result<Vec<Cell>> {
-    check_axes(base, x, y)?;
+    check_distinct(x, y)?;
     let coords: Vec<(f64, f64)> = y
         .values
         .iter()

@@ -143,7 +143,10 @@ fn plan(a: &RegimeArgs) -> Result<Plan> {
     check_regime_cost(a, &base)?;
     let x = RegimeAxis::parse(&a.x)?;
     let y = RegimeAxis::parse(&a.y)?;
-    check_axes(&base, &x, &y)?;
+    if a.shard.shard.is_none() {
+        // every cell a valid model (a shard checks its own cells before its work)
+        check_axes(&base, &x, &y)?;
+    }
     let size = parse_size(&a.size)?;
     let colouring = match a.colour {
         ColourArg::Period => Colouring::Period,
