@@ -7,7 +7,7 @@
 set -euo pipefail
 n=${1:-8}
 bin=$(realpath "${PENDULAB:-target/release/pendulab}")
-map=(regime --preset chaos --x gamma:1.8:2.4:64 --y d:0:0.5:40 --colour lyapunov --csv map.csv --json --quiet)
+map=(regime --preset chaos --x gamma:1.8:2.4:64 --y d:0:0.5:160 --colour lyapunov --csv map.csv --json --quiet)
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir"
