@@ -11,7 +11,7 @@ use toml::de::{DeTable, ValueDeserializer};
 
 use crate::control::ControlSpec;
 use crate::error::{Error, Result};
-use crate::integrate::{check_step, Rk4, Section, Trajectory};
+use crate::integrate::{check_step, check_step_rate, fastest_rate, Rk4, Section, Trajectory};
 use crate::model::{Model, Params};
 use crate::registry::{self, ModelParam, ParamId, RunParam};
 
@@ -255,10 +255,35 @@ impl Preset {
 
     /// The step rule for an integration on this preset's RK4 grid ([`check_step`],
     /// docs/model.md §3, "Step size"): its parameters validated, the step h = Ts /
-    /// steps_per_period fine enough for the model's fastest rate. The integrating commands and
+    /// steps_per_period fine enough for the fastest rate of the model or of the active control
+    /// law ([`crate::control::ControlSpec::fastest_rate`]). The integrating commands and
     /// the dashboard's parameter edits call it; the adaptive integrator does not need it.
     pub fn check_step(&self) -> Result<()> {
-        check_step(&self.model()?, self.run.section, self.run.steps_per_period)
+        let model = self.model()?;
+        let (section, n) = (self.run.section, self.run.steps_per_period);
+        let model_rate = fastest_rate(&model);
+        match self.control.fastest_rate() {
+            // NaN (an overflowing law rate) is taken, and refused by the rule
+            Some(law) if !(law.0 <= model_rate.0) => {
+                if self.control.scheme == crate::control::SchemeKind::Sliding
+                    && self.control.phi == 0.0
+                {
+                    return Err(Error::Input(
+                        "control.phi = 0 (pure sgn) switches infinitely fast, which no fixed \
+                         RK4 step follows; give the sliding law a boundary layer control.phi > 0"
+                            .into(),
+                    ));
+                }
+                check_step_rate(
+                    &model,
+                    section,
+                    n,
+                    law,
+                    "raise --steps-per-period (controlled runs integrate on the RK4 grid)",
+                )
+            }
+            _ => check_step(&model, section, n),
+        }
     }
 
     /// The value of a run setting as a number (`None` for the section, a word).

@@ -83,12 +83,13 @@ fn a_diverging_run_stops_with_time_and_place() {
     match traj.skip_periods(1000) {
         Err(Error::Divergence { tau, v, .. }) => {
             assert!(tau > 0.0 && tau.is_finite());
-            assert!(v.is_nan() || v.abs() > 1e6);
+            // non-finite, or faster than the step resolves (|v| h > 1, below the bound 1e6)
+            assert!(v.is_nan() || v.abs() > traj.rk.speed_limit());
         }
         other => panic!("expected divergence, got {other:?}"),
     }
-    // the state kept is the last finite one
-    assert!(traj.x[0].is_finite() && traj.x[1].abs() <= 1e6);
+    // the state kept is the last one within the range
+    assert!(traj.x[0].is_finite() && traj.x[1].abs() <= traj.rk.speed_limit());
 }
 
 #[test]

@@ -466,3 +466,52 @@ fn json_outputs_give_a_reason_for_every_null() {
         json_of(&args);
     }
 }
+
+#[test]
+fn a_control_law_faster_than_the_step_is_refused() {
+    // a thin sliding layer relaxes at (F + eta)/phi = 1/1e-3: once λ1 = +27 and "chaotic"
+    let sliding = ["lyapunov", "--preset", "control-sliding", "--periods", "50"];
+    let err = refused(&[&sliding[..], &["--set", "control.phi=1e-3"]].concat());
+    assert!(err.contains("control.phi = 0.001"), "{err}");
+    let needed = named_steps(&err);
+    // pure sgn has no finite rate
+    let err = refused(&[&sliding[..], &["--set", "control.phi=0"]].concat());
+    assert!(err.contains("pure sgn"), "{err}");
+    // with the named steps the layer at phi = 0.02 is resolved and the sum rule holds
+    let err = refused(&[&sliding[..], &["--set", "control.phi=0.02"]].concat());
+    let needed_02 = named_steps(&err);
+    assert!(needed_02 < needed, "{needed_02} {needed}");
+    let v = json_of(
+        &[
+            &sliding[..],
+            &[
+                "--set",
+                "control.phi=0.02",
+                "--steps-per-period",
+                &needed_02.to_string(),
+                "--json",
+            ],
+        ]
+        .concat(),
+    );
+    let (sum, expected) = (v["sum"].as_f64().unwrap(), v["expected_sum"].as_f64().unwrap());
+    assert!((sum - expected).abs() < 0.1, "{sum} {expected}");
+    assert!(v["exponents"][0].as_f64().unwrap() < 0.0, "{v}");
+    // a control scan through such a value is refused before it starts, naming the value
+    let err = refused(&[
+        "control-scan",
+        "--preset",
+        "control-sliding",
+        "--scheme",
+        "sliding",
+        "--param",
+        "phi",
+        "--from",
+        "0",
+        "--to",
+        "0.05",
+        "--count",
+        "3",
+    ]);
+    assert!(err.contains("--param phi = 0: "), "{err}");
+}

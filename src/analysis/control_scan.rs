@@ -71,6 +71,17 @@ pub fn control_scan(
             scheme.keys().join(", ")
         )));
     }
+    // the values integrate on the RK4 grid: one too fast for the step refuses the scan
+    for &value in values {
+        let mut p = template.clone();
+        p.apply_overrides(&[format!("{key}={value}")])?;
+        p.check_step().map_err(|e| {
+            Error::Input(format!(
+                "--param {param} = {}: {e}",
+                crate::error::fmt_num(value)
+            ))
+        })?;
+    }
     values
         .par_iter()
         .map(|&value| {

@@ -163,6 +163,49 @@ pub struct ControlSpec {
     pub offset: f64,
 }
 
+impl ControlSpec {
+    /// The fastest rate the active law adds to the closed loop, and what sets it (docs/model.md
+    /// §3, "Step size"; docs/control.md): inside the sliding layer u has ∂u/∂s = −(F + η)/Φ, so
+    /// s relaxes at (F + η)/Φ (infinite for pure sgn, Φ = 0), beside the surface slope λ;
+    /// delayed feedback adds a spring of stiffness K (rate √|K|); the periodic torque drives at
+    /// Ω. None for the constant torque and the adaptive law, which add no rate of their own (a
+    /// spin-up the step cannot follow is caught by the speed bound).
+    pub fn fastest_rate(&self) -> Option<(f64, String)> {
+        let n = crate::error::fmt_num;
+        match self.scheme {
+            SchemeKind::Sliding => {
+                let layer = if self.phi > 0.0 {
+                    (self.f_bound + self.eta) / self.phi
+                } else {
+                    f64::INFINITY
+                };
+                Some(if layer >= self.lambda.abs() {
+                    (
+                        layer,
+                        format!(
+                            "control.phi = {} (the boundary layer relaxes at (F + eta)/phi)",
+                            n(self.phi)
+                        ),
+                    )
+                } else {
+                    (
+                        self.lambda.abs(),
+                        format!("control.lambda = {}", n(self.lambda)),
+                    )
+                })
+            }
+            SchemeKind::Delayed => {
+                Some((self.k.abs().sqrt(), format!("control.K = {}", n(self.k))))
+            }
+            SchemeKind::Periodic => Some((
+                self.omega.abs(),
+                format!("control.Omega = {}", n(self.omega)),
+            )),
+            _ => None,
+        }
+    }
+}
+
 impl Default for ControlSpec {
     fn default() -> Self {
         ControlSpec {

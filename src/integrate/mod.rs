@@ -13,8 +13,8 @@ pub mod tangent_ensemble;
 pub use dopri::{dopri5, dopri5_sampled, DenseStep, DopriOptions};
 pub use rhs::{NoTorque, Pendulum, Rhs, Stage, StateVector, Tangent, Torque, TorqueGradient};
 pub use rk4::{
-    check_finite, check_step, drive_is_tabulated, fastest_rate, Rk4, Section, Trajectory,
-    BETA_LIMIT, MAX_SPEED_STEP, MAX_STEP_RATE, MIN_STEP, V_LIMIT,
+    check_finite, check_step, check_step_rate, drive_is_tabulated, fastest_rate, Rk4, Section,
+    Trajectory, BETA_LIMIT, MAX_SPEED_STEP, MAX_STEP_RATE, MIN_STEP, V_LIMIT,
 };
 
 use crate::model::Model;

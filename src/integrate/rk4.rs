@@ -83,10 +83,27 @@ pub fn fastest_rate(model: &Model) -> (f64, String) {
 /// too coarse for the fastest rate r of the model (h r > [`MAX_STEP_RATE`], naming the
 /// `steps_per_period` that would do) or too fine to change the state ([`MIN_STEP`]).
 pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> Result<()> {
+    check_step_rate(
+        model,
+        section,
+        steps_per_period,
+        fastest_rate(model),
+        "raise --steps-per-period or use --integrator dopri",
+    )
+}
+
+/// [`check_step`] against a given fastest rate and what sets it (the model's
+/// [`fastest_rate`], or a control law's when that is faster), `remedy` ending the refusal.
+pub fn check_step_rate(
+    model: &Model,
+    section: Section,
+    steps_per_period: usize,
+    (rate, what): (f64, String),
+    remedy: &str,
+) -> Result<()> {
     let period = std::f64::consts::TAU / section.omega(&model.params);
     let n = steps_per_period.max(1);
     let h = period / n as f64;
-    let (rate, what) = fastest_rate(model);
     let num = crate::error::fmt_num;
     // NaN (an overflowing rate) fails the comparison and is refused too
     if (h * rate <= MAX_STEP_RATE).not() {
@@ -99,8 +116,7 @@ pub fn check_step(model: &Model, section: Section, steps_per_period: usize) -> R
             "a finite number of steps per period, which no count gives".into()
         };
         return Err(Error::Input(format!(
-            "{what} makes the fastest time scale {:.1e}; RK4 needs {needed} (got {n}); raise \
-             --steps-per-period or use --integrator dopri",
+            "{what} makes the fastest time scale {:.1e}; RK4 needs {needed} (got {n}); {remedy}",
             1.0 / rate
         )));
     }
