@@ -494,7 +494,10 @@ fn a_control_law_faster_than_the_step_is_refused() {
         ]
         .concat(),
     );
-    let (sum, expected) = (v["sum"].as_f64().unwrap(), v["expected_sum"].as_f64().unwrap());
+    let (sum, expected) = (
+        v["sum"].as_f64().unwrap(),
+        v["expected_sum"].as_f64().unwrap(),
+    );
     assert!((sum - expected).abs() < 0.1, "{sum} {expected}");
     assert!(v["exponents"][0].as_f64().unwrap() < 0.0, "{v}");
     // a control scan through such a value is refused before it starts, naming the value

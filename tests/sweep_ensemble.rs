@@ -87,18 +87,19 @@ fn lanes_may_differ_in_any_parameter_and_drive_may_be_aperiodic() {
 
 #[test]
 fn divergence_is_reported_per_lane() {
-    // a huge vibration amplitude with a coarse grid blows up; the other lane is untouched
+    // a huge vibration amplitude with a coarse grid blows up; the other lane (20 steps a
+    // period resolve its speed, |v| h ≤ 1) is untouched
     let wild = Model::new(Params {
         gamma: 1e7,
         ..bench_params(0.0)
     })
     .unwrap();
     let tame = Model::new(bench_params(1.8)).unwrap();
-    let mut e = Ensemble::new(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 4, 0.0).unwrap();
+    let mut e = Ensemble::new(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 20, 0.0).unwrap();
     e.skip_periods(50);
     assert!(e.status(0).is_err());
     assert!(e.status(1).is_ok());
-    let mut t = Trajectory::new(Rk4::new(tame, Section::Eta, 4, 0.0), BENCH_X0);
+    let mut t = Trajectory::new(Rk4::new(tame, Section::Eta, 20, 0.0), BENCH_X0);
     t.skip_periods(50).unwrap();
     let s = e.state(1);
     assert!((s[0] - t.x[0]).abs() < 1e-9 && (s[1] - t.x[1]).abs() < 1e-9);

@@ -176,10 +176,10 @@ fn a_diverging_lane_is_reported_and_the_others_are_untouched() {
     })
     .unwrap();
     let tame = model(1.8, None);
-    let r = ensemble_lyapunov_spectra(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 4, 0.0, 10, 40)
+    let r = ensemble_lyapunov_spectra(&[wild, tame], &[BENCH_X0; 2], Section::Eta, 20, 0.0, 10, 40)
         .unwrap();
     assert!(r[0].is_err());
     let alone =
-        ensemble_lyapunov_spectra(&[tame], &[BENCH_X0], Section::Eta, 4, 0.0, 10, 40).unwrap();
+        ensemble_lyapunov_spectra(&[tame], &[BENCH_X0], Section::Eta, 20, 0.0, 10, 40).unwrap();
     assert_eq!(r[1].as_ref().unwrap(), alone[0].as_ref().unwrap());
 }
