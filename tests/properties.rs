@@ -80,7 +80,9 @@ enum Stdout {
 /// [`WALL_CLOCK`].
 fn run(args: &[String], stdout: Stdout) -> Outcome {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_pendulab"));
-    cmd.args(["--max-time", MAX_TIME])
+    // in a scratch directory: what a command writes by default (shard files) lands there
+    cmd.current_dir(scratch("cwd"))
+        .args(["--max-time", MAX_TIME])
         .args(args)
         .env_remove("PENDULAB_TEST_WORKER_PANIC")
         .stdin(Stdio::null())
@@ -161,7 +163,9 @@ fn oracle(args: &[String], o: &Outcome) -> Result<(), String> {
         c => return Err(format!("exit code {c}: {}", first_line(&o.stderr))),
     }
     let files: Vec<&str> = FILE_FLAGS.iter().filter_map(|f| flag(args, f)).collect();
-    if o.stdout.trim().is_empty() && files.is_empty() {
+    // a shard run writes its shard file (into --shard-out or the working directory)
+    let shard = flag(args, "--shard").is_some();
+    if o.stdout.trim().is_empty() && files.is_empty() && !shard {
         return Err("exit 0 with nothing on standard output".into());
     }
     if args.iter().any(|a| a == "--json") && !o.stdout.trim().is_empty() {
@@ -719,6 +723,7 @@ const SIM_FLAGS: &[(&str, Val)] = &[
         ]),
     ),
     ("--integrator", Of(&["rk4", "dopri", "euler"])),
+    ("--threads", Of(&["1", "2", "0", "100000", "x"])),
     (
         "--control",
         Of(&[
@@ -780,7 +785,11 @@ const SUBS: &[Sub] = &[
         name: &["lyapunov"],
         sim: true,
         base: CHEAP,
-        flags: &[("--no-two-trajectory", Switch), ("--json", Switch)],
+        flags: &[
+            ("--no-two-trajectory", Switch),
+            ("--exponents", Of(&["1", "2", "4", "0", "1e6", "nan"])),
+            ("--json", Switch),
+        ],
     },
     Sub {
         name: &["stability"],
@@ -894,6 +903,11 @@ const SUBS: &[Sub] = &[
                 Of(&["1", "2", "3", "0", "1e7", "18446744073709551616"]),
             ),
             ("--out", File("csv")),
+            (
+                "--shard",
+                Of(&["0/1", "1/3", "2/3", "3/3", "0/0", "1", "x/2"]),
+            ),
+            ("--shard-out", File("shard")),
             ("--json", Switch),
         ],
     },
@@ -924,6 +938,11 @@ const SUBS: &[Sub] = &[
             ("--out", File("csv")),
             ("--png", File("png")),
             ("--size", Of(&["64x48", "0x0", "100000x100000", "x"])),
+            (
+                "--shard",
+                Of(&["0/1", "1/3", "2/3", "3/3", "0/0", "1", "x/2"]),
+            ),
+            ("--shard-out", File("shard")),
             ("--json", Switch),
             ("--quiet", Switch),
         ],
@@ -957,6 +976,11 @@ const SUBS: &[Sub] = &[
             ("--png", File("png")),
             ("--csv", File("csv")),
             ("--size", Of(&["64x48", "0x0", "100000x100000"])),
+            (
+                "--shard",
+                Of(&["0/1", "1/3", "2/3", "3/3", "0/0", "1", "x/2"]),
+            ),
+            ("--shard-out", File("shard")),
             ("--json", Switch),
             ("--quiet", Switch),
         ],
@@ -988,6 +1012,11 @@ const SUBS: &[Sub] = &[
             ("--check", Of(&["0", "5", "1e9"])),
             ("--seed", Of(&["1", "7", "-1", "18446744073709551616"])),
             ("--csv", File("csv")),
+            (
+                "--shard",
+                Of(&["0/1", "1/3", "2/3", "3/3", "0/0", "1", "x/2"]),
+            ),
+            ("--shard-out", File("shard")),
             ("--json", Switch),
         ],
     },
