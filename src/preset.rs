@@ -264,7 +264,7 @@ impl Preset {
         let model_rate = fastest_rate(&model);
         match self.control.fastest_rate() {
             // NaN (an overflowing law rate) is taken, and refused by the rule
-            Some(law) if !(law.0 <= model_rate.0) => {
+            Some(law) if law.0 > model_rate.0 || law.0.is_nan() => {
                 if self.control.scheme == crate::control::SchemeKind::Sliding
                     && self.control.phi == 0.0
                 {
