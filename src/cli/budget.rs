@@ -136,15 +136,12 @@ impl Budget {
     /// Refuse a run of more than [`MAX_STEPS`] scalar RK4 steps (or longer than `--max-time`),
     /// with the time it would take.
     pub fn steps(&self, command: &str, cause: &str, steps: f64, remedy: &str) -> Result<()> {
-        let what = format!("{} RK4 steps", short(steps));
-        self.work(command, cause, &what, self.seconds(steps), remedy)
+        self.timed_steps(command, cause, steps, SECONDS_PER_STEP, remedy)
     }
 
     /// [`Self::steps`] for `steps` lane steps of SIMD ensembles whose lanes are filled.
     pub fn lane_steps(&self, command: &str, cause: &str, steps: f64, remedy: &str) -> Result<()> {
-        let what = format!("{} RK4 steps", short(steps));
-        let seconds = steps * SECONDS_PER_LANE_STEP / self.cores as f64;
-        self.work(command, cause, &what, seconds, remedy)
+        self.timed_steps(command, cause, steps, SECONDS_PER_LANE_STEP, remedy)
     }
 
     /// [`Self::steps`] for `steps` steps each taken by a whole ensemble of which only one or
@@ -156,9 +153,21 @@ impl Budget {
         steps: f64,
         remedy: &str,
     ) -> Result<()> {
-        let what = format!("{} RK4 steps", short(steps));
         let lanes = crate::integrate::ensemble::LANES as f64;
-        let seconds = steps * lanes * SECONDS_PER_LANE_STEP / self.cores as f64;
+        self.timed_steps(command, cause, steps, lanes * SECONDS_PER_LANE_STEP, remedy)
+    }
+
+    /// [`Self::work`] for `steps` RK4 steps of `seconds_per_step` each on one core.
+    fn timed_steps(
+        &self,
+        command: &str,
+        cause: &str,
+        steps: f64,
+        seconds_per_step: f64,
+        remedy: &str,
+    ) -> Result<()> {
+        let what = format!("{} RK4 steps", short(steps));
+        let seconds = steps * seconds_per_step / self.cores as f64;
         self.work(command, cause, &what, seconds, remedy)
     }
 

@@ -251,11 +251,7 @@ fn lyapunov_titles(live: &Live, c: f64, status: &ControlStatus) -> Vec<String> {
             format!("λ1 {}", pm(l[0], er[0], 3)),
         ]
     } else if lambda1_only(status) {
-        let what = if status.scheme == SchemeKind::Delayed {
-            "largest exponent of the delay system"
-        } else {
-            "largest exponent (β, v, μ)"
-        };
+        let what = "largest exponent (β, v, μ)";
         vec![
             format!("λ1 {} · {what} · {name}{on}", pm(l[0], er[0], 4)),
             format!("λ1 {} · {what}", pm(l[0], er[0], 4)),
