@@ -357,6 +357,10 @@ fn absurd_run_times_are_refused_with_the_estimate() {
         &["control-scan: --count 1e9", "RK4 steps"],
     );
     refused(
+        &["orbit", "--transient", "1e12"],
+        &["orbit: --transient 1e12 (the simulated guess)", "RK4 steps"],
+    );
+    refused(
         &["bench", "sweep", "--count", "1e4", "--repeat", "1e9"],
         &["bench sweep: --count 10000 with --repeat 1e9", "RK4 steps"],
     );

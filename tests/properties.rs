@@ -1144,6 +1144,9 @@ const REGRESSIONS: &[(&str, Expect)] = &[
     ("control-scan --periods 5 --transient 2 --scheme torque --param T0 --from 0 --to 1 --count 2 --steps-per-period 1e9 --json", Handled),
     ("bench sweep --repeat 1 --count 1 --threads 100000", Handled),
     ("regime --x gamma:1.8:2.4:3 --y d:0:0.5:3 --steps-per-period 1e6 --max-memory 1G", Handled),
+    // found by the 10 000-case run: the simulated guess of an orbit had no time estimate
+    ("orbit --periods 20 --transient 1e12", Handled),
+    ("orbit --periods 20 --switch-at-pd --steps-per-period 50 --transient 1e12", Handled),
 ];
 
 /// The probe's commands whose JSON or CSV goes to standard output: with it on /dev/full they

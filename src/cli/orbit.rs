@@ -115,9 +115,24 @@ fn harmonics(a: &OrbitArgs) -> f64 {
 
 /// Refuse, before any work, an orbit whose Jacobian matrices (n = 2N + 1 unknowns: the
 /// Jacobian, its factorisation and the continuation's bordered copy, n² numbers each) exceed
-/// the memory limit, or whose solves (one per branch point with --continue) take absurdly long.
-fn check_orbit_cost(a: &OrbitArgs) -> Result<()> {
+/// the memory limit, or whose solves (one per branch point with --continue) or simulated
+/// guess (the transient of `p`, in whole orbit periods, on one core) take too long.
+fn check_orbit_cost(a: &OrbitArgs, p: &Preset) -> Result<()> {
     let budget = Budget::current();
+    if a.guess == GuessArg::FromSimulation {
+        let q = a.subharmonic.max(1) as f64;
+        let k = common_period_multiple(&p.params).map_or(1.0, |k| k as f64);
+        let periods = (p.run.transient as f64 / q).ceil().max(1.0) * q * k;
+        budget.serial().steps(
+            "orbit",
+            &format!(
+                "--transient {} (the simulated guess)",
+                short(p.run.transient as f64)
+            ),
+            periods * p.run.steps_per_period as f64,
+            "lower --transient, or give --guess zero",
+        )?;
+    }
     let n_harm = harmonics(a);
     let cause = match a.harmonics {
         Some(_) => format!("--harmonics {}", short(n_harm)),
@@ -380,7 +395,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         ("--png", a.png.as_deref(), Format::PngOrSvg),
     ])?;
     let mut p = a.common.uncontrolled_preset("orbit")?;
-    check_orbit_cost(a)?;
+    check_orbit_cost(a, &p)?;
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
     if let Some((name, from, _)) = &cont {
         p.params = with_param(&p.params, name, *from)?;
