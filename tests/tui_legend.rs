@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{app_after, insta_settings};
+use common::{app_after, buffer_text as symbols, insta_settings};
 use pendulab::tui::app::AppOptions;
 use pendulab::tui::live::RunState;
 use pendulab::tui::panes::{lyapunov, Look};
@@ -22,18 +22,6 @@ fn pane() -> Buffer {
     };
     lyapunov::render(app.live(), app.params().c, look, area, &mut buf);
     buf
-}
-
-/// The symbols, one line per row (what a terminal without colour shows).
-fn symbols(buf: &Buffer) -> String {
-    let mut out = String::new();
-    for y in 0..buf.area.height {
-        for x in 0..buf.area.width {
-            out.push_str(buf[(x, y)].symbol());
-        }
-        out.push('\n');
-    }
-    out
 }
 
 /// The foreground colour of each cell: R λ1, B λ2, g Σλ, M −c, d the zero line, . other.

@@ -30,7 +30,7 @@ pub const FALLBACK_MEMORY: u64 = 4 << 30;
 pub const MAX_STEPS: f64 = 1e13;
 
 /// What one scalar RK4 step of the pendulum (the drive and sin/cos of β at each stage) costs on
-/// one core, in seconds, with or without a control law: a generous figure (120–250 ns measured
+/// one core, in seconds, with or without a control law: a generous figure (about 230 ns measured
 /// without control, 420 ns with the constant torque, on a shared x86-64-v3 core).
 pub const SECONDS_PER_STEP: f64 = 500e-9;
 

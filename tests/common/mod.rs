@@ -44,7 +44,11 @@ pub fn app_after(name: &str, sets: &[&str], periods: usize, options: AppOptions)
 pub fn screen(app: &App, width: u16, height: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(width, height)).unwrap();
     t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    let buf = t.backend().buffer();
+    buffer_text(t.backend().buffer())
+}
+
+/// A buffer's symbols as text, one line per row (what a terminal without colour shows).
+pub fn buffer_text(buf: &ratatui::buffer::Buffer) -> String {
     let mut out = String::new();
     for y in 0..buf.area.height {
         for x in 0..buf.area.width {
