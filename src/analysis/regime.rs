@@ -187,52 +187,37 @@ pub fn regime_cells(
         .iter()
         .map(|&(vx, vy)| cell_preset(base, x, y, vx, vy))
         .collect::<Result<_>>()?;
-    // 1. section points of every cell by the ensemble
-    let (section, n, tau0) = (base.run.section, base.run.steps_per_period, base.run.tau0);
-    let periods: Vec<Option<Option<usize>>> = presets
+    // 1. section points of every cell by the ensemble; where every cell that ran needs λ1
+    //    (an uncontrolled map coloured by λ1) the same lanes go on to it at once, so a map (or a
+    //    shard of one) has one parallel stage instead of two
+    let fused = !base.control.is_active() && colouring == Colouring::Lyapunov;
+    let staged: Vec<(Option<Option<usize>>, Lambda1)> = presets
         .par_chunks(LANES)
         .map(|chunk| {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return Err(Error::Input("the regime map was cancelled".into()));
             }
-            let runs: Vec<Result<Vec<[f64; 2]>>> = if base.control.is_active() {
-                // the SIMD ensemble has no control laws: scalar controlled RK4 per cell
-                chunk.iter().map(controlled_section_points).collect()
+            let periods = chunk_periods(base, chunk)?;
+            let lambdas = if fused {
+                let needs: Vec<bool> = periods.iter().map(|p| needs_lambda(p, colouring)).collect();
+                ensemble_lambdas(chunk, &needs, cancel)?
             } else {
-                let models: Vec<Model> = chunk.iter().map(Preset::model).collect::<Result<_>>()?;
-                batch_section_points(
-                    &models,
-                    &vec![base.x0; chunk.len()],
-                    section,
-                    n,
-                    tau0,
-                    base.run.transient,
-                    base.run.periods,
-                )?
+                vec![None; chunk.len()]
             };
             on_cells(chunk.len());
-            Ok(runs
-                .into_iter()
-                .map(|r| {
-                    r.ok()
-                        .map(|pts| detect_period(&pts, MAX_PERIOD, PERIOD_TOL).map(|(p, _)| p))
-                })
-                .collect::<Vec<_>>())
+            Ok(periods.into_iter().zip(lambdas).collect::<Vec<_>>())
         })
         .collect::<Result<Vec<_>>>()?
         .into_iter()
         .flatten()
         .collect();
-    // 2. λ1 where needed: the SIMD tangent ensemble, or the scalar controlled estimate
-    let needs: Vec<bool> = periods
-        .iter()
-        .map(|period| match period {
-            None => false,
-            Some(Some(_)) => colouring == Colouring::Lyapunov,
-            Some(None) => true,
-        })
-        .collect();
-    let lambdas: Vec<Option<(f64, f64)>> = if base.control.is_active() {
+    let (periods, fused_lambdas): (Vec<_>, Vec<_>) = staged.into_iter().unzip();
+    // 2. λ1 where needed, gathered across the map so the lanes are full: the SIMD tangent
+    //    ensemble, or the scalar controlled estimate
+    let needs: Vec<bool> = periods.iter().map(|p| needs_lambda(p, colouring)).collect();
+    let lambdas: Vec<Lambda1> = if fused {
+        fused_lambdas
+    } else if base.control.is_active() {
         presets
             .par_iter()
             .zip(needs.par_iter())
@@ -270,6 +255,45 @@ pub fn regime_cells(
             }
         })
         .collect())
+}
+
+/// The period on the section of each cell of `chunk` (at most [`LANES`] cells): `None` where
+/// the run diverged, `Some(None)` where no period up to [`MAX_PERIOD`] was found.
+fn chunk_periods(base: &Preset, chunk: &[Preset]) -> Result<Vec<Option<Option<usize>>>> {
+    let (section, n, tau0) = (base.run.section, base.run.steps_per_period, base.run.tau0);
+    let runs: Vec<Result<Vec<[f64; 2]>>> = if base.control.is_active() {
+        // the SIMD ensemble has no control laws: scalar controlled RK4 per cell
+        chunk.iter().map(controlled_section_points).collect()
+    } else {
+        let models: Vec<Model> = chunk.iter().map(Preset::model).collect::<Result<_>>()?;
+        batch_section_points(
+            &models,
+            &vec![base.x0; chunk.len()],
+            section,
+            n,
+            tau0,
+            base.run.transient,
+            base.run.periods,
+        )?
+    };
+    Ok(runs
+        .into_iter()
+        .map(|r| {
+            r.ok()
+                .map(|pts| detect_period(&pts, MAX_PERIOD, PERIOD_TOL).map(|(p, _)| p))
+        })
+        .collect())
+}
+
+/// Whether a cell whose section run gave `period` needs λ1: a run that diverged does not, a
+/// periodic one only when the map is coloured by λ1, an aperiodic one always (λ1 tells chaos
+/// from quasi-periodic motion).
+fn needs_lambda(period: &Option<Option<usize>>, colouring: Colouring) -> bool {
+    match period {
+        None => false,
+        Some(Some(_)) => colouring == Colouring::Lyapunov,
+        Some(None) => true,
+    }
 }
 
 /// λ1 and its error bar, where computed.
