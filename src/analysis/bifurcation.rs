@@ -442,75 +442,47 @@ fn fresh_columns(
     let base = &spec.base;
     let indices: Vec<usize> = (0..presets.len()).collect();
     let (section, n, tau0) = grid(base);
-    let batches: Vec<Vec<Column>> = if spec.lyapunov {
-        // the section points and λ1 of every value from the SIMD tangent ensemble
-        indices
-            .par_chunks(LANES)
-            .map(|chunk| {
-                if stopped() {
-                    return Ok(Vec::new());
-                }
-                let models: Vec<Model> = chunk
-                    .iter()
-                    .map(|&i| presets[i].model())
-                    .collect::<Result<_>>()?;
-                let runs = ensemble_lyapunov_spectra(
-                    &models,
-                    &vec![base.x0; chunk.len()],
-                    section,
-                    n,
-                    tau0,
-                    base.run.transient,
-                    base.run.periods,
-                )?;
-                Ok(chunk
-                    .iter()
-                    .zip(runs)
-                    .map(|(&i, run)| {
-                        let run = run.map(|s| {
+    let batches: Vec<Vec<Column>> = indices
+        .par_chunks(LANES)
+        .map(|chunk| {
+            if stopped() {
+                return Ok(Vec::new());
+            }
+            let models: Vec<Model> = chunk
+                .iter()
+                .map(|&i| presets[i].model())
+                .collect::<Result<_>>()?;
+            let x0 = vec![base.x0; chunk.len()];
+            let (transient, periods) = (base.run.transient, base.run.periods);
+            // the section points (and λ1) of every value: the SIMD tangent ensemble when λ1 is
+            // asked for, the plain ensemble otherwise
+            let runs: Vec<Result<(Vec<[f64; 2]>, Option<(f64, f64)>)>> = if spec.lyapunov {
+                ensemble_lyapunov_spectra(&models, &x0, section, n, tau0, transient, periods)?
+                    .into_iter()
+                    .map(|run| {
+                        run.map(|s| {
                             let lambda1 = lane_lambda1(&s);
                             (s.points, Some(lambda1))
-                        });
-                        let col = Column::new(i, spec.values[i], Direction::Up, run);
-                        on_column(&col);
-                        col
+                        })
                     })
-                    .collect())
-            })
-            .collect::<Result<_>>()?
-    } else {
-        indices
-            .par_chunks(LANES)
-            .map(|chunk| {
-                if stopped() {
-                    return Ok(Vec::new());
-                }
-                let models: Vec<Model> = chunk
-                    .iter()
-                    .map(|&i| presets[i].model())
-                    .collect::<Result<_>>()?;
-                let runs = batch_section_points(
-                    &models,
-                    &vec![base.x0; chunk.len()],
-                    section,
-                    n,
-                    tau0,
-                    base.run.transient,
-                    base.run.periods,
-                )?;
-                Ok(chunk
-                    .iter()
-                    .zip(runs)
-                    .map(|(&i, run)| {
-                        let col =
-                            Column::new(i, spec.values[i], Direction::Up, run.map(|p| (p, None)));
-                        on_column(&col);
-                        col
-                    })
-                    .collect())
-            })
-            .collect::<Result<_>>()?
-    };
+                    .collect()
+            } else {
+                batch_section_points(&models, &x0, section, n, tau0, transient, periods)?
+                    .into_iter()
+                    .map(|run| run.map(|p| (p, None)))
+                    .collect()
+            };
+            Ok(chunk
+                .iter()
+                .zip(runs)
+                .map(|(&i, run)| {
+                    let col = Column::new(i, spec.values[i], Direction::Up, run);
+                    on_column(&col);
+                    col
+                })
+                .collect())
+        })
+        .collect::<Result<_>>()?;
     Ok(batches.into_iter().flatten().collect())
 }
 
