@@ -209,6 +209,12 @@ impl Lanes {
         }
     }
 
+    /// β and v of every lane at the start: lane i from `x0[i]`, unused lanes from `x0[0]`.
+    pub(crate) fn start(&self, x0: &[[f64; 2]]) -> [LaneArray; 2] {
+        let at = |c: usize| LaneArray::from_fn(|i| x0[Lanes::source(self.active, i)][c]);
+        [at(0), at(1)]
+    }
+
     /// Choose the kernel (the detected one by default); Err if this CPU cannot run it.
     pub(crate) fn set_kernel(&mut self, kernel: Kernel) -> Result<()> {
         if !kernel.is_available() {
@@ -288,12 +294,8 @@ impl Ensemble {
         tau0: f64,
     ) -> Result<Self> {
         let lanes = Lanes::new(models, x0.len(), section, steps_per_period, tau0)?;
-        let at = |i: usize, c: usize| x0[Lanes::source(lanes.active, i)][c];
-        Ok(Ensemble {
-            beta: LaneArray::from_fn(|i| at(i, 0)),
-            v: LaneArray::from_fn(|i| at(i, 1)),
-            lanes,
-        })
+        let [beta, v] = lanes.start(x0);
+        Ok(Ensemble { beta, v, lanes })
     }
 
     /// Run on `kernel` instead of the detected one (Err if this CPU cannot run it).

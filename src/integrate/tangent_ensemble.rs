@@ -54,13 +54,13 @@ impl TangentEnsemble {
         tau0: f64,
     ) -> Result<Self> {
         let lanes = Lanes::new(models, x0.len(), section, steps_per_period, tau0)?;
-        let at = |i: usize, c: usize| x0[Lanes::source(lanes.active, i)][c];
+        let [beta, v] = lanes.start(x0);
         let fill = |x: f64| LaneArray([x; LANES]);
         let active = lanes.active;
         Ok(TangentEnsemble {
             y: [
-                LaneArray::from_fn(|i| at(i, 0)),
-                LaneArray::from_fn(|i| at(i, 1)),
+                beta,
+                v,
                 fill(1.0),
                 fill(0.0),
                 fill(0.0),
