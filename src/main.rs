@@ -50,6 +50,7 @@ fn launch_args(a: TuiArgs) -> LaunchArgs {
         sets: a.sets,
         fps: a.fps,
         ascii: a.ascii,
+        mouse: !a.no_mouse,
         bench: a.bench.then_some(a.bench_seconds),
         json: a.json,
     }

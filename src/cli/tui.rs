@@ -18,6 +18,10 @@ pub struct TuiArgs {
     /// automatically when LC_ALL / LC_CTYPE / LANG name a non-UTF-8 locale).
     #[arg(long)]
     pub ascii: bool,
+    /// Leave the mouse to the terminal (no click to start a trajectory), for terminals or
+    /// multiplexers that misbehave with mouse capture.
+    #[arg(long)]
+    pub no_mouse: bool,
     /// Measure: headless Benettin for half of --bench-seconds, the dashboard at unlimited speed
     /// for --bench-seconds, headless again for half; then print the first-frame times (counted
     /// from the start of the dashboard), both throughputs and the draw times.

@@ -20,7 +20,7 @@ use crate::tui::analysis_popup::AnalysisView;
 use crate::tui::basins_view::BasinsView;
 use crate::tui::bifurcation::BifurcationView;
 use crate::tui::dashboard::Dashboard;
-use crate::tui::editor::{Edit, ParamEditor};
+use crate::tui::editor::{fmt_value, Edit, ParamEditor};
 use crate::tui::help::Help;
 use crate::tui::job::{Event, Inbox, JobError, JobEvent, JobId, JobKind, Report};
 use crate::tui::live::{Live, Rates};
@@ -92,6 +92,8 @@ pub struct App {
     undo: UndoHistory,
     /// The parameters as of the last change recorded.
     recorded: Params,
+    /// The terminal's size (columns, rows), to read a mouse click against the layout.
+    screen: (u16, u16),
 }
 
 impl App {
@@ -100,6 +102,7 @@ impl App {
         App {
             options,
             mode: Mode::Dashboard,
+            screen: (0, 0),
             message: MessageLine::default(),
             outbox: Vec::new(),
             dirty: true,
@@ -249,6 +252,7 @@ impl App {
 
     /// The terminal is `width` × `height` characters (the basin view sizes its grid by it).
     pub fn resize(&mut self, width: u16, height: u16) {
+        self.screen = (width, height);
         self.basins.set_screen(width, height);
         self.help.set_screen(height);
         self.dirty = true;
@@ -305,7 +309,21 @@ impl App {
             Edit::Control => self.outbox.push(Command::SetControl(Box::new(
                 self.editor.effective_control(),
             ))),
+            Edit::Start => self.outbox.push(Command::ResetTo(self.editor.start())),
         }
+    }
+
+    /// Start a new trajectory from `x` at the preset's τ0 (parameters kept); the panel's β0 and
+    /// v0 show it. `from` says where the state came from, for the message line.
+    pub fn start_from(&mut self, x: [f64; 2], from: &str) {
+        self.editor.set_start(x);
+        self.outbox.push(Command::ResetTo(x));
+        self.message.info(format!(
+            "started from {from} (β0 = {}, v0 = {}), parameters kept; \
+             r returns to the preset's initial condition",
+            fmt_value((x[0] * 1e6).round() / 1e6),
+            fmt_value((x[1] * 1e6).round() / 1e6)
+        ));
     }
 
     /// Record the change from the last recorded parameters, if there is one.
@@ -374,6 +392,7 @@ impl App {
     pub fn handle_event(&mut self, event: Event) {
         match event {
             Event::Key(k) => self.handle_key(k),
+            Event::Mouse(m) => self.handle_mouse(m),
             Event::Resize(w, h) => self.resize(w, h),
             Event::Job(id, e) => self.job_event(id, e),
         }

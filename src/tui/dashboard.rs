@@ -17,6 +17,7 @@ use crate::tui::message::Message;
 use crate::tui::orbit::OrbitState;
 use crate::tui::panes::status::StatusBar;
 use crate::tui::panes::{history, lyapunov, phase, poincare, spectrum, status, Look};
+use crate::tui::traces::Traces;
 
 /// What a dashboard key does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -248,6 +249,28 @@ pub fn action_for(ev: &ratatui::crossterm::event::KeyEvent) -> Option<DashboardA
     })
 }
 
+/// The side of the dashboard: the parameter panel, or one line above the plots on narrow
+/// terminals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Panel(Rect),
+    Line(Rect),
+}
+
+/// Where the parts of the dashboard go ([`Dashboard::layout`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DashboardLayout {
+    pub side: Side,
+    /// The four panes (and the history strip) together; the analysis popup covers it.
+    pub plots: Rect,
+    pub history: Option<Rect>,
+    pub phase: Rect,
+    pub section: Rect,
+    pub spectrum: Rect,
+    pub lyapunov: Rect,
+    pub status: Rect,
+}
+
 /// What the dashboard draws besides its own state.
 #[derive(Debug, Clone, Copy)]
 pub struct DashboardFrame<'a> {
@@ -316,9 +339,9 @@ impl Dashboard {
         &mut self.analysis
     }
 
-    /// Draw the dashboard over the whole of `area`.
-    pub fn render(&self, frame: &DashboardFrame, area: Rect, buf: &mut Buffer) {
-        let [body, status_area] =
+    /// Where each part of the dashboard goes in `area` (drawing and mouse clicks both use it).
+    pub fn layout(&self, area: Rect) -> DashboardLayout {
+        let [body, status] =
             Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
         let side_width = if area.width >= 110 {
             34
@@ -327,46 +350,83 @@ impl Dashboard {
         } else {
             0
         };
-        let plots = if side_width > 0 {
+        let (plots, side) = if side_width > 0 {
             let [plots, side] =
                 Layout::horizontal([Constraint::Min(0), Constraint::Length(side_width)])
                     .areas(body);
-            frame.editor.render_panel(&frame.panel(), side, buf);
-            plots
+            (plots, Side::Panel(side))
         } else {
             let [line, plots] =
                 Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(body);
-            frame.editor.render_line(&frame.panel(), line, buf);
-            plots
+            (plots, Side::Line(line))
         };
-        let look = frame.look();
-        let traces = frame.live.traces();
-        let grid = if self.show_history {
+        let (grid, history) = if self.show_history {
             let [grid, hist] =
                 Layout::vertical([Constraint::Percentage(72), Constraint::Percentage(28)])
                     .areas(plots);
-            history::render(traces, frame.section_period, look, hist, buf);
-            grid
+            (grid, Some(hist))
         } else {
-            plots
+            (plots, None)
         };
         let [top, bottom] =
             Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(grid);
         let halves = Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]);
-        let [phase_area, section_area] = halves.areas(top);
-        let [spectrum_area, lyapunov_area] = halves.areas(bottom);
-        phase::render(traces, &self.orbit, look, phase_area, buf);
-        poincare::render(traces, frame.live.settling(), look, section_area, buf);
-        spectrum::render(traces.spectrum.as_ref(), look, spectrum_area, buf);
+        let [phase, section] = halves.areas(top);
+        let [spectrum, lyapunov] = halves.areas(bottom);
+        DashboardLayout {
+            side,
+            plots,
+            history,
+            phase,
+            section,
+            spectrum,
+            lyapunov,
+            status,
+        }
+    }
+
+    /// The state (β, v) under the screen cell (`col`, `row`) of the phase portrait or the
+    /// Poincaré pane, and which of the two, for the dashboard drawn over `area`.
+    pub fn state_at(
+        &self,
+        traces: &Traces,
+        area: Rect,
+        col: u16,
+        row: u16,
+    ) -> Option<([f64; 2], &'static str)> {
+        let l = self.layout(area);
+        let portrait = phase::plot_frame(traces, &self.orbit, l.phase);
+        let section = poincare::plot_frame(traces, l.section);
+        portrait
+            .at(col, row)
+            .map(|x| (x, "the phase portrait"))
+            .or_else(|| section.at(col, row).map(|x| (x, "the Poincaré section")))
+    }
+
+    /// Draw the dashboard over the whole of `area`.
+    pub fn render(&self, frame: &DashboardFrame, area: Rect, buf: &mut Buffer) {
+        let l = self.layout(area);
+        match l.side {
+            Side::Panel(side) => frame.editor.render_panel(&frame.panel(), side, buf),
+            Side::Line(line) => frame.editor.render_line(&frame.panel(), line, buf),
+        }
+        let look = frame.look();
+        let traces = frame.live.traces();
+        if let Some(hist) = l.history {
+            history::render(traces, frame.section_period, look, hist, buf);
+        }
+        phase::render(traces, &self.orbit, look, l.phase, buf);
+        poincare::render(traces, frame.live.settling(), look, l.section, buf);
+        spectrum::render(traces.spectrum.as_ref(), look, l.spectrum, buf);
         lyapunov::render(
             frame.live,
             frame.editor.params().c,
             look,
-            lyapunov_area,
+            l.lyapunov,
             buf,
         );
-        self.render_status(frame, frame.hints, status_area, buf);
-        self.analysis.render(&frame.preset.name, plots, buf);
+        self.render_status(frame, frame.hints, l.status, buf);
+        self.analysis.render(&frame.preset.name, l.plots, buf);
     }
 
     /// The status bar with `hints` (the dashboard's, or the view's shown above it).

@@ -20,7 +20,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use ratatui::crossterm::event::KeyEvent;
+use ratatui::crossterm::event::{KeyEvent, MouseEvent};
 
 use crate::analysis::bifurcation::Column;
 use crate::basins::BasinMap;
@@ -69,6 +69,8 @@ pub struct JobId {
 #[derive(Debug)]
 pub enum Event {
     Key(KeyEvent),
+    /// A mouse event (with mouse capture on: `--no-mouse` leaves it off).
+    Mouse(MouseEvent),
     /// The terminal's new size (columns, rows).
     Resize(u16, u16),
     Job(JobId, JobEvent),

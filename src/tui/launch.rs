@@ -20,6 +20,8 @@ pub struct LaunchArgs {
     pub fps: u32,
     /// ASCII only.
     pub ascii: bool,
+    /// Capture the mouse (a click on the phase portrait or the section starts a trajectory).
+    pub mouse: bool,
     /// Measure for this many seconds instead of running interactively.
     pub bench: Option<f64>,
     /// With a measurement: print it as one JSON object.
@@ -70,13 +72,14 @@ pub fn run_default(help: impl FnOnce() -> String) -> Result<()> {
     }
     check_capable_terminal()?;
     let started = Instant::now();
-    launch(Preset::load("chaos")?, 30, false, None, started).map(|_| ())
+    launch(Preset::load("chaos")?, 30, (false, true), None, started).map(|_| ())
 }
 
+/// The dashboard on `preset`; `(ascii, mouse)` as the flags ask.
 fn launch(
     preset: Preset,
     fps: u32,
-    ascii: bool,
+    (ascii, mouse): (bool, bool),
     bench: Option<Duration>,
     started: Instant,
 ) -> Result<Option<tui::BenchReport>> {
@@ -84,6 +87,7 @@ fn launch(
         preset,
         fps,
         ascii: ascii || locale_lacks_utf8(),
+        mouse,
         bench,
         started,
     })
@@ -108,7 +112,7 @@ pub fn run(a: &LaunchArgs) -> Result<()> {
         Some(s) => Some(Duration::from_secs_f64(s)),
         None => None,
     };
-    let Some(r) = launch(preset.clone(), a.fps, a.ascii, bench, started)? else {
+    let Some(r) = launch(preset.clone(), a.fps, (a.ascii, a.mouse), bench, started)? else {
         return Ok(());
     };
     let ratio = r.tui_periods_per_second / r.headless_periods_per_second();

@@ -44,7 +44,9 @@ use std::sync::mpsc::Sender;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use ratatui::crossterm::event::{self as terminal_event, Event as TerminalEvent};
+use ratatui::crossterm::event::{
+    self as terminal_event, DisableMouseCapture, EnableMouseCapture, Event as TerminalEvent,
+};
 use ratatui::crossterm::{cursor, execute};
 use ratatui::DefaultTerminal;
 use signal_hook::consts::signal::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
@@ -68,6 +70,9 @@ pub struct TuiOptions {
     /// Most frames per second.
     pub fps: u32,
     pub ascii: bool,
+    /// Capture the mouse: a left click on the phase portrait or the Poincaré pane starts a
+    /// trajectory there.
+    pub mouse: bool,
     /// Measure instead of waiting for `q`: run this long at unlimited speed, then report.
     pub bench: Option<Duration>,
     /// When the command started (for the first-frame time).
@@ -129,6 +134,7 @@ impl TerminalGuard {
     fn restore(&mut self) {
         if !self.restored {
             self.restored = true;
+            let _ = execute!(std::io::stdout(), DisableMouseCapture);
             ratatui::restore();
             let _ = execute!(std::io::stdout(), cursor::Show);
         }
@@ -202,7 +208,7 @@ impl Drop for StopSignals {
 /// How long the terminal reader waits for input before it looks at its cancel flag.
 const INPUT_POLL: Duration = Duration::from_millis(50);
 
-/// The terminal reader: keys and resizes into the event channel until cancelled.
+/// The terminal reader: keys, mouse events and resizes into the event channel until cancelled.
 fn spawn_input(events: &Sender<Event>) -> std::io::Result<Job> {
     Job::spawn(JobKind::Input, events, |job| {
         while !job.is_cancelled() {
@@ -210,6 +216,7 @@ fn spawn_input(events: &Sender<Event>) -> std::io::Result<Job> {
                 let delivered = match terminal_event::read().map_err(|e| e.to_string())? {
                     TerminalEvent::Key(k) => job.send(Event::Key(k)),
                     TerminalEvent::Resize(w, h) => job.send(Event::Resize(w, h)),
+                    TerminalEvent::Mouse(m) => job.send(Event::Mouse(m)),
                     _ => true,
                 };
                 if !delivered {
@@ -290,6 +297,10 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
     let mut terminal =
         ratatui::try_init().map_err(|e| Error::io("cannot set up the terminal", e))?;
     install_panic_hook();
+    if opts.mouse && opts.bench.is_none() {
+        execute!(std::io::stdout(), EnableMouseCapture)
+            .map_err(|e| Error::io("cannot capture the mouse (--no-mouse leaves it)", e))?;
+    }
     if let Ok(size) = terminal.size() {
         app.resize(size.width, size.height);
     }

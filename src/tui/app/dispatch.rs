@@ -2,7 +2,10 @@
 //! keyboard; what the component cannot do alone (load a preset, start a sweep, tell the
 //! worker) is done here.
 
-use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
+use ratatui::crossterm::event::{
+    KeyCode, KeyEvent, KeyEventKind, MouseButton, MouseEvent, MouseEventKind,
+};
+use ratatui::layout::Rect;
 
 use super::{save_new_file, App, Mode};
 use crate::analysis::Observable;
@@ -14,11 +17,36 @@ use crate::tui::editor::{fmt_value, InputAction, INPUT_KEYS};
 use crate::tui::help::{self, HelpOutcome};
 use crate::tui::keys::{GlobalAction, GLOBAL_KEYS};
 use crate::tui::orbit::OrbitSeed;
+use crate::tui::panes::{MIN_HEIGHT, MIN_WIDTH};
 use crate::tui::picker::{self, PickerOutcome};
 use crate::tui::protocol::Command;
 use crate::tui::speed::Speed;
 
 impl App {
+    /// Handle one mouse event: a left click on the dashboard's phase portrait or Poincaré pane
+    /// starts a trajectory from the state under it (rounded to 3 decimals, about a tenth of a
+    /// cell); elsewhere, in the other views and under a popup, nothing happens.
+    pub fn handle_mouse(&mut self, ev: MouseEvent) {
+        let covered = self.dashboard.analysis().view().is_some();
+        if ev.kind != MouseEventKind::Down(MouseButton::Left)
+            || self.mode != Mode::Dashboard
+            || covered
+        {
+            return;
+        }
+        let (width, height) = self.screen;
+        if width < MIN_WIDTH || height < MIN_HEIGHT {
+            return;
+        }
+        let area = Rect::new(0, 0, width, height);
+        let traces = self.live.traces();
+        if let Some((x, pane)) = self.dashboard.state_at(traces, area, ev.column, ev.row) {
+            let x = x.map(|c| (c * 1e3).round() / 1e3);
+            self.dirty = true;
+            self.start_from(x, &format!("a click on {pane}"));
+        }
+    }
+
     /// Handle one key event (releases are ignored).
     pub fn handle_key(&mut self, ev: KeyEvent) {
         if ev.kind == KeyEventKind::Release {
@@ -132,6 +160,7 @@ impl App {
             }
             A::Reset => {
                 self.outbox.push(Command::Reset);
+                self.editor.set_start(self.preset.x0);
                 let [b, v] = self.preset.x0;
                 self.message.info(format!(
                     "reset to the initial condition of {} (β0 = {}, v0 = {})",
@@ -209,13 +238,7 @@ impl App {
             BasinsOutcome::Quit => self.quit = true,
             BasinsOutcome::Start(x) => {
                 self.mode = Mode::Dashboard;
-                self.outbox.push(Command::ResetTo(x));
-                self.message.info(format!(
-                    "started from the basin map's cell (β0 = {}, v0 = {}), parameters kept; \
-                     r returns to the preset's initial condition",
-                    fmt_value((x[0] * 1e6).round() / 1e6),
-                    fmt_value((x[1] * 1e6).round() / 1e6)
-                ));
+                self.start_from(x, "the basin map's cell");
             }
         }
     }

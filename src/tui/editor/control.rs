@@ -6,7 +6,7 @@
 //! that a delay whose history would not fit is refused here): a bad value changes nothing and
 //! says why.
 
-use super::{fmt_value, tidy, Edit, EditorAction, ParamEditor, PARAM_ORDER, STEP_LADDER};
+use super::{fmt_value, tidy, Edit, EditorAction, ParamEditor, ROWS, STEP_LADDER};
 use crate::control::{AdaptedParam, ControlSpec, Delay, Difference, SchemeKind, TargetKind};
 use crate::error::Result;
 use crate::integrate::Rk4;
@@ -116,7 +116,7 @@ impl ParamEditor {
         tau: f64,
         msg: &mut MessageLine,
     ) -> Option<Edit> {
-        let n_model = PARAM_ORDER.len();
+        let n_model = ROWS;
         let n_control = self.control_keys().len();
         let total = n_model + n_control;
         // position in the combined list: model parameters, then control parameters

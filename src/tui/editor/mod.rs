@@ -20,7 +20,7 @@ use crate::control::ControlSpec;
 use crate::integrate::{check_step, Section};
 use crate::model::{Model, Params};
 use crate::preset::Preset;
-use crate::registry::{self, ModelParam};
+use crate::registry::{self, ModelParam, RunParam};
 use crate::tui::keys::{bind, hint, key, KeyTable};
 use crate::tui::message::MessageLine;
 use crate::tui::protocol::ControlStatus;
@@ -30,12 +30,30 @@ use crate::tui::worker::SETTLE_PERIODS;
 /// The parameters in the order the panel lists them ([`registry::PANEL_ORDER`]).
 pub const PARAM_ORDER: [&str; 12] = registry::model_names(registry::PANEL_ORDER);
 
+/// The start state, listed below the model parameters: β0 and v0 (the registry's run
+/// entries). Changing one starts a new trajectory from (β0, v0).
+pub const START_ROWS: [RunParam; 2] = [RunParam::Beta0, RunParam::V0];
+
+/// Rows of the panel's parameter list: the model parameters, then the start state.
+pub const ROWS: usize = PARAM_ORDER.len() + START_ROWS.len();
+
+/// The name of row `i` of the parameter list.
+pub fn row_name(i: usize) -> &'static str {
+    match i.checked_sub(PARAM_ORDER.len()) {
+        None => PARAM_ORDER[i],
+        Some(j) => START_ROWS[j].entry().name,
+    }
+}
+
 /// Step sizes `[` and `]` move through.
 pub use crate::registry::STEP_LADDER;
 
 /// The symbol of a parameter as the panel writes it (η_s run on to ηs).
 pub fn symbol(name: &str) -> String {
-    ModelParam::parse(name).map_or_else(|| "?".into(), |p| p.entry().compact_symbol())
+    let entry = ModelParam::parse(name)
+        .map(ModelParam::entry)
+        .or_else(|| RunParam::parse(name).map(RunParam::entry));
+    entry.map_or_else(|| "?".into(), |e| e.compact_symbol())
 }
 
 /// Keep 10 significant decimals: 2.1 + 0.01 shows and saves as 2.11, not 2.1100000000000003.
@@ -123,6 +141,8 @@ pub enum Edit {
     Params,
     /// The control the worker should run changed ([`ParamEditor::effective_control`]).
     Control,
+    /// The start state (β0, v0) was set: a new trajectory from [`ParamEditor::start`].
+    Start,
 }
 
 /// What the panel shows besides the editor's own state.
@@ -142,10 +162,12 @@ pub struct PanelInfo<'a> {
 pub struct ParamEditor {
     /// The parameters being integrated.
     params: Params,
-    /// Index into [`PARAM_ORDER`].
+    /// The state (β0, v0) the current trajectory started from.
+    start: [f64; 2],
+    /// Row of the parameter list ([`row_name`]).
     selected: usize,
-    /// Index into [`STEP_LADDER`] for each entry of [`PARAM_ORDER`].
-    steps: [usize; 12],
+    /// Index into [`STEP_LADDER`] for each row of the parameter list.
+    steps: [usize; ROWS],
     /// The value being typed.
     typing: Option<String>,
     /// The selected control scheme with every scheme's parameters (its `scheme` is the
@@ -167,8 +189,15 @@ impl ParamEditor {
     pub fn new(preset: &Preset) -> Self {
         ParamEditor {
             params: preset.params,
+            start: preset.x0,
             selected: 0,
-            steps: registry::PANEL_ORDER.map(|p| p.entry().default_rung()),
+            steps: std::array::from_fn(|i| {
+                let name = row_name(i);
+                ModelParam::parse(name)
+                    .map(ModelParam::entry)
+                    .or_else(|| RunParam::parse(name).map(RunParam::entry))
+                    .map_or(0, |e| e.default_rung())
+            }),
             typing: None,
             control: preset.control.clone(),
             control_on: preset.control.is_active(),
@@ -182,6 +211,7 @@ impl ParamEditor {
     /// kept).
     pub fn load(&mut self, preset: &Preset) {
         self.params = preset.params;
+        self.start = preset.x0;
         self.grid = (preset.run.section, preset.run.steps_per_period);
         self.load_control(&preset.control);
     }
@@ -191,9 +221,27 @@ impl ParamEditor {
         &self.params
     }
 
-    /// Name of the selected model parameter.
+    /// The state (β0, v0) the current trajectory started from.
+    pub fn start(&self) -> [f64; 2] {
+        self.start
+    }
+
+    /// A new trajectory was started from `x` (a reset, the basin view's Enter, a click).
+    pub fn set_start(&mut self, x: [f64; 2]) {
+        self.start = x;
+    }
+
+    /// Name of the selected row: a model parameter, `beta0` or `v0`.
     pub fn selected_name(&self) -> &'static str {
-        PARAM_ORDER[self.selected]
+        row_name(self.selected)
+    }
+
+    /// The value of row `name`: a model parameter or a start coordinate.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        match START_ROWS.iter().position(|r| r.entry().name == name) {
+            Some(j) => Some(self.start[j]),
+            None => self.params.get(name),
+        }
     }
 
     /// Step of the selected model parameter.
@@ -203,7 +251,7 @@ impl ParamEditor {
 
     /// Select model parameter `name` (the bifurcation view's Enter).
     pub fn select_param(&mut self, name: &str) {
-        if let Some(i) = PARAM_ORDER.iter().position(|n| *n == name) {
+        if let Some(i) = (0..ROWS).position(|i| row_name(i) == name) {
             self.selected = i;
         }
     }
@@ -255,9 +303,9 @@ impl ParamEditor {
         let name = self.selected_name();
         match text.trim().parse::<f64>() {
             Ok(v) => {
-                let before = self.params;
                 let edit = self.set_param(name, v, msg);
-                if self.params != before || before.get(name) == Some(v) {
+                // applied (or the value it already had): typing ends
+                if self.value(name) == Some(v) {
                     self.typing = None;
                 }
                 edit
@@ -274,6 +322,9 @@ impl ParamEditor {
 
     /// Validate and apply `name = value`; an invalid value changes nothing and says why.
     pub fn set_param(&mut self, name: &str, value: f64, msg: &mut MessageLine) -> Edit {
+        if let Some(j) = START_ROWS.iter().position(|r| r.entry().name == name) {
+            return self.set_start_row(j, value, msg);
+        }
         let mut candidate = self.params;
         match candidate.get_mut(name) {
             Some(slot) => *slot = value,
@@ -299,6 +350,21 @@ impl ParamEditor {
         Edit::Params
     }
 
+    /// Set β0 (`j` = 0) or v0 (1) by the registry's rule; a new trajectory starts from there.
+    fn set_start_row(&mut self, j: usize, value: f64, msg: &mut MessageLine) -> Edit {
+        if let Err(e) = START_ROWS[j].entry().check(value) {
+            msg.error(format!("{e}; nothing changed"));
+            return Edit::None;
+        }
+        self.start[j] = value;
+        msg.info(format!(
+            "a new trajectory from β0 = {}, v0 = {}",
+            fmt_value(self.start[0]),
+            fmt_value(self.start[1])
+        ));
+        Edit::Start
+    }
+
     /// Handle an editing key; `tau` is the live τ (a control armed for later says from when).
     pub fn action(&mut self, action: EditorAction, tau: f64, msg: &mut MessageLine) -> Edit {
         if let Some(edit) = self.control_action(action, tau, msg) {
@@ -318,7 +384,7 @@ impl ParamEditor {
     /// Change the selected parameter by `steps` steps.
     fn nudge(&mut self, steps: f64, msg: &mut MessageLine) -> Edit {
         let name = self.selected_name();
-        let old = self.params.get(name).unwrap_or(f64::NAN);
+        let old = self.value(name).unwrap_or(f64::NAN);
         self.set_param(name, tidy(old + steps * self.selected_step()), msg)
     }
 

@@ -10,7 +10,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
-use super::{fmt_value, symbol, PanelInfo, ParamEditor, PARAM_ORDER, STEP_LADDER};
+use super::{fmt_value, row_name, symbol, PanelInfo, ParamEditor, ROWS, START_ROWS, STEP_LADDER};
 use crate::model::Params;
 use crate::tui::panes::pane_block;
 
@@ -46,7 +46,7 @@ impl ParamEditor {
         let name = self.selected_name();
         let value = match &self.typing {
             Some(buffer) => format!("{buffer}_"),
-            None => fmt_value(self.params.get(name).unwrap_or(f64::NAN)),
+            None => fmt_value(self.value(name).unwrap_or(f64::NAN)),
         };
         let line = Line::from(vec![
             Span::styled(
@@ -65,9 +65,15 @@ impl ParamEditor {
 
     fn panel_lines(&self, info: &PanelInfo, wide: bool) -> Vec<Line<'static>> {
         let mut lines = Vec::with_capacity(24);
-        for (i, name) in PARAM_ORDER.iter().enumerate() {
-            let value = self.params.get(name).unwrap_or(f64::NAN);
-            let changed = info.preset.params.get(name) != Some(value);
+        for i in 0..ROWS {
+            let name = row_name(i);
+            let value = self.value(name).unwrap_or(f64::NAN);
+            // β0, v0: changed from the preset's x0 (a click, Enter on the basin view, typing)
+            let preset_value = match START_ROWS.iter().position(|r| r.entry().name == name) {
+                Some(j) => Some(info.preset.x0[j]),
+                None => info.preset.params.get(name),
+            };
+            let changed = preset_value != Some(value);
             // with a control parameter selected, the model row loses its marker and cursor
             let selected = i == self.selected && self.control_selected.is_none();
             let mark = if selected { "▶" } else { " " };
@@ -110,14 +116,6 @@ impl ParamEditor {
                 "Ts = {}, {} steps",
                 fmt_value((info.section_period * 1e4).round() / 1e4),
                 info.preset.run.steps_per_period
-            ),
-            dim,
-        ));
-        lines.push(Line::styled(
-            format!(
-                "x0 = ({}, {})",
-                fmt_value(info.preset.x0[0]),
-                fmt_value(info.preset.x0[1])
             ),
             dim,
         ));

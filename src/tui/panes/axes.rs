@@ -10,25 +10,15 @@ use ratatui::widgets::canvas::{Painter, Shape};
 /// Draw the axis lines and `x_labels` (left to right) / `y_labels` (bottom to top) inside
 /// `inner`; returns the graph area. Too small for axes: the whole `inner`.
 pub fn axes(inner: Rect, buf: &mut Buffer, x_labels: &[String], y_labels: &[String]) -> Rect {
-    let yw = y_labels
-        .iter()
-        .map(|l| l.chars().count())
-        .max()
-        .unwrap_or(0) as u16;
-    let yw = yw.min(inner.width / 3);
-    if inner.height < 4 || inner.width < yw + 6 {
+    let graph = graph_area(inner, y_labels);
+    if graph == inner {
         return inner;
     }
     let style = Style::default().fg(Color::DarkGray);
-    let axis_col = inner.x + yw;
-    let axis_row = inner.bottom() - 2;
+    let axis_col = graph.x - 1;
+    let yw = axis_col - inner.x;
+    let axis_row = graph.bottom();
     let label_row = inner.bottom() - 1;
-    let graph = Rect {
-        x: axis_col + 1,
-        y: inner.y,
-        width: inner.right() - axis_col - 1,
-        height: axis_row - inner.y,
-    };
     for y in inner.y..axis_row {
         buf[(axis_col, y)].set_char('│').set_style(style);
     }
@@ -67,6 +57,27 @@ pub fn axes(inner: Rect, buf: &mut Buffer, x_labels: &[String], y_labels: &[Stri
         next_free = start + w + 1;
     }
     graph
+}
+
+/// The graph area [`axes`] leaves inside `inner` for these `y_labels` (the whole `inner` when it
+/// is too small for axes): right of the labels and the axis line, above the axis and its labels.
+pub fn graph_area(inner: Rect, y_labels: &[String]) -> Rect {
+    let yw = y_labels
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u16;
+    let yw = yw.min(inner.width / 3);
+    if inner.height < 4 || inner.width < yw + 6 {
+        return inner;
+    }
+    let axis_col = inner.x + yw;
+    Rect {
+        x: axis_col + 1,
+        y: inner.y,
+        width: inner.right() - axis_col - 1,
+        height: inner.bottom() - 2 - inner.y,
+    }
 }
 
 /// A polyline through the points of up to two slices (a ring buffer's halves), in order.

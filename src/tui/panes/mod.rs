@@ -123,6 +123,46 @@ pub fn plot<F: Fn(&mut Context)>(
     run_state_overlay(look.run_state, area, buf);
 }
 
+/// Where a plot pane draws its data: the graph area inside the pane's border and axes, and the
+/// data ranges it spans. Drawing and reading a mouse click back as data both use it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotFrame {
+    pub graph: Rect,
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+impl PlotFrame {
+    /// The frame of a pane drawn over `area` (border, then [`axes::axes`] with `y_labels`).
+    pub fn of(area: Rect, x: [f64; 2], y: [f64; 2], y_labels: &[String]) -> Self {
+        let inner = Block::default().borders(Borders::ALL).inner(area);
+        PlotFrame {
+            graph: axes::graph_area(inner, y_labels),
+            x,
+            y,
+        }
+    }
+
+    /// The data point at the centre of the screen cell (`col`, `row`); None outside the graph.
+    pub fn at(&self, col: u16, row: u16) -> Option<[f64; 2]> {
+        let g = self.graph;
+        if g.is_empty() || col < g.x || col >= g.right() || row < g.y || row >= g.bottom() {
+            return None;
+        }
+        let fx = (f64::from(col - g.x) + 0.5) / f64::from(g.width);
+        let fy = (f64::from(row - g.y) + 0.5) / f64::from(g.height);
+        Some([
+            self.x[0] + fx * (self.x[1] - self.x[0]),
+            self.y[1] - fy * (self.y[1] - self.y[0]),
+        ])
+    }
+}
+
+/// Labels of an axis symmetric about 0: −m, 0, m.
+pub fn symmetric_labels(m: f64) -> [String; 3] {
+    [axis_label(-m), "0".into(), axis_label(m)]
+}
+
 /// The smallest of 1, 2, 2.5, 5 × 10^k that is ≥ x (x > 0), for stable axis ranges.
 pub fn nice_ceil(x: f64) -> f64 {
     if !(x.is_finite() && x > 0.0) {

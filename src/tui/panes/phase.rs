@@ -12,7 +12,10 @@ use ratatui::widgets::Widget;
 use super::axes::axes;
 use super::dots::DotGrid;
 use super::orbit;
-use super::{axis_label, fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay, Look};
+use super::{
+    fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay, symmetric_labels, Look,
+    PlotFrame,
+};
 use crate::tui::orbit::OrbitState;
 use crate::tui::traces::Traces;
 
@@ -54,11 +57,22 @@ fn draw_trajectory(traces: &Traces, grid: &mut DotGrid, max_dt: f64) {
     }
 }
 
+/// The v range of the portrait: ± the largest |v| of the samples and the orbit, rounded up.
+fn v_max(traces: &Traces, orbit: &OrbitState) -> f64 {
+    let (a, b) = traces.phase.as_slices();
+    nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(orbit)).max(0.5))
+}
+
+/// Where the pane drawn over `area` puts (β, v): a click there reads back as a state.
+pub fn plot_frame(traces: &Traces, orbit: &OrbitState, area: Rect) -> PlotFrame {
+    let vmax = v_max(traces, orbit);
+    PlotFrame::of(area, [-PI, PI], [-vmax, vmax], &symmetric_labels(vmax))
+}
+
 /// The pane, with the IHB `orbit` drawn over the trajectory.
 pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: &mut Buffer) {
     let n = traces.phase.len();
-    let (a, b) = traces.phase.as_slices();
-    let vmax = nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(orbit)).max(0.5));
+    let vmax = v_max(traces, orbit);
     let legend = orbit::legend(orbit);
     let mut titles = vec![
         format!("Phase portrait (β, v) · {n} samples"),
@@ -80,7 +94,7 @@ pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: 
             inner,
             buf,
             &beta_labels(look.ascii),
-            &[axis_label(-vmax), "0".into(), axis_label(vmax)],
+            &symmetric_labels(vmax),
         );
         let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], look.ascii);
         draw_trajectory(traces, &mut grid, 1.5 * traces.sample_dt);

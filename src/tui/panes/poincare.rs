@@ -9,14 +9,26 @@ use ratatui::style::Color;
 use ratatui::widgets::canvas::Points;
 
 use super::phase::beta_labels;
-use super::{axis_label, max_abs_y, nice_ceil, plot, Look};
+use super::{max_abs_y, nice_ceil, plot, symmetric_labels, Look, PlotFrame};
 use crate::tui::live::RunState;
 use crate::tui::traces::Traces;
 
 /// The pane; `settling` is the transient left before points accumulate.
+/// The v range of the section: ± the largest |v| of its points, rounded up.
+fn v_max(traces: &Traces) -> f64 {
+    let (a, b) = traces.section.as_slices();
+    nice_ceil(max_abs_y([a, b]).max(0.5))
+}
+
+/// Where the pane drawn over `area` puts (β, v): a click there reads back as a state.
+pub fn plot_frame(traces: &Traces, area: Rect) -> PlotFrame {
+    let vmax = v_max(traces);
+    PlotFrame::of(area, [-PI, PI], [-vmax, vmax], &symmetric_labels(vmax))
+}
+
 pub fn render(traces: &Traces, settling: usize, look: Look, area: Rect, buf: &mut Buffer) {
     let (a, b) = traces.section.as_slices();
-    let vmax = nice_ceil(max_abs_y([a, b]).max(0.5));
+    let vmax = v_max(traces);
     let n = traces.section.len();
     let titles = if settling > 0 && matches!(look.run_state, RunState::Running) {
         vec![
@@ -37,7 +49,7 @@ pub fn render(traces: &Traces, settling: usize, look: Look, area: Rect, buf: &mu
         [-PI, PI],
         [-vmax, vmax],
         &beta_labels(look.ascii),
-        &[axis_label(-vmax), "0".into(), axis_label(vmax)],
+        &symmetric_labels(vmax),
         |ctx| {
             ctx.draw(&Points::new(a, Color::Yellow));
             ctx.draw(&Points::new(b, Color::Yellow));
