@@ -46,12 +46,18 @@ fn select_and_adjust() {
     let cmds = a.take_commands();
     assert_eq!(cmds.len(), 3);
     assert_eq!(last_params(&cmds).unwrap().gamma, 2.11);
-    // j / ↓ select the next parameter (eta), k / ↑ come back, wrapping at the ends
+    // j / ↓ select the next parameter (eta), k / ↑ come back, wrapping at the ends (the last
+    // rows are the start state β0, v0, below the model parameters, whose last is j23)
     press(&mut a, KeyCode::Char('j'));
     assert_eq!(a.selected_name(), "eta");
     press(&mut a, KeyCode::Up);
     press(&mut a, KeyCode::Up);
+    assert_eq!(a.selected_name(), "v0");
+    press(&mut a, KeyCode::Up);
+    press(&mut a, KeyCode::Up);
     assert_eq!(a.selected_name(), "j23");
+    press(&mut a, KeyCode::Down);
+    press(&mut a, KeyCode::Down);
     // ] makes the step of the selected parameter larger, [ smaller
     press(&mut a, KeyCode::Down);
     press(&mut a, KeyCode::Char(']'));

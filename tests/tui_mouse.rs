@@ -94,7 +94,10 @@ fn a_click_on_the_portrait_starts_from_the_state_drawn_there() {
     let [beta, v] = started[0];
     // where the labels say β = 0 and v = 0, within a cell (and the label's own rounding)
     let cell_beta = 2.0 * PI / axes.width as f64;
-    assert!(beta.abs() <= 1.5 * cell_beta, "β = {beta}, cell {cell_beta}");
+    assert!(
+        beta.abs() <= 1.5 * cell_beta,
+        "β = {beta}, cell {cell_beta}"
+    );
     let vmax = a
         .live()
         .traces()
@@ -108,7 +111,11 @@ fn a_click_on_the_portrait_starts_from_the_state_drawn_there() {
     assert_eq!(a.editor().start(), [beta, v]);
     assert!(a.message().unwrap().text.contains("phase portrait"));
     // further right is larger β, further up larger v
-    left_click(&mut a, axes.beta_zero_col as u16 + 5, axes.v_zero_row as u16 - 3);
+    left_click(
+        &mut a,
+        axes.beta_zero_col as u16 + 5,
+        axes.v_zero_row as u16 - 3,
+    );
     let [b2, v2] = starts(&a.take_commands())[0];
     assert!(b2 > beta && v2 > v, "({b2}, {v2}) after ({beta}, {v})");
 }

@@ -58,14 +58,7 @@ impl TangentEnsemble {
         let fill = |x: f64| LaneArray([x; LANES]);
         let active = lanes.active;
         Ok(TangentEnsemble {
-            y: [
-                beta,
-                v,
-                fill(1.0),
-                fill(0.0),
-                fill(0.0),
-                fill(1.0),
-            ],
+            y: [beta, v, fill(1.0), fill(0.0), fill(0.0), fill(1.0)],
             lanes,
             log_sums: vec![[0.0; 2]; active],
             running: vec![Vec::new(); active],

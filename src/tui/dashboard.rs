@@ -418,13 +418,7 @@ impl Dashboard {
         phase::render(traces, &self.orbit, look, l.phase, buf);
         poincare::render(traces, frame.live.settling(), look, l.section, buf);
         spectrum::render(traces.spectrum.as_ref(), look, l.spectrum, buf);
-        lyapunov::render(
-            frame.live,
-            frame.editor.params().c,
-            look,
-            l.lyapunov,
-            buf,
-        );
+        lyapunov::render(frame.live, frame.editor.params().c, look, l.lyapunov, buf);
         self.render_status(frame, frame.hints, l.status, buf);
         self.analysis.render(&frame.preset.name, l.plots, buf);
     }

@@ -33,7 +33,8 @@ impl ParamEditor {
     pub fn render_panel(&self, info: &PanelInfo, area: Rect, buf: &mut Buffer) {
         let wide = area.width >= 32;
         let title = format!("Parameters · {}", info.preset.name);
-        Paragraph::new(self.panel_lines(info, wide))
+        let rows = area.height.saturating_sub(2) as usize;
+        Paragraph::new(self.panel_lines(info, wide, rows))
             .block(pane_block(title))
             .render(area, buf);
     }
@@ -63,7 +64,10 @@ impl ParamEditor {
         Paragraph::new(line).render(area, buf);
     }
 
-    fn panel_lines(&self, info: &PanelInfo, wide: bool) -> Vec<Line<'static>> {
+    /// The panel's lines for `rows` rows: the parameter rows, the derived quantities (left out
+    /// when the rows are too few for all, so the control keys stay in view), the control
+    /// section and the speed.
+    fn panel_lines(&self, info: &PanelInfo, wide: bool, rows: usize) -> Vec<Line<'static>> {
         let mut lines = Vec::with_capacity(24);
         for i in 0..ROWS {
             let name = row_name(i);
@@ -101,8 +105,8 @@ impl ParamEditor {
         }
         let p = &self.params;
         let dim = Style::default().fg(Color::Gray);
-        lines.push(Line::raw(""));
-        lines.push(Line::styled(
+        let mut derived = vec![Line::raw("")];
+        derived.push(Line::styled(
             format!(
                 "a = {}  −aρ² = {}",
                 fmt_value(p.a()),
@@ -110,8 +114,8 @@ impl ParamEditor {
             ),
             dim,
         ));
-        lines.push(Line::styled(upright_verdict(p), dim));
-        lines.push(Line::styled(
+        derived.push(Line::styled(upright_verdict(p), dim));
+        derived.push(Line::styled(
             format!(
                 "Ts = {}, {} steps",
                 fmt_value((info.section_period * 1e4).round() / 1e4),
@@ -119,7 +123,11 @@ impl ParamEditor {
             ),
             dim,
         ));
-        lines.extend(self.control_lines(info, wide));
+        let control = self.control_lines(info, wide);
+        if lines.len() + derived.len() + control.len() < rows {
+            lines.extend(derived);
+        }
+        lines.extend(control);
         lines.push(Line::styled(format!("speed {}", info.speed.label()), dim));
         lines
     }
