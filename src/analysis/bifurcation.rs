@@ -456,7 +456,7 @@ fn fresh_columns(
             let (transient, periods) = (base.run.transient, base.run.periods);
             // the section points (and λ1) of every value: the SIMD tangent ensemble when λ1 is
             // asked for, the plain ensemble otherwise
-            let runs: Vec<Result<(Vec<[f64; 2]>, Option<(f64, f64)>)>> = if spec.lyapunov {
+            let runs: Vec<ValueRun> = if spec.lyapunov {
                 ensemble_lyapunov_spectra(&models, &x0, section, n, tau0, transient, periods)?
                     .into_iter()
                     .map(|run| {
