@@ -114,7 +114,9 @@ pub enum Command {
     /// stability, RK4 check; with --continue its branch (CSV param,amplitude,mean,stable,mult1,mult2,event).
     #[command(
         after_help = "Examples:\n  pendulab orbit --preset chaos --set gamma=1.9 --subharmonic 2\n  \
-                      pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --out branch.csv --png branch.png"
+                      pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --out branch.csv --png branch.png\n  \
+                      pendulab orbit --preset chaos --set gamma=1.5 --continue gamma:1.5:1.7 --continue-pd d:0:0.5 --curve-out pd.csv\n  \
+                      pendulab orbit --preset period-doubling --cascade gamma:1.4:2.1"
     )]
     Orbit(orbit::OrbitArgs),
     /// Scan one parameter with a control scheme on: classification, λ1 and control effort per

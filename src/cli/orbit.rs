@@ -16,6 +16,12 @@ use crate::cli::progress::Progress;
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::Model;
+use crate::periodic::bifurcation_curve::{
+    continue_curve, BifurcationCurve, CurveConfig, CurveKind,
+};
+use crate::periodic::cascade::{
+    cascade, follow_to, simulated_period, Cascade, CascadeConfig, FEIGENBAUM_DELTA,
+};
 use crate::periodic::continuation::with_param;
 use crate::periodic::floquet::FLOQUET_STEPS_PER_PERIOD;
 use crate::periodic::ihb::common_period_multiple;
@@ -56,6 +62,34 @@ pub struct OrbitArgs {
     /// At the first period doubling found, switch to the period-2q branch and continue it to B.
     #[arg(long)]
     pub switch_at_pd: bool,
+    /// With --continue: follow the first period doubling (multiplier −1) of the branch in a
+    /// second parameter NAME over [A, B], both ways from its value (the harmonic-balance residual
+    /// and Hill's bordered test function, by pseudo-arclength), e.g. --continue gamma:1.4:1.9
+    /// --continue-pd d:0:0.5. The curve CSV goes to --curve-out or standard output.
+    #[arg(long, value_name = "NAME:A:B")]
+    pub continue_pd: Option<String>,
+    /// With --continue: follow the first fold (multiplier +1) of the branch in a second
+    /// parameter NAME over [A, B], e.g. --continue eta:1.3:0.5 --continue-fold c:0.03:0.08.
+    #[arg(long, value_name = "NAME:A:B")]
+    pub continue_fold: Option<String>,
+    /// Write the curves of --continue-pd / --continue-fold as CSV here:
+    /// curve,NAME1,NAME2,mult1,mult2,multiplier_error,codim2 (codimension-two rows carry only
+    /// the two parameters and their kind).
+    #[arg(long, value_name = "F.csv")]
+    pub curve_out: Option<String>,
+    /// Follow the period-doubling cascade in NAME from A towards B: the period-q orbit (solved at
+    /// the preset's value and followed to A) is continued to its doubling, the branch switched
+    /// to 2q, and so on until harmonic balance cannot resolve the orbit, e.g. gamma:1.4:2.1.
+    /// Prints each doubling value and δn = (γn − γn−1)/(γn+1 − γn); --out writes them as CSV.
+    #[arg(long, value_name = "NAME:A:B", conflicts_with_all = ["continue_", "switch_at_pd"])]
+    pub cascade: Option<String>,
+    /// With --cascade: the largest period q (in drive periods) followed.
+    #[arg(long, default_value_t = 32, value_parser = positive_count)]
+    pub max_subharmonic: usize,
+    /// With --cascade: do not check each doubling against simulated attractors (period q just
+    /// below it, 2q just above).
+    #[arg(long)]
+    pub no_confirm: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -79,10 +113,15 @@ pub enum GuessArg {
 
 /// The continuation request NAME:A:B.
 fn parse_continue(s: &str) -> Result<(String, f64, f64)> {
+    parse_range("--continue", s)
+}
+
+/// A range flag's NAME:A:B (`flag` names it in the messages).
+fn parse_range(flag: &str, s: &str) -> Result<(String, f64, f64)> {
     let parts: Vec<&str> = s.split(':').collect();
     let bad = || {
         Error::Input(format!(
-            "--continue expects NAME:A:B with numbers A != B (e.g. gamma:1.9:1.4), got '{s}'"
+            "{flag} expects NAME:A:B with numbers A != B (e.g. gamma:1.9:1.4), got '{s}'"
         ))
     };
     if parts.len() != 3 {
@@ -96,7 +135,7 @@ fn parse_continue(s: &str) -> Result<(String, f64, f64)> {
     let name = parts[0].trim().to_string();
     if !crate::model::PARAM_NAMES.contains(&name.as_str()) {
         return Err(Error::Input(format!(
-            "--continue: unknown parameter '{name}' (one of {})",
+            "{flag}: unknown parameter '{name}' (one of {})",
             crate::model::PARAM_NAMES.join(", ")
         )));
     }
@@ -393,9 +432,14 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
     check_outputs(&[
         ("--out", a.out.as_deref(), Format::Csv),
         ("--png", a.png.as_deref(), Format::PngOrSvg),
+        ("--curve-out", a.curve_out.as_deref(), Format::Csv),
     ])?;
+    let curve_specs = curve_requests(a)?;
     let mut p = a.common.uncontrolled_preset("orbit")?;
     check_orbit_cost(a, &p)?;
+    if let Some(spec) = &a.cascade {
+        return run_cascade(a, &p, spec);
+    }
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
     if let Some((name, from, _)) = &cont {
         p.params = with_param(&p.params, name, *from)?;
@@ -466,15 +510,35 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         }
     }
     work.finish();
+    let curves = curve_specs
+        .iter()
+        .map(|spec| run_curve(a, &branches[0], &name, spec))
+        .collect::<Result<Vec<_>>>()?;
     if let Some(path) = &a.png {
         plot::branch_diagram(path, &name, &branches)?;
         eprintln!("wrote {path}");
     }
     if a.json {
         return print_json(&serde_json::json!({
+            "made_by": made_by(&p),
             "orbit": orbit_json(&orbit, &floquet, None),
             "branches": branches.iter().map(branch_json).collect::<Vec<_>>(),
+            "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
         }));
+    }
+    if !curves.is_empty() {
+        for c in &curves {
+            print_curve_summary(c);
+        }
+        let (first, second) = (&curves[0].first, &curves[0].second);
+        write_csv(
+            a.curve_out.as_deref(),
+            &format!("curve,{first},{second},mult1,mult2,multiplier_error,codim2"),
+            curves.iter().flat_map(curve_rows),
+        )?;
+        if a.out.is_none() {
+            return Ok(());
+        }
     }
     let header = "param,amplitude,mean,stable,mult1,mult2,event";
     let rows: Vec<String> = branches.iter().flat_map(branch_rows).collect();
@@ -504,4 +568,395 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
     } else {
         write_csv(None, header, rows.into_iter())
     }
+}
+
+/// The provenance of a result: the program version, the preset and its model parameters.
+fn made_by(p: &Preset) -> serde_json::Value {
+    let params: serde_json::Map<String, serde_json::Value> = crate::model::PARAM_NAMES
+        .iter()
+        .filter_map(|n| Some((n.to_string(), num(p.params.get(n)?))))
+        .collect();
+    serde_json::json!({
+        "program": format!("pendulab {}", env!("CARGO_PKG_VERSION")),
+        "preset": p.name,
+        "params": params,
+    })
+}
+
+/// The one-line provenance of a text result.
+fn made_by_text(p: &Preset) -> String {
+    let params: Vec<String> = crate::model::PARAM_NAMES
+        .iter()
+        .filter_map(|n| Some(format!("{n}={}", p.params.get(n)?)))
+        .collect();
+    format!(
+        "pendulab {}, preset {}, {}",
+        env!("CARGO_PKG_VERSION"),
+        p.name,
+        params.join(" ")
+    )
+}
+
+/// The curves the command line asks for: (kind, second parameter, A, B).
+fn curve_requests(a: &OrbitArgs) -> Result<Vec<(CurveKind, String, f64, f64)>> {
+    let mut out = Vec::new();
+    for (flag, spec, kind) in [
+        ("--continue-pd", &a.continue_pd, CurveKind::PeriodDoubling),
+        ("--continue-fold", &a.continue_fold, CurveKind::Fold),
+    ] {
+        let Some(spec) = spec else { continue };
+        if a.continue_.is_none() {
+            return Err(Error::Usage(format!(
+                "{flag} needs --continue NAME:A:B: the {} is found on that branch first",
+                kind.label()
+            )));
+        }
+        let (name, from, to) = parse_range(flag, spec)?;
+        out.push((kind, name, from, to));
+    }
+    if a.curve_out.is_some() && out.is_empty() {
+        return Err(Error::Usage(
+            "--curve-out needs --continue-pd or --continue-fold".into(),
+        ));
+    }
+    Ok(out)
+}
+
+/// Seconds one point of a bifurcation curve takes per n⁴ (n = 2N + 1): about four corrector
+/// iterations, each with n + 8 harmonic-balance evaluations and small LU factorisations
+/// (measured: 2.7 ms a point for n = 25).
+const CURVE_SECONDS_PER_N4: f64 = 2e-8;
+
+/// Continue the first event of `kind` on `branch` (in `first`) in the second parameter.
+fn run_curve(
+    a: &OrbitArgs,
+    branch: &Branch,
+    first: &str,
+    (kind, second, from, to): &(CurveKind, String, f64, f64),
+) -> Result<BifurcationCurve> {
+    let event_kind = match kind {
+        CurveKind::Fold => EventKind::Fold,
+        CurveKind::PeriodDoubling => EventKind::PeriodDoubling,
+    };
+    let flag = match kind {
+        CurveKind::Fold => "--continue-fold",
+        CurveKind::PeriodDoubling => "--continue-pd",
+    };
+    let ev = branch
+        .events
+        .iter()
+        .find(|e| e.kind == event_kind)
+        .ok_or_else(|| {
+            Error::NoConvergence(format!(
+                "{flag}: no {} on the branch in {first} ({})",
+                kind.label(),
+                branch.stop_reason
+            ))
+        })?;
+    let mut cfg = CurveConfig::new(first, second, *from, *to);
+    cfg.max_points = a.max_points;
+    let n = ev.orbit.config.unknowns() as f64;
+    let points = 2.0 * a.max_points as f64 + 1.0;
+    Budget::current().serial().work(
+        "orbit",
+        &format!(
+            "{flag} {second}:{from}:{to} with --max-points {}",
+            a.max_points
+        ),
+        &format!("{} curve points of {} unknowns", short(points), short(n)),
+        points * CURVE_SECONDS_PER_N4 * n.powi(4),
+        "lower --max-points or --harmonics",
+    )?;
+    let progress = Progress::new(points as u64, &format!("{} curve", kind.label()), false);
+    let curve = continue_curve(&ev.orbit, *kind, &cfg, |k| progress.set_position(k as u64))
+        .map_err(|e| Error::NoConvergence(format!("{flag}: {e}")))?;
+    progress.finish();
+    Ok(curve)
+}
+
+fn curve_rows(c: &BifurcationCurve) -> Vec<String> {
+    let mut rows = Vec::new();
+    let mut marks = c.codim2.iter().peekable();
+    for (i, p) in c.points.iter().enumerate() {
+        rows.push(format!(
+            "{},{},{},{},{},{:.3e},",
+            c.kind.label(),
+            p.first,
+            p.second,
+            mult_text(p.floquet.multipliers[0]),
+            mult_text(p.floquet.multipliers[1]),
+            p.multiplier_error(c.kind)
+        ));
+        while let Some(m) = marks.next_if(|m| m.after == i) {
+            rows.push(format!(
+                "{},{},{},,,,{}",
+                c.kind.label(),
+                m.first,
+                m.second,
+                m.kind.label()
+            ));
+        }
+    }
+    rows
+}
+
+fn curve_json(c: &BifurcationCurve) -> serde_json::Value {
+    serde_json::json!({
+        "kind": c.kind.label(),
+        "first": c.first,
+        "second": c.second,
+        "method": "pseudo-arclength on the harmonic-balance residual and a bordered test function \
+                   (Hill's matrix on anti-periodic functions for a period doubling, dR/dc for a \
+                   fold); multipliers by RK4 along each point's series",
+        "stop_reasons": c.stop_reasons,
+        "max_multiplier_error": num(c.max_multiplier_error()),
+        "points": c.points.iter().map(|p| serde_json::json!({
+            "first": num(p.first), "second": num(p.second),
+            "amplitude": num(p.orbit.amplitude()),
+            "multipliers": mult_json(&p.floquet),
+            "multiplier_error": num(p.multiplier_error(c.kind)),
+        })).collect::<Vec<_>>(),
+        "codim2": c.codim2.iter().map(|m| serde_json::json!({
+            "kind": m.kind.label(), "first": num(m.first), "second": num(m.second),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn print_curve_summary(c: &BifurcationCurve) {
+    let (lo, hi) = c
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            (l.min(p.second), h.max(p.second))
+        });
+    eprintln!(
+        "{} curve in ({}, {}): {} points, {} from {lo:.8} to {hi:.8}; largest |mu {} 1| of the \
+         RK4 multipliers {:.1e}",
+        c.kind.label(),
+        c.first,
+        c.second,
+        c.points.len(),
+        c.second,
+        if c.kind == CurveKind::Fold { "-" } else { "+" },
+        c.max_multiplier_error()
+    );
+    eprintln!("  ends: {}; {}", c.stop_reasons[0], c.stop_reasons[1]);
+    if c.codim2.is_empty() {
+        eprintln!(
+            "  codimension two: none on the curve (mu1 mu2 = e^(-cT): a {} needs c <= 0)",
+            if c.kind == CurveKind::Fold {
+                "1:1 resonance"
+            } else {
+                "1:2 resonance"
+            }
+        );
+    }
+    for m in &c.codim2 {
+        eprintln!(
+            "  {} near {} = {:.8}, {} = {:.8}",
+            m.kind.label(),
+            c.first,
+            m.first,
+            c.second,
+            m.second
+        );
+    }
+}
+
+/// The simulated attractor's period on each side of each doubling: q at γn − 0.3 (γn − γn−1),
+/// 2q at γn + 0.3 (γn+1 − γn) (the neighbouring intervals estimated by δ at the ends).
+fn confirm_doublings(
+    p: &Preset,
+    name: &str,
+    c: &Cascade,
+) -> Result<Vec<(Option<usize>, Option<usize>)>> {
+    let vals: Vec<f64> = c.doublings.iter().map(|d| d.param).collect();
+    let k = vals.len();
+    let mut out = Vec::new();
+    for (i, d) in c.doublings.iter().enumerate() {
+        let below = if i > 0 {
+            vals[i] - vals[i - 1]
+        } else if k > 1 {
+            vals[1] - vals[0]
+        } else {
+            1e-2
+        };
+        let above = if i + 1 < k {
+            vals[i + 1] - vals[i]
+        } else {
+            below / FEIGENBAUM_DELTA
+        };
+        let x0 = d.orbit.state(0.0);
+        let side = |offset: f64| -> Result<Option<usize>> {
+            let model = Model::new(with_param(&d.orbit.params, name, d.param + offset)?)?;
+            // drive periods per common period of the drive
+            let per = ((d.orbit.period / model.drive_period()).round() as usize / d.q).max(1);
+            let max_p = (4 * d.q * per).min(crate::integrate::section::MAX_PERIOD);
+            let period = simulated_period(
+                &model,
+                x0,
+                3000,
+                64 * d.q.max(4) * per,
+                p.run.steps_per_period,
+                max_p,
+            )?;
+            Ok(period.map(|x| x / per))
+        };
+        out.push((side(-0.3 * below)?, side(0.3 * above)?));
+    }
+    Ok(out)
+}
+
+/// `orbit --cascade NAME:A:B`.
+fn run_cascade(a: &OrbitArgs, p: &Preset, spec: &str) -> Result<()> {
+    let (name, from, to) = parse_range("--cascade", spec)?;
+    with_param(&p.params, &name, from)?.validate()?;
+    with_param(&p.params, &name, to)?.validate()?;
+    let levels = (a.max_subharmonic as f64 / a.subharmonic as f64)
+        .log2()
+        .floor()
+        .max(0.0)
+        + 1.0;
+    let n_max = 2.0 * 12.0 * a.max_subharmonic as f64 + 1.0;
+    let budget = Budget::current();
+    let cause = format!(
+        "--cascade {spec} with --max-subharmonic {}",
+        a.max_subharmonic
+    );
+    budget.keep(
+        "orbit",
+        &cause,
+        3.0 * n_max * n_max,
+        "numbers",
+        8.0,
+        "lower --max-subharmonic",
+    )?;
+    let mut seconds = 0.0;
+    let mut q = a.subharmonic as f64;
+    while q <= a.max_subharmonic as f64 {
+        let n = 24.0 * q + 1.0;
+        seconds += a.max_points.min(400) as f64 * 4.0 * SOLVE_SECONDS_PER_CUBE * n * n * n;
+        q *= 2.0;
+    }
+    budget.serial().work(
+        "orbit",
+        &cause,
+        &format!(
+            "{} levels of continuation, up to {} points each",
+            short(levels),
+            a.max_points.min(400)
+        ),
+        seconds,
+        "lower --max-subharmonic or --max-points",
+    )?;
+    let progress = Progress::new(levels as u64, "period-doubling cascade", false);
+    let orbit = solve_orbit(p, a)?;
+    let start = follow_to(&orbit, &name, from)
+        .map_err(|e| Error::NoConvergence(format!("--cascade: {e}")))?;
+    let mut cfg = CascadeConfig::new(&name, from, to);
+    cfg.max_subharmonic = a.max_subharmonic;
+    cfg.max_points = a.max_points.min(400);
+    cfg.harmonics_per_q = a.harmonics.map_or(12, |h| h.div_ceil(a.subharmonic).max(1));
+    let mut done = 0;
+    let c = cascade(&start, &cfg, |_| {
+        done += 1;
+        progress.set_position(done);
+    })?;
+    progress.finish();
+    let confirm = if a.no_confirm {
+        None
+    } else {
+        Some(confirm_doublings(p, &name, &c)?)
+    };
+    let ratios = c.ratios();
+    let delta = |i: usize| (i >= 1).then(|| ratios.get(i - 1).copied()).flatten();
+    let side = |i: usize, k: usize| {
+        confirm
+            .as_ref()
+            .and_then(|v| if k == 0 { v[i].0 } else { v[i].1 })
+    };
+    if let Some(path) = &a.out {
+        write_csv(
+            Some(path),
+            &format!("n,q,{name},{name}_floquet,delta,simulated_below,simulated_above"),
+            c.doublings.iter().enumerate().map(|(i, d)| {
+                format!(
+                    "{},{},{},{},{},{},{}",
+                    i + 1,
+                    d.q,
+                    d.param,
+                    d.floquet_param,
+                    delta(i).map_or(String::new(), |x| x.to_string()),
+                    side(i, 0).map_or(String::new(), |x| x.to_string()),
+                    side(i, 1).map_or(String::new(), |x| x.to_string())
+                )
+            }),
+        )?;
+        eprintln!("wrote {path}");
+    }
+    if a.json {
+        return print_json(&serde_json::json!({
+            "made_by": made_by(p),
+            "param": name,
+            "from": num(from),
+            "to": num(to),
+            "harmonics_per_q": cfg.harmonics_per_q,
+            "method": "continuation to each period doubling (RK4 multiplier through -1), refined \
+                       by Newton on the harmonic-balance residual and Hill's bordered test \
+                       function; branch switched q -> 2q along the flip eigenfunction",
+            "doublings": c.doublings.iter().enumerate().map(|(i, d)| {
+                Fields::from(serde_json::json!({
+                    "n": i + 1, "q": d.q, "param": num(d.param),
+                    "floquet_param": num(d.floquet_param),
+                    "via_shooting": d.via_shooting,
+                }))
+                .opt("delta", delta(i).map(num), "needs the doublings on both sides")
+                .opt("simulated_period_below", side(i, 0).map(serde_json::Value::from),
+                     if confirm.is_some() { "no period found by simulation" } else { "not checked (--no-confirm)" })
+                .opt("simulated_period_above", side(i, 1).map(serde_json::Value::from),
+                     if confirm.is_some() { "no period found by simulation" } else { "not checked (--no-confirm)" })
+                .build()
+            }).collect::<Vec<_>>(),
+            "feigenbaum_delta": FEIGENBAUM_DELTA,
+            "stop_reason": c.stop_reason,
+        }));
+    }
+    let mut out = Out::stdout();
+    out.line(format_args!("made by        {}", made_by_text(p)))?;
+    out.line(format_args!(
+        "cascade        {name} from {from} towards {to}, N = {}·q harmonics",
+        cfg.harmonics_per_q
+    ))?;
+    out.line(format_args!(
+        "  n  q -> 2q   {name:<16}  RK4 multiplier -1 at  delta_n        simulated period below / above"
+    ))?;
+    for (i, d) in c.doublings.iter().enumerate() {
+        let sim = match &confirm {
+            Some(_) => format!(
+                "{} / {}",
+                side(i, 0).map_or("none".into(), |x: usize| x.to_string()),
+                side(i, 1).map_or("none".into(), |x: usize| x.to_string())
+            ),
+            None => "-".into(),
+        };
+        out.line(format_args!(
+            "  {:<2} {:<3}-> {:<4} {:<16.10}  {:<20.10}  {:<13}  {sim}{}",
+            i + 1,
+            d.q,
+            2 * d.q,
+            d.param,
+            d.floquet_param,
+            delta(i).map_or("".into(), |x| format!("{x:.6}")),
+            if d.via_shooting {
+                "  (switched by shooting)"
+            } else {
+                ""
+            }
+        ))?;
+    }
+    out.line(format_args!(
+        "Feigenbaum     delta = {FEIGENBAUM_DELTA:.10}"
+    ))?;
+    out.line(format_args!("stopped        {}", c.stop_reason))?;
+    out.finish()
 }

@@ -21,7 +21,7 @@ use crate::cli::shard::{
 };
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::LANES;
-use crate::plot::regime_image;
+use crate::plot::{regime_image, regime_image_with_curves, CurveOverlay};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -40,6 +40,11 @@ pub struct RegimeArgs {
     /// Write the map as a PNG (or, with a .svg name, SVG) image.
     #[arg(long, value_name = "F.png")]
     pub png: Option<String>,
+    /// Draw bifurcation curves over the --png map: CSV files written by `orbit --continue-pd` or
+    /// `--continue-fold` (--curve-out), comma-separated, whose two parameters are the map's
+    /// axes, e.g. --curves pd1.csv,pd2.csv. Their codimension-two rows are marked.
+    #[arg(long, value_name = "F.csv,…", value_delimiter = ',', requires = "png")]
+    pub curves: Vec<String>,
     /// Write the cells as CSV: X,Y,classification,period,lambda1.
     #[arg(long, value_name = "F.csv")]
     pub csv: Option<String>,
@@ -255,7 +260,17 @@ fn cell_from_body(v: &serde_json::Value) -> Option<Cell> {
 fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>) -> Result<()> {
     let colouring = map.colouring;
     if let Some(path) = &a.png {
-        regime_image(map, Path::new(path), size)?;
+        if a.curves.is_empty() {
+            regime_image(map, Path::new(path), size)?;
+        } else {
+            let (xn, yn) = (map.x.param.name(), map.y.param.name());
+            let curves = a
+                .curves
+                .iter()
+                .map(|c| read_curve(c, xn, yn))
+                .collect::<Result<Vec<_>>>()?;
+            regime_image_with_curves(map, &curves, Path::new(path), size)?;
+        }
         eprintln!("wrote {path}");
     }
     let (xn, yn) = (map.x.param.name(), map.y.param.name());
@@ -337,4 +352,57 @@ fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>
         out.line(format_args!("  {k:<16} {n}"))?;
     }
     out.finish()
+}
+
+/// A curve CSV of `orbit --curve-out` (curve,NAME1,NAME2,…,codim2) as an overlay in the map's
+/// axes `x`, `y` (either column order); several curves in one file are joined in order and each
+/// row with a codimension-two kind becomes a marked point.
+fn read_curve(path: &str, x: &str, y: &str) -> Result<CurveOverlay> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Input(format!("--curves: cannot read {path}: {e}")))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| h.trim() == name);
+    let (Some(ix), Some(iy), Some(ik), Some(ic)) = (col(x), col(y), col("curve"), col("codim2"))
+    else {
+        return Err(Error::Input(format!(
+            "--curves: {path} is not a curve CSV over ({x}, {y}): its header must name curve, \
+             {x}, {y} and codim2 (got '{}')",
+            header.join(",")
+        )));
+    };
+    let mut overlay = CurveOverlay {
+        label: String::new(),
+        points: Vec::new(),
+        marks: Vec::new(),
+    };
+    for (k, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let get = |i: usize| -> Result<f64> {
+            f.get(i)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    Error::Input(format!(
+                        "--curves: {path} line {}: column {} is not a number",
+                        k + 2,
+                        header[i]
+                    ))
+                })
+        };
+        let (px, py) = (get(ix)?, get(iy)?);
+        if overlay.label.is_empty() {
+            overlay.label = format!("{} curve ({path})", f.get(ik).copied().unwrap_or(""));
+        }
+        match f.get(ic).map(|s| s.trim()) {
+            Some(kind) if !kind.is_empty() => overlay.marks.push((px, py, kind.to_string())),
+            _ => overlay.points.push((px, py)),
+        }
+    }
+    if overlay.points.is_empty() {
+        return Err(Error::Input(format!(
+            "--curves: {path} has no curve points"
+        )));
+    }
+    Ok(overlay)
 }

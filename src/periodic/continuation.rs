@@ -44,6 +44,8 @@ pub struct ContinuationConfig {
     pub corrector_iter: usize,
     /// Adapt the step (false: constant Δs = ds, for reproducible timings).
     pub adaptive: bool,
+    /// Stop at the first located event of this kind (None: run to `to`).
+    pub stop_at: Option<EventKind>,
 }
 
 impl ContinuationConfig {
@@ -61,6 +63,7 @@ impl ContinuationConfig {
             floquet_steps: FLOQUET_STEPS_PER_PERIOD / 2,
             corrector_iter: 8,
             adaptive: true,
+            stop_at: None,
         }
     }
 }
@@ -386,6 +389,10 @@ pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Bran
             };
             events.push(ev);
         }
+        let stop_event = cfg
+            .stop_at
+            .and_then(|k| events.iter().find(|e| e.kind == k))
+            .map(|e| e.param);
         if cfg.adaptive {
             if step.iterations <= 3 {
                 ds = (ds * 1.5).min(cfg.ds_max);
@@ -397,6 +404,14 @@ pub fn continue_branch(start: &HbOrbit, cfg: &ContinuationConfig) -> Result<Bran
         t = step.tangent;
         let outside = l < lo - 1e-12 || l > hi + 1e-12;
         points.push(point);
+        if let Some(at) = stop_event {
+            stop_reason = format!(
+                "stopped at the {} at {} = {at}",
+                cfg.stop_at.map_or("", EventKind::label),
+                cfg.param
+            );
+            break;
+        }
         if outside {
             stop_reason = format!("{} left [{lo}, {hi}]", cfg.param);
             break;
@@ -508,6 +523,39 @@ fn locate(
         floquet,
         located: true,
     })
+}
+
+/// One pseudo-arclength step of length `ds` along the unit direction `t` (coefficients, then
+/// parameter) from the solution (`coeffs`, `value`) of the harmonic balance `config` in
+/// parameter `param` of `base`: the predictor u0 + ds·t corrected by the bordered Newton
+/// iteration. Used to step off a period doubling onto the branch of period 2q along the flip
+/// eigenfunction (a pitchfork in the doubled basis).
+pub fn arclength_step(
+    config: HbConfig,
+    base: &Params,
+    param: &str,
+    (coeffs, value): (&[f64], f64),
+    t: &[f64],
+    ds: f64,
+) -> Result<HbOrbit> {
+    let mut prob = ParamProblem {
+        hb: HarmonicBalance::new(config)?,
+        base: *base,
+        name: param.to_string(),
+    };
+    let n = coeffs.len();
+    if t.len() != n + 1 {
+        return Err(Error::Input(format!(
+            "arclength step: direction has {} components, expected {}",
+            t.len(),
+            n + 1
+        )));
+    }
+    let u0 = DVector::from_iterator(n + 1, coeffs.iter().copied().chain([value]));
+    let t0 = DVector::from_column_slice(t).normalize();
+    let st = prob.correct(&u0, &t0, ds, 16)?;
+    let (c, l) = split(&st.u);
+    prob.orbit(c, l, st.residual, st.iterations)
 }
 
 /// Branch switching at a period doubling: the period-2T orbit that bifurcates from `event`.

@@ -464,6 +464,43 @@ impl HarmonicBalance {
         Ok((r, jac, trunc))
     }
 
+    /// The Galerkin matrix of the variational operator δβ ↦ δβ'' + c δβ' − ∂f/∂β(τ, β(τ)) δβ on
+    /// the functions anti-periodic over T, δβ = Σ_{j<N} α_j cos((j+½)Ωτ) + β_j sin((j+½)Ωτ)
+    /// (unknowns ordered α_0, β_0, α_1, β_1, …): Hill's form of the period-doubling condition.
+    /// The variational equation has an anti-periodic solution exactly when a Floquet
+    /// multiplier is −1, so this 2N × 2N matrix is singular at a period doubling of the orbit
+    /// `coeffs` (Nayfeh & Balachandran §7.2; docs/model.md §4), as ∂R/∂c, the same operator on
+    /// the T-periodic functions, is singular at a fold (multiplier +1).
+    pub fn flip_matrix(&mut self, model: &Model, coeffs: &[f64]) -> Result<DMatrix<f64>> {
+        self.transform(model, coeffs)?;
+        Ok(self.assemble_flip(model.params.c))
+    }
+
+    fn assemble_flip(&self, c: f64) -> DMatrix<f64> {
+        let n = self.config.harmonics;
+        let (m, w) = (self.m as isize, self.omega);
+        let ph = |k: isize| self.p_hat[k.rem_euclid(m) as usize];
+        let mut h = DMatrix::zeros(2 * n, 2 * n);
+        for l in 0..n {
+            let wl = (l as f64 + 0.5) * w;
+            for row in 0..n {
+                // p · e^{±i(l+½)Ωτ} has the coefficient P_{row−l} + P_{row+l+1} at (row+½)Ω
+                let (lo, hi) = (ph(row as isize - l as isize), ph((row + l + 1) as isize));
+                let gc = 0.5 * (lo + hi);
+                let gs = Complex64::new(0.0, -0.5) * (lo - hi);
+                h[(2 * row, 2 * l)] -= 2.0 * gc.re;
+                h[(2 * row + 1, 2 * l)] += 2.0 * gc.im;
+                h[(2 * row, 2 * l + 1)] -= 2.0 * gs.re;
+                h[(2 * row + 1, 2 * l + 1)] += 2.0 * gs.im;
+            }
+            h[(2 * l, 2 * l)] -= wl * wl;
+            h[(2 * l + 1, 2 * l + 1)] -= wl * wl;
+            h[(2 * l + 1, 2 * l)] -= c * wl;
+            h[(2 * l, 2 * l + 1)] += c * wl;
+        }
+        h
+    }
+
     /// Newton–Raphson on the increments from `guess` until ‖R‖ < tol (backtracking when a full
     /// step does not reduce ‖R‖). The error reports the residual reached.
     pub fn solve(&mut self, model: &Model, guess: &[f64]) -> Result<HbOrbit> {

@@ -1,7 +1,11 @@
 //! Periodic solutions (docs/model.md §4, paper §4 and Figure 2): incremental harmonic balance
 //! ([`ihb`]), pseudo-arclength continuation ([`continuation`]), Floquet stability
-//! ([`floquet`]) and shooting as an independent check ([`shooting`]).
+//! ([`floquet`]), shooting as an independent check ([`shooting`]), two-parameter continuation
+//! of folds and period doublings ([`bifurcation_curve`]) and the period-doubling cascade
+//! ([`cascade`]).
 
+pub mod bifurcation_curve;
+pub mod cascade;
 pub mod continuation;
 pub mod floquet;
 pub mod ihb;
