@@ -577,6 +577,26 @@ pub fn continue_curve(
             if pts.len() >= cfg.max_points {
                 break format!("reached {} points", cfg.max_points);
             }
+            // a step that would leave the range ends the side on its bound exactly
+            let ahead = u[n + 1] + ds * t[n + 1];
+            if ahead < lo || ahead > hi {
+                let bound = if ahead < lo { lo } else { hi };
+                match end_point(&ext, &u, bound) {
+                    Ok((un, v)) => {
+                        let Ok(orbit) = ext.orbit(&un, 0) else {
+                            break format!("{} reached {bound}", cfg.second);
+                        };
+                        pts.push(point(orbit, &v, &t));
+                        made += 1;
+                        progress(made);
+                        break format!("{} reached {bound}", cfg.second);
+                    }
+                    Err(_) if (u[n + 1] - bound).abs() < 1e-9 * (1.0 + bound.abs()) => {
+                        break format!("{} reached {bound}", cfg.second);
+                    }
+                    Err(_) => {}
+                }
+            }
             let step = loop {
                 match ext.newton(&u + ds * &t, Some((&u, &t, ds)), cfg.corrector_iter) {
                     Ok(s) => break Ok(s),
@@ -643,6 +663,27 @@ pub fn continue_curve(
         codim2,
         stop_reasons: [r0, r1],
     })
+}
+
+/// The curve's point at second parameter `bound`, from the point `u` near it: Newton on
+/// [R; g] = 0 in (c, λ1) with λ2 = bound. Returns the point (with λ2) and the null vector.
+fn end_point(ext: &Extended, u: &DVector<f64>, bound: f64) -> Result<(DVector<f64>, DVector<f64>)> {
+    let n = ext.hb.config.unknowns();
+    let base = with_param(&ext.base, &ext.names[1], bound)?;
+    let mut one = Extended {
+        hb: HarmonicBalance::new(ext.hb.config)?,
+        base,
+        names: vec![ext.names[0].clone()],
+        kind: ext.kind,
+        b: ext.b.clone(),
+        d: ext.d.clone(),
+    };
+    let (u1, _, _) = one.newton(u.rows(0, n + 1).into_owned(), None, 20)?;
+    let v = one.update_borders(&u1)?;
+    let mut out = DVector::zeros(n + 2);
+    out.rows_mut(0, n + 1).copy_from(&u1);
+    out[n + 1] = bound;
+    Ok((out, v))
 }
 
 /// The unit tangent: the solution of [DF; eᵀ] t = (0, 1), DF of one row fewer than columns.
