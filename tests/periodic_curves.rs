@@ -148,3 +148,69 @@ fn the_pd_curve_separates_period_two_from_period_four_cells() {
     assert!(checked >= 30, "{checked} cells checked");
     eprintln!("period 2 below: {below:?}, period 4 above: {above:?}");
 }
+
+/// The forced swing with two folds in η (docs/periodic.md) at damping c, started at η = 1.3.
+fn swing_branch(c: f64) -> pendulab::periodic::Branch {
+    let mut p = Preset::load("chaos").unwrap();
+    p.params.j13 = 0.4;
+    p.params.c = c;
+    p.params.d = 0.6;
+    p.params.gamma = 0.0;
+    p.params.eta = 1.3;
+    p.params.eta_s = 1.3;
+    p.x0 = [3.14159, 0.0];
+    let model = Model::new(p.params).unwrap();
+    let mut cfg = HbConfig::default();
+    let (g, r) = guess_from_simulation(&model, p.x0, &cfg, 300, 400).unwrap();
+    cfg.rotation = r;
+    let o = HarmonicBalance::new(cfg)
+        .unwrap()
+        .solve(&model, &g)
+        .unwrap();
+    continue_branch(&o, &ContinuationConfig::new("eta", 1.3, 0.5)).unwrap()
+}
+
+#[test]
+fn the_fold_curve_has_a_cusp_where_the_two_folds_meet() {
+    let branch = swing_branch(0.05);
+    let fold = branch
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Fold)
+        .expect("a fold");
+    let curve = continue_curve(
+        &fold.orbit,
+        CurveKind::Fold,
+        &CurveConfig::new("eta", "c", 0.02, 0.2),
+        |_| {},
+    )
+    .unwrap();
+    assert!(
+        curve.max_multiplier_error() < 1e-5,
+        "{:e}",
+        curve.max_multiplier_error()
+    );
+    assert_eq!(curve.codim2.len(), 1, "{:?}", curve.codim2);
+    let cusp = &curve.codim2[0];
+    // independently: continuation in η finds two folds a little below the cusp's damping and
+    // none a little above it
+    let folds = |c: f64| {
+        swing_branch(c)
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Fold)
+            .count()
+    };
+    assert_eq!(
+        folds(cusp.second - 0.003),
+        2,
+        "below the cusp at c = {}",
+        cusp.second
+    );
+    assert_eq!(
+        folds(cusp.second + 0.003),
+        0,
+        "above the cusp at c = {}",
+        cusp.second
+    );
+}

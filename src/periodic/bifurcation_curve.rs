@@ -644,6 +644,12 @@ pub fn continue_curve(
                 break format!("{} left [{lo}, {hi}]", cfg.second);
             }
         };
+        // directions along increasing index of the joined curve
+        if sign < 0.0 {
+            for p in &mut pts {
+                p.direction = [-p.direction[0], -p.direction[1]];
+            }
+        }
         sides.push((pts, reason));
     }
     let (mut before, r0) = sides.remove(0);
