@@ -158,7 +158,7 @@ fn swing_branch(c: f64) -> pendulab::periodic::Branch {
     p.params.gamma = 0.0;
     p.params.eta = 1.3;
     p.params.eta_s = 1.3;
-    p.x0 = [3.14159, 0.0];
+    p.x0 = [std::f64::consts::PI - 2.7e-6, 0.0];
     let model = Model::new(p.params).unwrap();
     let mut cfg = HbConfig::default();
     let (g, r) = guess_from_simulation(&model, p.x0, &cfg, 300, 400).unwrap();
