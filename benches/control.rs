@@ -64,7 +64,7 @@ fn delay_spectrum(c: &mut Criterion) {
         b.iter_batched(
             || start.clone(),
             |t| {
-                let mut s = DelaySpectrum::new(t, 4).unwrap();
+                let mut s = DelaySpectrum::start(t, 4).unwrap();
                 for _ in 0..periods {
                     s.advance_period().unwrap();
                 }

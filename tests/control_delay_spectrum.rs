@@ -202,7 +202,7 @@ impl DelayTangentFlow<1> for LinearFlow {
 /// The k exponents of the linear equation by Benettin on its discretised history: a warm-up
 /// of 200 time units for the directions, then `span` averaged.
 fn linear_exponents(a: f64, b: f64, tau_d: f64, k: usize, span: usize) -> Vec<f64> {
-    let mut s = DelaySpectrum::new(LinearFlow::new(a, b, tau_d, 0.01), k).unwrap();
+    let mut s = DelaySpectrum::start(LinearFlow::new(a, b, tau_d, 0.01), k).unwrap();
     for _ in 0..200 {
         s.advance_period().unwrap();
     }
@@ -281,14 +281,21 @@ fn without_gain_the_two_largest_are_the_flow_exponents() {
             i + 1
         );
     }
-    // λ1 + λ2 = −c up to the boundary term of the history norm, O(1)/(periods T): the area
-    // spanned by the two functions in the history-segment norm is a bounded multiple of their
-    // (δβ, δv) area, which contracts exactly as e^{−cτ} (5e-5 after 2000 periods)
+    // λ1 + λ2 = −c: with K = 0 the history does not act back, the leading two functions span
+    // the image of the state's tangent plane, and their area in the state norm contracts
+    // exactly as e^{−cτ}. Measured in the history-segment norm at the ends the sum would carry
+    // a boundary term O(1)/(periods T) (the first bound); measured in the state norm at the
+    // ends (the engine's estimator) it is −c to the RK4 determinant's error (the second).
     let sum = e.exponents[0] + e.exponents[1];
     let bound = 2.0 / (p.run.periods as f64 * p.rk4().unwrap().period);
     assert!(
         (sum + p.params.c).abs() < bound,
         "λ1 + λ2 = {sum}, bound {bound:e}"
+    );
+    assert!(
+        (sum + p.params.c).abs() < 1e-6,
+        "λ1 + λ2 + c = {:e} with K = 0",
+        sum + p.params.c
     );
     // the history does not act back: the rest sit at the round-off floor of one period's
     // contraction (ln 1e-16 / T ≈ −12)

@@ -15,7 +15,8 @@
 
 use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
 use crate::analysis::delay_lyapunov::{
-    delay_tangent_bytes, discretised_dimension, AdaptiveSpectrum, DelaySpectrum, SpectrumEstimate,
+    alignment_periods, delay_tangent_bytes, discretised_dimension, AdaptiveSpectrum, DelaySpectrum,
+    SpectrumEstimate,
 };
 use crate::analysis::lyapunov::{require_periods, Benettin, RunningMean};
 use crate::analysis::{Attractor, LyapunovEstimate};
@@ -229,8 +230,11 @@ pub fn stateful_spectrum_cost(p: &Preset, k: usize) -> Result<Option<(f64, f64)>
             let tau_d = p.control.tau_d.resolve(rk.period);
             crate::control::delayed::check_delay(tau_d, rk.h)?;
             let capacity = history_samples(tau_d, rk.h).unwrap_or(usize::MAX);
-            // the steps to fill one delay of history after the transient
-            let fill = delay_window(tau_d, rk.h) as f64;
+            // the steps to fill one delay of history after the transient, and the frame's
+            // alignment before its logarithms count
+            let window = delay_window(tau_d, rk.h);
+            let align = alignment_periods(window, p.run.steps_per_period) as f64;
+            let fill = window as f64 + align * (1 + k) as f64 * spp;
             Ok(Some((
                 delay_tangent_bytes(k, capacity) + running,
                 steps + fill,
@@ -268,7 +272,7 @@ pub fn stateful_lyapunov_spectrum(p: &Preset, k: usize) -> Result<Option<Statefu
     let mut traj = p.controlled_trajectory()?;
     traj.skip_periods(p.run.transient)?;
     Ok(Some(if scheme == SchemeKind::Delayed {
-        let mut s = DelaySpectrum::new(traj, k)?;
+        let mut s = DelaySpectrum::start(traj, k)?;
         for _ in 0..p.run.periods {
             s.advance_period()?;
         }
@@ -278,7 +282,7 @@ pub fn stateful_lyapunov_spectrum(p: &Preset, k: usize) -> Result<Option<Statefu
             dimension: s.dimension(),
         }
     } else {
-        let mut s = AdaptiveSpectrum::new(traj, k)?;
+        let mut s = AdaptiveSpectrum::start(traj, k)?;
         for _ in 0..p.run.periods {
             s.advance_period()?;
         }

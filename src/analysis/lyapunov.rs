@@ -117,9 +117,153 @@ pub fn error_bar(running: &[[f64; 2]]) -> [f64; 2] {
     e
 }
 
-/// A flow whose tangent frame is stepped together with its state on the RK4 grid: what
-/// Benettin's method needs. The uncontrolled [`Trajectory`] and a [`ControlledTrajectory`]
-/// under a stateless law are such flows.
+/// A converging estimate of k exponents: the current values, their error bars (the engine's
+/// rule, [`error_bar`]) and the periods averaged.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SpectrumEstimate {
+    /// λ1 ≥ λ2 ≥ … per unit τ.
+    pub exponents: Vec<f64>,
+    /// Error bar of each exponent.
+    pub error: Vec<f64>,
+    pub periods: usize,
+}
+
+impl SpectrumEstimate {
+    /// The error bars, or why the run is too short to have them (as
+    /// [`LyapunovEstimate::checked_error`]).
+    pub fn checked_error(&self) -> std::result::Result<&[f64], String> {
+        if self.periods < MIN_ERROR_BAR_PERIODS {
+            return Err(format!(
+                "run too short for an error bar: {} periods, need ≥ {MIN_ERROR_BAR_PERIODS}",
+                self.periods
+            ));
+        }
+        Ok(&self.error)
+    }
+
+    /// λ1 + … + λk.
+    pub fn sum(&self) -> f64 {
+        self.exponents.iter().sum()
+    }
+
+    /// The Kaplan–Yorke dimension of the section map from these exponents,
+    /// D = j + (λ1 + … + λj)/|λ_{j+1}| with j the largest index whose partial sum is ≥ 0
+    /// (0 when λ1 < 0); or why there is none: every partial sum of the k exponents is ≥ 0, so
+    /// more exponents are needed.
+    pub fn kaplan_yorke_map(&self) -> std::result::Result<f64, String> {
+        kaplan_yorke(&self.exponents)
+    }
+
+    /// The Kaplan–Yorke dimension of the flow: the section map's plus the time direction
+    /// (docs/model.md §4), 1 for a limit cycle.
+    pub fn kaplan_yorke_flow(&self) -> std::result::Result<f64, String> {
+        kaplan_yorke(&self.exponents).map(|d| d + 1.0)
+    }
+}
+
+/// D_KY of the exponents λ1 ≥ λ2 ≥ … (Kaplan & Yorke 1979), or why there is none.
+pub fn kaplan_yorke(l: &[f64]) -> std::result::Result<f64, String> {
+    if l.iter().any(|x| !x.is_finite()) {
+        return Err("an exponent is not finite".into());
+    }
+    let mut partial = 0.0;
+    for (j, &x) in l.iter().enumerate() {
+        if partial + x < 0.0 {
+            return Ok(j as f64 + partial / x.abs());
+        }
+        partial += x;
+    }
+    Err(format!(
+        "the sum of all {} exponents is ≥ 0: more exponents are needed (raise --exponents)",
+        l.len()
+    ))
+}
+
+/// Modified Gram–Schmidt of `vs` in the inner product `dot`: the vectors become orthonormal
+/// in order, and the norms r_ii (the diagonal of R in W = QR) are written to `norms`.
+pub fn gram_schmidt<V>(
+    vs: &mut [V],
+    norms: &mut [f64],
+    dot: impl Fn(&V, &V) -> f64,
+    add_scaled: impl Fn(&mut V, f64, &V),
+    scale: impl Fn(&mut V, f64),
+) {
+    for (i, norm) in norms.iter_mut().enumerate().take(vs.len()) {
+        let (done, rest) = vs.split_at_mut(i);
+        let v = &mut rest[0];
+        for q in done.iter() {
+            let r = dot(v, q);
+            add_scaled(v, -r, q);
+        }
+        let n = dot(v, v).sqrt();
+        if n > 0.0 && n.is_finite() {
+            scale(v, 1.0 / n);
+        }
+        *norm = n;
+    }
+}
+
+/// A tangent frame that Benettin's method advances and re-orthonormalises: k tangent vectors
+/// of the state space the flow lives on, with that space's inner product. The 2×2 frame of
+/// (δβ, δv) (columns), the 3×3 of the adaptive law's (δβ, δv, δμ) and the k functions on a
+/// delay system's history segment are frames.
+pub trait Frame {
+    /// The number of vectors (of exponents).
+    fn count(&self) -> usize;
+    /// QR in the frame's inner product: the vectors become orthonormal in order and the
+    /// diagonal of R (the norms r_ii) is written to `r` (length [`Self::count`]).
+    fn orthonormalise(&mut self, r: &mut [f64]);
+    /// Refuse the running sums of ln r_ii at the end of a period at time `tau` when the frame
+    /// needs them finite (default: accept; a non-finite exponent is reported as such).
+    fn check_sums(&self, _log_sums: &[f64], _tau: f64) -> Result<()> {
+        Ok(())
+    }
+    /// For a frame whose inner product weights more than the state (the delay system's
+    /// history segment): the Gram–Schmidt norms of the leading vectors' state parts, in which
+    /// the growth is measured at the two ends of the accumulation (see [`Benettin`]); `None`
+    /// (the default) when the frame's norm is the state's own.
+    fn state_norms(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+/// The (δβ, δv) frame: two columns, QR by nalgebra.
+impl Frame for [[f64; 2]; 2] {
+    fn count(&self) -> usize {
+        2
+    }
+
+    #[inline]
+    fn orthonormalise(&mut self, r: &mut [f64]) {
+        let (q, d) = qr(*self);
+        *self = q;
+        r[..2].copy_from_slice(&d);
+    }
+}
+
+/// A flow stepped on the RK4 grid together with a tangent frame `W`: what Benettin's method
+/// ([`Benettin`]) needs. Every [`TangentFlow`] is one with the 2×2 frame; the delay system
+/// (with its history functions) and the adaptive law (with its 3×3 frame) are others
+/// ([`crate::analysis::delay_lyapunov`]).
+pub trait FrameFlow<W: Frame> {
+    /// The section point the method hands back after each period.
+    type Point: Copy;
+    /// The stepper (its period and steps per period set the sampling).
+    fn stepper(&self) -> &Rk4;
+    /// Current time τ.
+    fn tau(&self) -> f64;
+    /// Current state.
+    fn point(&self) -> Self::Point;
+    /// One grid step of the state with the frame; returns the divergence of the flow at the
+    /// start of the step (the trace of the Jacobian, NaN where the flow has none pointwise).
+    fn step_frame(&mut self, frame: &mut W) -> Result<f64>;
+    /// Check the state after a period (once a period, not per step).
+    fn check_point(&self) -> Result<()>;
+}
+
+/// A flow whose 2×2 tangent frame is stepped together with its state on the RK4 grid. The
+/// uncontrolled [`Trajectory`] and a [`ControlledTrajectory`] under a stateless law are such
+/// flows.
 pub trait TangentFlow {
     /// The stepper (its period and steps per period set the sampling).
     fn stepper(&self) -> &Rk4;
@@ -129,6 +273,33 @@ pub trait TangentFlow {
     /// One grid step of the state with the frame `w` (columns): the new frame and the
     /// divergence of the flow (trace of the Jacobian) at the start of the step.
     fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<([[f64; 2]; 2], f64)>;
+}
+
+impl<T: TangentFlow> FrameFlow<[[f64; 2]; 2]> for T {
+    type Point = [f64; 2];
+
+    fn stepper(&self) -> &Rk4 {
+        TangentFlow::stepper(self)
+    }
+
+    fn tau(&self) -> f64 {
+        TangentFlow::tau(self)
+    }
+
+    fn point(&self) -> [f64; 2] {
+        self.state()
+    }
+
+    #[inline(always)]
+    fn step_frame(&mut self, frame: &mut [[f64; 2]; 2]) -> Result<f64> {
+        let (w, div) = self.step_tangent(*frame)?;
+        *frame = w;
+        Ok(div)
+    }
+
+    fn check_point(&self) -> Result<()> {
+        TangentFlow::stepper(self).check_state(TangentFlow::tau(self), self.state())
+    }
 }
 
 impl TangentFlow for Trajectory {
@@ -179,18 +350,35 @@ impl TangentFlow for ControlledTrajectory {
     }
 }
 
-/// Benettin's method (Benettin, Galgani, Giorgilli & Strelcyn 1980; docs/model.md §4): the
-/// tangent frame integrated with the state and re-orthonormalised by QR every `reorth` steps,
-/// λi the mean growth rate of diag(R). The one implementation, with and without control; read
-/// the running estimate at any time (the dashboard plots it while it converges).
+/// Benettin's method (Benettin, Galgani, Giorgilli & Strelcyn 1980; docs/model.md §4): a
+/// tangent frame integrated with the state and re-orthonormalised by QR every `reorth` steps
+/// (and at the end of every section period), λi the mean growth rate of r_ii. The one
+/// implementation: the 2×2 frame with and without control, the adaptive law's 3×3 frame and
+/// the k functions on a delay system's history (the frame `W` says which, [`Frame`]). Read the
+/// running estimate at any time (the dashboard plots it while it converges).
+///
+/// The sum of ln r_ii telescopes to the growth of the frame's volume measured in the frame's
+/// norm at the two ends of the accumulation. When that norm weights more than the state (the
+/// history segment of a delay system, [`Frame::state_norms`]) the ends add a boundary term
+/// ln(‖·‖_segment/‖·‖_state), O(1)/(periods·T), which does not vanish with any finite run
+/// (with K = 0 it made λ1 + λ2 + c ≈ ±1e-4 after 2000 periods). The leading exponents are
+/// therefore measured in the state norm at both ends: the running value of λi adds
+/// ln ρi(now) − ln ρi(start), ρi the Gram–Schmidt norms of the orthonormal frame's state parts
+/// — a change of norm at the ends only, which leaves the limit unchanged and makes the sum of
+/// the leading N exponents the growth of the state's N-volume (−c to the RK4 determinant's
+/// error with K = 0). An end where a state part is nearly degenerate (ρi below
+/// [`MIN_STATE_SHARE`]) keeps the segment norm for that period.
 #[derive(Debug, Clone)]
-pub struct Benettin<F = Trajectory> {
+pub struct Benettin<F = Trajectory, W = [[f64; 2]; 2]> {
     pub traj: F,
-    /// Orthonormal tangent frame (columns).
-    w: [[f64; 2]; 2],
-    log_sums: [f64; 2],
+    /// The tangent frame (orthonormal after each QR).
+    frame: W,
+    /// ln r_ii summed since the last [`Self::clear`].
+    log_sums: Vec<f64>,
     /// Product of |r_ii| since the last logarithm (one ln per 16 QRs).
-    prod: [f64; 2],
+    prod: Vec<f64>,
+    /// The last QR's r_ii.
+    r: Vec<f64>,
     qrs: u64,
     /// Steps between QRs: a section period without control; 1 step with a law whose
     /// boundary layer contracts fast (λ2 ≈ −(F + η)/Φ), where the columns would become parallel
@@ -198,8 +386,18 @@ pub struct Benettin<F = Trajectory> {
     reorth: usize,
     divergence_sum: f64,
     steps: u64,
+    /// Running (λ1, λ2) after each period (λ2 NaN for a frame of one vector).
     pub history: RunningMean,
+    /// Running (λ3, λ4), (λ5, λ6), … after each period (λ NaN past k; empty for k ≤ 2).
+    more: Vec<RunningMean>,
+    /// The state-part norms ρi of the frame when the accumulation began (frames with
+    /// [`Frame::state_norms`] only).
+    start_norms: Option<Vec<f64>>,
 }
+
+/// The smallest state-part norm ρi (of an orthonormal frame vector) at which the ends of the
+/// accumulation are measured in the state norm ([`Benettin`]).
+pub const MIN_STATE_SHARE: f64 = 0.05;
 
 impl Benettin<Trajectory> {
     /// The uncontrolled flow from the trajectory's current state, one QR per section period.
@@ -209,79 +407,13 @@ impl Benettin<Trajectory> {
     }
 }
 
-impl<F: TangentFlow> Benettin<F> {
+impl<F: FrameFlow<[[f64; 2]; 2]>> Benettin<F> {
     /// Start from the flow's current state with the identity frame, a QR every `reorth` steps.
     pub fn with_reorth(traj: F, reorth: usize) -> Self {
-        Benettin {
-            traj,
-            w: [[1.0, 0.0], [0.0, 1.0]],
-            log_sums: [0.0; 2],
-            prod: [1.0; 2],
-            qrs: 0,
-            reorth: reorth.max(1),
-            divergence_sum: 0.0,
-            steps: 0,
-            history: RunningMean::default(),
-        }
+        Benettin::with_frame(traj, [[1.0, 0.0], [0.0, 1.0]], reorth)
     }
 
-    /// Forget the accumulated sums (e.g. after a parameter change), keeping state and frame.
-    pub fn clear(&mut self) {
-        self.log_sums = [0.0; 2];
-        self.prod = [1.0; 2];
-        self.divergence_sum = 0.0;
-        self.steps = 0;
-        self.history.running.clear();
-    }
-
-    /// Integrate one section period with the tangent frame, re-orthonormalising on the way,
-    /// and return the section point.
-    pub fn advance_period(&mut self) -> Result<[f64; 2]> {
-        self.advance_period_sampled(None, |_, _| {})
-    }
-
-    /// [`Self::advance_period`], handing (τ, state) to `sample` every `stride` steps when a
-    /// stride is given.
-    pub fn advance_period_sampled(
-        &mut self,
-        stride: Option<usize>,
-        mut sample: impl FnMut(f64, [f64; 2]),
-    ) -> Result<[f64; 2]> {
-        let rk = self.traj.stepper();
-        let (n, period) = (rk.steps_per_period, rk.period);
-        let stride = stride.map_or(usize::MAX, |s| s.max(1));
-        for j in 0..n {
-            let (w, div) = self.traj.step_tangent(self.w)?;
-            self.w = w;
-            self.divergence_sum += div;
-            self.steps += 1;
-            let last = j + 1 == n;
-            if (j + 1).is_multiple_of(self.reorth) || last {
-                let (q, r) = qr(self.w);
-                self.w = q;
-                self.prod[0] *= r[0].abs();
-                self.prod[1] *= r[1].abs();
-                self.qrs += 1;
-                if self.qrs.is_multiple_of(16) || last {
-                    self.log_sums[0] += self.prod[0].ln();
-                    self.log_sums[1] += self.prod[1].ln();
-                    self.prod = [1.0; 2];
-                }
-            }
-            if (j + 1).is_multiple_of(stride) {
-                sample(self.traj.tau(), self.traj.state());
-            }
-        }
-        let x = self.traj.state();
-        self.traj.stepper().check_state(self.traj.tau(), x)?;
-        let t = (self.history.running.len() + 1) as f64 * period;
-        self.history
-            .running
-            .push([self.log_sums[0] / t, self.log_sums[1] / t]);
-        Ok(x)
-    }
-
-    /// The current estimate.
+    /// The current estimate of (λ1, λ2).
     pub fn estimate(&self) -> LyapunovEstimate {
         LyapunovEstimate {
             exponents: self
@@ -294,11 +426,148 @@ impl<F: TangentFlow> Benettin<F> {
             periods: self.history.running.len(),
         }
     }
+}
 
-    /// The mean divergence of the flow over the accumulated steps, what λ1 + λ2 must equal:
-    /// −c without control, −c + ⟨∂u/∂v⟩ with a law (None before the first step).
+impl<W: Frame, F: FrameFlow<W>> Benettin<F, W> {
+    /// Start from the flow's current state with the frame `frame` (orthonormal), a QR every
+    /// `reorth` steps and at the end of every section period.
+    pub fn with_frame(traj: F, frame: W, reorth: usize) -> Self {
+        let k = frame.count();
+        Benettin {
+            traj,
+            frame,
+            log_sums: vec![0.0; k],
+            prod: vec![1.0; k],
+            r: vec![0.0; k],
+            qrs: 0,
+            reorth: reorth.max(1),
+            divergence_sum: 0.0,
+            steps: 0,
+            history: RunningMean::default(),
+            more: vec![RunningMean::default(); k.saturating_sub(2).div_ceil(2)],
+            start_norms: None,
+        }
+        .with_start_norms()
+    }
+
+    fn with_start_norms(mut self) -> Self {
+        self.start_norms = self.frame.state_norms();
+        self
+    }
+
+    /// The end correction ln ρi(now) − ln ρi(start) of exponent i (0 past the leading ones, or
+    /// where an end is nearly degenerate).
+    fn end_corrections(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.log_sums.len()];
+        if let (Some(start), Some(now)) = (&self.start_norms, self.frame.state_norms()) {
+            let ok = |r: f64| r >= MIN_STATE_SHARE && r.is_finite();
+            if start.iter().chain(&now).all(|&r| ok(r)) {
+                for ((o, a), b) in out.iter_mut().zip(start).zip(&now) {
+                    *o = b.ln() - a.ln();
+                }
+            }
+        }
+        out
+    }
+
+    /// Forget the accumulated sums (e.g. after a parameter change, or after the frame's
+    /// alignment), keeping state and frame.
+    pub fn clear(&mut self) {
+        self.log_sums.iter_mut().for_each(|s| *s = 0.0);
+        self.prod.iter_mut().for_each(|p| *p = 1.0);
+        self.divergence_sum = 0.0;
+        self.steps = 0;
+        self.history.running.clear();
+        self.more.iter_mut().for_each(|m| m.running.clear());
+        self.start_norms = self.frame.state_norms();
+    }
+
+    /// The tangent frame.
+    pub fn frame(&self) -> &W {
+        &self.frame
+    }
+
+    /// Integrate one section period with the tangent frame, re-orthonormalising on the way,
+    /// and return the section point.
+    pub fn advance_period(&mut self) -> Result<F::Point> {
+        self.advance_period_sampled(None, |_, _| {})
+    }
+
+    /// [`Self::advance_period`], handing (τ, state) to `sample` every `stride` steps when a
+    /// stride is given.
+    pub fn advance_period_sampled(
+        &mut self,
+        stride: Option<usize>,
+        mut sample: impl FnMut(f64, F::Point),
+    ) -> Result<F::Point> {
+        let rk = self.traj.stepper();
+        let (n, period) = (rk.steps_per_period, rk.period);
+        let stride = stride.map_or(usize::MAX, |s| s.max(1));
+        for j in 0..n {
+            self.divergence_sum += self.traj.step_frame(&mut self.frame)?;
+            self.steps += 1;
+            let last = j + 1 == n;
+            if (j + 1).is_multiple_of(self.reorth) || last {
+                self.frame.orthonormalise(&mut self.r);
+                for (p, r) in self.prod.iter_mut().zip(&self.r) {
+                    *p *= r.abs();
+                }
+                self.qrs += 1;
+                if self.qrs.is_multiple_of(16) || last {
+                    for (s, p) in self.log_sums.iter_mut().zip(&mut self.prod) {
+                        // a norm at the round-off floor counts as the smallest positive one
+                        *s += if p.is_nan() {
+                            f64::NAN
+                        } else {
+                            p.max(f64::MIN_POSITIVE).ln()
+                        };
+                        *p = 1.0;
+                    }
+                }
+            }
+            if (j + 1).is_multiple_of(stride) {
+                sample(self.traj.tau(), self.traj.point());
+            }
+        }
+        self.traj.check_point()?;
+        self.frame.check_sums(&self.log_sums, self.traj.tau())?;
+        let t = (self.history.running.len() + 1) as f64 * period;
+        let ends = self.end_corrections();
+        let value = |i: usize| self.log_sums.get(i).map_or(f64::NAN, |s| (s + ends[i]) / t);
+        self.history.running.push([value(0), value(1)]);
+        let more: Vec<[f64; 2]> = (0..self.more.len())
+            .map(|p| [value(2 * p + 2), value(2 * p + 3)])
+            .collect();
+        for (m, v) in self.more.iter_mut().zip(more) {
+            m.running.push(v);
+        }
+        Ok(self.traj.point())
+    }
+
+    /// The current estimate of all k exponents.
+    pub fn spectrum(&self) -> SpectrumEstimate {
+        let k = self.log_sums.len();
+        let pairs = std::iter::once(&self.history).chain(&self.more);
+        let (mut exponents, mut error) = (Vec::with_capacity(k), Vec::with_capacity(k));
+        for p in pairs {
+            exponents.extend(p.running.last().copied().unwrap_or([f64::NAN; 2]));
+            error.extend(p.error());
+        }
+        exponents.truncate(k);
+        error.truncate(k);
+        SpectrumEstimate {
+            exponents,
+            error,
+            periods: self.history.running.len(),
+        }
+    }
+
+    /// The mean divergence of the flow over the accumulated steps, what the sum of all the
+    /// state's exponents must equal: −c without control, −c + ⟨∂u/∂v⟩ with a law (None
+    /// before the first step, and for a flow without a pointwise divergence).
     pub fn mean_divergence(&self) -> Option<f64> {
-        (self.steps > 0).then(|| self.divergence_sum / self.steps as f64)
+        let d = self.divergence_sum / self.steps as f64;
+        (self.steps > 0 && !d.is_nan()).then_some(d)
     }
 }
 

@@ -16,7 +16,7 @@
 //! The trajectory samples come from the stepping itself, so no replay is needed.
 
 use crate::analysis::controlled::DELAY_EXPONENTS;
-use crate::analysis::delay_lyapunov::{delay_tangent_bytes, DelaySpectrum};
+use crate::analysis::delay_lyapunov::{delay_tangent_bytes, DelaySpectrum, SpectrumEstimate};
 use crate::analysis::lyapunov::error_bar;
 use crate::analysis::{Benettin, ControlledTwoTrajectory, LyapunovEstimate, TWO_TRAJECTORY_D0};
 use crate::control::{ControlSpec, ControlledTrajectory, Effort, Law, SchemeKind};
@@ -63,7 +63,7 @@ fn delay_spectrum(traj: &ControlledTrajectory) -> Option<DelaySpectrum<Controlle
     let full = traj
         .delay_window()
         .is_ok_and(|w| traj.delay_history_index() > w as u64);
-    full.then(|| DelaySpectrum::new(traj.clone(), DELAY_EXPONENTS).ok())
+    full.then(|| DelaySpectrum::start(traj.clone(), DELAY_EXPONENTS).ok())
         .flatten()
 }
 
@@ -93,7 +93,7 @@ impl ControlledRun {
             Accumulator::Off(t) => t,
             Accumulator::Tangent(b) => &b.traj,
             Accumulator::Two(two) => &two.fiducial,
-            Accumulator::Delay(d) => &d.flow,
+            Accumulator::Delay(d) => &d.traj,
         }
     }
 
@@ -103,7 +103,7 @@ impl ControlledRun {
             Accumulator::Off(t) => t,
             Accumulator::Tangent(b) => &mut b.traj,
             Accumulator::Two(two) => &mut two.fiducial,
-            Accumulator::Delay(d) => &mut d.flow,
+            Accumulator::Delay(d) => &mut d.traj,
         }
     }
 
@@ -197,6 +197,15 @@ impl ControlledRun {
             exponents: last,
             error: err,
             periods: n,
+        }
+    }
+
+    /// All k exponents of the delay system with their error bars, while its spectrum is
+    /// being accumulated (delayed feedback only).
+    pub fn delay_spectrum(&self) -> Option<SpectrumEstimate> {
+        match &self.acc {
+            Accumulator::Delay(d) if !self.running.is_empty() => Some(d.estimate()),
+            _ => None,
         }
     }
 

@@ -1,6 +1,7 @@
 //! What the dashboard and its integrator say to each other: [`Command`]s in, in the order sent,
 //! and [`Snapshot`]s out — what changed since the previous snapshot plus the current scalars.
 
+use crate::analysis::lyapunov::SpectrumEstimate;
 use crate::analysis::{LyapunovEstimate, Observable, Spectrum};
 use crate::control::{ControlSpec, Effort, SchemeKind};
 use crate::error::Error;
@@ -56,6 +57,9 @@ pub struct ControlStatus {
     pub on_at_period: Option<u64>,
     /// τ at which the control came on.
     pub on_at_tau: Option<f64>,
+    /// All k exponents of the delay system with their error bars (delayed feedback, once its
+    /// spectrum is being accumulated).
+    pub spectrum: Option<SpectrumEstimate>,
 }
 
 /// What changed since the previous snapshot (plus the current scalars).

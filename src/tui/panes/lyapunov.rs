@@ -2,9 +2,9 @@
 //! their sum and the line −c the sum must follow (the flow's divergence is −c everywhere).
 //! Under control (docs/model.md §5) the sum follows −c + ⟨∂u/∂v⟩, the mean divergence of the
 //! controlled flow, the moment the control came on is marked; under delayed feedback the pane
-//! shows λ1, λ2 of the delay system and their sum (no divergence line: the history segment's
-//! contraction is not a pointwise divergence), and under adaptive control λ1 only, saying
-//! which exponent it is.
+//! plots λ1, λ2 of the delay system and their sum (no divergence line: the history segment's
+//! contraction is not a pointwise divergence) and lists all k exponents of its spectrum with
+//! their error bars, and under adaptive control λ1 only, saying which exponent it is.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -13,6 +13,7 @@ use ratatui::text::{Line, Span};
 
 use super::axes::{Dash, DashedPath, Path};
 use super::{axis_label, plot, pm, Look};
+use crate::analysis::lyapunov::SpectrumEstimate;
 use crate::analysis::LyapunovEstimate;
 use crate::control::SchemeKind;
 use crate::tui::live::{Live, RunState};
@@ -129,7 +130,9 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
                 } else {
                     lo + 0.2 * (hi - lo)
                 };
-                for (y, text) in [(base + 0.2 * (hi - lo), label[0]), (base, label[1])] {
+                let top = base + 0.2 * (label.len() - 1) as f64 * (hi - lo);
+                for (i, text) in label.into_iter().enumerate() {
+                    let y = top - 0.2 * i as f64 * (hi - lo);
                     ctx.print(
                         0.0,
                         y,
@@ -206,13 +209,42 @@ fn is_delay_system(status: &ControlStatus) -> bool {
 }
 
 /// What the exponents are when they are not the flow's in (β, v) (drawn inside the Lyapunov
-/// pane, so narrow panes keep it).
-fn exponent_label(status: &ControlStatus) -> Option<[&'static str; 2]> {
+/// pane, so narrow panes keep it); under delayed feedback with its spectrum, a third line with
+/// the exponents past λ2.
+fn exponent_label(status: &ControlStatus) -> Option<Vec<String>> {
     match status.scheme {
-        SchemeKind::Delayed => Some(["λ1, λ2: largest exponents", "of the delay system"]),
-        SchemeKind::Adaptive => Some(["λ1: largest exponent", "of (β, v, μ)"]),
+        SchemeKind::Delayed => {
+            let mut lines: Vec<String> = status
+                .spectrum
+                .as_ref()
+                .and_then(rest_of_spectrum)
+                .into_iter()
+                .collect();
+            lines.extend([
+                "λ1, λ2: largest exponents".into(),
+                "of the delay system".into(),
+            ]);
+            Some(lines)
+        }
+        SchemeKind::Adaptive => Some(vec!["λ1: largest exponent".into(), "of (β, v, μ)".into()]),
         _ => None,
     }
+}
+
+/// The exponents of a spectrum past λ2 with their error bars (None when there are none).
+fn rest_of_spectrum(s: &SpectrumEstimate) -> Option<String> {
+    let rest: Vec<String> = (2..s.exponents.len())
+        .map(|i| format!("λ{} {}", i + 1, pm(s.exponents[i], s.error[i], 3)))
+        .collect();
+    (!rest.is_empty()).then(|| rest.join("  "))
+}
+
+/// Every exponent of a spectrum with its error bar to `digits` decimals.
+fn spectrum_text(s: &SpectrumEstimate, digits: usize) -> String {
+    (0..s.exponents.len())
+        .map(|i| format!("λ{} {}", i + 1, pm(s.exponents[i], s.error[i], digits)))
+        .collect::<Vec<_>>()
+        .join("  ")
 }
 
 /// Titles of the Lyapunov pane under control, longest first.
@@ -231,25 +263,38 @@ fn lyapunov_titles(live: &Live, c: f64, status: &ControlStatus) -> Vec<String> {
     let (l, er) = (e.exponents, e.error);
     if is_delay_system(status) {
         let what = "delay system";
-        vec![
-            format!(
-                "λ1 {}  λ2 {}  Σ {:+.4} · {what} · {name}{on}",
-                pm(l[0], er[0], 4),
-                pm(l[1], er[1], 4),
-                l[0] + l[1],
-            ),
-            format!(
-                "λ1 {}  λ2 {} · {what} · {name}",
-                pm(l[0], er[0], 4),
-                pm(l[1], er[1], 4)
-            ),
-            format!(
-                "λ1 {} λ2 {} ({name})",
-                pm(l[0], er[0], 3),
-                pm(l[1], er[1], 3)
-            ),
-            format!("λ1 {}", pm(l[0], er[0], 3)),
-        ]
+        let all = status
+            .spectrum
+            .as_ref()
+            .filter(|s| s.exponents.len() > 2)
+            .map(|s| {
+                [
+                    format!("{} · {what} · {name}{on}", spectrum_text(s, 4)),
+                    format!("{} · {what}", spectrum_text(s, 3)),
+                ]
+            });
+        all.into_iter()
+            .flatten()
+            .chain([
+                format!(
+                    "λ1 {}  λ2 {}  Σ {:+.4} · {what} · {name}{on}",
+                    pm(l[0], er[0], 4),
+                    pm(l[1], er[1], 4),
+                    l[0] + l[1],
+                ),
+                format!(
+                    "λ1 {}  λ2 {} · {what} · {name}",
+                    pm(l[0], er[0], 4),
+                    pm(l[1], er[1], 4)
+                ),
+                format!(
+                    "λ1 {} λ2 {} ({name})",
+                    pm(l[0], er[0], 3),
+                    pm(l[1], er[1], 3)
+                ),
+                format!("λ1 {}", pm(l[0], er[0], 3)),
+            ])
+            .collect()
     } else if lambda1_only(status) {
         let what = "largest exponent (β, v, μ)";
         vec![

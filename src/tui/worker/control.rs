@@ -134,6 +134,7 @@ impl Worker {
                 .map(|(total, _)| total.saturating_sub(self.accumulation_start_total))
                 .filter(|_| self.settling == 0),
             on_at_tau: on_at.map(|(_, tau)| tau),
+            spectrum: run.delay_spectrum(),
         })
     }
 }
