@@ -49,10 +49,14 @@ pub struct DimensionFit {
     pub slope: f64,
     /// The boundary dimension the slope gives.
     pub dimension: f64,
+    /// Standard error of the slope (and so of the dimension) from the fit's residuals (NaN
+    /// with fewer than three points).
+    pub error: f64,
 }
 
-/// Least-squares slope of ln y against ln x over the points with y > 0.
-fn log_log_slope(points: &[(usize, f64)]) -> f64 {
+/// Least-squares slope of ln y against ln x over the points with y > 0, and its standard
+/// error sqrt(Σ r² / ((n − 2) Sxx)).
+fn log_log_slope(points: &[(usize, f64)]) -> (f64, f64) {
     let xy: Vec<(f64, f64)> = points
         .iter()
         .filter(|(_, y)| *y > 0.0)
@@ -60,13 +64,26 @@ fn log_log_slope(points: &[(usize, f64)]) -> f64 {
         .collect();
     let n = xy.len() as f64;
     if xy.len() < 2 {
-        return f64::NAN;
+        return (f64::NAN, f64::NAN);
     }
     let mx = xy.iter().map(|p| p.0).sum::<f64>() / n;
     let my = xy.iter().map(|p| p.1).sum::<f64>() / n;
     let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = xy.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
-    sxy / sxx
+    let slope = sxy / sxx;
+    let error = if xy.len() > 2 {
+        let r2: f64 = xy
+            .iter()
+            .map(|p| {
+                let r = p.1 - my - slope * (p.0 - mx);
+                r * r
+            })
+            .sum();
+        (r2 / ((n - 2.0) * sxx)).sqrt()
+    } else {
+        f64::NAN
+    };
+    (slope, error)
 }
 
 /// Box sizes 1, 2, 4, … cells while at least 8 boxes fit along the shorter axis.
@@ -112,11 +129,12 @@ pub fn box_counting_dimension(labels: &[u32], grid: Grid, wrap_beta: bool) -> Di
             (s, hit.iter().filter(|&&h| h).count() as f64)
         })
         .collect();
-    let slope = log_log_slope(&points);
+    let (slope, error) = log_log_slope(&points);
     DimensionFit {
         points,
         slope,
         dimension: -slope,
+        error,
     }
 }
 
@@ -147,11 +165,12 @@ pub fn uncertainty_dimension(labels: &[u32], grid: Grid, wrap_beta: bool) -> Dim
             (k, uncertain as f64 / total.max(1) as f64)
         })
         .collect();
-    let slope = log_log_slope(&points);
+    let (slope, error) = log_log_slope(&points);
     DimensionFit {
         points,
         slope,
         dimension: 2.0 - slope,
+        error,
     }
 }
 

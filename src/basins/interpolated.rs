@@ -141,7 +141,7 @@ impl InterpolatedMap {
     }
 
     /// The exact image of node (i, j) (i ≤ n_β; on a full turn i = n_β is node 0 shifted).
-    fn node_image(&self, i: usize, j: usize) -> [f64; 2] {
+    pub fn node_image(&self, i: usize, j: usize) -> [f64; 2] {
         if self.full_turn && i == self.grid.n_beta {
             let y = self.images[j * self.node_cols];
             [y[0] + TAU, y[1]]

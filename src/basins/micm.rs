@@ -12,13 +12,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::basins::accuracy::sampled_accuracy;
+use crate::basins::adaptive::{self, resolved_cells};
 use crate::basins::attractors::resolve_candidates;
-use crate::basins::boundary::boundary_cells;
-use crate::basins::check::capture;
 use crate::basins::interpolated::{Image, InterpolatedMap};
 use crate::basins::settle::{Settler, MAX_SETTLE_STEPS};
 use crate::basins::{
-    cell_centre, seconds, BasinAttractor, BasinMap, BasinSettings, Settle, Timing, SINK,
+    basin_entropy, cell_centre, seconds, BasinMap, BasinSettings, Settle, Timing,
+    DEFAULT_ENTROPY_BOX, SINK,
 };
 use crate::error::Result;
 use crate::integrate::Rk4;
@@ -106,24 +107,19 @@ fn sort_cells(map: &InterpolatedMap, context: Option<&Settler>) -> Sorted {
 }
 
 /// Settle every cell from its centre on the interpolated map ([`Settler`]; cells not captured
-/// keep their sorting label), then with `Integrated` integrate the centres of the boundary
-/// cells with the true equation until an attractor captures them. Cells are processed in
-/// parallel, each from its own centre, so the result does not depend on the thread count.
-/// Returns the number of cells whose label changed.
+/// keep their sorting label). Cells are processed in parallel, each from its own centre, so the
+/// result does not depend on the thread count.
 fn settle_cells(
-    rk: &Rk4,
     settler: &Settler,
     labels: &mut [u32],
     steps: &mut [u32],
-    attractors: &[BasinAttractor],
     settings: &BasinSettings,
-) -> usize {
+) {
     let map = settler.map;
     let grid = map.grid;
     let centre = |c: usize| cell_centre(&map.window, &grid, c % grid.n_beta, c / grid.n_beta);
-    let before = labels.to_vec();
     if settings.settle == Settle::SortingOnly {
-        return 0;
+        return;
     }
     let settled: Vec<Option<(u32, u32)>> = (0..grid.cells())
         .into_par_iter()
@@ -136,21 +132,6 @@ fn settle_cells(
             steps[c] = n;
         }
     }
-    if settings.settle == Settle::Integrated {
-        let boundary = boundary_cells(labels, grid, map.window.is_full_turn());
-        let cells: Vec<usize> = (0..grid.cells()).filter(|&c| boundary[c]).collect();
-        let direct: Vec<Option<(u32, usize)>> = cells
-            .par_iter()
-            .map(|&c| capture(rk, centre(c), attractors, &settings.capture))
-            .collect();
-        for (&c, d) in cells.iter().zip(direct) {
-            if let Some((label, periods)) = d {
-                labels[c] = label;
-                steps[c] = periods as u32;
-            }
-        }
-    }
-    labels.iter().zip(&before).filter(|(a, b)| a != b).count()
 }
 
 /// The whole MICM on `settings.window`, continuing leaving paths on `context` if given.
@@ -158,10 +139,11 @@ pub(crate) fn run(
     rk: &Rk4,
     settings: &BasinSettings,
     context: Option<&BasinMap>,
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<BasinMap> {
     let t_start = Instant::now();
     let map = InterpolatedMap::new(&node_stepper(rk, settings), settings.window, settings.grid);
-    run_on(rk, settings, context, map, t_start)
+    run_on(rk, settings, context, map, t_start, progress)
 }
 
 /// The stepper of the node images: `rk`, or with `settings.node_steps_per_period` steps.
@@ -173,13 +155,15 @@ pub(crate) fn node_stepper(rk: &Rk4, settings: &BasinSettings) -> Rk4 {
 }
 
 /// The MICM after the node images (`map`, integrated since `t_start`): the cell sorting, the
-/// attractor merging and the settling.
+/// attractor merging, the settling, the refinement the settings ask for and the accuracy
+/// sample; `progress` is told the cells labelled directly so far.
 pub(crate) fn run_on(
     rk: &Rk4,
     settings: &BasinSettings,
     context: Option<&BasinMap>,
     map: InterpolatedMap,
     t_start: Instant,
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<BasinMap> {
     let mut timing = Timing {
         node_images: seconds(t_start),
@@ -225,9 +209,76 @@ pub(crate) fn run_on(
     timing.refinement = seconds(t);
 
     let t = Instant::now();
+    let sorted_labels = labels.clone();
     let settler = Settler::new(&map, &attractors, settings.settling, None, parent.as_ref());
-    let relabelled = settle_cells(rk, &settler, &mut labels, &mut steps, &attractors, settings);
+    settle_cells(&settler, &mut labels, &mut steps, settings);
     timing.boundary = seconds(t);
+
+    let t = Instant::now();
+    let section = settings.section;
+    let (confidence, refinement) = match settings.settle {
+        Settle::Integrated => {
+            let (c, r) = adaptive::refine(
+                rk,
+                section,
+                &map,
+                &mut labels,
+                &mut steps,
+                &mut attractors,
+                &settings.refine,
+                &settings.direct,
+                &settings.adaptive,
+                progress,
+            )?;
+            (c, Some(r))
+        }
+        Settle::Exact => {
+            let (c, r) = adaptive::exact(
+                rk,
+                section,
+                &map,
+                &mut labels,
+                &mut steps,
+                &mut attractors,
+                &settings.refine,
+                &settings.direct,
+                progress,
+            )?;
+            (c, Some(r))
+        }
+        Settle::SortingOnly | Settle::Interpolated => (
+            resolved_cells(&map, &labels)
+                .iter()
+                .map(|&r| f32::from(u8::from(r)))
+                .collect(),
+            None,
+        ),
+    };
+    timing.direct = seconds(t);
+    let relabelled = labels
+        .iter()
+        .zip(&sorted_labels)
+        .filter(|(a, b)| a != b)
+        .count();
+
+    let t = Instant::now();
+    let accuracy = if settings.sample > 0 {
+        Some(sampled_accuracy(
+            rk,
+            section,
+            &settings.window,
+            settings.grid,
+            &labels,
+            &mut attractors,
+            &settings.refine,
+            &settings.direct,
+            settings.sample,
+            settings.sample_seed,
+        )?)
+    } else {
+        None
+    };
+    timing.sample = seconds(t);
 
     let n = labels.len();
     let mut sink = 0;
@@ -242,6 +293,7 @@ pub(crate) fn run_on(
         a.basin_fraction = a.cells as f64 / n as f64;
     }
     timing.total = seconds(t_start);
+    let entropy = basin_entropy(&labels, settings.grid, DEFAULT_ENTROPY_BOX);
     Ok(BasinMap {
         window: settings.window,
         grid: settings.grid,
@@ -253,5 +305,9 @@ pub(crate) fn run_on(
         relabelled,
         timing,
         map,
+        entropy,
+        confidence,
+        refinement,
+        accuracy,
     })
 }

@@ -24,12 +24,17 @@
 //! is v_min), [`SINK`] for cells that leave the v range, and every attractor's exact section
 //! points with β wrapped to (−π, π].
 
+pub mod accuracy;
+pub mod adaptive;
 pub mod attractors;
 pub mod boundary;
 pub mod check;
+pub mod direct;
+pub mod entropy;
 pub mod interpolated;
 pub mod micm;
 pub mod settle;
+pub mod verify;
 
 use std::f64::consts::{PI, TAU};
 use std::time::Instant;
@@ -38,11 +43,19 @@ use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::{wrap_angle, Model, Params};
 
+pub use accuracy::{
+    accuracy_warning, estimated_seconds, wilson_interval, SampledAccuracy, SampledFraction,
+    TARGET_AGREEMENT,
+};
+pub use adaptive::{resolved_cells, AdaptiveSettings, RefineReport};
 pub use attractors::{BasinAttractor, RefineSettings};
 pub use boundary::{boundary_cells, box_counting_dimension, uncertainty_dimension, DimensionFit};
-pub use check::{brute_force_labels, check_against_brute_force, CaptureSettings, CheckReport};
+pub use check::{capture, CaptureSettings, CaptureState};
+pub use direct::{label_points, DirectLabel, DirectSettings, Trusted};
+pub use entropy::{basin_entropy, wada_test, BasinEntropy, WadaTest};
 pub use interpolated::{map_nodes, InterpolatedMap};
 pub use settle::{SettleSettings, Settler};
+pub use verify::{brute_force_labels, check_against_brute_force, CheckReport};
 
 /// Label of a cell whose path left the v range of the outermost window ("sink" cell).
 pub const SINK: u32 = u32::MAX;
@@ -218,7 +231,7 @@ impl Grid {
 }
 
 /// How the labels of the cell sorting are settled afterwards.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Settle {
     /// Keep the labels of the cell sorting.
@@ -227,9 +240,13 @@ pub enum Settle {
     /// captures it ([`settle::Settler`]; no integration; the default).
     #[default]
     Interpolated,
-    /// As `Interpolated`, then integrate the centre of every boundary cell with the true
-    /// equation until an attractor captures it (`--refine`).
+    /// As `Interpolated`, then refine adaptively (`--refine`, [`adaptive`]): cells whose
+    /// image straddles labels are subdivided, and the centres of those still unresolved are
+    /// integrated directly on the SIMD ensemble.
+    #[serde(rename = "refine")]
     Integrated,
+    /// Every cell's centre integrated directly on the SIMD ensemble (`--exact`).
+    Exact,
 }
 
 /// Everything [`compute_basins`] needs besides the stepper.
@@ -252,7 +269,17 @@ pub struct BasinSettings {
     pub node_steps_per_period: Option<usize>,
     /// The section the stepper samples (for a stepper with other node steps).
     pub section: Section,
+    /// Direct labelling on the ensemble (the refinement, `--exact` and the sample).
+    pub direct: DirectSettings,
+    pub adaptive: AdaptiveSettings,
+    /// Random cells checked by direct integration for the map's stated accuracy (0: none),
+    /// and the seed that draws them.
+    pub sample: usize,
+    pub sample_seed: u64,
 }
+
+/// Cells of the built-in accuracy sample of every map.
+pub const DEFAULT_SAMPLE: usize = 400;
 
 impl BasinSettings {
     /// Defaults on `window` with `grid`.
@@ -271,6 +298,10 @@ impl BasinSettings {
             },
             node_steps_per_period: None,
             section: Section::Eta,
+            direct: DirectSettings::default(),
+            adaptive: AdaptiveSettings::default(),
+            sample: DEFAULT_SAMPLE,
+            sample_seed: 0x5eed_ba51,
         }
     }
 
@@ -299,8 +330,12 @@ pub struct Timing {
     pub node_images: f64,
     pub sorting: f64,
     pub refinement: f64,
-    /// The settling of the cells ([`Settle`]), including `--refine`'s boundary integrations.
+    /// The settling of the cells ([`Settle`]) on the interpolated map.
     pub boundary: f64,
+    /// The adaptive refinement or the direct labelling of every cell ([`Settle`]).
+    pub direct: f64,
+    /// The accuracy sample.
+    pub sample: f64,
     pub total: f64,
 }
 
@@ -325,7 +360,18 @@ pub struct BasinMap {
     pub timing: Timing,
     /// The interpolated section map (for point queries and zooms).
     pub map: InterpolatedMap,
+    /// Per cell, the fraction of its area known to share its label ([`adaptive`]).
+    pub confidence: Vec<f32>,
+    /// What `--refine` / `--exact` did (None for the interpolated map alone).
+    pub refinement: Option<RefineReport>,
+    /// The stated accuracy from the built-in sample (None when the sample is 0).
+    pub accuracy: Option<SampledAccuracy>,
+    /// Basin entropy with boxes of [`DEFAULT_ENTROPY_BOX`] cells.
+    pub entropy: BasinEntropy,
 }
+
+/// Box side (cells) of the basin entropy every map carries.
+pub const DEFAULT_ENTROPY_BOX: usize = 5;
 
 impl BasinMap {
     /// Label of cell (i, j): i along β, j along v (j = 0 at v_min).
@@ -358,6 +404,19 @@ impl BasinMap {
     /// Cells with a differently labelled neighbour ([`boundary::boundary_cells`]).
     pub fn boundary(&self) -> Vec<bool> {
         boundary_cells(&self.labels, self.grid, self.window.is_full_turn())
+    }
+
+    /// The sampled agreement is below [`TARGET_AGREEMENT`].
+    pub fn needs_warning(&self) -> bool {
+        self.accuracy
+            .as_ref()
+            .is_some_and(SampledAccuracy::below_target)
+    }
+
+    /// Cells the adaptive refinement would integrate directly: those not resolved (confidence
+    /// below 1).
+    pub fn unresolved_cells(&self) -> usize {
+        self.confidence.iter().filter(|&&c| c < 1.0).count()
     }
 
     /// A short human-readable name of a label.
@@ -409,13 +468,27 @@ pub fn require_periodic_section(model: &Model, section: Section) -> Result<()> {
 /// gets a context map (full turn × `context_v` at `context_grid`) on which leaving paths are
 /// continued; see [`zoom`] to reuse an existing map as the context.
 pub fn compute_basins(rk: &Rk4, section: Section, settings: &BasinSettings) -> Result<BasinMap> {
+    compute_basins_reporting(rk, section, settings, &|_| {})
+}
+
+/// [`compute_basins`], telling `progress` how many cells the refinement (or `--exact`) has
+/// labelled directly so far.
+pub fn compute_basins_reporting(
+    rk: &Rk4,
+    section: Section,
+    settings: &BasinSettings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<BasinMap> {
     let settings = &with_section(rk, section, settings)?;
     let Some(ctx_settings) = context_settings(settings) else {
-        return micm::run(rk, settings, None);
+        return micm::run(rk, settings, None, progress);
     };
     let t = Instant::now();
-    let context = micm::run(rk, &ctx_settings, None)?;
-    let mut map = micm::run(rk, settings, Some(&context))?;
+    let mut ctx_settings = ctx_settings;
+    ctx_settings.settle = settings.settle.min(Settle::Interpolated);
+    ctx_settings.sample = 0;
+    let context = micm::run(rk, &ctx_settings, None, &|_| {})?;
+    let mut map = micm::run(rk, settings, Some(&context), progress)?;
     map.timing.context = seconds(t) - map.timing.total;
     map.timing.total += map.timing.context;
     Ok(map)
@@ -521,14 +594,26 @@ pub fn basins_from_images(
     let context = match (ctx_settings.as_ref(), &mut maps) {
         (Some(c), m) => m
             .next()
-            .map(|m| micm::run_on(rk, c, None, m, t))
+            .map(|m| {
+                let mut c = c.clone();
+                c.settle = c.settle.min(Settle::Interpolated);
+                c.sample = 0;
+                micm::run_on(rk, &c, None, m, t, &|_| {})
+            })
             .transpose()?,
         (None, _) => None,
     };
     let window = maps
         .next()
         .ok_or_else(|| Error::Input("no node images for the window".into()))?;
-    micm::run_on(rk, settings, context.as_ref(), window, Instant::now())
+    micm::run_on(
+        rk,
+        settings,
+        context.as_ref(),
+        window,
+        Instant::now(),
+        &|_| {},
+    )
 }
 
 /// Recompute the sub-window `window` at resolution `grid`, continuing the paths that leave it
@@ -548,7 +633,7 @@ pub fn zoom(
     s.grid = grid;
     s.section = section;
     s.validate()?;
-    micm::run(rk, &s, Some(context))
+    micm::run(rk, &s, Some(context), &|_| {})
 }
 
 /// Wrap β of a section point to (−π, π].

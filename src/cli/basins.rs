@@ -7,9 +7,11 @@ use clap::Args;
 use plotters::prelude::*;
 
 use crate::basins::{
-    basins_from_images, box_counting_dimension, brute_force_labels, check_against_brute_force,
-    compute_basins, default_v_range, node_grids, node_image_rows, uncertainty_dimension, BasinMap,
-    BasinSettings, CheckReport, DimensionFit, Grid, Settle, Window, SINK,
+    accuracy_warning, basin_entropy, basins_from_images, box_counting_dimension,
+    brute_force_labels, check_against_brute_force, compute_basins, compute_basins_reporting,
+    default_v_range, estimated_seconds, node_grids, node_image_rows, uncertainty_dimension,
+    wada_test, BasinEntropy, BasinMap, BasinSettings, CheckReport, DimensionFit, Grid, Settle,
+    WadaTest, Window, SINK, TARGET_AGREEMENT,
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
@@ -42,13 +44,30 @@ pub struct BasinsArgs {
     /// the refinement, --check and --bench always use the preset's).
     #[arg(long, value_name = "N", value_parser = positive_count)]
     pub node_steps: Option<usize>,
-    /// Settle the boundary cells by integrating their centres with the true equation instead of
-    /// iterating the interpolated map.
+    /// Refine adaptively: cells whose image straddles labels are subdivided (--levels) and the
+    /// centres of those still unresolved are integrated directly on the SIMD ensemble until
+    /// an attractor captures them, e.g. `pendulab basins --preset chaos --set c=0.1 --refine`.
     #[arg(long)]
     pub refine: bool,
+    /// Label every cell's centre by direct integration on the SIMD ensemble (the reference
+    /// the other maps are measured against), e.g. `pendulab basins --grid 200x200 --exact`.
+    #[arg(long, conflicts_with_all = ["refine", "no_settle"])]
+    pub exact: bool,
+    /// Subdivision levels of --refine (1: 2×2 sub-cells, 2: 4×4, …; 0: integrate every
+    /// unresolved cell's centre at once).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=4))]
+    pub levels: u32,
     /// Keep the labels of the cell sorting on boundary cells (no boundary settling at all).
     #[arg(long, conflicts_with = "refine")]
     pub no_settle: bool,
+    /// Random cells checked by direct integration on the SIMD ensemble for the map's stated
+    /// accuracy (Wilson 95 % interval; 0: none). A map whose sampled agreement is below 98 %
+    /// carries a warning naming --refine and --exact with their estimated time.
+    #[arg(long, value_name = "K", default_value_t = crate::basins::DEFAULT_SAMPLE)]
+    pub sample: usize,
+    /// Box side in cells of the basin entropy S_b and the boundary basin entropy S_bb.
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = positive_count)]
+    pub entropy_box: usize,
     /// Check K random cells' centres against direct integration (agreement away from and on
     /// boundary cells).
     #[arg(long, value_name = "K", value_parser = positive_count)]
@@ -59,7 +78,7 @@ pub struct BasinsArgs {
     /// Write the basin map as a PNG (one colour per attractor, attractor points marked).
     #[arg(long, value_name = "FILE")]
     pub png: Option<String>,
-    /// Write the cells as CSV i,j,beta,v,label,attractor,steps,boundary.
+    /// Write the cells as CSV i,j,beta,v,label,attractor,steps,boundary,confidence.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<String>,
     /// Print the result as one JSON object.
@@ -112,6 +131,28 @@ fn check_basins_cost(a: &BasinsArgs, p: &Preset, s: &BasinSettings) -> Result<()
         &format!("{cause} with --check {}", short(checked)),
         steps,
         "lower --grid or --check",
+    )?;
+    // on the ensemble: the sample, and with --refine / --exact up to every cell's centre (and
+    // the sub-cell corners, one period each), each at most the capture's periods
+    let direct = match s.settle {
+        Settle::Exact | Settle::Integrated => s.grid.cells() as f64,
+        _ => 0.0,
+    };
+    let corners = if s.settle == Settle::Integrated {
+        s.grid.cells() as f64 * ((1u64 << (2 * s.adaptive.levels)) as f64 + 1.0)
+    } else {
+        0.0
+    };
+    let flag = match s.settle {
+        Settle::Exact => " with --exact",
+        Settle::Integrated => " with --refine",
+        _ => "",
+    };
+    budget.lane_steps(
+        "basins",
+        &format!("{cause}{flag} and --sample {}", a.sample),
+        (a.sample as f64 + direct) * per_cell + corners * spp,
+        "lower --grid or --sample",
     )
 }
 
@@ -133,7 +174,11 @@ pub fn settings(a: &BasinsArgs, p: &Preset) -> Result<BasinSettings> {
     s.context_v = (v0, v1);
     s.context_grid = Grid::parse(&a.context_grid)?;
     s.node_steps_per_period = a.node_steps;
-    s.settle = if a.refine {
+    s.sample = a.sample;
+    s.adaptive.levels = a.levels;
+    s.settle = if a.exact {
+        Settle::Exact
+    } else if a.refine {
         Settle::Integrated
     } else if a.no_settle {
         Settle::SortingOnly
@@ -198,7 +243,13 @@ pub fn run(a: &BasinsArgs) -> Result<()> {
         });
     }
     let work = Progress::spinner("mapping the basins", false);
-    let map = compute_basins(&rk, p.run.section, &s)?;
+    let cells = Progress::new(
+        s.grid.cells() as u64,
+        "cells labelled by direct integration",
+        false,
+    );
+    let map = compute_basins_reporting(&rk, p.run.section, &s, &|n| cells.set_position(n as u64))?;
+    cells.finish();
     finish(a, (&p, &rk, &s), map, work, None)
 }
 
@@ -247,6 +298,10 @@ fn finish(
     let wrap = map.window.is_full_turn();
     let boxes = box_counting_dimension(&map.labels, map.grid, wrap);
     let uncertainty = uncertainty_dimension(&map.labels, map.grid, wrap);
+    let measures = Measures {
+        entropy: basin_entropy(&map.labels, map.grid, a.entropy_box),
+        wada: wada_test(&map.labels, map.grid, wrap, WADA_Q),
+    };
     let check = match a.check {
         Some(k) => Some(check_against_brute_force(rk, &map, k, a.seed, &s.capture)?),
         None => None,
@@ -266,9 +321,11 @@ fn finish(
     let mut out = Out::to(stdout)?;
     if a.json {
         out.json(&to_json(
+            s.settle,
             &map,
             &boxes,
             &uncertainty,
+            &measures,
             check.as_ref(),
             bench.as_ref(),
         ))?;
@@ -279,10 +336,20 @@ fn finish(
         &map,
         &boxes,
         &uncertainty,
+        &measures,
         check.as_ref(),
         bench.as_ref(),
     )?;
     out.finish()
+}
+
+/// Largest square half-side (in cells) of the Wada test.
+const WADA_Q: usize = 3;
+
+/// The basin entropy and the Wada test of a map.
+struct Measures {
+    entropy: BasinEntropy,
+    wada: Option<WadaTest>,
 }
 
 /// The figures of `--bench`.
@@ -325,7 +392,7 @@ fn bench(
     let cpu1 = process_cpu_seconds();
     debug_assert_eq!(map.labels, first.labels);
     let t = Instant::now();
-    let (direct, periods) = brute_force_labels(rk, &map, &s.capture);
+    let (direct, periods) = brute_force_labels(rk, &map, &s.capture)?;
     let brute_seconds = t.elapsed().as_secs_f64();
     let cpu2 = process_cpu_seconds();
     let diff = |a: Option<f64>, b: Option<f64>| Some(b? - a?);
@@ -369,9 +436,11 @@ fn fit_json(f: &DimensionFit) -> serde_json::Value {
 }
 
 fn to_json(
+    settle: Settle,
     map: &BasinMap,
     boxes: &DimensionFit,
     uncertainty: &DimensionFit,
+    measures: &Measures,
     check: Option<&CheckReport>,
     bench: Option<&BenchReport>,
 ) -> serde_json::Value {
@@ -400,11 +469,19 @@ fn to_json(
                 a.lambda1.map(num),
                 "not computed: the attractor is periodic (its section repeats)",
             )
+            .opt(
+                "sampled_basin_fraction",
+                map.accuracy
+                    .as_ref()
+                    .and_then(|s| s.basin_fractions.get(k))
+                    .map(|f| serde_json::json!({"fraction": num(f.fraction), "interval95": [num(f.low), num(f.high)]})),
+                "no accuracy sample (--sample 0)",
+            )
             .build()
         })
         .collect();
     let boundary_cells = map.boundary().iter().filter(|&&b| b).count();
-    let mut v = serde_json::json!({
+    let v = serde_json::json!({
         "window": map.window,
         "grid": map.grid,
         "attractors": attractors,
@@ -415,8 +492,68 @@ fn to_json(
         "relabelled_boundary_cells": map.relabelled,
         "box_counting": fit_json(boxes),
         "uncertainty": fit_json(uncertainty),
+        "basin_entropy": {
+            "box_cells": measures.entropy.box_cells,
+            "boxes": measures.entropy.boxes,
+            "boundary_boxes": measures.entropy.boundary_boxes,
+            "s_b": num(measures.entropy.s_b),
+            "s_b_error": num(measures.entropy.s_b_error),
+            "s_bb": num(measures.entropy.s_bb),
+            "s_bb_error": num(measures.entropy.s_bb_error),
+            "fractal_by_log2_criterion": measures.entropy.fractal,
+        },
+        "method": settle,
+        "mean_confidence": num(map.confidence.iter().map(|&c| f64::from(c)).sum::<f64>() / map.confidence.len().max(1) as f64),
+        "unresolved_cells": map.unresolved_cells(),
         "timing": map.timing,
     });
+    let mut extra = Fields::from(v)
+        .opt(
+            "wada",
+            measures.wada.as_ref().map(|w| {
+                serde_json::json!({
+                    "basins": w.basins,
+                    "boundary_cells": w.boundary_cells,
+                    "w_by_q": w.w.iter().map(|ws| ws.iter().map(|&x| num(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                    "wada": w.wada,
+                })
+            }),
+            "fewer than three basins on the map",
+        )
+        .opt(
+            "refinement",
+            map.refinement.map(|r| serde_json::json!(r)),
+            "not refined (neither --refine nor --exact)",
+        )
+        .opt(
+            "accuracy",
+            map.accuracy.as_ref().map(|s| {
+                serde_json::json!({
+                    "samples": s.samples,
+                    "agree": s.agree,
+                    "unsettled": s.unsettled,
+                    "sensitive": s.sensitive,
+                    "sensitive_fraction": num(s.sensitive_fraction()),
+                    "fraction": num(s.fraction),
+                    "interval95": [num(s.low), num(s.high)],
+                    "mean_periods": num(s.mean_periods),
+                    "seconds": num(s.seconds),
+                    "target": num(TARGET_AGREEMENT),
+                    "estimated_exact_seconds": num(estimated_seconds(map).map_or(f64::NAN, |e| e.1)),
+                    "estimated_refine_seconds": num(estimated_seconds(map).map_or(f64::NAN, |e| e.0)),
+                })
+            }),
+            "no accuracy sample (--sample 0)",
+        );
+    extra = match accuracy_warning(map) {
+        Some(w) => extra.value("warning", Ok(w.into())),
+        None => extra.opt(
+            "warning",
+            None,
+            "none: the sampled agreement is at least 98 % (or there is no sample)",
+        ),
+    };
+    let mut v = extra.build();
     if let Some(c) = check {
         v["check"] = serde_json::json!({
             "samples": c.samples,
@@ -449,6 +586,7 @@ fn print_summary(
     map: &BasinMap,
     boxes: &DimensionFit,
     uncertainty: &DimensionFit,
+    measures: &Measures,
     check: Option<&CheckReport>,
     bench: Option<&BenchReport>,
 ) -> Result<()> {
@@ -497,21 +635,89 @@ fn print_summary(
     say!("sink   {:>6.2}%", 100.0 * map.sink_fraction);
     let nb = map.boundary().iter().filter(|&&b| b).count();
     say!(
-        "boundary: {nb} cells ({:.2}%), {} re-settled; box-counting D = {:.3}, uncertainty D = {:.3}",
+        "boundary: {nb} cells ({:.2}%), {} re-settled; box-counting D = {:.3} ± {:.3}, uncertainty D = {:.3} ± {:.3}",
         100.0 * nb as f64 / map.labels.len() as f64,
         map.relabelled,
         boxes.dimension,
-        uncertainty.dimension
+        boxes.error,
+        uncertainty.dimension,
+        uncertainty.error
     );
+    let e = &measures.entropy;
+    say!(
+        "basin entropy ({0}x{0}-cell boxes): S_b = {1:.4} ± {2:.4}, S_bb = {3:.4} ± {4:.4} ({5} of {6} boxes on a boundary){7}",
+        e.box_cells,
+        e.s_b,
+        e.s_b_error,
+        e.s_bb,
+        e.s_bb_error,
+        e.boundary_boxes,
+        e.boxes,
+        if e.fractal { "; S_bb > ln 2: fractal boundary" } else { "" }
+    );
+    if let Some(w) = &measures.wada {
+        let last = w.w.last().map_or(0.0, |l| l[w.basins - 1]);
+        say!(
+            "Wada test ({} basins): {:.1}% of the {} boundary cells see every basin within {} cells: {}",
+            w.basins,
+            100.0 * last,
+            w.boundary_cells,
+            w.w.len(),
+            if w.wada { "Wada basins" } else { "not Wada" }
+        );
+    }
+    if let Some(r) = map.refinement {
+        say!(
+            "refinement: {} cells resolved by their corner images, {} subdivided ({} resolved), {} centres integrated directly ({} periods, {} unsettled)",
+            r.resolved,
+            r.subdivided,
+            r.resolved_by_subdivision,
+            r.direct,
+            r.direct_periods,
+            r.unsettled
+        );
+    }
+    if let Some(acc) = &map.accuracy {
+        say!(
+            "accuracy: {}/{} sampled cells agree with direct integration = {:.2}% (95% interval {:.2}–{:.2}%), {} unsettled; {} sampled centres ({:.1}%) change basin when moved by 1e-9 of a cell",
+            acc.agree,
+            acc.samples,
+            100.0 * acc.fraction,
+            100.0 * acc.low,
+            100.0 * acc.high,
+            acc.unsettled,
+            acc.sensitive,
+            100.0 * acc.sensitive_fraction()
+        );
+        let fr: Vec<String> = acc
+            .basin_fractions
+            .iter()
+            .enumerate()
+            .map(|(k, f)| {
+                format!(
+                    "{k}: {:.1}% [{:.1}, {:.1}]",
+                    100.0 * f.fraction,
+                    100.0 * f.low,
+                    100.0 * f.high
+                )
+            })
+            .collect();
+        say!("sampled basin fractions: {}", fr.join(", "));
+    }
     let t = &map.timing;
     say!(
-        "time: {:.3} s (node images {:.3}, sorting {:.3}, refinement {:.3}, boundary {:.3})",
+        "time: {:.3} s (node images {:.3}, sorting {:.3}, refinement {:.3}, boundary {:.3}, direct {:.3}, sample {:.3})",
         t.total,
         t.node_images,
         t.sorting,
         t.refinement,
-        t.boundary
+        t.boundary,
+        t.direct,
+        t.sample
     );
+    if let Some(w) = accuracy_warning(map) {
+        say!("{w}");
+    }
     if let Some(c) = check {
         say!(
             "check vs direct integration of {} random cells ({:.2} s): away from boundaries {}/{} = {:.2}%, on boundary cells {}/{} = {:.2}%, unsettled {}",
@@ -648,19 +854,20 @@ fn write_cells_csv(map: &BasinMap, path: &str) -> Result<()> {
     let nb = map.grid.n_beta;
     write_csv(
         Some(path),
-        "i,j,beta,v,label,attractor,steps,boundary",
+        "i,j,beta,v,label,attractor,steps,boundary,confidence",
         (0..map.labels.len()).map(|c| {
             let (i, j) = (c % nb, c / nb);
             let x = map.cell_centre(i, j);
             let l = map.labels[c];
             let label = if l == SINK { -1 } else { l as i64 };
             format!(
-                "{i},{j},{},{},{label},{},{},{}",
+                "{i},{j},{},{},{label},{},{},{},{}",
                 x[0],
                 x[1],
                 map.label_name(l),
                 map.steps[c],
-                u8::from(boundary[c])
+                u8::from(boundary[c]),
+                map.confidence[c]
             )
         }),
     )

@@ -337,6 +337,15 @@ impl Ensemble {
         self.lanes.status(i)
     }
 
+    /// Restart lane `i` (< [`Ensemble::len`]) from state `x` at the current period boundary,
+    /// forgetting its divergence: on a section map that repeats every period this is a new
+    /// trajectory from `x`, so a lane whose trajectory is done can take the next one.
+    pub fn set_state(&mut self, i: usize, x: [f64; 2]) {
+        self.beta.0[i] = x[0];
+        self.v.0[i] = x[1];
+        self.lanes.diverged[i] = None;
+    }
+
     /// Whether every lane has diverged (nothing left worth integrating).
     pub fn all_diverged(&self) -> bool {
         self.lanes.diverged.iter().all(Option::is_some)

@@ -335,12 +335,54 @@ fn legend(map: Option<&BasinMap>, ascii: bool, area: Rect, buf: &mut Buffer) {
                 format!("MICM {:.2} s, {} candidates", m.timing.total, m.candidates),
                 grey,
             ));
+            lines.extend(accuracy_lines(m, grey));
         }
         None => lines.push(Line::styled("Attractors: –", bold)),
     }
     Paragraph::new(lines)
         .block(ratatui::widgets::Block::default().padding(ratatui::widgets::Padding::left(1)))
         .render(area, buf);
+}
+
+/// The map's stated accuracy, its basin entropy and, below 98 % sampled agreement, the
+/// warning naming `basins --refine` / `--exact` with their estimated time.
+fn accuracy_lines(m: &BasinMap, grey: Style) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
+    if let Some(a) = &m.accuracy {
+        lines.push(Line::styled(
+            format!(
+                "accuracy {:.1}% [{:.1}, {:.1}] of {}",
+                100.0 * a.fraction,
+                100.0 * a.low,
+                100.0 * a.high,
+                a.samples
+            ),
+            grey,
+        ));
+    }
+    let e = &m.entropy;
+    lines.push(Line::styled(
+        format!(
+            "S_b {:.3} · S_bb {:.3}{}",
+            e.s_b,
+            e.s_bb,
+            if e.fractal { " > ln 2" } else { "" }
+        ),
+        grey,
+    ));
+    if m.needs_warning() {
+        let warn = Style::default()
+            .fg(Color::Yellow)
+            .add_modifier(Modifier::BOLD);
+        lines.push(Line::styled("below 98 %: uncertain cells", warn));
+        if let Some((refine, exact)) = crate::basins::estimated_seconds(m) {
+            lines.push(Line::styled(
+                format!("basins --refine ~{refine:.0} s, --exact ~{exact:.0} s"),
+                warn,
+            ));
+        }
+    }
+    lines
 }
 
 fn status_lines(view: &BasinsView, map: Option<&BasinMap>, area: Rect, buf: &mut Buffer) {
