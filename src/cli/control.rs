@@ -14,15 +14,17 @@ use crate::analysis::LyapunovEstimate;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES};
 use crate::cli::common::{check_range, finite, positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{
-    attractor_fields, attractor_text, check_outputs, csv_num, error_text, num, print_json,
-    write_csv, Fields, Format, Out,
+    attractor_fields, attractor_text, check_outputs, csv_num, error_text, num, print_json, Columns,
+    Fields, FigureArgs, Format, Out, OutputArgs,
 };
 use crate::cli::progress::{Progress, PROGRESS_STRIDE};
+use crate::cli::provenance::{self, Provenance};
 use crate::cli::shard::{
     bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
 };
 use crate::control::{ControlledTrajectory, SchemeKind};
 use crate::error::{fmt_num, Error, Result};
+use crate::plot::figures::ScanFigure;
 use crate::preset::Preset;
 
 /// Controlled runs integrate with RK4 only (the delay history lives on the RK4 grid).
@@ -47,7 +49,7 @@ pub fn for_each_controlled_sample(
 ) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.controlled_trajectory()?;
-    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
+    crate::cli::progress::transient(p.run.transient, progress.quiet(), |n| traj.skip_periods(n))?;
     let n = p.run.periods * p.run.steps_per_period / every + 1;
     let sample = |t: &ControlledTrajectory| {
         let x = t.state();
@@ -64,50 +66,63 @@ pub fn for_each_controlled_sample(
     Ok(())
 }
 
+/// The columns of `simulate` under control (the last, mu, for adaptive control only).
+const CONTROLLED_COLUMNS: Columns<'static> = Columns(&[
+    ("tau", "dimensionless time"),
+    ("beta", "rad"),
+    ("v", "rad per unit tau"),
+    (
+        "u",
+        "control torque over J11 wn^2 (the model's torque unit)",
+    ),
+    ("mu", "the adapted parameter's own unit"),
+]);
+
 /// `simulate` under control: CSV tau,beta,v,u (and mu for adaptive control), written row by
-/// row as it is computed.
+/// row as it is computed, or its JSON document; the figure from (τ, β, v).
 pub fn simulate(
+    a: &crate::cli::simulate::SimulateArgs,
     p: &Preset,
-    integrator: IntegratorArg,
-    every: usize,
-    out: Option<&str>,
-    json: bool,
+    prov: &Provenance,
     progress: &Progress,
 ) -> Result<()> {
-    require_rk4(p, integrator)?;
+    require_rk4(p, a.common.integrator)?;
     let adaptive = p.control.scheme == SchemeKind::Adaptive;
-    if json {
+    let columns = Columns(&CONTROLLED_COLUMNS.0[..if adaptive { 5 } else { 4 }]);
+    let width = columns.0.len();
+    let keep = a.figure.any();
+    let mut drawn = Vec::new();
+    if a.json {
         let mut rows = Vec::new();
-        for_each_controlled_sample(p, every, progress, |r| {
-            rows.push(r);
+        for_each_controlled_sample(p, a.every, progress, |r| {
+            rows.push(columns.record(r[..width].iter().map(|x| num(*x))));
+            if keep {
+                drawn.push([r[0], r[1], r[2]]);
+            }
             Ok(())
         })?;
         progress.finish();
-        let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();
-        let mut v = serde_json::json!({
-            "scheme": p.control.scheme.name(),
-            "tau": col(0), "beta": col(1), "v": col(2), "u": col(3),
-        });
-        if adaptive {
-            v["mu"] = serde_json::Value::Array(col(4));
-        }
-        return print_json(&v);
+        let doc = columns.document(
+            prov,
+            serde_json::json!({"scheme": p.control.scheme.name()}),
+            rows,
+        );
+        crate::cli::simulate::simulate_figure(a, p, drawn, prov)?;
+        return print_json(&doc);
     }
-    let mut w = Out::to(out)?;
-    w.line(if adaptive {
-        "tau,beta,v,u,mu"
-    } else {
-        "tau,beta,v,u"
-    })?;
-    for_each_controlled_sample(p, every, progress, |r| {
-        if adaptive {
-            w.line(format_args!("{},{},{},{},{}", r[0], r[1], r[2], r[3], r[4]))
-        } else {
-            w.line(format_args!("{},{},{},{}", r[0], r[1], r[2], r[3]))
+    let mut w = Out::to(a.out.as_deref())?;
+    w.provenance(&a.output, prov)?;
+    w.line(columns.header())?;
+    for_each_controlled_sample(p, a.every, progress, |r| {
+        if keep {
+            drawn.push([r[0], r[1], r[2]]);
         }
+        let fields: Vec<String> = r[..width].iter().map(|x| csv_num(*x)).collect();
+        w.line(fields.join(","))
     })?;
     progress.finish();
-    w.finish()
+    w.finish()?;
+    crate::cli::simulate::simulate_figure(a, p, drawn, prov)
 }
 
 pub use crate::analysis::controlled::controlled_section_points;
@@ -119,11 +134,11 @@ pub use crate::analysis::controlled::controlled_section_points;
 /// classification by the controlled exponents ([`classify_controlled`]) and the effort.
 pub fn lyapunov(
     p: &Preset,
-    integrator: IntegratorArg,
-    exponents: Option<usize>,
-    json: bool,
+    a: &crate::cli::lyapunov::LyapunovArgs,
+    prov: &Provenance,
 ) -> Result<()> {
-    require_rk4(p, integrator)?;
+    let (exponents, json) = (a.exponents, a.json);
+    require_rk4(p, a.common.integrator)?;
     let stateful_k = match (default_exponent_count(p.control.scheme), exponents) {
         (None, Some(_)) => {
             return Err(Error::Input(format!(
@@ -138,7 +153,7 @@ pub fn lyapunov(
     if let Some(k) = stateful_k {
         check_stateful_spectrum(p, k)?;
     }
-    let spinner = Progress::spinner("Lyapunov exponents", false);
+    let spinner = Progress::spinner("Lyapunov exponents", a.output.quiet);
     let r = controlled_lyapunov(p)?;
     let spectrum = controlled_lyapunov_spectrum(p)?;
     let stateful = match stateful_k {
@@ -198,6 +213,7 @@ pub fn lyapunov(
             }
         };
         let f = f
+            .value("provenance", Ok(prov.json()))
             .num("error", error_of(l, 0))
             .value("periods_integrated", Ok(l.periods.into()))
             .value("units", Ok("natural log per unit tau".into()))
@@ -215,6 +231,7 @@ pub fn lyapunov(
     }
     let mut out = Out::stdout();
     out.line(format_args!("preset            {}", p.name))?;
+    out.line(format_args!("set               {}", prov.changed_text()))?;
     out.line(format_args!("control           {}", describe(p)))?;
     if let Some(s) = &spectrum {
         let e = &s.estimate;
@@ -395,11 +412,41 @@ pub struct ControlScanArgs {
     /// Write CSV here instead of standard output.
     #[arg(long)]
     pub out: Option<String>,
-    /// Print {"scheme":…,"param":…,"rows":[{value,classification,period,lambda1,…}]}.
+    /// Print one JSON object: provenance, units, preset, scheme, param, lambda1_of and rows
+    /// [{PARAM, classification, period, lambda1, …}, …], the first key the scanned
+    /// parameter's name as in the CSV header (docs/output.md).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
+    pub figure: FigureArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    #[command(flatten)]
     pub shard: ShardArgs,
+}
+
+/// The units of the scan's columns after the scanned parameter's.
+const SCAN_UNITS: [(&str, &str); 7] = [
+    (
+        "classification",
+        "period-p, chaotic, quasi-periodic or diverged",
+    ),
+    ("period", "section periods"),
+    ("lambda1", "natural log per unit tau"),
+    ("lambda1_error", "natural log per unit tau"),
+    ("rms_u", "control torque over J11 wn^2"),
+    ("max_u", "control torque over J11 wn^2"),
+    ("mu", "the adapted parameter's own unit"),
+];
+
+/// The scan's columns: the scanned parameter (named as given to --param), then [`SCAN_UNITS`].
+fn scan_columns(param: &str) -> Vec<(&str, &'static str)> {
+    std::iter::once((
+        param,
+        "the scanned parameter's own unit (the model is dimensionless)",
+    ))
+    .chain(SCAN_UNITS)
+    .collect()
 }
 
 /// Refuse, before the values are made, a scan whose RK4 steps (two trajectories per value) are
@@ -430,7 +477,9 @@ fn check_scan_cost(a: &ControlScanArgs, p: &Preset) -> Result<()> {
 
 /// A control-scan command line checked before any work: its preset, scheme and values.
 fn control_scan_plan(a: &ControlScanArgs) -> Result<(Preset, SchemeKind, Vec<f64>)> {
-    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv), png, svg])?;
     let scheme = SchemeKind::parse(&a.scheme)?;
     if let Some(c) = &a.common.control {
         if SchemeKind::parse(c)? != scheme {
@@ -456,7 +505,7 @@ fn control_scan_rows(
     scheme: SchemeKind,
     values: &[f64],
 ) -> Result<Vec<ScanRow>> {
-    let progress = Progress::new(values.len() as u64, "scanning", false);
+    let progress = Progress::new(values.len() as u64, "scanning", a.output.quiet);
     let mut rows = Vec::with_capacity(values.len());
     for chunk in values.chunks(2 * rayon::current_num_threads().max(1)) {
         rows.extend(control_scan(p, scheme, &a.param, chunk)?);
@@ -555,16 +604,33 @@ fn control_scan_write(
             diverged.join(", ")
         );
     }
+    let prov = provenance::of_run("control-scan", &a.common, p)?;
+    let list = scan_columns(&a.param);
+    let columns = Columns(&list);
+    if a.figure.any() {
+        let symbol = crate::registry::paper_symbol(&a.param);
+        let figure = ScanFigure {
+            title: format!("Control scan over {symbol}, scheme {}", scheme.name()),
+            param_label: format!("{symbol} (scanned, dimensionless)"),
+            values: rows.iter().map(|r| r.value).collect(),
+            classification: rows.iter().map(|r| r.classification.clone()).collect(),
+            lambda1: rows.iter().map(|r| r.lambda1).collect(),
+            lambda1_error: rows.iter().map(|r| r.lambda1_error).collect(),
+            rms_u: rows.iter().map(|r| r.rms_u).collect(),
+            max_u: rows.iter().map(|r| r.max_u).collect(),
+        };
+        a.figure.save(&figure, &prov)?;
+    }
     if a.json {
-        let list: Vec<_> = rows.iter().map(row_json).collect();
-        let mut out = Out::to(stdout)?;
-        out.json(&serde_json::json!({
+        let records: Vec<_> = rows.iter().map(|r| row_json(&a.param, r)).collect();
+        let fields = serde_json::json!({
             "preset": p.name,
             "scheme": scheme.name(),
             "param": a.param,
             "lambda1_of": if scheme == SchemeKind::Delayed { "the delay system" } else { "the controlled flow" },
-            "rows": list,
-        }))?;
+        });
+        let mut out = Out::to(stdout)?;
+        out.json(&columns.document(&prov, fields, records))?;
         return out.finish();
     }
     // a number that could not be computed is an empty field; its row's classification says why
@@ -575,9 +641,10 @@ fn control_scan_write(
             String::new()
         }
     };
-    write_csv(
-        a.out.as_deref().or(stdout),
-        "value,classification,period,lambda1,lambda1_error,rms_u,max_u,mu",
+    let mut out = Out::to(a.out.as_deref().or(stdout))?;
+    out.provenance(&a.output, &prov)?;
+    out.csv(
+        &columns.header(),
         rows.iter().map(|r| {
             format!(
                 "{},{},{},{},{},{},{},{}",
@@ -591,25 +658,27 @@ fn control_scan_write(
                 r.mu.map_or(String::new(), field)
             )
         }),
-    )
+    )?;
+    out.finish()
 }
 
-fn row_json(r: &ScanRow) -> serde_json::Value {
-    Fields::from(serde_json::json!({
-        "value": num(r.value),
-        "classification": r.classification,
-    }))
-    .opt(
-        "period",
-        r.period.map(Into::into),
-        &format!("not periodic on the section ({})", r.classification),
-    )
-    .num("lambda1", Ok(r.lambda1))
-    .num("lambda1_error", Ok(r.lambda1_error))
-    .num("rms_u", Ok(r.rms_u))
-    .num("max_u", Ok(r.max_u))
-    .opt("mu", r.mu.map(num), NO_MU)
-    .build()
+/// A scan row as a JSON record: the scanned parameter under its own name (as in the CSV).
+fn row_json(param: &str, r: &ScanRow) -> serde_json::Value {
+    let mut first = serde_json::Map::new();
+    first.insert(param.to_string(), num(r.value));
+    first.insert("classification".into(), r.classification.clone().into());
+    Fields::from(serde_json::Value::Object(first))
+        .opt(
+            "period",
+            r.period.map(Into::into),
+            &format!("not periodic on the section ({})", r.classification),
+        )
+        .num("lambda1", Ok(r.lambda1))
+        .num("lambda1_error", Ok(r.lambda1_error))
+        .num("rms_u", Ok(r.rms_u))
+        .num("max_u", Ok(r.max_u))
+        .opt("mu", r.mu.map(num), NO_MU)
+        .build()
 }
 
 /// Why a controlled run has no adapted μ.

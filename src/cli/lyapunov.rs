@@ -5,18 +5,19 @@ use clap::Args;
 
 use crate::analysis::classify::{classify, classify_checked, PERIOD_TOL};
 use crate::analysis::lyapunov::require_periods;
-use crate::analysis::{
-    largest_lyapunov_two_trajectory, lyapunov_spectrum, lyapunov_spectrum_dopri, Attractor,
-    LyapunovEstimate,
-};
+use crate::analysis::lyapunov::{Benettin, TwoTrajectory};
+use crate::analysis::{lyapunov_spectrum_dopri, Attractor, LyapunovEstimate};
 use crate::cli::budget::short;
 use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
 use crate::cli::output::{
-    attractor_fields, attractor_text, error_text, num, print_json, Fields, Out,
+    attractor_fields, attractor_text, check_outputs, error_text, num, print_json, Fields,
+    FigureArgs, Out, OutputArgs,
 };
 use crate::cli::progress::Progress;
+use crate::cli::provenance::{self, Provenance};
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::DopriOptions;
+use crate::plot::figures::LyapunovFigure;
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -36,6 +37,10 @@ pub struct LyapunovArgs {
     /// kaplan_yorke_map, classification, period, periods_integrated, …
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// Everything `pendulab lyapunov` reports.
@@ -49,6 +54,11 @@ pub struct LyapunovReport {
     /// for an error bar, or a λ1 that is not finite.
     pub unclassified: Option<String>,
     pub expected_sum: f64,
+    /// Benettin's running (λ1, λ2) after each averaged period (RK4 only; empty with the
+    /// adaptive integrator, whose run keeps no history).
+    pub running: Vec<[f64; 2]>,
+    /// The running two-trajectory λ1, when computed.
+    pub two_running: Option<Vec<f64>>,
 }
 
 /// Benettin (RK4 or the adaptive reference), optionally the two-trajectory λ1, and the
@@ -61,17 +71,28 @@ pub fn lyapunov_report(
     require_periods(p.run.periods)?;
     let model = p.model()?;
     let period = std::f64::consts::TAU / p.run.section.omega(&p.params);
-    let (est, pts) = match integrator {
-        IntegratorArg::Rk4 => lyapunov_spectrum(p.rk4()?, p.x0, p.run.transient, p.run.periods)?,
-        IntegratorArg::Dopri => lyapunov_spectrum_dopri(
-            &model,
-            p.x0,
-            p.run.tau0,
-            period,
-            p.run.transient,
-            p.run.periods,
-            &DopriOptions::default(),
-        )?,
+    let (est, pts, running) = match integrator {
+        IntegratorArg::Rk4 => {
+            let mut traj = p.trajectory()?;
+            traj.skip_periods(p.run.transient)?;
+            let mut b = Benettin::new(traj);
+            let pts = (0..p.run.periods)
+                .map(|_| b.advance_period())
+                .collect::<Result<Vec<_>>>()?;
+            (b.estimate(), pts, b.history.running)
+        }
+        IntegratorArg::Dopri => {
+            let (est, pts) = lyapunov_spectrum_dopri(
+                &model,
+                p.x0,
+                p.run.tau0,
+                period,
+                p.run.transient,
+                p.run.periods,
+                &DopriOptions::default(),
+            )?;
+            (est, pts, Vec::new())
+        }
     };
     if est.exponents.iter().any(|l| !l.is_finite()) {
         return Err(Error::NoConvergence(format!(
@@ -81,15 +102,17 @@ pub fn lyapunov_report(
             fmt_num(est.exponents[1])
         )));
     }
-    let two = if two_trajectory {
-        Some(largest_lyapunov_two_trajectory(
-            p.rk4()?,
-            p.x0,
-            p.run.transient,
-            p.run.periods,
-        )?)
+    let (two, two_running) = if two_trajectory {
+        let mut traj = p.trajectory()?;
+        traj.skip_periods(p.run.transient)?;
+        let mut t = TwoTrajectory::new(traj, 1e-8);
+        for _ in 0..p.run.periods {
+            t.advance_period()?;
+        }
+        let running = t.history.running.iter().map(|r| r[0]).collect();
+        (Some(t.estimate()), Some(running))
     } else {
-        None
+        (None, None)
     };
     let error = est.checked_error().map(|e| e[0]);
     Ok(LyapunovReport {
@@ -98,6 +121,8 @@ pub fn lyapunov_report(
         benettin: est,
         two_trajectory: two,
         expected_sum: -p.params.c,
+        running,
+        two_running,
     })
 }
 
@@ -109,10 +134,11 @@ fn error_of(e: &LyapunovEstimate, i: usize) -> std::result::Result<f64, String> 
 impl LyapunovReport {
     /// The JSON object of `lyapunov --json`: every value that cannot be given is null with a
     /// `KEY_reason`.
-    pub fn to_json(&self) -> serde_json::Value {
+    pub fn to_json(&self, prov: &Provenance) -> serde_json::Value {
         let e = &self.benettin;
         let errors = e.checked_error();
         let f = Fields::from(serde_json::json!({
+            "provenance": prov.json(),
             "exponents": [num(e.exponents[0]), num(e.exponents[1])],
             "periods_integrated": e.periods,
             "units": "natural log per unit tau",
@@ -143,7 +169,30 @@ impl LyapunovReport {
     }
 }
 
+/// The figure of the running exponents.
+fn lyapunov_figure(
+    a: &LyapunovArgs,
+    p: &Preset,
+    r: &LyapunovReport,
+    prov: &Provenance,
+) -> Result<()> {
+    if !a.figure.any() {
+        return Ok(());
+    }
+    let figure = LyapunovFigure {
+        title: format!("Running Lyapunov exponents, preset {}", p.name),
+        running: r.running.clone(),
+        two_trajectory: r.two_running.clone(),
+        error: r.benettin.checked_error().ok(),
+        expected_sum: r.expected_sum,
+    };
+    a.figure.save(&figure, prov)
+}
+
 pub fn run(a: &LyapunovArgs) -> Result<()> {
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[png, svg])?;
     let p = a.common.preset()?;
     // Benettin's run, and as many steps again for the two trajectories
     let runs = if a.no_two_trajectory { 1.0 } else { 2.0 };
@@ -157,8 +206,16 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
         runs * (p.run.transient + p.run.periods) as f64 * p.run.steps_per_period as f64,
         "lower --periods or --transient",
     )?;
+    let prov = provenance::of_run("lyapunov", &a.common, &p)?;
     if p.control.is_active() {
-        return crate::cli::control::lyapunov(&p, a.common.integrator, a.exponents, a.json);
+        if a.figure.any() {
+            return Err(Error::Input(
+                "--png/--svg of lyapunov draws the uncontrolled run's running exponents; with \
+                 control on, drop the figure or add --control none"
+                    .into(),
+            ));
+        }
+        return crate::cli::control::lyapunov(&p, a, &prov);
     }
     if a.exponents.is_some() {
         return Err(Error::Input(
@@ -167,15 +224,24 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
                 .into(),
         ));
     }
-    let spinner = Progress::spinner("Lyapunov exponents", false);
+    if a.figure.any() && a.common.integrator == IntegratorArg::Dopri {
+        return Err(Error::Input(
+            "--png/--svg of lyapunov draws the running exponents of the RK4 run; the adaptive \
+             integrator keeps none: drop --integrator dopri or the figure"
+                .into(),
+        ));
+    }
+    let spinner = Progress::spinner("Lyapunov exponents", a.output.quiet);
     let r = lyapunov_report(&p, a.common.integrator, !a.no_two_trajectory)?;
     spinner.finish();
+    lyapunov_figure(a, &p, &r, &prov)?;
     if a.json {
-        return print_json(&r.to_json());
+        return print_json(&r.to_json(&prov));
     }
     let e = &r.benettin;
     let mut out = Out::stdout();
     out.line(format_args!("preset            {}", p.name))?;
+    out.line(format_args!("set               {}", prov.changed_text()))?;
     out.line(format_args!(
         "exponents         λ1 = {:+.6} {}   λ2 = {:+.6} {}   (per unit τ; × 1/ln 2 for bits)",
         e.exponents[0],

@@ -14,6 +14,7 @@ pub mod output;
 pub mod poincare;
 pub mod presets;
 pub mod progress;
+pub mod provenance;
 pub mod regime;
 pub mod shard;
 pub mod simulate;

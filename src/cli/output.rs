@@ -129,6 +129,146 @@ pub fn print_json(v: &serde_json::Value) -> Result<()> {
     w.finish()
 }
 
+/// The columns of a table result: (name, unit) each. The CSV header, the JSON records' keys
+/// and the JSON `"units"` object all come from the one list, so they cannot differ
+/// (docs/output.md).
+#[derive(Debug, Clone, Copy)]
+pub struct Columns<'a>(pub &'a [(&'a str, &'a str)]);
+
+impl Columns<'_> {
+    /// The CSV header line: the names joined by commas.
+    pub fn header(&self) -> String {
+        self.0.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(",")
+    }
+
+    /// The `"units"` object: each column's unit.
+    pub fn units(&self) -> serde_json::Value {
+        serde_json::Value::Object(
+            self.0
+                .iter()
+                .map(|(n, u)| (n.to_string(), serde_json::Value::from(*u)))
+                .collect(),
+        )
+    }
+
+    /// One JSON record: the columns' names with `values` in order.
+    pub fn record(&self, values: impl IntoIterator<Item = serde_json::Value>) -> serde_json::Value {
+        serde_json::Value::Object(
+            self.0
+                .iter()
+                .map(|(n, _)| n.to_string())
+                .zip(values)
+                .collect(),
+        )
+    }
+
+    /// The JSON document of a table result: `"provenance"`, `"units"`, the `fields` of the
+    /// result as a whole (an object), then `"rows"`.
+    pub fn document(
+        &self,
+        provenance: &crate::cli::provenance::Provenance,
+        fields: serde_json::Value,
+        rows: Vec<serde_json::Value>,
+    ) -> serde_json::Value {
+        let mut doc = serde_json::Map::new();
+        doc.insert("provenance".into(), provenance.json());
+        doc.insert("units".into(), self.units());
+        if let serde_json::Value::Object(m) = fields {
+            doc.extend(m);
+        }
+        doc.insert("rows".into(), serde_json::Value::Array(rows));
+        serde_json::Value::Object(doc)
+    }
+}
+
+/// The options of where a table's CSV goes and what it starts with.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct OutputArgs {
+    /// Leave out the CSV's first line, the `# pendulab VERSION command=… preset=… gamma=…`
+    /// comment naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
+    /// No progress bar on standard error.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl Out {
+    /// The CSV file's provenance comment line, unless `--no-header`.
+    pub fn provenance(
+        &mut self,
+        header: &OutputArgs,
+        provenance: &crate::cli::provenance::Provenance,
+    ) -> Result<()> {
+        if header.no_header {
+            Ok(())
+        } else {
+            self.line(provenance.csv_line())
+        }
+    }
+}
+
+/// The figure options of an analysis command: `--png`, `--svg` and `--caption`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct FigureArgs {
+    /// Draw the command's figure as a PNG image (1000×700 pixels; the provenance in a tEXt
+    /// chunk), e.g. --png fig.png.
+    #[arg(long, value_name = "F.png")]
+    pub png: Option<String>,
+    /// Draw the command's figure as an SVG image (the provenance in a <metadata> element).
+    #[arg(long, value_name = "F.svg")]
+    pub svg: Option<String>,
+    /// A one-line caption under the figure (and in its metadata).
+    #[arg(long, value_name = "TEXT")]
+    pub caption: Option<String>,
+}
+
+/// The size of every analysis figure, pixels.
+pub const FIGURE_SIZE: (u32, u32) = (1000, 700);
+
+impl FigureArgs {
+    /// The figure outputs, for [`check_outputs`].
+    pub fn outputs(&self) -> [Output<'_>; 2] {
+        [
+            ("--png", self.png.as_deref(), Format::Png),
+            ("--svg", self.svg.as_deref(), Format::Svg),
+        ]
+    }
+
+    /// Refuse a caption without a figure to put it under (a usage error).
+    pub fn check(&self) -> Result<()> {
+        if self.caption.is_some() && !self.any() {
+            return Err(Error::Usage(
+                "--caption needs a figure to go under: add --png F.png or --svg F.svg".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether a figure is asked for.
+    pub fn any(&self) -> bool {
+        self.png.is_some() || self.svg.is_some()
+    }
+
+    /// Write `figure` to each image asked for, with the provenance and the caption in its
+    /// metadata; say on stderr which files were written.
+    pub fn save<F: crate::plot::style::Figure>(
+        &self,
+        figure: &F,
+        provenance: &crate::cli::provenance::Provenance,
+    ) -> Result<()> {
+        let meta = crate::plot::style::Meta {
+            provenance: provenance.json().to_string(),
+            caption: self.caption.clone(),
+        };
+        for path in [&self.png, &self.svg].into_iter().flatten() {
+            crate::plot::style::save(figure, Path::new(path), FIGURE_SIZE, &meta)?;
+            eprintln!("wrote {path}");
+        }
+        Ok(())
+    }
+}
+
 /// What an output flag writes: the file name's extension must say the same.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

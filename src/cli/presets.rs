@@ -2,13 +2,16 @@
 
 use clap::Args;
 
+use crate::cli::common::IntegratorArg;
 use crate::cli::output::{print_json, Out};
+use crate::cli::provenance::Provenance;
 use crate::error::Result;
 use crate::preset::bundled_presets;
 
 #[derive(Debug, Args)]
 pub struct PresetsArgs {
-    /// Print a JSON array of {name, description, parameters}.
+    /// Print one JSON object: provenance and rows [{name, description, parameters, run,
+    /// control}, …] (docs/output.md).
     #[arg(long)]
     pub json: bool,
 }
@@ -16,16 +19,23 @@ pub struct PresetsArgs {
 pub fn run(a: &PresetsArgs) -> Result<()> {
     let presets = bundled_presets()?;
     if a.json {
-        let list: Vec<_> = presets
+        let rows: Vec<_> = presets
             .iter()
             .map(|p| {
+                let mut j = Provenance::new("presets", p, p, IntegratorArg::Rk4).json();
+                if let Some(run) = j["run"].as_object_mut() {
+                    run.remove("integrator");
+                }
                 serde_json::json!({
                     "name": p.name, "description": p.description,
-                    "params": p.params, "beta0": p.x0[0], "v0": p.x0[1],
+                    "parameters": j["parameters"], "run": j["run"], "control": j["control"],
                 })
             })
             .collect();
-        return print_json(&serde_json::Value::Array(list));
+        return print_json(&serde_json::json!({
+            "provenance": Provenance::bare("presets").json(),
+            "rows": rows,
+        }));
     }
     let width = presets.iter().map(|p| p.name.len()).max().unwrap_or(0);
     let mut out = Out::stdout();

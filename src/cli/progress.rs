@@ -16,6 +16,8 @@ pub struct Progress {
     bar: ProgressBar,
     start: Instant,
     enabled: bool,
+    /// Made with `--quiet` (what [`transient`] bars under it inherit).
+    quiet: bool,
     shown: AtomicBool,
 }
 
@@ -36,8 +38,14 @@ impl Progress {
             bar,
             start: Instant::now(),
             enabled: !quiet && std::io::stderr().is_terminal(),
+            quiet,
             shown: AtomicBool::new(false),
         }
+    }
+
+    /// Whether the bar was made with `--quiet`.
+    pub fn quiet(&self) -> bool {
+        self.quiet
     }
 
     /// A spinner with the elapsed time for work of unknown length, labelled `what`; it ticks
@@ -52,6 +60,7 @@ impl Progress {
             bar,
             start: Instant::now(),
             enabled: !quiet && std::io::stderr().is_terminal(),
+            quiet,
             shown: AtomicBool::new(false),
         };
         if p.enabled {
@@ -102,12 +111,14 @@ const TRANSIENT_CHUNK: usize = 64;
 
 /// Advance `periods` transient periods through `advance` (called with at most
 /// [`TRANSIENT_CHUNK`] periods at a time, in order, so the result is that of one call) under a
-/// bar of their own, drawn once the transient has lasted [`Progress::DELAY`].
+/// bar of their own, drawn once the transient has lasted [`Progress::DELAY`] (never when
+/// `quiet`).
 pub fn transient(
     periods: usize,
+    quiet: bool,
     mut advance: impl FnMut(usize) -> crate::error::Result<()>,
 ) -> crate::error::Result<()> {
-    let bar = Progress::new(periods as u64, "transient", false);
+    let bar = Progress::new(periods as u64, "transient", quiet);
     let mut done = 0;
     while done < periods {
         let n = TRANSIENT_CHUNK.min(periods - done);

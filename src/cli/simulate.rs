@@ -5,10 +5,15 @@ use clap::Args;
 
 use crate::cli::budget::{short, Budget, JSON_NUMBER_BYTES, SAMPLE_BYTES};
 use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, print_json, Format, Out};
+use crate::cli::output::{
+    check_outputs, csv_num, num, print_json, Columns, FigureArgs, Format, Out, OutputArgs,
+};
 use crate::cli::progress::{Progress, PROGRESS_STRIDE};
+use crate::cli::provenance::{self, Provenance};
 use crate::error::Result;
 use crate::integrate::{check_finite, dopri5_sampled, state_rhs, DopriOptions};
+use crate::model::wrap_angle;
+use crate::plot::figures::{PhasePortrait, TimeHistory};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -21,9 +26,44 @@ pub struct SimulateArgs {
     /// Write CSV here instead of standard output.
     #[arg(long)]
     pub out: Option<String>,
-    /// Print {"tau":[…],"beta":[…],"v":[…]} instead of CSV.
+    /// Print one JSON object instead of CSV: provenance, units and rows [{tau, beta, v}, …]
+    /// (with control also u, and mu for adaptive control; docs/output.md).
     #[arg(long)]
     pub json: bool,
+    /// With --png/--svg: draw β(τ) and v(τ) instead of the phase portrait (β, v).
+    #[arg(long)]
+    pub time_history: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// The columns of `simulate` without control: (name, unit).
+pub const COLUMNS: Columns<'static> = Columns(&[
+    ("tau", "dimensionless time"),
+    ("beta", "rad"),
+    ("v", "rad per unit tau"),
+]);
+
+/// Draw the figure `a` asks for from the samples (τ, β, v).
+pub fn simulate_figure(
+    a: &SimulateArgs,
+    p: &Preset,
+    samples: Vec<[f64; 3]>,
+    prov: &Provenance,
+) -> Result<()> {
+    if !a.figure.any() {
+        return Ok(());
+    }
+    if a.time_history {
+        let title = format!("Time history, preset {}", p.name);
+        a.figure.save(&TimeHistory { title, samples }, prov)
+    } else {
+        let title = format!("Phase portrait, preset {}", p.name);
+        let points = samples.iter().map(|s| (wrap_angle(s[1]), s[2])).collect();
+        a.figure.save(&PhasePortrait { title, points }, prov)
+    }
 }
 
 /// The number of samples a run of `p` records every `every` steps (both ends included).
@@ -71,7 +111,7 @@ pub fn for_each_sample(
 ) -> Result<()> {
     let every = every.max(1);
     let mut traj = p.trajectory()?;
-    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
+    crate::cli::progress::transient(p.run.transient, progress.quiet(), |n| traj.skip_periods(n))?;
     let n_samples = sample_count(p, every);
     match integrator {
         IntegratorArg::Rk4 => {
@@ -126,52 +166,65 @@ pub fn time_history(
 }
 
 /// Bytes `simulate` keeps per sample: none for streamed RK4 CSV; the dopri integrator's times
-/// and states; the JSON document's numbers.
-fn kept_bytes(integrator: IntegratorArg, json: bool, columns: f64) -> f64 {
+/// and states; the JSON document's numbers (a record of named fields); the samples a figure
+/// draws.
+fn kept_bytes(integrator: IntegratorArg, json: bool, figure: bool, columns: f64) -> f64 {
     let dopri = if integrator == IntegratorArg::Dopri {
         SAMPLE_BYTES + 8.0
     } else {
         0.0
     };
     let doc = if json {
-        columns * (8.0 + JSON_NUMBER_BYTES)
+        columns * (8.0 + JSON_NUMBER_BYTES) + 64.0
     } else {
         0.0
     };
-    dopri + doc
+    let drawn = if figure { SAMPLE_BYTES } else { 0.0 };
+    dopri + doc + drawn
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv), png, svg])?;
     let p = a.common.preset()?;
     let columns = if p.control.is_active() { 5.0 } else { 3.0 };
     check_history(
         "simulate",
         &p,
         (sample_estimate(&p, a.every), "samples"),
-        kept_bytes(a.common.integrator, a.json, columns),
+        kept_bytes(a.common.integrator, a.json, a.figure.any(), columns),
         "lower --periods or raise --every",
     )?;
-    let progress = Progress::new(sample_count(&p, a.every) as u64, "simulating", false);
+    let prov = provenance::of_run("simulate", &a.common, &p)?;
+    let progress = Progress::new(
+        sample_count(&p, a.every) as u64,
+        "simulating",
+        a.output.quiet,
+    );
     if p.control.is_active() {
-        return crate::cli::control::simulate(
-            &p,
-            a.common.integrator,
-            a.every,
-            a.out.as_deref(),
-            a.json,
-            &progress,
-        );
+        return crate::cli::control::simulate(a, &p, &prov, &progress);
     }
     if a.json {
         let rows = time_history(&p, a.common.integrator, a.every, &progress)?;
         progress.finish();
-        let col = |i: usize| rows.iter().map(|r| num(r[i])).collect::<Vec<_>>();
-        return print_json(&serde_json::json!({"tau": col(0), "beta": col(1), "v": col(2)}));
+        let records = rows
+            .iter()
+            .map(|r| COLUMNS.record(r.iter().map(|x| num(*x))))
+            .collect();
+        let doc = COLUMNS.document(&prov, serde_json::json!({}), records);
+        simulate_figure(a, &p, rows, &prov)?;
+        return print_json(&doc);
     }
+    let mut drawn = Vec::new();
+    let keep = a.figure.any();
     let mut out = Out::to(a.out.as_deref())?;
-    out.line("tau,beta,v")?;
+    out.provenance(&a.output, &prov)?;
+    out.line(COLUMNS.header())?;
     for_each_sample(&p, a.common.integrator, a.every, &progress, |r| {
+        if keep {
+            drawn.push(r);
+        }
         out.line(format_args!(
             "{},{},{}",
             csv_num(r[0]),
@@ -180,5 +233,6 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         ))
     })?;
     progress.finish();
-    out.finish()
+    out.finish()?;
+    simulate_figure(a, &p, drawn, &prov)
 }

@@ -5,10 +5,14 @@ use clap::{Args, ValueEnum};
 use crate::analysis::{choose_observable, power_spectrum, sample_stride, Observable, Spectrum};
 use crate::cli::budget::SAMPLE_BYTES;
 use crate::cli::common::{positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, print_json, write_csv, Format};
+use crate::cli::output::{
+    check_outputs, csv_num, num, print_json, Columns, FigureArgs, Format, Out, OutputArgs,
+};
 use crate::cli::progress::{Progress, PROGRESS_STRIDE};
+use crate::cli::provenance;
 use crate::cli::simulate::{check_history, sample_count, sample_estimate, time_history};
 use crate::error::Result;
+use crate::plot::figures::SpectrumFigure;
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -24,10 +28,24 @@ pub struct SpectrumArgs {
     /// Write CSV here instead of standard output.
     #[arg(long)]
     pub out: Option<String>,
-    /// Print {"observable":…,"peak":…,"freq_over_eta":[…],"power_db":[…]}.
+    /// Print one JSON object: provenance, units, observable, peak_frequency_over_eta and rows
+    /// [{frequency_over_eta, power_db}, …] (docs/output.md).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
+
+/// The columns of `spectrum`: (name, unit).
+pub const COLUMNS: Columns<'static> = Columns(&[
+    ("frequency_over_eta", "angular frequency over eta"),
+    (
+        "power_db",
+        "dB (10 log10 of the mean-square power; a unit sinusoid reads -3 dB)",
+    ),
+]);
 
 /// `--observable` values: which signal the spectrum is taken of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -84,7 +102,7 @@ pub fn controlled_spectrum(
     let n = p.run.steps_per_period;
     let stride = sample_stride(n, samples_per_period);
     let mut traj = p.controlled_trajectory()?;
-    crate::cli::progress::transient(p.run.transient, |n| traj.skip_periods(n))?;
+    crate::cli::progress::transient(p.run.transient, progress.quiet(), |n| traj.skip_periods(n))?;
     let count = p.run.periods * (n / stride);
     let (mut beta, mut v) = (Vec::with_capacity(count), Vec::with_capacity(count));
     for i in 0..count {
@@ -105,7 +123,9 @@ pub fn controlled_spectrum(
 }
 
 pub fn run(a: &SpectrumArgs) -> Result<()> {
-    check_outputs(&[("--out", a.out.as_deref(), Format::Csv)])?;
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[("--out", a.out.as_deref(), Format::Csv), png, svg])?;
     let p = a.common.preset()?;
     // the bounds first: the stride search runs over the divisors of the steps per period
     let n = p.run.steps_per_period;
@@ -119,8 +139,9 @@ pub fn run(a: &SpectrumArgs) -> Result<()> {
         SPECTRUM_SAMPLE_BYTES,
         "lower --periods or --samples-per-period",
     )?;
+    let prov = provenance::of_run("spectrum", &a.common, &p)?;
     let stride = sample_stride(n, a.samples_per_period);
-    let progress = Progress::new(sample_count(&p, stride) as u64, "sampling", false);
+    let progress = Progress::new(sample_count(&p, stride) as u64, "sampling", a.output.quiet);
     let (obs, sp) = if p.control.is_active() {
         crate::cli::control::require_rk4(&p, a.common.integrator)?;
         controlled_spectrum(&p, a.samples_per_period, a.observable, &progress)?
@@ -134,20 +155,40 @@ pub fn run(a: &SpectrumArgs) -> Result<()> {
         )?
     };
     progress.finish();
-    if a.json {
-        return print_json(&serde_json::json!({
-            "observable": obs,
-            "peak_freq_over_eta": sp.peak().map(num),
-            "freq_over_eta": sp.freq_over_eta,
-            "power_db": sp.power_db,
-        }));
+    if a.figure.any() {
+        let signal = match obs {
+            Observable::Beta => "β",
+            Observable::V => "v",
+        };
+        let figure = SpectrumFigure {
+            title: format!("Power spectrum of {signal}, preset {}", p.name),
+            signal: signal.into(),
+            freq_over_eta: sp.freq_over_eta.clone(),
+            power_db: sp.power_db.clone(),
+        };
+        a.figure.save(&figure, &prov)?;
     }
-    write_csv(
-        a.out.as_deref(),
-        "frequency_over_eta,power_db",
+    if a.json {
+        let rows = sp
+            .freq_over_eta
+            .iter()
+            .zip(&sp.power_db)
+            .map(|(f, d)| COLUMNS.record([num(*f), num(*d)]))
+            .collect();
+        let fields = serde_json::json!({
+            "observable": obs,
+            "peak_frequency_over_eta": sp.peak().map(num),
+        });
+        return print_json(&COLUMNS.document(&prov, fields, rows));
+    }
+    let mut out = Out::to(a.out.as_deref())?;
+    out.provenance(&a.output, &prov)?;
+    out.csv(
+        &COLUMNS.header(),
         sp.freq_over_eta
             .iter()
             .zip(&sp.power_db)
             .map(|(f, d)| format!("{},{}", csv_num(*f), csv_num(*d))),
-    )
+    )?;
+    out.finish()
 }

@@ -4,39 +4,19 @@
 //! maps ([`label_colour`]) is shared with the dashboard.
 
 use std::path::Path;
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding};
 use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
-use crate::basins::SINK;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
-/// The embedded font.
-static DEJAVU_SANS: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
-/// The family name the plots ask for.
-const FONT: &str = "sans-serif";
+pub mod figures;
+pub mod style;
 
-/// Register the embedded DejaVu Sans as plotters' "sans-serif" (once per process); every
-/// figure of pendulab calls this before drawing text.
-pub fn register_font() -> Result<()> {
-    static ONCE: Once = Once::new();
-    let mut ok = true;
-    ONCE.call_once(|| {
-        ok = plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU_SANS).is_ok();
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(draw_error(
-            "the embedded DejaVu Sans font could not be loaded",
-            "ab_glyph rejected the font data",
-        ))
-    }
-}
+pub use style::{draw_error, label_colour, register_font};
+use style::{is_svg, plot_err, FONT};
 
 pub use crate::analysis::Observable;
 
@@ -45,56 +25,6 @@ fn observable_label(o: Observable) -> &'static str {
     match o {
         Observable::Beta => "β (section, wrapped to (−π, π])",
         Observable::V => "v = β′ (section)",
-    }
-}
-
-/// Image format, from the file name.
-fn is_svg(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
-}
-
-fn plot_err<E: std::fmt::Display>(e: E) -> Error {
-    draw_error("drawing the image failed", e)
-}
-
-/// A drawing failure `e` (a plotters error) while doing `context`, with the cause as a user
-/// reads it. plotters wraps the backend's error in "backend error: Drawing backend error: …",
-/// and its bitmap backend (whose error type it does not export) prints its error in Rust's
-/// debug form (`IOError(Os { code: 2, … message: "No such file or directory" })`): the
-/// wrapping is dropped and a debug form is turned into the I/O error's own text.
-pub fn draw_error(context: impl Into<String>, e: impl std::fmt::Display) -> Error {
-    Error::draw(context, draw_cause(&e.to_string()))
-}
-
-/// The readable cause in a plotters error text (see [`draw_error`]).
-fn draw_cause(text: &str) -> String {
-    let mut t = text;
-    for wrap in ["backend error: ", "Drawing backend error: "] {
-        t = t.strip_prefix(wrap).unwrap_or(t);
-    }
-    let quoted = |key: &str| {
-        let rest = &t[t.find(key)? + key.len()..];
-        Some(rest[..rest.find('"')?].to_string())
-    };
-    let code = || {
-        let rest = &t[t.find("code: ")? + "code: ".len()..];
-        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
-        (!digits.is_empty()).then_some(digits)
-    };
-    if let Some(message) = quoted("message: \"") {
-        match code() {
-            Some(c) => format!("{message} (os error {c})"),
-            None => message,
-        }
-    } else if let Some(error) = quoted("error: \"") {
-        error
-    } else if t.contains("Unsupported") {
-        "the image format is not supported (a PNG image's name must end in .png)".into()
-    } else if t.starts_with("InvalidBuffer") {
-        "the pixel buffer has the wrong size".into()
-    } else {
-        t.to_string()
     }
 }
 
@@ -455,62 +385,4 @@ where
         }
     }
     Ok(())
-}
-
-/// A distinct colour per attractor label of a basin map; the sink is black (the PNG of
-/// `pendulab basins` and the dashboard's basin view share it).
-pub fn label_colour(label: u32) -> RGBColor {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    if label == SINK {
-        return RGBColor(0, 0, 0);
-    }
-    let (r, g, b) = PALETTE[label as usize % PALETTE.len()];
-    RGBColor(r, g, b)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn bitmap_error(path: &str) -> String {
-        let root = BitMapBackend::new(path, (10, 10)).into_drawing_area();
-        root.fill(&WHITE).expect("drawing in memory");
-        let e = root.present().expect_err("the file cannot be written");
-        draw_error(format!("cannot draw {path}"), e).to_string()
-    }
-
-    #[test]
-    fn a_bitmap_error_reads_as_its_cause_not_as_debug_text() {
-        assert_eq!(
-            bitmap_error("/no/such/dir/a.png"),
-            "cannot draw /no/such/dir/a.png: No such file or directory (os error 2)"
-        );
-        assert_eq!(
-            bitmap_error("/no/such/dir/a.txt"),
-            "cannot draw /no/such/dir/a.txt: the image format is not supported (a PNG image's \
-             name must end in .png)"
-        );
-    }
-
-    #[test]
-    fn an_svg_error_keeps_the_io_text() {
-        let root = SVGBackend::new("/no/such/dir/a.svg", (10, 10)).into_drawing_area();
-        root.fill(&WHITE).expect("drawing in memory");
-        let e = root.present().expect_err("the file cannot be written");
-        assert_eq!(
-            draw_error("cannot draw a.svg", e).to_string(),
-            "cannot draw a.svg: No such file or directory (os error 2)"
-        );
-    }
 }
