@@ -49,7 +49,7 @@ pub const COLUMNS: Columns<'static> = Columns(&[
 ]);
 
 /// The longest orbit whose points the figure colours one by one.
-const FIGURE_MAX_PERIOD: usize = 6;
+const FIGURE_MAX_PERIOD: usize = 8;
 
 /// Draw the section figure of the points (β as shown, v).
 fn section_figure(a: &PoincareArgs, p: &Preset, pts: &[[f64; 2]], prov: &Provenance) -> Result<()> {

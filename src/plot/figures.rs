@@ -8,9 +8,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::style::{
-    draw_legend, draw_line, empty_corner, log_ticks, marker_element, padded_range, plot_err,
-    series_colour, series_marker, tick, Dash, Figure, Marker, AXIS_SIZE, DEGENERATE, FONT,
-    REFERENCE, STABLE, TICK_SIZE, TITLE_SIZE, UNSTABLE,
+    draw_legend, draw_line, empty_corner, legend_room, log_ticks, marker_element, padded_range,
+    plot_err, series_colour, series_marker, tick, Dash, Figure, Marker, AXIS_SIZE, DEGENERATE,
+    FONT, REFERENCE, STABLE, TICK_SIZE, TITLE_SIZE, UNSTABLE,
 };
 use crate::error::Result;
 
@@ -161,7 +161,7 @@ pub struct SectionFigure {
     /// (β, v) in order; β wrapped unless `unwrapped`.
     pub points: Vec<(f64, f64)>,
     pub unwrapped: bool,
-    /// The period detected on the section (points coloured by k mod p), when p ≤ 6.
+    /// The period detected on the section (points coloured by k mod p), when p ≤ 8.
     pub period: Option<usize>,
 }
 
@@ -199,7 +199,7 @@ impl Figure for SectionFigure {
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(plot_err)?;
-        let groups = self.period.filter(|p| *p <= 6).unwrap_or(1);
+        let groups = self.period.filter(|p| *p <= 8).unwrap_or(1);
         let size = if self.points.len() > 2000 { 1 } else { 3 };
         for g in 0..groups {
             let (colour, m) = (series_colour(g), series_marker(g));
@@ -260,6 +260,13 @@ impl Figure for SpectrumFigure {
             .fold(f64::NEG_INFINITY, f64::max);
         let peak = if peak.is_finite() { peak } else { 0.0 };
         let (y0, y1) = (peak - 120.0, peak + 10.0);
+        let fractions: Vec<(f64, f64)> = self
+            .freq_over_eta
+            .iter()
+            .zip(&self.power_db)
+            .map(|(f, p)| (f / f_max, fraction(p.max(y0), (y0, y1))))
+            .collect();
+        let (corner, (y0, y1)) = legend_room(&fractions, (y0, y1));
         let mut chart = ChartBuilder::on(area)
             .caption(&self.title, (FONT, TITLE_SIZE))
             .margin(14)
@@ -292,7 +299,7 @@ impl Figure for SpectrumFigure {
             Dash::Solid,
             Some(&format!("spectrum of {}", self.signal)),
         )?;
-        let harmonics: Vec<f64> = (1..=10).map(f64::from).filter(|k| *k <= f_max).collect();
+        let harmonics: Vec<f64> = (1..=8).map(f64::from).filter(|k| *k <= f_max).collect();
         for (i, k) in harmonics.iter().enumerate() {
             let label = (i == 0).then_some("drive harmonics ω = kη");
             draw_line(
@@ -309,10 +316,14 @@ impl Figure for SpectrumFigure {
                 format!("{k}η")
             };
             chart
-                .draw_series([Text::new(text, (*k, y1 - 2.0), (FONT, TICK_SIZE))])
+                .draw_series([Text::new(
+                    text,
+                    (*k, y1 - 0.01 * (y1 - y0)),
+                    (FONT, TICK_SIZE),
+                )])
                 .map_err(plot_err)?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
+        draw_legend(&mut chart, corner)
     }
 }
 
@@ -360,6 +371,21 @@ impl Figure for LyapunovFigure {
                 .chain(bands)
                 .chain([self.expected_sum, 0.0]),
         );
+        // the legend's corner among every drawn line
+        let fractions: Vec<(f64, f64)> = self
+            .running
+            .iter()
+            .enumerate()
+            .flat_map(|(k, r)| {
+                let x = ((k + 1) as f64).ln() / n.ln();
+                [r[0], r[1], r[0] + r[1], self.expected_sum]
+                    .into_iter()
+                    .chain(self.two_trajectory.as_ref().and_then(|t| t.get(k).copied()))
+                    .map(move |y| (x, y))
+            })
+            .map(|(x, y)| (x, fraction(y, (y0, y1))))
+            .collect();
+        let (corner, (y0, y1)) = legend_room(&fractions, (y0, y1));
         let ticks = log_ticks(1.0, n);
         let mut chart = ChartBuilder::on(area)
             .caption(&self.title, (FONT, TITLE_SIZE))
@@ -459,14 +485,7 @@ impl Figure for LyapunovFigure {
                 .label("λ1 by two trajectories")
                 .legend(move |(x, y)| marker_element(Marker::Triangle, (x + 11, y), 4, colour));
         }
-        let frac = |p: (f64, f64)| (p.0.ln() / n.ln(), fraction(p.1, (y0, y1)));
-        let all = line(&|r| r[0])
-            .into_iter()
-            .chain(line(&|r| r[1]))
-            .chain(line(&|r| r[0] + r[1]))
-            .map(frac)
-            .collect::<Vec<_>>();
-        draw_legend(&mut chart, empty_corner(all.into_iter()))
+        draw_legend(&mut chart, corner)
     }
 }
 

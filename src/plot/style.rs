@@ -126,13 +126,15 @@ pub const REFERENCE: RGBColor = RGBColor(0, 0, 0);
 
 /// The colours of series that have no meaning of their own (λ1, λ2, Σλ; β, v; the orbit's
 /// points in order), in the order they are used.
-pub const SERIES: [RGBColor; 6] = [
+pub const SERIES: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(140, 86, 75),
 ];
 
 /// The colour of series `i` ([`SERIES`], repeating).
@@ -304,6 +306,8 @@ pub fn tick(x: f64, max_decimals: usize) -> String {
     if !x.is_finite() {
         return String::new();
     }
+    // a tick at zero computed with round-off (−2.8e-17) is zero
+    let x = if x.abs() < 1e-12 { 0.0 } else { x };
     let a = x.abs();
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
         let t = format!("{x:.1e}");
@@ -399,6 +403,39 @@ pub fn empty_corner(fractions: impl Iterator<Item = (f64, f64)>) -> SeriesLabelP
     let order = [3, 2, 1, 0];
     let best = order.into_iter().min_by_key(|&i| counts[i]).unwrap_or(3);
     corners[best].clone()
+}
+
+/// How many of the points (axis fractions) fall in the corner quarter `position`.
+fn corner_count(fractions: &[(f64, f64)], position: &SeriesLabelPosition) -> usize {
+    let (right, top) = match position {
+        SeriesLabelPosition::UpperRight => (true, true),
+        SeriesLabelPosition::UpperLeft => (false, true),
+        SeriesLabelPosition::LowerRight => (true, false),
+        _ => (false, false),
+    };
+    fractions
+        .iter()
+        .filter(|(x, y)| {
+            let in_x = if right { *x > 0.55 } else { *x < 0.45 };
+            let in_y = if top { *y > 0.55 } else { *y < 0.45 };
+            in_x && in_y
+        })
+        .count()
+}
+
+/// Where the legend of a plot with points at `fractions` (axis fractions of the range
+/// (lo, hi)) goes, and the range that makes room for it: the empty corner when there is one,
+/// otherwise the upper right above the data, the range raised by 45 %.
+pub fn legend_room(
+    fractions: &[(f64, f64)],
+    (lo, hi): (f64, f64),
+) -> (SeriesLabelPosition, (f64, f64)) {
+    let corner = empty_corner(fractions.iter().copied());
+    if corner_count(fractions, &corner) == 0 {
+        (corner, (lo, hi))
+    } else {
+        (SeriesLabelPosition::UpperRight, (lo, hi + 0.45 * (hi - lo)))
+    }
 }
 
 /// Draw the legend of `chart`'s labelled series at `position`.
