@@ -66,12 +66,26 @@ fn lyapunov_json_is_one_object_with_the_documented_fields() {
 
 #[test]
 fn csv_outputs_have_their_headers_and_rows() {
-    let out = pendulab(&["poincare", "--periods", "5", "--transient", "10"]);
+    let out = pendulab(&[
+        "poincare",
+        "--periods",
+        "5",
+        "--transient",
+        "10",
+        "--no-header",
+    ]);
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "k,tau,beta,v");
     assert_eq!(lines.len(), 6);
-    let out = pendulab(&["spectrum", "--periods", "64", "--transient", "10"]);
+    let out = pendulab(&[
+        "spectrum",
+        "--periods",
+        "64",
+        "--transient",
+        "10",
+        "--no-header",
+    ]);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("frequency_over_eta,power_db\n"));
     let out = pendulab(&[
@@ -82,6 +96,7 @@ fn csv_outputs_have_their_headers_and_rows() {
         "0",
         "--every",
         "50",
+        "--no-header",
     ]);
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text.lines().count(), 1 + 200 / 50 + 1);
@@ -100,6 +115,7 @@ fn dopri_and_rk4_sections_agree_on_a_periodic_preset() {
             "50",
             "--integrator",
             integrator,
+            "--no-header",
         ]);
         assert!(out.status.success());
         String::from_utf8(out.stdout)

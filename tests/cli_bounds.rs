@@ -73,6 +73,7 @@ fn counts_accept_scientific_integers() {
         "0",
         "--every",
         "1e3",
+        "--no-header",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(stdout(&out).lines().count(), 1 + 1000 * 200 / 1000 + 1);
@@ -84,6 +85,7 @@ fn counts_accept_scientific_integers() {
         "0",
         "--every",
         "2.5e1",
+        "--no-header",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(stdout(&out).lines().count(), 1 + 200 / 25 + 1);
@@ -454,6 +456,7 @@ fn scan_ranges_are_checked() {
         "2",
         "--transient",
         "0",
+        "--no-header",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(stdout(&out).lines().count(), 2);
@@ -469,6 +472,7 @@ fn a_flag_wins_over_a_set_of_the_same_setting() {
         "0",
         "--every",
         "50",
+        "--no-header",
     ];
     let (plain, _) = pendulab(&[&base[..], &["--steps-per-period", "100"]].concat());
     let (both, _) = pendulab(
@@ -507,10 +511,11 @@ fn the_scan_scheme_is_the_scheme_of_set_control() {
         "3",
         "--transient",
         "2",
+        "--no-header",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
-        stdout(&out).starts_with("value,classification"),
+        stdout(&out).starts_with("K,classification"),
         "{}",
         stdout(&out)
     );
@@ -554,6 +559,7 @@ fn streamed_output_equals_the_collected_rows() {
             "7",
             "--integrator",
             name,
+            "--no-header",
         ]);
         assert!(out.status.success(), "{}", stderr(&out));
         assert_eq!(stdout(&out), want, "{name}");
@@ -571,7 +577,14 @@ fn streamed_output_equals_the_collected_rows() {
             csv_num(x[1])
         );
     }
-    let (out, _) = pendulab(&["poincare", "--periods", "40", "--transient", "2"]);
+    let (out, _) = pendulab(&[
+        "poincare",
+        "--periods",
+        "40",
+        "--transient",
+        "2",
+        "--no-header",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(stdout(&out), want);
 }

@@ -80,7 +80,14 @@ fn a_full_disk_on_standard_output_is_one_line_and_exit_1() {
 fn a_closed_pipe_ends_the_run_quietly() {
     use std::os::unix::process::ExitStatusExt;
     let mut child = Command::new(env!("CARGO_BIN_EXE_pendulab"))
-        .args(["simulate", "--periods", "2000", "--transient", "0"])
+        .args([
+            "simulate",
+            "--periods",
+            "2000",
+            "--transient",
+            "0",
+            "--no-header",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -243,6 +250,7 @@ fn the_check_neither_creates_nor_truncates_a_file() {
         "0",
         "--every",
         "100",
+        "--no-header",
         "--out",
         &new.to_string_lossy(),
     ]);

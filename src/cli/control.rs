@@ -78,43 +78,54 @@ const CONTROLLED_COLUMNS: Columns<'static> = Columns(&[
     ("mu", "the adapted parameter's own unit"),
 ]);
 
+/// What `simulate` under control writes: where, in which form, and whether the samples
+/// (τ, β, v) are kept for a figure.
+pub struct SimulateOutput<'a> {
+    pub integrator: IntegratorArg,
+    pub every: usize,
+    pub out: Option<&'a str>,
+    pub json: bool,
+    pub header: &'a OutputArgs,
+    pub keep: bool,
+}
+
 /// `simulate` under control: CSV tau,beta,v,u (and mu for adaptive control), written row by
-/// row as it is computed, or its JSON document; the figure from (τ, β, v).
+/// row as it is computed, or its JSON document; returns the samples (τ, β, v) when `keep`
+/// asks for them (for the figure).
 pub fn simulate(
-    a: &crate::cli::simulate::SimulateArgs,
     p: &Preset,
+    o: &SimulateOutput,
     prov: &Provenance,
     progress: &Progress,
-) -> Result<()> {
-    require_rk4(p, a.common.integrator)?;
+) -> Result<Vec<[f64; 3]>> {
+    require_rk4(p, o.integrator)?;
     let adaptive = p.control.scheme == SchemeKind::Adaptive;
     let columns = Columns(&CONTROLLED_COLUMNS.0[..if adaptive { 5 } else { 4 }]);
     let width = columns.0.len();
-    let keep = a.figure.any();
     let mut drawn = Vec::new();
-    if a.json {
+    if o.json {
         let mut rows = Vec::new();
-        for_each_controlled_sample(p, a.every, progress, |r| {
+        for_each_controlled_sample(p, o.every, progress, |r| {
             rows.push(columns.record(r[..width].iter().map(|x| num(*x))));
-            if keep {
+            if o.keep {
                 drawn.push([r[0], r[1], r[2]]);
             }
             Ok(())
         })?;
         progress.finish();
         let doc = columns.document(
-            prov,
+            prov.json(),
             serde_json::json!({"scheme": p.control.scheme.name()}),
             rows,
         );
-        crate::cli::simulate::simulate_figure(a, p, drawn, prov)?;
-        return print_json(&doc);
+        print_json(&doc)?;
+        return Ok(drawn);
     }
-    let mut w = Out::to(a.out.as_deref())?;
-    w.provenance(&a.output, prov)?;
+    let mut w = Out::to(o.out)?;
+    w.provenance(o.header, &prov.csv_line())?;
     w.line(columns.header())?;
-    for_each_controlled_sample(p, a.every, progress, |r| {
-        if keep {
+    for_each_controlled_sample(p, o.every, progress, |r| {
+        if o.keep {
             drawn.push([r[0], r[1], r[2]]);
         }
         let fields: Vec<String> = r[..width].iter().map(|x| csv_num(*x)).collect();
@@ -122,7 +133,7 @@ pub fn simulate(
     })?;
     progress.finish();
     w.finish()?;
-    crate::cli::simulate::simulate_figure(a, p, drawn, prov)
+    Ok(drawn)
 }
 
 pub use crate::analysis::controlled::controlled_section_points;
@@ -134,11 +145,11 @@ pub use crate::analysis::controlled::controlled_section_points;
 /// classification by the controlled exponents ([`classify_controlled`]) and the effort.
 pub fn lyapunov(
     p: &Preset,
-    a: &crate::cli::lyapunov::LyapunovArgs,
+    integrator: IntegratorArg,
+    (exponents, json, quiet): (Option<usize>, bool, bool),
     prov: &Provenance,
 ) -> Result<()> {
-    let (exponents, json) = (a.exponents, a.json);
-    require_rk4(p, a.common.integrator)?;
+    require_rk4(p, integrator)?;
     let stateful_k = match (default_exponent_count(p.control.scheme), exponents) {
         (None, Some(_)) => {
             return Err(Error::Input(format!(
@@ -153,7 +164,7 @@ pub fn lyapunov(
     if let Some(k) = stateful_k {
         check_stateful_spectrum(p, k)?;
     }
-    let spinner = Progress::spinner("Lyapunov exponents", a.output.quiet);
+    let spinner = Progress::spinner("Lyapunov exponents", quiet);
     let r = controlled_lyapunov(p)?;
     let spectrum = controlled_lyapunov_spectrum(p)?;
     let stateful = match stateful_k {
@@ -619,7 +630,7 @@ fn control_scan_write(
             rms_u: rows.iter().map(|r| r.rms_u).collect(),
             max_u: rows.iter().map(|r| r.max_u).collect(),
         };
-        a.figure.save(&figure, &prov)?;
+        a.figure.save(&figure, &prov.json())?;
     }
     if a.json {
         let records: Vec<_> = rows.iter().map(|r| row_json(&a.param, r)).collect();
@@ -630,7 +641,7 @@ fn control_scan_write(
             "lambda1_of": if scheme == SchemeKind::Delayed { "the delay system" } else { "the controlled flow" },
         });
         let mut out = Out::to(stdout)?;
-        out.json(&columns.document(&prov, fields, records))?;
+        out.json(&columns.document(prov.json(), fields, records))?;
         return out.finish();
     }
     // a number that could not be computed is an empty field; its row's classification says why
@@ -642,7 +653,7 @@ fn control_scan_write(
         }
     };
     let mut out = Out::to(a.out.as_deref().or(stdout))?;
-    out.provenance(&a.output, &prov)?;
+    out.provenance(&a.output, &prov.csv_line())?;
     out.csv(
         &columns.header(),
         rows.iter().map(|r| {

@@ -186,7 +186,7 @@ fn lyapunov_figure(
         error: r.benettin.checked_error().ok(),
         expected_sum: r.expected_sum,
     };
-    a.figure.save(&figure, prov)
+    a.figure.save(&figure, &prov.json())
 }
 
 pub fn run(a: &LyapunovArgs) -> Result<()> {
@@ -215,7 +215,12 @@ pub fn run(a: &LyapunovArgs) -> Result<()> {
                     .into(),
             ));
         }
-        return crate::cli::control::lyapunov(&p, a, &prov);
+        return crate::cli::control::lyapunov(
+            &p,
+            a.common.integrator,
+            (a.exponents, a.json, a.output.quiet),
+            &prov,
+        );
     }
     if a.exponents.is_some() {
         return Err(Error::Input(

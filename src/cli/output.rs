@@ -162,16 +162,17 @@ impl Columns<'_> {
         )
     }
 
-    /// The JSON document of a table result: `"provenance"`, `"units"`, the `fields` of the
-    /// result as a whole (an object), then `"rows"`.
+    /// The JSON document of a table result: `"provenance"` (the run's provenance object,
+    /// `cli::provenance::Provenance::json`), `"units"`, the `fields` of the result as a whole
+    /// (an object), then `"rows"`.
     pub fn document(
         &self,
-        provenance: &crate::cli::provenance::Provenance,
+        provenance: serde_json::Value,
         fields: serde_json::Value,
         rows: Vec<serde_json::Value>,
     ) -> serde_json::Value {
         let mut doc = serde_json::Map::new();
-        doc.insert("provenance".into(), provenance.json());
+        doc.insert("provenance".into(), provenance);
         doc.insert("units".into(), self.units());
         if let serde_json::Value::Object(m) = fields {
             doc.extend(m);
@@ -194,16 +195,13 @@ pub struct OutputArgs {
 }
 
 impl Out {
-    /// The CSV file's provenance comment line, unless `--no-header`.
-    pub fn provenance(
-        &mut self,
-        header: &OutputArgs,
-        provenance: &crate::cli::provenance::Provenance,
-    ) -> Result<()> {
+    /// The CSV file's provenance comment line (`cli::provenance::Provenance::csv_line`),
+    /// unless `--no-header`.
+    pub fn provenance(&mut self, header: &OutputArgs, comment: &str) -> Result<()> {
         if header.no_header {
             Ok(())
         } else {
-            self.line(provenance.csv_line())
+            self.line(comment)
         }
     }
 }
@@ -255,10 +253,10 @@ impl FigureArgs {
     pub fn save<F: crate::plot::style::Figure>(
         &self,
         figure: &F,
-        provenance: &crate::cli::provenance::Provenance,
+        provenance: &serde_json::Value,
     ) -> Result<()> {
         let meta = crate::plot::style::Meta {
-            provenance: provenance.json().to_string(),
+            provenance: provenance.to_string(),
             caption: self.caption.clone(),
         };
         for path in [&self.png, &self.svg].into_iter().flatten() {

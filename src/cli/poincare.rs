@@ -64,7 +64,7 @@ fn section_figure(a: &PoincareArgs, p: &Preset, pts: &[[f64; 2]], prov: &Provena
         unwrapped: a.unwrapped,
         period,
     };
-    a.figure.save(&figure, prov)
+    a.figure.save(&figure, &prov.json())
 }
 
 /// Section points of a preset with the chosen integrator (β unwrapped).
@@ -124,7 +124,7 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
     if streamed && !a.json {
         let progress = Progress::new(p.run.periods as u64, "section points", quiet);
         let mut out = Out::to(a.out.as_deref())?;
-        out.provenance(&a.output, &prov)?;
+        out.provenance(&a.output, &prov.csv_line())?;
         out.line(COLUMNS.header())?;
         let mut traj = p.trajectory()?;
         crate::cli::progress::transient(p.run.transient, quiet, |n| traj.skip_periods(n))?;
@@ -164,10 +164,10 @@ pub fn run(a: &PoincareArgs) -> Result<()> {
             .map(|(k, x)| COLUMNS.record([k.into(), num(tau(k)), num(beta(x[0])), num(x[1])]))
             .collect();
         let fields = serde_json::json!({"section_period": num(period)});
-        return print_json(&COLUMNS.document(&prov, fields, rows));
+        return print_json(&COLUMNS.document(prov.json(), fields, rows));
     }
     let mut out = Out::to(a.out.as_deref())?;
-    out.provenance(&a.output, &prov)?;
+    out.provenance(&a.output, &prov.csv_line())?;
     out.csv(
         &COLUMNS.header(),
         pts.iter().enumerate().map(|(k, x)| {

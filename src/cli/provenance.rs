@@ -122,7 +122,9 @@ fn control_table(p: &Preset) -> Vec<Setting> {
         .collect()
 }
 
-/// The settings of `now` that differ from `base` (matched by key), with `prefix` on the key.
+/// The settings of `now` that differ from `base` (matched by key), with `prefix` on the key. A
+/// key of `base` that `now` lacks belongs to another control scheme, whose change `scheme`
+/// already shows.
 fn changes(base: &[Setting], now: &[Setting], prefix: &str, out: &mut Vec<Change>) {
     for s in now {
         let before = base.iter().find(|b| b.key == s.key);
@@ -140,17 +142,6 @@ fn changes(base: &[Setting], now: &[Setting], prefix: &str, out: &mut Vec<Change
             value: s.text.clone(),
             preset: before.map_or("(none)".into(), |b| b.text.clone()),
         });
-    }
-    // a control key the preset had and the run no longer has (another scheme)
-    for b in base {
-        if !now.iter().any(|s| s.key == b.key) {
-            out.push(Change {
-                key: format!("{prefix}{}", b.key),
-                symbol: format!("{prefix}{}", b.key),
-                value: "(none)".into(),
-                preset: b.text.clone(),
-            });
-        }
     }
 }
 

@@ -58,11 +58,12 @@ pub fn simulate_figure(
     }
     if a.time_history {
         let title = format!("Time history, preset {}", p.name);
-        a.figure.save(&TimeHistory { title, samples }, prov)
+        a.figure.save(&TimeHistory { title, samples }, &prov.json())
     } else {
         let title = format!("Phase portrait, preset {}", p.name);
         let points = samples.iter().map(|s| (wrap_angle(s[1]), s[2])).collect();
-        a.figure.save(&PhasePortrait { title, points }, prov)
+        a.figure
+            .save(&PhasePortrait { title, points }, &prov.json())
     }
 }
 
@@ -203,7 +204,16 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         a.output.quiet,
     );
     if p.control.is_active() {
-        return crate::cli::control::simulate(a, &p, &prov, &progress);
+        let output = crate::cli::control::SimulateOutput {
+            integrator: a.common.integrator,
+            every: a.every,
+            out: a.out.as_deref(),
+            json: a.json,
+            header: &a.output,
+            keep: a.figure.any(),
+        };
+        let drawn = crate::cli::control::simulate(&p, &output, &prov, &progress)?;
+        return simulate_figure(a, &p, drawn, &prov);
     }
     if a.json {
         let rows = time_history(&p, a.common.integrator, a.every, &progress)?;
@@ -212,14 +222,14 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             .iter()
             .map(|r| COLUMNS.record(r.iter().map(|x| num(*x))))
             .collect();
-        let doc = COLUMNS.document(&prov, serde_json::json!({}), records);
+        let doc = COLUMNS.document(prov.json(), serde_json::json!({}), records);
         simulate_figure(a, &p, rows, &prov)?;
         return print_json(&doc);
     }
     let mut drawn = Vec::new();
     let keep = a.figure.any();
     let mut out = Out::to(a.out.as_deref())?;
-    out.provenance(&a.output, &prov)?;
+    out.provenance(&a.output, &prov.csv_line())?;
     out.line(COLUMNS.header())?;
     for_each_sample(&p, a.common.integrator, a.every, &progress, |r| {
         if keep {

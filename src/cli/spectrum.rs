@@ -166,7 +166,7 @@ pub fn run(a: &SpectrumArgs) -> Result<()> {
             freq_over_eta: sp.freq_over_eta.clone(),
             power_db: sp.power_db.clone(),
         };
-        a.figure.save(&figure, &prov)?;
+        a.figure.save(&figure, &prov.json())?;
     }
     if a.json {
         let rows = sp
@@ -179,10 +179,10 @@ pub fn run(a: &SpectrumArgs) -> Result<()> {
             "observable": obs,
             "peak_frequency_over_eta": sp.peak().map(num),
         });
-        return print_json(&COLUMNS.document(&prov, fields, rows));
+        return print_json(&COLUMNS.document(prov.json(), fields, rows));
     }
     let mut out = Out::to(a.out.as_deref())?;
-    out.provenance(&a.output, &prov)?;
+    out.provenance(&a.output, &prov.csv_line())?;
     out.csv(
         &COLUMNS.header(),
         sp.freq_over_eta

@@ -1,0 +1,224 @@
+//! The console examples of the documentation are true: every fenced block of README.md and
+//! docs/*.md with lines `$ pendulab …` is run, each command followed by the output the page
+//! shows, and the two are compared after filters for what differs between machines (the
+//! version, durations, memory sizes, core counts). Blocks marked `console` in README.md,
+//! docs/control.md, docs/tui.md and docs/output.md must match (a failing test); the examples of
+//! the other chapters are run by the ignored test, which lists every block that differs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One example: the page, the line of the command, the command and the output shown.
+#[derive(Debug, Clone)]
+struct Example {
+    page: String,
+    line: usize,
+    command: String,
+    shown: String,
+    checked: bool,
+}
+
+/// The pages whose `console` blocks are checked.
+const CHECKED_PAGES: &[&str] = &[
+    "README.md",
+    "docs/control.md",
+    "docs/tui.md",
+    "docs/output.md",
+];
+
+fn pages() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut out = vec![root.join("README.md")];
+    let mut docs: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
+        .expect("docs/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    docs.sort();
+    out.extend(docs);
+    out
+}
+
+/// The examples of one page.
+fn examples(path: &Path) -> Vec<Example> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let page = path
+        .strip_prefix(root)
+        .unwrap_or(path)
+        .to_string_lossy()
+        .into_owned();
+    let text = std::fs::read_to_string(path).expect("read page");
+    let mut out = Vec::new();
+    let mut block: Option<(bool, Vec<(usize, String)>)> = None;
+    for (i, line) in text.lines().enumerate() {
+        if let Some(info) = line.trim_start().strip_prefix("```") {
+            match block.take() {
+                None => block = Some((info.trim() == "console", Vec::new())),
+                Some((console, lines)) => {
+                    let checked = console && CHECKED_PAGES.contains(&page.as_str());
+                    out.extend(split(&page, checked, &lines));
+                }
+            }
+            continue;
+        }
+        if let Some((_, lines)) = block.as_mut() {
+            lines.push((i + 1, line.to_string()));
+        }
+    }
+    out
+}
+
+/// The commands of a block with the output under each.
+fn split(page: &str, checked: bool, lines: &[(usize, String)]) -> Vec<Example> {
+    let mut out: Vec<Example> = Vec::new();
+    let mut in_example = false;
+    for (n, l) in lines {
+        if let Some(cmd) = l.strip_prefix("$ ") {
+            in_example = cmd.starts_with("pendulab") || cmd.starts_with("for ");
+            if in_example {
+                out.push(Example {
+                    page: page.into(),
+                    line: *n,
+                    command: strip_comment(cmd),
+                    shown: String::new(),
+                    checked,
+                });
+            }
+        } else if in_example {
+            if let Some(e) = out.last_mut() {
+                e.shown.push_str(l);
+                e.shown.push('\n');
+            }
+        }
+    }
+    out
+}
+
+/// A command without its trailing `# comment` (two spaces or more before the `#`).
+fn strip_comment(cmd: &str) -> String {
+    match cmd.find("  #") {
+        Some(i) => cmd[..i].trim_end().to_string(),
+        None => cmd.trim_end().to_string(),
+    }
+}
+
+/// Words that follow a number which differs between machines or runs.
+const UNITS: &[&str] = &[
+    "s", "ms", "µs", "min", "h", "GB", "MB", "KB", "TB", "GiB", "MiB", "cores", "core",
+];
+
+/// The text with the version, durations, sizes and core counts replaced by placeholders,
+/// trailing spaces and blank lines at the end removed.
+fn filter(text: &str) -> String {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut lines: Vec<String> = text
+        .replace(version, "[VERSION]")
+        .lines()
+        .map(|l| {
+            let words: Vec<&str> = l.split(' ').collect();
+            let mut out: Vec<String> = Vec::with_capacity(words.len());
+            for (i, w) in words.iter().enumerate() {
+                let next = words
+                    .get(i + 1)
+                    .map(|n| n.trim_end_matches([',', ')', ';', '.']));
+                let number = w.trim_start_matches(['(', '~']).parse::<f64>().is_ok();
+                if number && next.is_some_and(|n| UNITS.contains(&n)) {
+                    out.push("[N]".into());
+                } else {
+                    out.push((*w).to_string());
+                }
+            }
+            out.join(" ").trim_end().to_string()
+        })
+        .collect();
+    while lines.last().is_some_and(String::is_empty) {
+        lines.pop();
+    }
+    lines.join("\n")
+}
+
+/// Run an example's command in `dir` (its standard error merged into its output) and return
+/// what it printed.
+fn run(example: &Example, dir: &Path) -> String {
+    let bin = Path::new(env!("CARGO_BIN_EXE_pendulab"));
+    let path = format!(
+        "{}:{}",
+        bin.parent().expect("bin dir").display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!("{{ {} ; }} 2>&1", example.command))
+        .env("PATH", path)
+        .current_dir(dir)
+        .output()
+        .expect("run sh");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pendulab-docs-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch");
+    dir
+}
+
+/// Run `examples` and describe each one whose output differs.
+fn differences(examples: &[Example], dir: &Path) -> Vec<String> {
+    let mut bad = Vec::new();
+    for e in examples {
+        let got = filter(&run(e, dir));
+        let want = filter(&e.shown);
+        if got != want {
+            bad.push(format!(
+                "{}:{}: $ {}\n--- the page shows\n{want}\n--- the command prints\n{got}\n",
+                e.page, e.line, e.command
+            ));
+        }
+    }
+    bad
+}
+
+#[test]
+fn the_checked_console_examples_print_what_the_pages_show() {
+    let all: Vec<Example> = pages().iter().flat_map(|p| examples(p)).collect();
+    let checked: Vec<Example> = all.into_iter().filter(|e| e.checked).collect();
+    assert!(
+        checked.len() >= 10,
+        "only {} checked examples",
+        checked.len()
+    );
+    let bad = differences(&checked, &scratch("checked"));
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+#[test]
+#[ignore = "runs every console example of every chapter (several minutes); lists the blocks that differ"]
+fn every_console_example_elsewhere() {
+    let others: Vec<Example> = pages()
+        .iter()
+        .flat_map(|p| examples(p))
+        .filter(|e| !e.checked)
+        .collect();
+    let bad = differences(&others, &scratch("others"));
+    for b in &bad {
+        eprintln!("{b}");
+    }
+    eprintln!("{} of {} examples differ", bad.len(), others.len());
+    assert!(bad.is_empty());
+}
+
+#[test]
+fn the_filter_hides_only_what_differs_between_machines() {
+    assert_eq!(
+        filter("took 0.21 s on 2 cores, limit 12 GB (about 8 min)\n\n"),
+        "took [N] s on [N] cores, limit [N] GB (about [N] min)"
+    );
+    assert_eq!(filter("λ1 = +0.216538 ± 1.2e-2"), "λ1 = +0.216538 ± 1.2e-2");
+    assert_eq!(
+        filter(&format!(
+            "# pendulab {} command=x",
+            env!("CARGO_PKG_VERSION")
+        )),
+        "# pendulab [VERSION] command=x"
+    );
+}
