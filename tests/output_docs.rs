@@ -71,11 +71,19 @@ fn examples(path: &Path) -> Vec<Example> {
 /// The commands of a block with the output under each.
 fn split(page: &str, checked: bool, lines: &[(usize, String)]) -> Vec<Example> {
     let mut out: Vec<Example> = Vec::new();
+    // a block is an example when one of its commands runs pendulab; then every `$ ` line is
+    // run (a `mkdir` or a loop prepares or drives the next)
+    if !lines
+        .iter()
+        .any(|(_, l)| l.starts_with("$ ") && l.contains("pendulab "))
+    {
+        return out;
+    }
     let mut in_example = false;
     for (n, l) in lines {
         if let Some(cmd) = l.strip_prefix("$ ") {
-            in_example = cmd.starts_with("pendulab") || cmd.starts_with("for ");
-            if in_example {
+            in_example = true;
+            {
                 out.push(Example {
                     page: page.into(),
                     line: *n,
@@ -107,14 +115,27 @@ const UNITS: &[&str] = &[
     "s", "ms", "µs", "min", "h", "GB", "MB", "KB", "TB", "GiB", "MiB", "cores", "core",
 ];
 
-/// The text with the version, durations, sizes and core counts replaced by placeholders,
-/// trailing spaces and blank lines at the end removed.
+/// Whether a word is a hash of 8 or 16 hex digits with a letter among them (a shard file's,
+/// which changes with the version).
+fn is_hash(w: &str) -> bool {
+    (w.len() == 8 || w.len() == 16)
+        && w.chars().all(|c| c.is_ascii_hexdigit())
+        && w.chars().any(|c| c.is_ascii_alphabetic())
+}
+
+/// The text with the version, durations, sizes, core counts and hashes replaced by
+/// placeholders, trailing spaces and blank lines at the end removed.
 fn filter(text: &str) -> String {
     let version = env!("CARGO_PKG_VERSION");
     let mut lines: Vec<String> = text
         .replace(version, "[VERSION]")
         .lines()
         .map(|l| {
+            let l = l
+                .split('-')
+                .map(|w| if is_hash(w) { "[HASH]" } else { w })
+                .collect::<Vec<_>>()
+                .join("-");
             let words: Vec<&str> = l.split(' ').collect();
             let mut out: Vec<String> = Vec::with_capacity(words.len());
             for (i, w) in words.iter().enumerate() {
@@ -214,6 +235,10 @@ fn the_filter_hides_only_what_differs_between_machines() {
         "took [N] s on [N] cores, limit [N] GB (about [N] min)"
     );
     assert_eq!(filter("λ1 = +0.216538 ± 1.2e-2"), "λ1 = +0.216538 ± 1.2e-2");
+    assert_eq!(
+        filter("wrote shards/regime-0123456789abcdef-0-of-4.shard"),
+        "wrote shards/regime-[HASH]-0-of-4.shard"
+    );
     assert_eq!(
         filter(&format!(
             "# pendulab {} command=x",
