@@ -293,3 +293,29 @@ fn tiny_and_huge_numbers_in_messages_are_short() {
     let out = pendulab(&["orbit", "--continue", "gamma:1.9:1.4", "--step=-1e300"]);
     assert_eq!(stderr(&out), "pendulab: --step must be > 0, got -1e300\n");
 }
+
+#[test]
+fn completions_and_the_manual_page_list_the_subcommands() {
+    let out = pendulab(&["completions", "bash"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for word in [
+        "pendulab",
+        "simulate",
+        "control-scan",
+        "--no-header",
+        "--caption",
+    ] {
+        assert!(text.contains(word), "bash completion without {word}");
+    }
+    let out = pendulab(&["completions", "tcsh"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = pendulab(&["man"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.starts_with(".ie") || text.contains(".TH pendulab"),
+        "{text}"
+    );
+    assert!(text.contains("lyapunov"));
+}

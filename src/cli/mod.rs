@@ -5,6 +5,7 @@ pub mod bench;
 pub mod bifurcation;
 pub mod budget;
 pub mod common;
+pub mod completions;
 pub mod control;
 pub mod lyapunov;
 pub mod melnikov;
@@ -22,7 +23,7 @@ pub mod spectrum;
 pub mod stability;
 pub mod tui;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 pub use common::{CommonArgs, IntegratorArg};
 
@@ -154,6 +155,14 @@ pub enum Command {
                       pendulab merge summary.txt shards"
     )]
     Merge(merge::MergeArgs),
+    /// Print the shell completion script for SHELL (bash, zsh, fish, elvish, powershell).
+    #[command(
+        after_help = "Example:\n  pendulab completions bash > ~/.local/share/bash-completion/completions/pendulab"
+    )]
+    Completions(completions::CompletionsArgs),
+    /// Print the manual page (roff) of pendulab and its subcommands.
+    #[command(after_help = "Example:\n  pendulab man > pendulab.1 && man ./pendulab.1")]
+    Man(completions::ManArgs),
 }
 
 /// Run a parsed subcommand that prints results. The dashboard (`tui`, and bare `pendulab`) is
@@ -182,5 +191,7 @@ pub fn run(command: Command) -> Result<()> {
         Command::Regime(a) => regime::run(&a),
         Command::Basins(a) => basins::run(&a),
         Command::Merge(a) => merge::run(&a),
+        Command::Completions(a) => completions::completions(a.shell, &mut Cli::command()),
+        Command::Man(_) => completions::man(Cli::command()),
     }
 }
