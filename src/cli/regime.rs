@@ -150,6 +150,10 @@ fn plan(a: &RegimeArgs) -> Result<Plan> {
     check_regime_cost(a, &base)?;
     let x = RegimeAxis::parse(&a.x)?;
     let y = RegimeAxis::parse(&a.y)?;
+    // the curves to draw are read before the map's work
+    for c in &a.curves {
+        read_curve(c, x.param.name(), y.param.name())?;
+    }
     if a.shard.shard.is_none() {
         // every cell a valid model (a shard checks its own cells before its work)
         check_axes(&base, &x, &y)?;
