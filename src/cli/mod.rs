@@ -115,7 +115,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  pendulab orbit --preset chaos --set gamma=1.9 --subharmonic 2\n  \
                       pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --out branch.csv --png branch.png\n  \
-                      pendulab orbit --preset chaos --set gamma=1.5 --continue gamma:1.5:1.7 --continue-pd d:0:0.5 --curve-out pd.csv\n  \
+                      pendulab orbit --preset chaos --set gamma=1.9 --continue gamma:1.9:1.4 --continue-pd d:0:0.5 --curve-out pd.csv\n  \
                       pendulab orbit --preset period-doubling --cascade gamma:1.4:2.1"
     )]
     Orbit(orbit::OrbitArgs),

@@ -64,12 +64,12 @@ pub struct OrbitArgs {
     pub switch_at_pd: bool,
     /// With --continue: follow the first period doubling (multiplier −1) of the branch in a
     /// second parameter NAME over [A, B], both ways from its value (the harmonic-balance residual
-    /// and Hill's bordered test function, by pseudo-arclength), e.g. --continue gamma:1.4:1.9
-    /// --continue-pd d:0:0.5. The curve CSV goes to --curve-out or standard output.
+    /// and Hill's bordered test function, by pseudo-arclength), e.g. --set gamma=1.9 --continue
+    /// gamma:1.9:1.4 --continue-pd d:0:0.5. The curve CSV goes to --curve-out or standard output.
     #[arg(long, value_name = "NAME:A:B")]
     pub continue_pd: Option<String>,
     /// With --continue: follow the first fold (multiplier +1) of the branch in a second
-    /// parameter NAME over [A, B], e.g. --continue eta:1.3:0.5 --continue-fold c:0.03:0.08.
+    /// parameter NAME over [A, B], e.g. --continue eta:1.3:0.5 --continue-fold c:0.02:0.2.
     #[arg(long, value_name = "NAME:A:B")]
     pub continue_fold: Option<String>,
     /// Write the curves of --continue-pd / --continue-fold as CSV here:
