@@ -12,6 +12,7 @@ pub mod observable;
 pub mod poincare;
 pub mod regime;
 pub mod spectrum;
+pub mod transient;
 
 pub use classify::{classify, detect_period, Attractor};
 pub use controlled::{

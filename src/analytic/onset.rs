@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::lyapunov_spectrum;
+use crate::analysis::transient::{transient_trajectories, TransientOptions};
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::{Model, Params};
@@ -56,6 +57,16 @@ fn largest_exponent(params: &Params, opts: &OnsetOptions) -> Result<(f64, f64)> 
 
 /// Scan γ at every η (rayon over all (η, γ) pairs); `params` gives everything else (d = 0).
 pub fn chaos_onset(params: &Params, etas: &[f64], opts: &OnsetOptions) -> Result<Vec<OnsetScan>> {
+    chaos_onset_with_progress(params, etas, opts, &|| {})
+}
+
+/// [`chaos_onset`], calling `done` after each (η, γ) (progress).
+pub fn chaos_onset_with_progress(
+    params: &Params,
+    etas: &[f64],
+    opts: &OnsetOptions,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<OnsetScan>> {
     if opts.gammas.is_empty() || opts.initial_states.is_empty() || opts.periods == 0 {
         return Err(Error::Input(
             "the onset scan needs at least one γ, one initial state and one period".into(),
@@ -73,7 +84,9 @@ pub fn chaos_onset(params: &Params, etas: &[f64], opts: &OnsetOptions) -> Result
                 gamma: opts.gammas[j],
                 ..*params
             };
-            largest_exponent(&p, opts)
+            let r = largest_exponent(&p, opts);
+            done();
+            r
         })
         .collect();
     let mut scans: Vec<OnsetScan> = etas
@@ -114,4 +127,120 @@ pub fn separatrix_initial_states(orbit: &super::melnikov::Orbit) -> Vec<[f64; 2]
         [bm, 1.1 * vm],
         [orbit.from + 0.05 * orbit.direction, 0.0],
     ]
+}
+
+/// How the transient-chaos scan is run: at every (η, γ) a box of initial conditions around the
+/// separatrix is followed for `window` periods in the SIMD lanes and its largest finite-time
+/// λ1 taken (docs/analytic.md, "Transient chaos").
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TransientOnsetOptions {
+    pub gammas: Vec<f64>,
+    /// The box (and its extra states) at every (η, γ); window = max_periods.
+    pub transient: TransientOptions,
+    /// The largest finite-time λ1 must exceed this to count as chaos (transient or not).
+    pub lambda_min: f64,
+}
+
+/// The transient-chaos scan at one η.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TransientOnsetScan {
+    pub eta: f64,
+    pub gammas: Vec<f64>,
+    /// Largest finite-time λ1 over the box at each γ (per unit τ).
+    pub lambda1: Vec<f64>,
+    /// Trajectories of the box with finite-time λ1 above `lambda_min` at each γ.
+    pub chaotic: Vec<usize>,
+    /// The smallest scanned γ with a finite-time λ1 above `lambda_min`: the onset of
+    /// (transient) chaos. None if none up to the last γ.
+    pub onset: Option<f64>,
+}
+
+/// The box around an orbit's middle point (β_m, v_m) the transient scan starts from: β within
+/// ±1 of β_m, v from 0.5 v_m to 1.5 v_m on a `grid` × `grid` lattice, plus the attractor
+/// scan's [`separatrix_initial_states`] (so that a chaotic attractor reached from them counts
+/// here too).
+pub fn separatrix_box(
+    orbit: &super::melnikov::Orbit,
+    grid: usize,
+    steps_per_period: usize,
+    window: usize,
+) -> TransientOptions {
+    let extra = separatrix_initial_states(orbit);
+    let [bm, v] = extra[0];
+    let vm = v / 0.9;
+    let (v0, v1) = if vm >= 0.0 {
+        (0.5 * vm, 1.5 * vm)
+    } else {
+        (1.5 * vm, 0.5 * vm)
+    };
+    TransientOptions {
+        beta: (bm - 1.0, bm + 1.0),
+        v: (v0, v1),
+        grid,
+        extra,
+        section: Section::Eta,
+        steps_per_period,
+        tau0: 0.0,
+        window,
+        max_periods: window,
+        tol: 1e-6,
+        max_period: 1,
+    }
+}
+
+/// Scan γ at every η for (transient) chaos from the box (rayon over all (η, γ) pairs, each
+/// box on the SIMD ensemble); `done` is called after each pair.
+pub fn transient_onset(
+    params: &Params,
+    etas: &[f64],
+    opts: &TransientOnsetOptions,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<TransientOnsetScan>> {
+    opts.transient.check()?;
+    let jobs: Vec<(usize, usize)> = (0..etas.len())
+        .flat_map(|i| (0..opts.gammas.len()).map(move |j| (i, j)))
+        .collect();
+    let results: Vec<Result<(f64, usize)>> = jobs
+        .par_iter()
+        .map(|&(i, j)| {
+            let p = Params {
+                eta: etas[i],
+                eta_s: etas[i],
+                gamma: opts.gammas[j],
+                ..*params
+            };
+            let r = Model::new(p).and_then(|m| {
+                let ts = transient_trajectories(&m, &opts.transient, &|_| {})?;
+                let l = ts.iter().map(|t| t.lambda1).fold(f64::NAN, f64::max);
+                let n = ts.iter().filter(|t| t.lambda1 > opts.lambda_min).count();
+                Ok((l, n))
+            });
+            done();
+            r
+        })
+        .collect();
+    let mut scans: Vec<TransientOnsetScan> = etas
+        .iter()
+        .map(|&eta| TransientOnsetScan {
+            eta,
+            gammas: opts.gammas.clone(),
+            lambda1: vec![f64::NAN; opts.gammas.len()],
+            chaotic: vec![0; opts.gammas.len()],
+            onset: None,
+        })
+        .collect();
+    for (&(i, j), r) in jobs.iter().zip(results) {
+        let (l, n) = r?;
+        scans[i].lambda1[j] = l;
+        scans[i].chaotic[j] = n;
+    }
+    for s in &mut scans {
+        s.onset = s
+            .gammas
+            .iter()
+            .zip(&s.lambda1)
+            .find(|(_, &l)| l > opts.lambda_min)
+            .map(|(&g, _)| g);
+    }
+    Ok(scans)
 }

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 
 use super::chart::StabilityChart;
 use super::melnikov::ThresholdCurves;
-use super::onset::OnsetScan;
+use super::onset::{OnsetScan, TransientOnsetScan};
 use crate::error::{Error, Result};
 
 use crate::plot::{draw_error, register_font};
@@ -154,12 +154,15 @@ fn axis_title(name: &str) -> String {
 }
 
 /// The Melnikov thresholds (γ/c)_crit(η) of every orbit on a log axis; with a comparison, the
-/// simulated onset γ/c (dots) and "no chaos up to the largest scanned γ" (triangles at that γ).
+/// simulated onset of a chaotic attractor γ/c (dots), "no chaos up to the largest scanned γ"
+/// (triangles at that γ) and the onset of transient chaos (open squares).
 pub fn melnikov_png(
     curves: &ThresholdCurves,
-    compare: Option<&[OnsetScan]>,
+    compare: Option<(&[OnsetScan], &[TransientOnsetScan])>,
     path: &str,
 ) -> Result<()> {
+    let transient = compare.map(|(_, t)| t);
+    let compare = compare.map(|(s, _)| s);
     register_font()?;
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
@@ -183,6 +186,12 @@ pub fn melnikov_png(
                     ymax = ymax.max(g / c);
                 }
             }
+        }
+    }
+    for s in transient.into_iter().flatten() {
+        if let (Some(g), true) = (s.onset, c > 0.0) {
+            ymin = ymin.min(g / c);
+            ymax = ymax.max(g / c);
         }
     }
     if !ymin.is_finite() || ymax <= 0.0 {
@@ -251,6 +260,24 @@ pub fn melnikov_png(
             .label("no chaos up to the largest scanned γ")
             .legend(|(px, py)| TriangleMarker::new((px + 7, py), 6, BLACK.stroke_width(2)));
         }
+    }
+    if let (Some(scans), true) = (transient, c > 0.0) {
+        let found: Vec<(f64, f64)> = scans
+            .iter()
+            .filter_map(|s| s.onset.map(|g| (s.eta, (g / c).log10())))
+            .collect();
+        let colour = RGBColor(200, 30, 30);
+        ch.draw_series(found.iter().map(|&(x, y)| {
+            EmptyElement::at((x, y)) + Rectangle::new([(-6, -6), (6, 6)], colour.stroke_width(2))
+        }))
+        .map_err(|e| draw_err(path, e))?
+        .label(format!("transient chaos (finite-time λ1 > 0), c = {c}"))
+        .legend(move |(px, py)| {
+            Rectangle::new(
+                [(px + 2, py - 5), (px + 12, py + 5)],
+                colour.stroke_width(2),
+            )
+        });
     }
     ch.configure_series_labels()
         .background_style(WHITE.mix(0.85))

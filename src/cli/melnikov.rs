@@ -1,6 +1,6 @@
 //! `pendulab melnikov`: Melnikov thresholds (γ/c)_crit(η) = A/sqrt(Bs² + Bc²) for every
-//! homoclinic / heteroclinic orbit (paper §5), and with `--compare` the simulated onset of chaos
-//! on a coarser η grid (paper Figure 3).
+//! homoclinic / heteroclinic orbit (paper §5), and with `--compare` the simulated onset of a
+//! chaotic attractor and of transient chaos on a coarser η grid (paper Figure 3).
 
 use clap::Args;
 
@@ -8,7 +8,10 @@ use crate::analytic::chart::parse_range;
 use crate::analytic::melnikov::{
     default_dtau, homoclinic_orbits, threshold_curves, ThresholdCurves,
 };
-use crate::analytic::onset::{chaos_onset, separatrix_initial_states, OnsetOptions, OnsetScan};
+use crate::analytic::onset::{
+    chaos_onset_with_progress, separatrix_box, separatrix_initial_states, transient_onset,
+    OnsetOptions, OnsetScan, TransientOnsetOptions, TransientOnsetScan,
+};
 use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
 use crate::cli::budget::{short, Budget};
@@ -46,20 +49,35 @@ pub struct MelnikovArgs {
     /// Write the comparison scan as CSV (one row per η and γ).
     #[arg(long, value_name = "FILE")]
     pub compare_csv: Option<String>,
+    /// Periods of the finite-time λ1 of the transient-chaos scan (--compare).
+    #[arg(long, default_value_t = 100, value_parser = crate::cli::common::positive_count)]
+    pub transient_window: usize,
+    /// The transient-chaos box around the separatrix has N × N initial states (plus the three
+    /// of the attractor scan).
+    #[arg(long, default_value_t = 5, value_parser = crate::cli::common::positive_count)]
+    pub transient_grid: usize,
     /// λ1 must exceed this (and 3× its error bar) to count as chaos.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true, value_parser = finite)]
     pub lambda_min: f64,
 }
 
-/// One comparison row: the Melnikov γ_crit and the simulated onset at one η.
+/// One comparison row: the Melnikov γ_crit, the simulated onset of a chaotic attractor and
+/// the onset of transient chaos at one η.
 struct CompareRow<'a> {
     scan: &'a OnsetScan,
+    transient: &'a TransientOnsetScan,
     gamma_crit: f64,
 }
 
 impl CompareRow<'_> {
     fn bound_holds(&self) -> Option<bool> {
         self.scan.onset.map(|g| self.gamma_crit <= g)
+    }
+
+    /// γ_crit ≤ transient onset ≤ attractor onset, where the onsets were found.
+    fn order_holds(&self) -> Option<bool> {
+        let t = self.transient.onset?;
+        Some(self.gamma_crit <= t && self.scan.onset.is_none_or(|a| t <= a))
     }
 }
 
@@ -79,6 +97,24 @@ fn compare_json(r: &CompareRow) -> serde_json::Value {
         r.bound_holds().map(serde_json::Value::Bool),
         no_onset,
     );
+    let no_transient = "no γ of the scan had a finite-time λ1 above --lambda-min in the box";
+    f = f
+        .opt("transient_onset", r.transient.onset.map(num), no_transient)
+        .opt(
+            "order_holds",
+            r.order_holds().map(serde_json::Value::Bool),
+            no_transient,
+        )
+        .value(
+            "transient_lambda1",
+            Ok(serde_json::Value::Array(
+                r.transient.lambda1.iter().map(|&l| num(l)).collect(),
+            )),
+        )
+        .value(
+            "transient_chaotic",
+            Ok(serde_json::json!(r.transient.chaotic)),
+        );
     f = if diverged {
         f.value(
             "lambda1",
@@ -137,7 +173,7 @@ fn compare(
     a: &MelnikovArgs,
     params: &crate::model::Params,
     preset: &crate::preset::Preset,
-) -> Result<(ThresholdCurves, Vec<OnsetScan>)> {
+) -> Result<(ThresholdCurves, Vec<OnsetScan>, Vec<TransientOnsetScan>)> {
     let etas = grid(&a.compare_eta, "--compare-eta")?;
     let gammas = grid(&a.compare_gamma, "--compare-gamma")?;
     if gammas.iter().any(|&g| g < 0.0) {
@@ -167,7 +203,30 @@ fn compare(
         periods: a.common.periods.unwrap_or(400),
         lambda_min: a.lambda_min,
     };
-    let runs = etas.len() as f64 * opts.gammas.len() as f64 * opts.initial_states.len() as f64;
+    let tr = TransientOnsetOptions {
+        gammas: opts.gammas.clone(),
+        transient: separatrix_box(
+            &orbits[best],
+            a.transient_grid,
+            opts.steps_per_period,
+            a.transient_window,
+        ),
+        lambda_min: a.lambda_min,
+    };
+    let pairs = etas.len() as f64 * opts.gammas.len() as f64;
+    Budget::current().lane_steps(
+        "melnikov",
+        &format!(
+            "the transient-chaos scan over {} η × {} γ, {} states of --transient-window {}",
+            etas.len(),
+            opts.gammas.len(),
+            tr.transient.initial_states().len(),
+            a.transient_window
+        ),
+        pairs * tr.transient.lane_periods() * opts.steps_per_period as f64,
+        "lower --transient-grid or --transient-window",
+    )?;
+    let runs = pairs * opts.initial_states.len() as f64;
     Budget::current().steps(
         "melnikov",
         &format!(
@@ -179,8 +238,16 @@ fn compare(
         runs * (opts.transient + opts.periods) as f64 * opts.steps_per_period as f64,
         "lower the counts of --compare-eta or --compare-gamma, or --periods",
     )?;
-    let scans = chaos_onset(params, &etas, &opts)?;
-    Ok((curves, scans))
+    let work = Progress::new(
+        2 * pairs as u64,
+        "attractor and transient-chaos onsets",
+        false,
+    );
+    let step = || work.inc(1);
+    let scans = chaos_onset_with_progress(params, &etas, &opts, &step)?;
+    let transient = transient_onset(params, &etas, &tr, &step)?;
+    work.finish();
+    Ok((curves, scans, transient))
 }
 
 pub fn run(a: &MelnikovArgs) -> Result<()> {
@@ -195,20 +262,19 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
     check_eta_cost(a, &params, &etas)?;
     let curves = threshold_curves(&params, &etas)?;
     let cmp = if a.compare {
-        let work = Progress::spinner("simulated onset of chaos", false);
-        let c = compare(a, &params, &preset)?;
-        work.finish();
-        Some(c)
+        Some(compare(a, &params, &preset)?)
     } else {
         None
     };
     let c = params.c;
-    let rows: Vec<CompareRow> = cmp.as_ref().map_or(vec![], |(cc, scans)| {
+    let rows: Vec<CompareRow> = cmp.as_ref().map_or(vec![], |(cc, scans, tr)| {
         scans
             .iter()
+            .zip(tr)
             .enumerate()
-            .map(|(i, s)| CompareRow {
+            .map(|(i, (s, t))| CompareRow {
                 scan: s,
+                transient: t,
                 gamma_crit: c * cc.min_ratio[i],
             })
             .collect()
@@ -242,12 +308,15 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             .flat_map(|r| {
                 (0..r.scan.gammas.len()).map(move |j| {
                     format!(
-                        "{},{},{},{},{},{}",
+                        "{},{},{},{},{},{},{},{},{}",
                         r.scan.eta,
                         r.scan.gammas[j],
                         r.scan.lambda1[j],
                         r.scan.error[j],
                         r.scan.onset.is_some_and(|g| r.scan.gammas[j] >= g),
+                        r.transient.lambda1[j],
+                        r.transient.chaotic[j],
+                        r.transient.onset.is_some_and(|g| r.scan.gammas[j] >= g),
                         r.gamma_crit
                     )
                 })
@@ -255,12 +324,17 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             .collect();
         write_csv(
             Some(path),
-            "eta,gamma,lambda1,lambda1_error,at_or_above_onset,melnikov_gamma_crit",
+            "eta,gamma,lambda1,lambda1_error,at_or_above_onset,transient_lambda1,\
+             transient_chaotic,at_or_above_transient_onset,melnikov_gamma_crit",
             lines.into_iter(),
         )?;
     }
     if let Some(path) = &a.png {
-        melnikov_png(&curves, cmp.as_ref().map(|(_, s)| s.as_slice()), path)?;
+        melnikov_png(
+            &curves,
+            cmp.as_ref().map(|(_, s, t)| (s.as_slice(), t.as_slice())),
+            path,
+        )?;
         eprintln!("wrote {path}");
     }
     if a.json {
@@ -341,12 +415,16 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             a.lambda_min, a.compare_gamma
         ))?;
         out.line(format_args!(
-            "{:>8}  {:>14}  {:>16}  bound",
-            "η", "Melnikov γ_crit", "simulated onset"
+            "{:>8}  {:>14}  {:>16}  {:>15}  bound",
+            "η", "Melnikov γ_crit", "attractor onset", "transient onset"
         ))?;
         for r in &rows {
             let onset = r
                 .scan
+                .onset
+                .map_or("none found".to_string(), |g| format!("{g:.4}"));
+            let transient = r
+                .transient
                 .onset
                 .map_or("none found".to_string(), |g| format!("{g:.4}"));
             let verdict = match r.bound_holds() {
@@ -354,9 +432,14 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                 Some(false) => "VIOLATED (γ, c not small: outside the theory)",
                 None => "holds (no chaos found in the scan)",
             };
+            let order = match r.order_holds() {
+                Some(true) => "",
+                Some(false) => "; order γ_crit ≤ transient ≤ attractor VIOLATED",
+                None => "",
+            };
             out.line(format_args!(
-                "{:8.4}  {:14.6}  {:>16}  {verdict}",
-                r.scan.eta, r.gamma_crit, onset
+                "{:8.4}  {:14.6}  {:>16}  {:>15}  {verdict}{order}",
+                r.scan.eta, r.gamma_crit, onset, transient
             ))?;
         }
         if c > 0.1 {
