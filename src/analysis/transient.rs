@@ -103,6 +103,8 @@ impl TransientOptions {
 pub struct Transient {
     pub x0: [f64; 2],
     pub lambda1: f64,
+    /// Finite-time λ1 over the second half of the window, periods ⌊W/2⌋ … W (NaN if diverged).
+    pub lambda1_late: f64,
     pub lifetime: Option<usize>,
     pub diverged: bool,
 }
@@ -158,11 +160,18 @@ fn batch(model: &Model, x0: &[[f64; 2]], o: &TransientOptions) -> Result<Vec<Tra
     let mut run = vec![0usize; n];
     let mut lifetime: Vec<Option<usize>> = vec![None; n];
     let mut lambda1 = vec![f64::NAN; n];
+    let mut half = vec![0.0; n];
+    let h = o.window / 2;
     for t in 1..=o.max_periods {
         if t <= o.window {
             e.advance_period();
         } else {
             e.skip_periods(1);
+        }
+        if t == h {
+            for (i, l) in half.iter_mut().enumerate() {
+                *l = e.running(i).last().map_or(f64::NAN, |r| r[0]);
+            }
         }
         if t == o.window {
             for (i, l) in lambda1.iter_mut().enumerate() {
@@ -200,10 +209,26 @@ fn batch(model: &Model, x0: &[[f64; 2]], o: &TransientOptions) -> Result<Vec<Tra
         .map(|i| Transient {
             x0: x0[i],
             lambda1: lambda1[i],
+            lambda1_late: (lambda1[i] * o.window as f64 - half[i] * h as f64)
+                / (o.window - h) as f64,
             lifetime: lifetime[i],
             diverged: e.status(i).is_err(),
         })
         .collect())
+}
+
+/// Whether a trajectory's separation grew exponentially over the window, not just linearly
+/// (the shear of nearly conservative motion near the separatrix): λ1 over the window above
+/// `lambda_min`, and over its second half above `lambda_min` plus ln(W/h)/((W − h)T), the most
+/// a separation growing linearly from the start can give between periods h = ⌊W/2⌋ and W.
+pub fn is_chaotic(t: &Transient, window: usize, period: f64, lambda_min: f64) -> bool {
+    let h = window / 2;
+    let linear = if h == 0 {
+        0.0
+    } else {
+        (window as f64 / h as f64).ln() / ((window - h) as f64 * period)
+    };
+    t.lambda1 > lambda_min && t.lambda1_late > lambda_min + linear
 }
 
 /// The trajectories of the box, [`LANES`] at a time in parallel; `done` is called after each

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::lyapunov_spectrum;
-use crate::analysis::transient::{transient_trajectories, TransientOptions};
+use crate::analysis::transient::{is_chaotic, transient_trajectories, TransientOptions};
 use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::{Model, Params};
@@ -148,9 +148,9 @@ pub struct TransientOnsetScan {
     pub gammas: Vec<f64>,
     /// Largest finite-time λ1 over the box at each γ (per unit τ).
     pub lambda1: Vec<f64>,
-    /// Trajectories of the box with finite-time λ1 above `lambda_min` at each γ.
+    /// Trajectories of the box whose separation grew exponentially at each γ ([`is_chaotic`]).
     pub chaotic: Vec<usize>,
-    /// The smallest scanned γ with a finite-time λ1 above `lambda_min`: the onset of
+    /// The smallest scanned γ with a trajectory that [`is_chaotic`]: the onset of
     /// (transient) chaos. None if none up to the last γ.
     pub onset: Option<f64>,
 }
@@ -212,7 +212,12 @@ pub fn transient_onset(
             let r = Model::new(p).and_then(|m| {
                 let ts = transient_trajectories(&m, &opts.transient, &|_| {})?;
                 let l = ts.iter().map(|t| t.lambda1).fold(f64::NAN, f64::max);
-                let n = ts.iter().filter(|t| t.lambda1 > opts.lambda_min).count();
+                let period = std::f64::consts::TAU / etas[i];
+                let w = opts.transient.window;
+                let n = ts
+                    .iter()
+                    .filter(|t| is_chaotic(t, w, period, opts.lambda_min))
+                    .count();
                 Ok((l, n))
             });
             done();
@@ -238,8 +243,8 @@ pub fn transient_onset(
         s.onset = s
             .gammas
             .iter()
-            .zip(&s.lambda1)
-            .find(|(_, &l)| l > opts.lambda_min)
+            .zip(&s.chaotic)
+            .find(|(_, &n)| n > 0)
             .map(|(&g, _)| g);
     }
     Ok(scans)
