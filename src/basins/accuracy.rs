@@ -40,10 +40,18 @@ pub fn wilson_interval(k: usize, n: usize) -> (f64, f64) {
     let centre = p + z2 / (2.0 * n);
     let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     let d = 1.0 + z2 / n;
-    (
-        ((centre - half) / d).max(0.0),
-        ((centre + half) / d).min(1.0),
-    )
+    // the bounds are exactly 0 and 1 at p̂ = 0 and 1 (rounding would leave them just inside)
+    let low = if k == 0 {
+        0.0
+    } else {
+        ((centre - half) / d).max(0.0)
+    };
+    let high = if k as f64 == n {
+        1.0
+    } else {
+        ((centre + half) / d).min(1.0)
+    };
+    (low, high)
 }
 
 /// A basin fraction from the sample with its interval.

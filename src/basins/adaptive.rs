@@ -5,6 +5,9 @@
 //!    set, found by removing offending cells until none is left ([`resolved_cells`]). Its image
 //!    does not straddle labels: the interpolation that labelled it cannot have crossed a basin
 //!    boundary.
+//!    A random sample of the resolved cells is labelled directly first; if any of them
+//!    disagrees, no cell is trusted as resolved (the corner images of a grid too coarse for
+//!    intermingled basins can agree by chance).
 //! 2. Subdivision: an unresolved cell is cut into 2 × 2 sub-cells whose corners are mapped
 //!    exactly through one period on the SIMD ensemble; a sub-cell is resolved when its corner
 //!    images all land in resolved cells of one label, and a cell whose sub-cells are all
@@ -14,9 +17,10 @@
 //!    whose image straddles labels. A cell none of whose sub-cells resolves is not cut further:
 //!    its basins intermingle below the sub-cell size.
 //! 3. Direct labelling: the centre of every cell still unresolved is integrated on the ensemble
-//!    ([`crate::basins::direct`]) until an attractor captures it, or it has stayed a few
-//!    consecutive periods in resolved cells of one label or in the cells of a periodic
-//!    attractor's section points (the recurrence labelling of Datseris & Wagemakers 2022).
+//!    ([`crate::basins::direct`]) until an attractor captures it — within [`EARLY_RADIUS`] of a
+//!    periodic orbit's point for the capture's consecutive periods — or it has stayed a few
+//!    consecutive periods in resolved cells of one label (the recurrence labelling of
+//!    Datseris & Wagemakers 2022).
 //!
 //! The confidence of a cell is the fraction of its area known to share its label: 1 for a
 //! resolved cell, the resolved sub-cells of its label for a subdivided one, 0 when nothing
@@ -24,6 +28,7 @@
 
 use rayon::prelude::*;
 
+use crate::basins::check::{random_cells, CaptureSettings};
 use crate::basins::direct::{label_points, DirectSettings, Trusted};
 use crate::basins::interpolated::InterpolatedMap;
 use crate::basins::{cell_centre, cell_size, BasinAttractor, RefineSettings, SINK};
@@ -33,6 +38,14 @@ use crate::integrate::{Rk4, Section};
 
 /// Corner images of a cell that leave the window or diverged.
 const NOWHERE: usize = usize::MAX;
+
+/// Capture radius of the refinement's direct labelling near a periodic orbit's point (the
+/// reference's is 1e-3): inside the orbit's immediate basin, so only the last periods of the
+/// approach are saved.
+const EARLY_RADIUS: f64 = 0.02;
+
+/// Resolved cells checked by direct integration before they are trusted.
+const RESOLVED_CHECK: usize = 200;
 
 /// How far the subdivision goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -52,6 +65,10 @@ impl Default for AdaptiveSettings {
 pub struct RefineReport {
     /// Cells resolved by their corner images alone.
     pub resolved: usize,
+    /// Resolved cells checked by direct integration, and those that disagreed (then no cell
+    /// is trusted as resolved).
+    pub resolved_checked: usize,
+    pub resolved_disagree: usize,
     /// Cells subdivided, and those the subdivision resolved.
     pub subdivided: usize,
     pub resolved_by_subdivision: usize,
@@ -170,12 +187,43 @@ pub fn refine(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(Vec<f32>, RefineReport)> {
     let g = map.grid;
-    let resolved = resolved_cells(map, labels);
-    let mut confidence: Vec<f32> = resolved.iter().map(|&r| f32::from(u8::from(r))).collect();
+    let mut resolved = resolved_cells(map, labels);
     let mut report = RefineReport {
         resolved: resolved.iter().filter(|&&r| r).count(),
         ..RefineReport::default()
     };
+    // the resolved set is itself checked: a sample of its cells labelled directly; one
+    // disagreement and no cell is trusted (on a grid too coarse for intermingled basins the
+    // corner images can agree by chance)
+    let members: Vec<usize> = (0..g.cells()).filter(|&c| resolved[c]).collect();
+    if !members.is_empty() {
+        let picks = random_cells(members.len(), RESOLVED_CHECK.min(members.len()), 0x7e57);
+        let cells: Vec<usize> = picks.iter().map(|&k| members[k]).collect();
+        let centres: Vec<[f64; 2]> = cells
+            .iter()
+            .map(|&c| cell_centre(&map.window, &g, c % g.n_beta, c / g.n_beta))
+            .collect();
+        let out = label_points(
+            rk,
+            section,
+            &centres,
+            attractors,
+            refine,
+            direct,
+            None,
+            &|_| {},
+        )?;
+        report.resolved_checked = cells.len();
+        report.resolved_disagree = cells
+            .iter()
+            .zip(&out)
+            .filter(|(&c, d)| d.label != Some(labels[c]))
+            .count();
+        if report.resolved_disagree > 0 {
+            resolved.iter_mut().for_each(|r| *r = false);
+        }
+    }
+    let mut confidence: Vec<f32> = resolved.iter().map(|&r| f32::from(u8::from(r))).collect();
     let base = labels.to_vec();
     let trusted_label = |y: [f64; 2]| -> Option<u32> {
         let d = map.cell_of(y)?;
@@ -253,7 +301,7 @@ pub fn refine(
     }
     finest.extend(cells);
     // direct labelling of the centres left, trusting the resolved cells
-    let mut trusted = Trusted {
+    let trusted = Trusted {
         window: map.window,
         grid: g,
         labels: (0..g.cells())
@@ -266,16 +314,6 @@ pub fn refine(
             })
             .collect(),
     };
-    // the cells of each periodic attractor's section points are its own
-    for (k, a) in attractors.iter().enumerate() {
-        if a.period().is_some() {
-            for &x in &a.points {
-                if let Some(c) = map.cell_of(x) {
-                    trusted.labels[c] = k as u32;
-                }
-            }
-        }
-    }
     let todo: Vec<usize> = if adaptive.levels == 0 {
         (0..g.cells()).filter(|&c| !resolved[c]).collect()
     } else {
@@ -285,13 +323,21 @@ pub fn refine(
         .iter()
         .map(|&c| cell_centre(&map.window, &g, c % g.n_beta, c / g.n_beta))
         .collect();
+    // captured early: within EARLY_RADIUS of a periodic orbit's point for its confirmations
+    let early = DirectSettings {
+        capture: CaptureSettings {
+            periodic_radius: direct.capture.periodic_radius.max(EARLY_RADIUS),
+            ..direct.capture
+        },
+        ..*direct
+    };
     let out = label_points(
         rk,
         section,
         &centres,
         attractors,
         refine,
-        direct,
+        &early,
         Some(&trusted),
         progress,
     )?;

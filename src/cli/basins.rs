@@ -668,8 +668,11 @@ fn print_summary(
     }
     if let Some(r) = map.refinement {
         say!(
-            "refinement: {} cells resolved by their corner images, {} subdivided ({} resolved), {} centres integrated directly ({} periods, {} unsettled)",
+            "refinement: {} cells resolved by their corner images ({} of {} checked disagree{}), {} subdivided ({} resolved), {} centres integrated directly ({} periods, {} unsettled)",
             r.resolved,
+            r.resolved_disagree,
+            r.resolved_checked,
+            if r.resolved_disagree > 0 { ": none trusted" } else { "" },
             r.subdivided,
             r.resolved_by_subdivision,
             r.direct,
