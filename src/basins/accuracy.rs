@@ -130,25 +130,33 @@ pub fn estimated_seconds(map: &BasinMap) -> Option<(f64, f64)> {
 /// The warning of a map whose sampled agreement is below [`TARGET_AGREEMENT`], naming
 /// `--refine` and `--exact` with their estimated time (None otherwise).
 pub fn accuracy_warning(map: &BasinMap) -> Option<String> {
+    let (refine, exact) = estimated_seconds(map)?;
+    warning_text(
+        map,
+        &format!("about {}", duration(refine)),
+        &format!("about {}", duration(exact)),
+    )
+}
+
+/// [`accuracy_warning`] with the estimates named by `refine` and `exact` (e.g. where a JSON
+/// document keeps them).
+pub fn warning_text(map: &BasinMap, refine: &str, exact: &str) -> Option<String> {
     let acc = map.accuracy.as_ref()?;
     if !acc.below_target() {
         return None;
     }
-    let (refine, exact) = estimated_seconds(map)?;
     let after = if map.refinement.is_some() {
         " even after direct labelling (raise --levels or --grid)"
     } else {
         ""
     };
     Some(format!(
-        "warning: sampled agreement with direct integration {:.1}% [{:.1}, {:.1}] ({} cells) is below {:.0}%{after}; --refine (about {}) or --exact (about {}) label the uncertain cells by direct integration",
+        "warning: sampled agreement with direct integration {:.1}% [{:.1}, {:.1}] ({} cells) is below {:.0}%{after}; --refine ({refine}) or --exact ({exact}) label the uncertain cells by direct integration",
         100.0 * acc.fraction,
         100.0 * acc.low,
         100.0 * acc.high,
         acc.samples,
         100.0 * TARGET_AGREEMENT,
-        duration(refine),
-        duration(exact),
     ))
 }
 

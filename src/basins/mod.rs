@@ -44,8 +44,8 @@ use crate::integrate::{Rk4, Section};
 use crate::model::{wrap_angle, Model, Params};
 
 pub use accuracy::{
-    accuracy_warning, estimated_seconds, wilson_interval, SampledAccuracy, SampledFraction,
-    TARGET_AGREEMENT,
+    accuracy_warning, estimated_seconds, warning_text, wilson_interval, SampledAccuracy,
+    SampledFraction, TARGET_AGREEMENT,
 };
 pub use adaptive::{resolved_cells, AdaptiveSettings, RefineReport};
 pub use attractors::{BasinAttractor, RefineSettings};

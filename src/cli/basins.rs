@@ -10,8 +10,8 @@ use crate::basins::{
     accuracy_warning, basin_entropy, basins_from_images, box_counting_dimension,
     brute_force_labels, check_against_brute_force, compute_basins, compute_basins_reporting,
     default_v_range, estimated_seconds, node_grids, node_image_rows, uncertainty_dimension,
-    wada_test, BasinEntropy, BasinMap, BasinSettings, CheckReport, DimensionFit, Grid, Settle,
-    WadaTest, Window, SINK, TARGET_AGREEMENT,
+    wada_test, warning_text, BasinEntropy, BasinMap, BasinSettings, CheckReport, DimensionFit,
+    Grid, Settle, WadaTest, Window, SINK, TARGET_AGREEMENT,
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
@@ -537,15 +537,16 @@ fn to_json(
                     "fraction": num(s.fraction),
                     "interval95": [num(s.low), num(s.high)],
                     "mean_periods": num(s.mean_periods),
-                    "seconds": num(s.seconds),
                     "target": num(TARGET_AGREEMENT),
-                    "estimated_exact_seconds": num(estimated_seconds(map).map_or(f64::NAN, |e| e.1)),
-                    "estimated_refine_seconds": num(estimated_seconds(map).map_or(f64::NAN, |e| e.0)),
                 })
             }),
             "no accuracy sample (--sample 0)",
         );
-    extra = match accuracy_warning(map) {
+    extra = match warning_text(
+        map,
+        "timing.estimated_refine seconds",
+        "timing.estimated_exact seconds",
+    ) {
         Some(w) => extra.value("warning", Ok(w.into())),
         None => extra.opt(
             "warning",
@@ -554,6 +555,11 @@ fn to_json(
         ),
     };
     let mut v = extra.build();
+    // wall-clock figures only under "timing" (a merged shard run measures its own)
+    if let Some((refine, exact)) = estimated_seconds(map) {
+        v["timing"]["estimated_refine"] = num(refine);
+        v["timing"]["estimated_exact"] = num(exact);
+    }
     if let Some(c) = check {
         v["check"] = serde_json::json!({
             "samples": c.samples,
