@@ -132,7 +132,8 @@ fn check_basins_cost(a: &BasinsArgs, p: &Preset, s: &BasinSettings) -> Result<()
         steps,
         "lower --grid or --check",
     )?;
-    // on the ensemble: the sample, and with --refine / --exact up to every cell's centre (and
+    // on the ensemble: the sample (each sampled centre and its perturbed twin, at most one per
+    // cell), and with --refine / --exact up to every cell's centre (and
     // the sub-cell corners, one period each), each at most the capture's periods
     let direct = match s.settle {
         Settle::Exact | Settle::Integrated => s.grid.cells() as f64,
@@ -151,7 +152,7 @@ fn check_basins_cost(a: &BasinsArgs, p: &Preset, s: &BasinSettings) -> Result<()
     budget.lane_steps(
         "basins",
         &format!("{cause}{flag} and --sample {}", a.sample),
-        (a.sample as f64 + direct) * per_cell + corners * spp,
+        (2.0 * a.sample.min(s.grid.cells()) as f64 + direct) * per_cell + corners * spp,
         "lower --grid or --sample",
     )
 }
