@@ -40,10 +40,18 @@ pub fn wilson_interval(k: usize, n: usize) -> (f64, f64) {
     let centre = p + z2 / (2.0 * n);
     let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     let d = 1.0 + z2 / n;
-    (
-        ((centre - half) / d).max(0.0),
-        ((centre + half) / d).min(1.0),
-    )
+    // the bounds are exactly 0 and 1 at p̂ = 0 and 1 (rounding would leave them just inside)
+    let low = if k == 0 {
+        0.0
+    } else {
+        ((centre - half) / d).max(0.0)
+    };
+    let high = if k as f64 == n {
+        1.0
+    } else {
+        ((centre + half) / d).min(1.0)
+    };
+    (low, high)
 }
 
 /// A basin fraction from the sample with its interval.
@@ -122,25 +130,33 @@ pub fn estimated_seconds(map: &BasinMap) -> Option<(f64, f64)> {
 /// The warning of a map whose sampled agreement is below [`TARGET_AGREEMENT`], naming
 /// `--refine` and `--exact` with their estimated time (None otherwise).
 pub fn accuracy_warning(map: &BasinMap) -> Option<String> {
+    let (refine, exact) = estimated_seconds(map)?;
+    warning_text(
+        map,
+        &format!("about {}", duration(refine)),
+        &format!("about {}", duration(exact)),
+    )
+}
+
+/// [`accuracy_warning`] with the estimates named by `refine` and `exact` (e.g. where a JSON
+/// document keeps them).
+pub fn warning_text(map: &BasinMap, refine: &str, exact: &str) -> Option<String> {
     let acc = map.accuracy.as_ref()?;
     if !acc.below_target() {
         return None;
     }
-    let (refine, exact) = estimated_seconds(map)?;
     let after = if map.refinement.is_some() {
         " even after direct labelling (raise --levels or --grid)"
     } else {
         ""
     };
     Some(format!(
-        "warning: sampled agreement with direct integration {:.1}% [{:.1}, {:.1}] ({} cells) is below {:.0}%{after}; --refine (about {}) or --exact (about {}) label the uncertain cells by direct integration",
+        "warning: sampled agreement with direct integration {:.1}% [{:.1}, {:.1}] ({} cells) is below {:.0}%{after}; --refine ({refine}) or --exact ({exact}) label the uncertain cells by direct integration",
         100.0 * acc.fraction,
         100.0 * acc.low,
         100.0 * acc.high,
         acc.samples,
         100.0 * TARGET_AGREEMENT,
-        duration(refine),
-        duration(exact),
     ))
 }
 
