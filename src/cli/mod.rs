@@ -21,6 +21,7 @@ pub mod shard;
 pub mod simulate;
 pub mod spectrum;
 pub mod stability;
+pub mod transient;
 pub mod tui;
 
 use clap::{CommandFactory, Parser, Subcommand};
@@ -98,6 +99,12 @@ pub enum Command {
     /// Lyapunov spectrum (Benettin), λ1 by two trajectories, Kaplan–Yorke dimension, class.
     #[command(after_help = "Example:\n  pendulab lyapunov --preset chaos --periods 2000 --json")]
     Lyapunov(lyapunov::LyapunovArgs),
+    /// Transient chaos from a box of initial conditions: finite-time λ1 distribution,
+    /// lifetimes, escape rate κ from the chaotic saddle, mean lifetime, partial dimension d1.
+    #[command(
+        after_help = "Example:\n  pendulab transient --preset chaos --set d=0 --set eta=1.5 --set eta_s=1.5 --set gamma=0.9 --json"
+    )]
+    Transient(transient::TransientArgs),
     /// Relative equilibria (d = 0, γ = 0), stability by Lyapunov's direct method, the upright
     /// criterion −aρ² > 1, and a two-parameter stability chart (CSV/PNG).
     #[command(
@@ -178,6 +185,7 @@ pub fn run(command: Command) -> Result<()> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Poincare(a) => poincare::run(&a),
         Command::Spectrum(a) => spectrum::run(&a),
+        Command::Transient(a) => transient::run(&a),
         Command::Lyapunov(a) => lyapunov::run(&a),
         Command::Stability(a) => {
             if let Some(spec) = &a.chart {
