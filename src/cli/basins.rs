@@ -314,7 +314,7 @@ fn finish(
     };
     work.finish();
     if let Some(path) = &a.png {
-        write_png(&map, path)?;
+        write_png(&map, &measures, path)?;
     }
     if let Some(path) = &a.csv {
         write_cells_csv(&map, path)?;
@@ -768,8 +768,9 @@ fn print_summary(
 const LEGEND_WIDTH: u32 = 360;
 
 /// The map as a PNG: each cell a block of pixels (v up), attractor points as white squares,
-/// and a legend of the labels with their basin fractions on the right.
-fn write_png(map: &BasinMap, path: &str) -> Result<()> {
+/// and a legend of the labels with their basin fractions on the right, then the window, the
+/// basin entropy and the Wada test.
+fn write_png(map: &BasinMap, measures: &Measures, path: &str) -> Result<()> {
     crate::plot::register_font()?;
     let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
     let scale = (800 / nb.max(nv)).max(1);
@@ -842,14 +843,32 @@ fn write_png(map: &BasinMap, path: &str) -> Result<()> {
                 .map_err(|e| err(&e))?;
         }
         let y = 14 + 24 * entries.len() as i32 + 12;
-        for (k, line) in [
-            format!("beta [{:.3}, {:.3})", win.beta_min, win.beta_max),
+        let e = &measures.entropy;
+        let mut lines = vec![
+            format!("β (rad) [{:.3}, {:.3})", win.beta_min, win.beta_max),
             format!("v [{:.3}, {:.3}]", win.v_min, win.v_max),
-            format!("{} x {} cells", nb, nv),
-        ]
-        .iter()
-        .enumerate()
-        {
+            format!("{} × {} cells", nb, nv),
+            format!("S_b = {:.4} ± {:.4}", e.s_b, e.s_b_error),
+            format!(
+                "S_bb = {:.4} ± {:.4} ({} ln 2: {})",
+                e.s_bb,
+                e.s_bb_error,
+                if e.fractal { ">" } else { "≤" },
+                if e.fractal {
+                    "fractal"
+                } else {
+                    "not shown fractal"
+                }
+            ),
+        ];
+        if let Some(w) = &measures.wada {
+            lines.push(format!(
+                "Wada ({} basins): {}",
+                w.basins,
+                if w.wada { "yes" } else { "no" }
+            ));
+        }
+        for (k, line) in lines.iter().enumerate() {
             root.draw_text(line, &font, (x0, y + 20 * k as i32))
                 .map_err(|e| err(&e))?;
         }
