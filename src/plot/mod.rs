@@ -243,16 +243,7 @@ fn lambda_colour(l: Option<f64>, scale: f64) -> RGBColor {
 
 /// Write a regime map to a PNG or SVG file of `size` pixels, with its legend (or colour scale).
 pub fn regime_image(map: &RegimeMap, path: &Path, size: (u32, u32)) -> Result<()> {
-    register_font()?;
-    if is_svg(path) {
-        let root = SVGBackend::new(path, size).into_drawing_area();
-        draw_regime(&root, map)?;
-        root.present().map_err(plot_err)
-    } else {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
-        draw_regime(&root, map)?;
-        root.present().map_err(plot_err)
-    }
+    regime_image_with_curves(map, &[], path, size)
 }
 
 /// Cell edges around sorted cell centres.
@@ -270,7 +261,11 @@ fn edges(v: &[f64]) -> Vec<f64> {
     e
 }
 
-fn draw_regime<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &RegimeMap) -> Result<()>
+fn draw_regime<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    map: &RegimeMap,
+    curves: &[CurveOverlay],
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -324,6 +319,53 @@ where
         Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], colour.filled())
     });
     chart.draw_series(rects).map_err(plot_err)?;
+    // the curves over the cells, in the same chart
+    const STYLES: [RGBColor; 3] = [
+        RGBColor(255, 255, 255),
+        RGBColor(0, 0, 0),
+        RGBColor(0, 200, 255),
+    ];
+    for (i, c) in curves.iter().enumerate() {
+        let colour = STYLES[i % STYLES.len()];
+        // a dark casing under a light line (and the reverse) keeps it visible on any cell
+        let casing = if i % STYLES.len() == 1 { WHITE } else { BLACK };
+        chart
+            .draw_series(LineSeries::new(c.points.clone(), casing.stroke_width(5)))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(LineSeries::new(c.points.clone(), colour.stroke_width(3)))
+            .map_err(plot_err)?
+            .label(c.label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+            });
+        for (x, y, text) in &c.marks {
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (*x, *y),
+                    7,
+                    BLACK.stroke_width(3),
+                )))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    text.clone(),
+                    (*x, *y),
+                    (FONT, 14).into_font().color(&BLACK),
+                )))
+                .map_err(plot_err)?;
+        }
+    }
+    if !curves.is_empty() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(plot_err)?;
+    }
     // legend
     let style = (FONT, 15).into_font().color(&BLACK);
     let mut y = 40i32;
@@ -407,98 +449,13 @@ pub fn regime_image_with_curves(
     register_font()?;
     if is_svg(path) {
         let root = SVGBackend::new(path, size).into_drawing_area();
-        draw_regime(&root, map)?;
-        draw_regime_curves(&root, map, curves)?;
+        draw_regime(&root, map, curves)?;
         root.present().map_err(plot_err)
     } else {
         let root = BitMapBackend::new(path, size).into_drawing_area();
-        draw_regime(&root, map)?;
-        draw_regime_curves(&root, map, curves)?;
+        draw_regime(&root, map, curves)?;
         root.present().map_err(plot_err)
     }
-}
-
-/// The curves over a drawn regime map: the chart is laid out as [`draw_regime`] lays out its
-/// own (same split, caption, margins and label areas, the caption transparent), so the
-/// coordinates coincide.
-fn draw_regime_curves<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    map: &RegimeMap,
-    curves: &[CurveOverlay],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let w = root.dim_in_pixel().0;
-    let (plot_area, _) = root.split_horizontally(w.saturating_sub(210));
-    let (ex, ey) = (edges(&map.x.values), edges(&map.y.values));
-    let span = |e: &[f64]| {
-        let (a, b) = (e[0], e[e.len() - 1]);
-        (a.min(b), a.max(b))
-    };
-    let ((x0, x1), (y0, y1)) = (span(&ex), span(&ey));
-    let (sx, sy) = (map.x.param.symbol(), map.y.param.symbol());
-    let what = match map.colouring {
-        Colouring::Period => "period",
-        Colouring::Lyapunov => "λ1",
-    };
-    let mut chart = ChartBuilder::on(&plot_area)
-        .caption(
-            format!("Parametric diagram: {what} over ({sx}, {sy})"),
-            (FONT, 22).into_font().color(&TRANSPARENT),
-        )
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(56)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    const STYLES: [RGBColor; 3] = [
-        RGBColor(255, 255, 255),
-        RGBColor(0, 0, 0),
-        RGBColor(0, 200, 255),
-    ];
-    for (i, c) in curves.iter().enumerate() {
-        let colour = STYLES[i % STYLES.len()];
-        // a dark casing under a light line (and the reverse) keeps it visible on any cell
-        let casing = if i % STYLES.len() == 1 { WHITE } else { BLACK };
-        chart
-            .draw_series(LineSeries::new(c.points.clone(), casing.stroke_width(5)))
-            .map_err(plot_err)?;
-        chart
-            .draw_series(LineSeries::new(c.points.clone(), colour.stroke_width(3)))
-            .map_err(plot_err)?
-            .label(c.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-            });
-        for (x, y, text) in &c.marks {
-            chart
-                .draw_series(std::iter::once(Cross::new(
-                    (*x, *y),
-                    7,
-                    BLACK.stroke_width(3),
-                )))
-                .map_err(plot_err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    text.clone(),
-                    (*x, *y),
-                    (FONT, 14).into_font().color(&BLACK),
-                )))
-                .map_err(plot_err)?;
-        }
-    }
-    if !curves.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(plot_err)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]
