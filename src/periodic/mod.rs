@@ -11,6 +11,7 @@ pub mod floquet;
 pub mod ihb;
 pub mod overlay;
 pub mod shooting;
+pub mod skeleton;
 
 pub use continuation::{
     continue_branch, switch_period_doubling, BifurcationEvent, Branch, BranchPoint,

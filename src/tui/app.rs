@@ -18,6 +18,7 @@ use crate::model::Params;
 use crate::preset::Preset;
 use crate::tui::analysis_popup::AnalysisView;
 use crate::tui::basins_view::BasinsView;
+use crate::tui::bifurcation::branches::BranchState;
 use crate::tui::bifurcation::BifurcationView;
 use crate::tui::dashboard::Dashboard;
 use crate::tui::editor::{fmt_value, Edit, ParamEditor};
@@ -422,6 +423,17 @@ impl App {
                 .bifurcation
                 .as_mut()
                 .is_some_and(|b| b.on_job_event(id, e)),
+            (JobKind::Branches, e) => self.bifurcation.as_mut().is_some_and(|b| {
+                let changed = b.on_branches_event(id, e);
+                if changed {
+                    match b.branches() {
+                        BranchState::Failed(m) => self.message.error(format!("continuation: {m}")),
+                        BranchState::Shown(s) => self.message.info(s.summary(b.param())),
+                        _ => {}
+                    }
+                }
+                changed
+            }),
             (JobKind::Basins, JobEvent::Done(result)) => {
                 self.basins.finished(id, result, self.inbox.sender())
             }
@@ -451,7 +463,9 @@ impl App {
     pub fn is_busy(&self) -> bool {
         matches!(self.dashboard.orbit(), OrbitState::Computing { .. })
             || self.basins.is_computing()
-            || self.bifurcation.as_ref().is_some_and(|b| b.job().is_some())
+            || self.bifurcation.as_ref().is_some_and(|b| {
+                b.job().is_some() || matches!(b.branches(), BranchState::Computing { .. })
+            })
     }
 
     /// Take in events until no background computation is left, for at most `timeout` (tests

@@ -6,6 +6,7 @@
 //! Leaving the view or changing a parameter cancels the sweep (it stops after the batch of
 //! columns it is integrating; what it still sends is dropped).
 
+pub mod branches;
 pub mod render;
 
 use std::sync::atomic::Ordering;
@@ -24,6 +25,7 @@ use crate::preset::Preset;
 use crate::tui::editor::fmt_value;
 use crate::tui::job::{Event, Job, JobError, JobEvent, JobId, JobKind, Output, Report};
 use crate::tui::keys::{bind, ch, hint, hint_keys, key, shift, KeyTable};
+use branches::{seed_column, BranchRequest, BranchState};
 
 /// Values of a sweep in the view.
 pub const SWEEP_COLUMNS: usize = 200;
@@ -48,6 +50,8 @@ pub enum BifurcationAction {
     ToggleObservable,
     /// Sweep again.
     Restart,
+    /// Continue the periodic orbit nearest the cursor across the range (the branches overlay).
+    Branches,
     Quit,
 }
 
@@ -111,6 +115,13 @@ pub const KEYS: KeyTable<BifurcationAction> = KeyTable {
             hint(5, "β/v"),
         ),
         bind(&[ch('r')], "sweep again", A::Restart, hint(6, "restart")),
+        bind(
+            &[ch('c')],
+            "continue the periodic orbit nearest the cursor across the range: its branches \
+             (stable solid, unstable dotted) and the fold / period-doubling points on them",
+            A::Branches,
+            hint(7, "branches"),
+        ),
         bind(&[ch('q')], "quit", A::Quit, hint(0, "quit")),
     ],
 };
@@ -132,6 +143,8 @@ pub enum BifurcationOutcome {
         param: &'static str,
         value: Option<f64>,
     },
+    /// Start the continuation overlay ([`BifurcationView::start_branches`]).
+    Branches,
     Quit,
 }
 
@@ -271,6 +284,8 @@ pub struct BifurcationView {
     from_live_state: bool,
     /// Run by a job (rates are shown) rather than fed by hand.
     timed: bool,
+    /// The continuation overlay (`c`).
+    branches: BranchState,
 }
 
 /// The default half-width of the range around `value`: ±10 %, or ±0.1 around 0.
@@ -347,6 +362,7 @@ impl BifurcationView {
             rate: None,
             from_live_state,
             timed: events.is_some(),
+            branches: BranchState::Off,
         };
         match sweep_around(base, params, param, current, half_width) {
             Ok(spec) => {
@@ -487,10 +503,69 @@ impl BifurcationView {
         true
     }
 
+    /// The continuation overlay.
+    pub fn branches(&self) -> &BranchState {
+        &self.branches
+    }
+
+    /// Start the continuation overlay from the periodic column nearest the cursor, as a job
+    /// reporting to `events`; the message to show, or why it cannot start.
+    pub fn start_branches(
+        &mut self,
+        events: &Sender<Event>,
+    ) -> std::result::Result<String, String> {
+        let sym = paper_symbol(self.param);
+        let (spec, range) = match (&self.spec, self.range()) {
+            (Some(spec), Some(range)) => (spec, range),
+            _ => return Err("no sweep to continue along".into()),
+        };
+        let attractors: Vec<Option<Option<Attractor>>> = self
+            .columns
+            .iter()
+            .map(|c| c.as_ref().map(|c| c.attractor.clone()))
+            .collect();
+        let (i, period) = seed_column(&attractors, self.cursor).ok_or_else(|| {
+            "no periodic column yet: the continuation starts from a periodic one".to_string()
+        })?;
+        let value = self.values[i];
+        let request = BranchRequest {
+            param: self.param,
+            value,
+            period,
+            params: spec.base.params,
+            x0: spec.base.x0,
+            tau0: spec.base.run.tau0,
+            section: spec.base.run.section,
+            range,
+        };
+        let job = branches::spawn(request, events)
+            .map_err(|e| format!("cannot start the continuation thread: {e}"))?;
+        self.branches = BranchState::Computing {
+            job,
+            seed: (value, period),
+        };
+        Ok(format!(
+            "continuing the period-{period} orbit from {sym} = {} across the range …",
+            fmt_value(value)
+        ))
+    }
+
+    /// Take in a message of continuation job `id`; false for a job no longer wanted.
+    pub fn on_branches_event(&mut self, id: JobId, event: JobEvent) -> bool {
+        let Some(spec) = &self.spec else {
+            return false;
+        };
+        let (tau0, section) = (spec.base.run.tau0, spec.base.run.section);
+        self.branches.finished(id, event, tau0, section)
+    }
+
     /// Stop the sweep: the job is cancelled (it ends after its current batch; what it still
-    /// sends is dropped).
+    /// sends is dropped), and a continuation still running with it.
     pub fn stop(&mut self) {
         self.job = None;
+        if matches!(self.branches, BranchState::Computing { .. }) {
+            self.branches = BranchState::Off;
+        }
         if self.status == SweepStatus::Running {
             self.status = SweepStatus::Cancelled;
         }
@@ -564,6 +639,7 @@ impl BifurcationView {
                     value: self.cursor_value(),
                 }
             }
+            A::Branches => return BifurcationOutcome::Branches,
         }
         BifurcationOutcome::Stay
     }

@@ -1,7 +1,7 @@
 //! Background jobs and the dashboard's one event channel.
 //!
 //! Everything that runs beside the UI — the live integrator, the terminal reader, the IHB orbit
-//! of the phase portrait, the bifurcation sweep, the basin maps — is a [`Job`]: a named thread
+//! of the phase portrait, the bifurcation sweep and its continuation, the basin maps — is a [`Job`]: a named thread
 //! with a cancel flag that sends its progress ([`Report`]) and, once, its result
 //! ([`JobEvent::Done`]) as [`Event`]s tagged with its [`JobId`] into one mpsc channel
 //! ([`Inbox`]), the one the event loop receives from. A panic inside a job comes back as
@@ -24,6 +24,7 @@ use ratatui::crossterm::event::{KeyEvent, MouseEvent};
 
 use crate::analysis::bifurcation::Column;
 use crate::basins::BasinMap;
+use crate::periodic::skeleton::Skeleton;
 use crate::periodic::OrbitOverlay;
 use crate::tui::protocol::Snapshot;
 
@@ -43,6 +44,8 @@ pub enum JobKind {
     Sweep,
     /// A basin map or a zoom of one.
     Basins,
+    /// The bifurcation view's continuation of the periodic branches.
+    Branches,
 }
 
 impl JobKind {
@@ -54,6 +57,7 @@ impl JobKind {
             JobKind::Orbit => "pendulab-ihb-orbit",
             JobKind::Sweep => "pendulab-tui-sweep",
             JobKind::Basins => "pendulab-basins",
+            JobKind::Branches => "pendulab-branches",
         }
     }
 }
@@ -102,6 +106,8 @@ pub enum Output {
     Stopped,
     Orbit(Box<OrbitOverlay>),
     Basins(Box<BasinMap>),
+    /// The periodic branches across the bifurcation view's range.
+    Skeleton(Box<Skeleton>),
     /// The sweep ended: ran to completion (true) or was cancelled.
     Sweep {
         complete: bool,

@@ -260,6 +260,10 @@ impl App {
                 half_width,
                 observable,
             } => self.start_sweep(param, half_width, observable),
+            BifurcationOutcome::Branches => match view.start_branches(self.inbox.sender()) {
+                Ok(m) => self.message.info(m),
+                Err(e) => self.message.error(e),
+            },
             BifurcationOutcome::Jump { param, value } => {
                 self.stop_sweep();
                 self.mode = Mode::Dashboard;

@@ -1,7 +1,8 @@
 //! The bifurcation view drawn: the section points (β wrapped to (−π, π], or v) of each swept
 //! value after the transient, as braille dots coloured by the column's period, drawn as the
 //! columns arrive; a progress gauge, the live value as a vertical line, the column cursor with
-//! its value, period and points count.
+//! its value, period and points count; with `c`, the continued branches over the columns
+//! (stable solid, unstable dotted), their fold and period-doubling points on the axis row.
 
 use std::f64::consts::PI;
 
@@ -11,9 +12,11 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
 
+use super::branches::{BranchState, Branches};
 use super::{BifurcationView, SweepStatus, ViewColumn};
 use crate::analysis::bifurcation::paper_symbol;
 use crate::analysis::{Attractor, Observable};
+use crate::periodic::EventKind;
 use crate::tui::editor::fmt_value;
 use crate::tui::panes::axes::axes;
 use crate::tui::panes::dots::DotGrid;
@@ -22,8 +25,9 @@ use crate::tui::panes::{axis_label, fit_title, nice_ceil, pane_block};
 
 /// Colour indices of the dot grid.
 const LIVE_LINE: u8 = 0;
-/// Period 1, 2, 4, 8 and more, other periods, not periodic.
-const PALETTE: [Color; 7] = [
+/// Period 1, 2, 4, 8 and more, other periods, not periodic; then the continued branches,
+/// stable and unstable (the figures' colours of the two: sky blue and vermilion).
+const PALETTE: [Color; 9] = [
     Color::Magenta,
     Color::LightGreen,
     Color::LightCyan,
@@ -31,7 +35,87 @@ const PALETTE: [Color; 7] = [
     Color::LightRed,
     Color::LightBlue,
     Color::White,
+    Color::Rgb(86, 180, 233),
+    Color::Rgb(213, 94, 0),
 ];
+const STABLE: u8 = 7;
+const UNSTABLE: u8 = 8;
+
+/// The continued branches over the columns: a line between successive points where both are
+/// stable, a dot at each unstable point (dotted, readable without colour), no line across the
+/// wrap of β.
+fn paint_branches(grid: &mut DotGrid, b: &Branches, obs: Observable) {
+    let y = |p: &[f64; 2]| match obs {
+        Observable::Beta => p[0],
+        Observable::V => p[1],
+    };
+    for branch in &b.branches {
+        for w in branch.points.windows(2) {
+            let (a, c) = (&w[0], &w[1]);
+            for (pa, pc) in a.section.iter().zip(&c.section) {
+                let (ya, yc) = (y(pa), y(pc));
+                let Some(da) = grid.dot(a.value, ya) else {
+                    continue;
+                };
+                let wraps = obs == Observable::Beta && (ya - yc).abs() > PI;
+                match grid.dot(c.value, yc) {
+                    Some(dc) if a.stable && c.stable && !wraps => grid.line(da, dc, STABLE),
+                    _ => grid.paint(da, if a.stable { STABLE } else { UNSTABLE }),
+                }
+            }
+        }
+        if let Some(last) = branch.points.last() {
+            for p in &last.section {
+                if let Some(d) = grid.dot(last.value, y(p)) {
+                    grid.paint(d, if last.stable { STABLE } else { UNSTABLE });
+                }
+            }
+        }
+    }
+}
+
+/// The letter marking a special point on the axis.
+fn mark_letter(kind: EventKind) -> char {
+    match kind {
+        EventKind::PeriodDoubling => 'P',
+        EventKind::Fold => 'F',
+        EventKind::NeimarkSacker => 'N',
+    }
+}
+
+/// The overlay's text line: what is being computed, what was found, or why it failed.
+fn branches_line(view: &BifurcationView, ascii: bool) -> Option<Line<'static>> {
+    let sym = paper_symbol(view.param);
+    Some(match &view.branches {
+        BranchState::Off => return None,
+        BranchState::Computing { seed, .. } => Line::styled(
+            format!(
+                "continuing the period-{} orbit from {sym} = {} …",
+                seed.1,
+                fmt_value(seed.0)
+            ),
+            Style::default().fg(Color::Yellow),
+        ),
+        BranchState::Shown(b) => {
+            let (solid, dotted) = if ascii { ("*", ". ") } else { ("━", "┈") };
+            Line::from(vec![
+                Span::styled(
+                    format!("{solid} stable "),
+                    Style::default().fg(PALETTE[STABLE as usize]),
+                ),
+                Span::styled(
+                    format!("{dotted} unstable "),
+                    Style::default().fg(PALETTE[UNSTABLE as usize]),
+                ),
+                Span::raw(format!("· P/F on the axis · {}", b.summary(view.param))),
+            ])
+        }
+        BranchState::Failed(e) => Line::styled(
+            format!("continuation: {e}"),
+            Style::default().fg(Color::LightRed),
+        ),
+    })
+}
 
 /// Colour index of a column by its period.
 fn period_colour(c: &ViewColumn) -> u8 {
@@ -163,9 +247,19 @@ impl BifurcationView {
             ..inner
         };
         cursor_line(view).render(cursor_row, buf);
+        let overlay_line = branches_line(view, ascii).filter(|_| inner.height >= 4);
+        let text_rows = if overlay_line.is_some() { 3 } else { 2 };
+        if let Some(line) = overlay_line {
+            let row = Rect {
+                y: inner.bottom() - 2,
+                height: 1,
+                ..inner
+            };
+            line.render(row, buf);
+        }
         let plot_area = Rect {
             y: inner.y + 1,
-            height: inner.height - 2,
+            height: inner.height - text_rows,
             ..inner
         };
         let Some((from, to)) = view.range() else {
@@ -204,6 +298,9 @@ impl BifurcationView {
                 }
             }
         }
+        if let BranchState::Shown(b) = &view.branches {
+            paint_branches(&mut grid, b, view.observable);
+        }
         grid.render(graph, buf, &PALETTE);
         if let (Some((top, _)), true) = (live, ascii) {
             let col = graph.x + top.0 as u16;
@@ -213,6 +310,20 @@ impl BifurcationView {
                         buf[(col, y)]
                             .set_char('|')
                             .set_fg(PALETTE[LIVE_LINE as usize]);
+                    }
+                }
+            }
+        }
+        // the special points of the branches: a letter each on the axis row
+        if let (BranchState::Shown(b), true) = (&view.branches, graph.bottom() < plot_area.bottom())
+        {
+            for m in &b.marks {
+                if let Some((gx, _)) = grid.dot(m.value, yb[0]) {
+                    let col = graph.x + (gx / if ascii { 1 } else { 2 }) as u16;
+                    if col < graph.right() {
+                        buf[(col, graph.bottom())]
+                            .set_char(mark_letter(m.kind))
+                            .set_fg(Color::Yellow);
                     }
                 }
             }
