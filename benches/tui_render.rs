@@ -1,5 +1,7 @@
 //! One dashboard frame at 200×60 with 20 000 phase samples and 5 000 section points (the
 //! chaotic preset, so the phase lines cover the whole attractor): target < 5 ms.
+//! Also: the same frame with eight trajectories in the many-trajectories mode (< 5 ms), and
+//! that mode's worker against the bare ensemble (within 80 % per trajectory).
 //! `cargo bench --bench tui_render`
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -98,5 +100,98 @@ fn worker_overhead(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frame, worker_overhead);
+/// Eight starts spread over the chaotic attractor's box.
+fn eight_starts() -> Vec<[f64; 2]> {
+    (0..8)
+        .map(|k| [-3.0 + 0.8 * k as f64, if k % 2 == 0 { 1.5 } else { -1.5 }])
+        .collect()
+}
+
+/// The worker in the many-trajectories mode with eight trajectories.
+fn multi_worker(p: &Preset) -> Worker {
+    use pendulab::tui::protocol::Command;
+    let mut w = Worker::new(p.clone(), WorkerConfig::default()).unwrap();
+    w.apply(Command::SetMulti(true));
+    w.apply(Command::MultiClear);
+    for x in eight_starts() {
+        w.apply(Command::MultiAdd(x));
+    }
+    w
+}
+
+/// One frame at 200×60 in the many-trajectories mode, eight trajectories with full buffers.
+fn multi_frame(c: &mut Criterion) {
+    let p = Preset::load("chaos").unwrap();
+    let mut w = multi_worker(&p);
+    let mut app = App::new(p, AppOptions::default());
+    app.handle_key(ratatui::crossterm::event::KeyEvent::new(
+        ratatui::crossterm::event::KeyCode::Char('m'),
+        ratatui::crossterm::event::KeyModifiers::NONE,
+    ));
+    app.take_commands();
+    for _ in 0..10 {
+        w.step_periods(500);
+        app.apply(w.take_snapshot());
+    }
+    let lanes = &app.live().traces().multi.lanes;
+    assert_eq!(lanes.len(), 8);
+    let area = Rect::new(0, 0, 200, 60);
+    let mut buf = Buffer::empty(area);
+    c.bench_function("render 200x60, 8 trajectories", |b| {
+        b.iter(|| {
+            buf.reset();
+            (&app).render(area, &mut buf);
+        })
+    });
+}
+
+/// Eight trajectories for 320 periods: the bare ensemble against the worker's
+/// many-trajectories mode at the unlimited-speed policy (display replays, section points, λ1
+/// by shadow lanes, a snapshot every 64 periods), interleaved by criterion.
+fn multi_worker_speed(c: &mut Criterion) {
+    use pendulab::integrate::ensemble::Ensemble;
+    use pendulab::model::Model;
+    use pendulab::tui::worker::thread::records_at_unlimited;
+    let p = Preset::load("chaos").unwrap();
+    let mut g = c.benchmark_group("320 periods, 8 trajectories, chaos");
+    g.sample_size(20);
+    let models = vec![Model::new(p.params).unwrap(); 8];
+    let mut e = Ensemble::new(
+        &models,
+        &eight_starts(),
+        p.run.section,
+        p.run.steps_per_period,
+        p.run.tau0,
+    )
+    .unwrap();
+    g.bench_function("headless ensemble", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                e.advance_period();
+            }
+        })
+    });
+    let mut w = multi_worker(&p);
+    let mut cycle = 0u64;
+    g.bench_function("TUI worker, many-trajectories mode", |bench| {
+        bench.iter(|| {
+            for _ in 0..320 {
+                w.step_period(records_at_unlimited(cycle));
+                cycle += 1;
+                if cycle.is_multiple_of(64) {
+                    std::hint::black_box(w.take_snapshot());
+                }
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    frame,
+    worker_overhead,
+    multi_frame,
+    multi_worker_speed
+);
 criterion_main!(benches);

@@ -10,7 +10,7 @@ use pendulab::basins::{compute_basins, BasinMap, Grid, Timing};
 use pendulab::tui::app::{App, AppOptions, Mode};
 use pendulab::tui::basins_map::{settings, MapKey};
 use pendulab::tui::keys::{Key, KeyTable};
-use pendulab::tui::{basins_view, bifurcation, dashboard, editor, help, picker};
+use pendulab::tui::{basins_view, bifurcation, dashboard, editor, fullscreen, help, picker};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// The views a user can be in, each with its key table.
@@ -23,9 +23,10 @@ enum View {
     Picker,
     Basins,
     Bifurcation,
+    Fullscreen,
 }
 
-const VIEWS: [View; 7] = [
+const VIEWS: [View; 8] = [
     View::Dashboard,
     View::Input,
     View::Help,
@@ -33,6 +34,7 @@ const VIEWS: [View; 7] = [
     View::Picker,
     View::Basins,
     View::Bifurcation,
+    View::Fullscreen,
 ];
 
 /// Hinted keys that change nothing on a fresh App in that view, and why.
@@ -41,6 +43,7 @@ const NO_OPS: &[(View, &str, &str)] = &[
     (View::Help, "PgUp", "the help opens at the top"),
     (View::Basins, "-", "the map opens on the full window"),
     (View::Basins, "0", "the map opens on the full window"),
+    (View::Fullscreen, "0", "the pane opens at its own ranges"),
     (
         View::Bifurcation,
         "←",
@@ -114,6 +117,7 @@ fn fresh(view: View, map: &BasinMap) -> App {
         View::Picker => press(&mut a, KeyCode::Char('p')),
         View::Basins => press(&mut a, KeyCode::Char('B')),
         View::Bifurcation => press(&mut a, KeyCode::Char('D')),
+        View::Fullscreen => press(&mut a, KeyCode::F(1)),
     }
     a.take_commands();
     a
@@ -152,6 +156,7 @@ fn table(view: View) -> (Vec<(Key, String)>, Vec<String>, Vec<String>) {
         View::Picker => keys_and_hints(&picker::KEYS),
         View::Basins => keys_and_hints(&basins_view::KEYS),
         View::Bifurcation => keys_and_hints(&bifurcation::KEYS),
+        View::Fullscreen => keys_and_hints(&fullscreen::KEYS),
     }
 }
 
@@ -176,6 +181,13 @@ fn hinted_keys(
             out.push((part.to_string(), whole));
         } else if labels.iter().any(|l| l == part) {
             let (lo, hi) = part.split_once('-').ok_or(part.to_string())?;
+            if lo.chars().count() > 1 {
+                // a range of named keys (F1-F4): its two ends
+                for end in [lo, hi] {
+                    out.push((end.to_string(), find(end)));
+                }
+                continue;
+            }
             for c in lo.chars().next().unwrap()..=hi.chars().next().unwrap() {
                 out.push((c.to_string(), find(&c.to_string())));
             }

@@ -19,6 +19,7 @@ fn pane() -> Buffer {
     let look = Look {
         ascii: false,
         run_state: &RunState::Running,
+        zoom: Default::default(),
     };
     lyapunov::render(app.live(), app.params().c, look, area, &mut buf);
     buf

@@ -65,6 +65,8 @@ pub enum Mode {
     Basins,
     /// The full-screen bifurcation view.
     Bifurcation,
+    /// One dashboard pane full screen (F1–F4).
+    Fullscreen,
 }
 
 /// The dashboard: its components, the message line, the commands for the worker and the
@@ -317,6 +319,7 @@ impl App {
     /// v0 show it. `from` says where the state came from, for the message line.
     pub fn start_from(&mut self, x: [f64; 2], from: &str) {
         self.editor.set_start(x);
+        self.dashboard.set_multi(false);
         self.outbox.push(Command::ResetTo(x));
         self.message.info(format!(
             "started from {from} (β0 = {}, v0 = {}), parameters kept; \

@@ -11,11 +11,13 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use crate::preset::Preset;
 use crate::tui::analysis_popup::AnalysisPopup;
 use crate::tui::editor::{EditorAction, PanelInfo, ParamEditor};
+use crate::tui::fullscreen::{FullPane, Fullscreen};
 use crate::tui::keys::{bind, bind_labelled, ch, ctrl, hint, hint_keys, key, shift, KeyTable};
 use crate::tui::live::Live;
 use crate::tui::message::Message;
 use crate::tui::orbit::OrbitState;
 use crate::tui::panes::status::StatusBar;
+use crate::tui::panes::zoom::Zoom;
 use crate::tui::panes::{history, lyapunov, phase, poincare, spectrum, status, Look};
 use crate::tui::traces::Traces;
 
@@ -54,6 +56,14 @@ pub enum DashboardAction {
     /// Undo / redo the last parameter change.
     Undo,
     Redo,
+    /// Many trajectories side by side on / off.
+    ToggleMulti,
+    /// Add a trajectory from a random start in the portrait's box (the mode comes on).
+    AddTrajectory,
+    /// Forget every trajectory of the many-trajectories mode.
+    ClearTrajectories,
+    /// Show pane F`n` (1 phase, 2 Poincaré, 3 spectrum, 4 exponents) full screen.
+    Fullscreen(u8),
 }
 
 use DashboardAction as A;
@@ -236,6 +246,36 @@ pub const KEYS: KeyTable<DashboardAction> = KeyTable {
             A::Redo,
             None,
         ),
+        bind(
+            &[ch('m')],
+            "many trajectories side by side (SIMD lanes) on / off; a click adds one",
+            A::ToggleMulti,
+            hint(16, "many"),
+        ),
+        bind(
+            &[ch('M')],
+            "add a trajectory from a random start in the portrait's box",
+            A::AddTrajectory,
+            None,
+        ),
+        bind(
+            &[ch('X')],
+            "forget every trajectory of the many-trajectories mode",
+            A::ClearTrajectories,
+            None,
+        ),
+        bind_labelled(
+            &[
+                key(KeyCode::F(1)),
+                key(KeyCode::F(2)),
+                key(KeyCode::F(3)),
+                key(KeyCode::F(4)),
+            ],
+            "F1-F4",
+            "a pane full screen: F1 phase, F2 Poincaré, F3 spectrum, F4 exponents",
+            A::Fullscreen(1),
+            hint_keys(16, "F1-F4", "full screen"),
+        ),
     ],
 };
 
@@ -245,6 +285,7 @@ pub fn action_for(ev: &ratatui::crossterm::event::KeyEvent) -> Option<DashboardA
         (A::Edit(E::Scheme(_)), KeyCode::Char(c)) => {
             A::Edit(E::Scheme(c.to_digit(10).unwrap_or(0) as u8))
         }
+        (A::Fullscreen(_), KeyCode::F(n)) => A::Fullscreen(n),
         (a, _) => a,
     })
 }
@@ -291,6 +332,7 @@ impl DashboardFrame<'_> {
         Look {
             ascii: self.ascii,
             run_state: self.live.run_state(),
+            zoom: Zoom::default(),
         }
     }
 
@@ -311,6 +353,12 @@ pub struct Dashboard {
     show_history: bool,
     orbit: OrbitState,
     analysis: AnalysisPopup,
+    /// The many-trajectories mode asked for (clicks add trajectories instead of restarting).
+    multi: bool,
+    /// The state of the generator of random starts.
+    rng: u64,
+    /// The pane shown full screen and the zoom of each.
+    fullscreen: Fullscreen,
 }
 
 impl Dashboard {
@@ -337,6 +385,53 @@ impl Dashboard {
 
     pub fn analysis_mut(&mut self) -> &mut AnalysisPopup {
         &mut self.analysis
+    }
+
+    pub fn fullscreen(&self) -> &Fullscreen {
+        &self.fullscreen
+    }
+
+    pub fn fullscreen_mut(&mut self) -> &mut Fullscreen {
+        &mut self.fullscreen
+    }
+
+    /// Draw the pane shown full screen over `area` (with the status bar and `hints` below).
+    pub fn render_fullscreen(&self, frame: &DashboardFrame, area: Rect, buf: &mut Buffer) {
+        let [body, bar] = Layout::vertical([Constraint::Min(0), Constraint::Length(2)]).areas(area);
+        let look = Look {
+            zoom: self.fullscreen.zoom(),
+            ..frame.look()
+        };
+        let traces = frame.live.traces();
+        match self.fullscreen.pane() {
+            FullPane::Phase => phase::render(traces, &self.orbit, look, body, buf),
+            FullPane::Section => poincare::render(traces, frame.live.settling(), look, body, buf),
+            FullPane::Spectrum => spectrum::render(traces.spectrum.as_ref(), look, body, buf),
+            FullPane::Lyapunov => {
+                lyapunov::render(frame.live, frame.editor.params().c, look, body, buf)
+            }
+        }
+        self.render_status(frame, frame.hints, bar, buf);
+    }
+
+    /// The many-trajectories mode is asked for.
+    pub fn multi(&self) -> bool {
+        self.multi
+    }
+
+    /// `m` (and `M`, which switches it on): the new setting.
+    pub fn set_multi(&mut self, on: bool) {
+        self.multi = on;
+    }
+
+    /// A random start in the box the phase portrait drawn over `area` shows.
+    pub fn random_start(&mut self, traces: &Traces, area: Rect) -> [f64; 2] {
+        if self.rng == 0 {
+            self.rng = 0x9e37_79b9_7f4a_7c15;
+        }
+        let l = self.layout(area);
+        let frame = phase::plot_frame(traces, &self.orbit, l.phase);
+        crate::tui::multi::random_start(&mut self.rng, frame.y[1])
     }
 
     /// Where each part of the dashboard goes in `area` (drawing and mouse clicks both use it).

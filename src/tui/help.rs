@@ -118,11 +118,12 @@ pub const SEARCH_KEYS: KeyTable<SearchAction> = KeyTable {
 };
 
 /// Every key table, in the order the help lists them.
-pub fn groups() -> [HelpGroup; 8] {
+pub fn groups() -> [HelpGroup; 9] {
     [
         dashboard::KEYS.help(),
         basins_view::KEYS.help(),
         bifurcation::KEYS.help(),
+        crate::tui::fullscreen::KEYS.help(),
         GLOBAL_KEYS.help(),
         INPUT_KEYS.help(),
         picker::KEYS.help(),

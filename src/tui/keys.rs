@@ -80,6 +80,7 @@ impl Key {
             KeyCode::Backspace => "Backspace".into(),
             KeyCode::PageUp => "PgUp".into(),
             KeyCode::PageDown => "PgDn".into(),
+            KeyCode::F(n) => format!("F{n}"),
             other => format!("{other:?}"),
         };
         match (self.ctrl, self.shift) {

@@ -31,6 +31,13 @@ pub enum Command {
     SetControl(Box<ControlSpec>),
     /// Stop the thread.
     Quit,
+    /// Many trajectories on (the current state becomes the first one) or off (back to the
+    /// single trajectory, where it was left).
+    SetMulti(bool),
+    /// Add a trajectory from this state (β, v) at the current τ (many-trajectories mode on).
+    MultiAdd([f64; 2]),
+    /// Forget every trajectory of the many-trajectories mode (the mode stays on, empty).
+    MultiClear,
 }
 
 /// The latest spectrum and which signal it was taken of.
@@ -102,4 +109,39 @@ pub struct Snapshot {
     pub rejected: Option<String>,
     /// The control law in use (None without control).
     pub control: Option<ControlStatus>,
+    /// The many-trajectories mode (None while it is off).
+    pub multi: Option<MultiSnapshot>,
+}
+
+/// What changed in the many-trajectories mode since the previous snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiSnapshot {
+    /// Incremented when the trajectories restart (parameter change, clear, mode switched on):
+    /// the UI forgets its buffers.
+    pub epoch: u64,
+    /// τ of the trajectories (they all share one step grid).
+    pub tau: f64,
+    pub lanes: Vec<LaneSnapshot>,
+}
+
+/// One trajectory of the many-trajectories mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaneSnapshot {
+    /// Its slot (0 to 7): its colour and marker.
+    pub id: usize,
+    /// Where and when it started.
+    pub start: [f64; 2],
+    pub start_tau: f64,
+    /// Current state (β unwrapped, v).
+    pub state: [f64; 2],
+    /// Periods of transient left before its section points and λ1 accumulate.
+    pub settling: usize,
+    /// New trajectory samples (τ, β unwrapped, v), oldest first.
+    pub samples: Vec<[f64; 3]>,
+    /// New section points (β unwrapped, v).
+    pub section: Vec<[f64; 2]>,
+    /// λ1 by two nearby trajectories (λ2 NaN), once periods have been averaged.
+    pub lambda1: Option<LyapunovEstimate>,
+    /// Set once it diverged (it then stays where it stopped).
+    pub divergence: Option<String>,
 }

@@ -6,6 +6,7 @@
 use crate::analysis::classify::{classify, PERIOD_TOL};
 use crate::analysis::{Attractor, LyapunovEstimate};
 use crate::model::wrap_angle;
+use crate::tui::multi::MultiTraces;
 use crate::tui::protocol::{Snapshot, SpectrumSnapshot};
 use crate::tui::ring::Ring;
 
@@ -154,6 +155,8 @@ pub struct Traces {
     pub spectrum: Option<SpectrumPlot>,
     /// The classification of the newest section points (once enough periods are averaged).
     pub attractor: Option<Attractor>,
+    /// The trajectories of the many-trajectories mode.
+    pub multi: MultiTraces,
 }
 
 impl Default for Traces {
@@ -171,6 +174,7 @@ impl Default for Traces {
             estimate: None,
             spectrum: None,
             attractor: None,
+            multi: MultiTraces::default(),
         }
     }
 }
@@ -178,6 +182,7 @@ impl Default for Traces {
 impl Traces {
     /// Take in the data of one snapshot; `settling` is the transient still to run.
     pub fn apply(&mut self, s: &Snapshot) {
+        self.multi.apply(s.multi.as_ref());
         if s.run != self.run {
             self.run = s.run;
             self.phase.clear();

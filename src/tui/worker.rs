@@ -21,6 +21,7 @@ use crate::integrate::{NoTorque, Rk4, Trajectory};
 use crate::model::{Model, Params};
 use crate::preset::Preset;
 use crate::tui::control_run::ControlledRun;
+use crate::tui::multi::MultiRun;
 use crate::tui::protocol::{Command, Snapshot, SpectrumSnapshot};
 use crate::tui::speed::{Speed, DEFAULT_SPEED};
 
@@ -124,6 +125,9 @@ pub struct Worker {
     epoch_start_total: u64,
     accumulation_start_total: u64,
     control_on: Option<(u64, f64)>,
+    /// The many-trajectories mode (None while off): while on, its lanes are integrated instead
+    /// of the single trajectory, which waits where it was.
+    multi: Option<MultiRun>,
 }
 
 impl Worker {
@@ -171,6 +175,7 @@ impl Worker {
             control,
             epoch_start_total: 0,
             accumulation_start_total: 0,
+            multi: None,
         })
     }
 
@@ -205,7 +210,72 @@ impl Worker {
 
     /// Paused or stopped by a divergence: nothing to integrate until a command arrives.
     pub fn is_idle(&self) -> bool {
-        self.paused || self.divergence.is_some()
+        match &self.multi {
+            Some(m) => self.paused || m.is_empty(),
+            None => self.paused || self.divergence.is_some(),
+        }
+    }
+
+    /// The many-trajectories mode, while it is on.
+    pub fn multi(&self) -> Option<&MultiRun> {
+        self.multi.as_ref()
+    }
+
+    /// Switch the many-trajectories mode on at the current τ, empty (Err without a valid model
+    /// or with a control on: the lanes integrate the uncontrolled pendulum).
+    fn multi_on(&mut self) -> std::result::Result<&mut MultiRun, String> {
+        if self.control.is_some() {
+            return Err(
+                "many trajectories run without control: switch the control off (1) \
+                        first"
+                    .into(),
+            );
+        }
+        if self.multi.is_none() {
+            let (tau, _) = self.tau_state();
+            let m = MultiRun::new(
+                Model::new(self.params).map_err(|e| e.to_string())?,
+                self.preset.run.section,
+                self.preset.run.steps_per_period,
+                tau,
+                self.config.settle_periods,
+            )
+            .map_err(|e| e.to_string())?;
+            self.multi = Some(m);
+        }
+        Ok(self.multi.as_mut().expect("just set"))
+    }
+
+    /// A many-trajectories command.
+    fn apply_multi(&mut self, command: Command) {
+        let result = match command {
+            Command::SetMulti(false) => {
+                self.multi = None;
+                Ok(())
+            }
+            Command::SetMulti(true) => {
+                let (_, x) = self.tau_state();
+                let fresh = self.multi.is_none();
+                self.multi_on().and_then(|m| {
+                    if fresh && x.iter().all(|c| c.is_finite()) {
+                        m.add(x).map(|_| ())
+                    } else {
+                        Ok(())
+                    }
+                })
+            }
+            Command::MultiAdd(x) => self.multi_on().and_then(|m| m.add(x).map(|_| ())),
+            Command::MultiClear => {
+                if let Some(m) = &mut self.multi {
+                    m.clear();
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        };
+        if let Err(e) = result {
+            self.pending.rejected = Some(e);
+        }
     }
 
     /// Ask for a spectrum from the next contiguous window.
@@ -268,6 +338,7 @@ impl Worker {
 
     fn new_run(&mut self) {
         self.run += 1;
+        self.multi = None;
         self.pending.samples.clear();
     }
 
@@ -278,11 +349,19 @@ impl Worker {
         let settle = self.config.settle_periods;
         match command {
             Command::Quit => return false,
+            c @ (Command::SetMulti(_) | Command::MultiAdd(_) | Command::MultiClear) => {
+                self.apply_multi(c)
+            }
             Command::SetPaused(p) => self.paused = p,
             Command::SetSpeed(s) => self.speed = s,
             Command::SetControl(spec) => {
                 match spec.validate().and_then(|()| self.switch_control(&spec)) {
-                    Ok(()) => self.new_epoch(settle),
+                    Ok(()) => {
+                        if spec.is_active() {
+                            self.multi = None;
+                        }
+                        self.new_epoch(settle)
+                    }
                     Err(e) => self.pending.rejected = Some(e.to_string()),
                 }
             }
@@ -295,6 +374,12 @@ impl Worker {
                     Ok(()) => {
                         if self.control_on.is_some() && on_before.is_some() {
                             self.control_on = on_before;
+                        }
+                        if let Some(m) = &mut self.multi {
+                            // the model was just validated by rebuild
+                            if let Ok(model) = Model::new(p) {
+                                let _ = m.rebuild(model, settle);
+                            }
                         }
                         self.new_epoch(settle)
                     }
@@ -322,7 +407,12 @@ impl Worker {
                     Err(e) => self.pending.rejected = Some(e.to_string()),
                 }
             }
-            Command::Clear => self.new_epoch(0),
+            Command::Clear => {
+                if let Some(m) = &mut self.multi {
+                    m.restart_accumulation();
+                }
+                self.new_epoch(0)
+            }
             Command::LoadPreset(p) => {
                 if let Err(e) = p.validate() {
                     self.pending.rejected = Some(e.to_string());
@@ -354,7 +444,7 @@ impl Worker {
     /// the tests drive). Stops early at a divergence; returns the periods integrated.
     pub fn step_periods(&mut self, n: usize) -> usize {
         let mut done = 0;
-        while done < n && self.divergence.is_none() {
+        while done < n && (self.multi.is_some() || self.divergence.is_none()) {
             self.step_period(true);
             done += 1;
         }
@@ -365,11 +455,18 @@ impl Worker {
     /// trajectory samples (the Benettin step only yields the section point); a spectrum
     /// window being collected forces recording so the window is contiguous.
     pub fn step_period(&mut self, record: bool) {
-        if self.divergence.is_some() {
+        if self.divergence.is_some() && self.multi.is_none() {
             return;
         }
         if self.periods_total == 0 && panic_requested() {
             panic!("{PANIC_HOOK}=1 asked the integrator to panic on its first period");
+        }
+        if let Some(m) = &mut self.multi {
+            m.step_period(record, self.stride);
+            self.pending.changed = true;
+            self.periods_total += 1;
+            self.steps_total += (self.preset.run.steps_per_period * m.len()) as u64;
+            return;
         }
         if self.control.is_some() {
             return self.step_period_controlled(record);
@@ -481,6 +578,12 @@ impl Worker {
             Some(c) => !c.running.is_empty(),
             None => !self.benettin.history.running.is_empty(),
         };
+        let multi = self.multi.as_mut().map(MultiRun::take_snapshot);
+        // in the many-trajectories mode the clock is theirs (the single trajectory waits)
+        let (tau, settling) = match &multi {
+            Some(m) => (m.tau, 0),
+            None => (tau, self.settling),
+        };
         Snapshot {
             run: self.run,
             epoch: self.epoch,
@@ -490,7 +593,7 @@ impl Worker {
             state,
             periods_total: self.periods_total,
             steps_total: self.steps_total,
-            settling: self.settling,
+            settling,
             paused: self.paused,
             sample_dt: self.rk4().h * self.stride as f64,
             samples: p.samples.into(),
@@ -504,6 +607,7 @@ impl Worker {
             divergence: self.divergence.clone(),
             rejected: p.rejected,
             control: self.control_status(),
+            multi,
         }
     }
 

@@ -14,6 +14,7 @@ use crate::tui::basins_view::{self, BasinsOutcome};
 use crate::tui::bifurcation::{self, default_half_width, BifurcationOutcome, BifurcationView};
 use crate::tui::dashboard::{self, DashboardAction};
 use crate::tui::editor::{fmt_value, InputAction, INPUT_KEYS};
+use crate::tui::fullscreen::{self, FullPane, FullscreenOutcome};
 use crate::tui::help::{self, HelpOutcome};
 use crate::tui::keys::{GlobalAction, GLOBAL_KEYS};
 use crate::tui::orbit::OrbitSeed;
@@ -27,6 +28,20 @@ impl App {
     /// starts a trajectory from the state under it (rounded to 3 decimals, about a tenth of a
     /// cell); elsewhere, in the other views and under a popup, nothing happens.
     pub fn handle_mouse(&mut self, ev: MouseEvent) {
+        if self.mode == Mode::Fullscreen {
+            let zoom_in = match ev.kind {
+                MouseEventKind::ScrollUp => true,
+                MouseEventKind::ScrollDown => false,
+                _ => return,
+            };
+            let (width, height) = self.screen;
+            let body = Rect::new(0, 0, width, height.saturating_sub(2));
+            self.dashboard
+                .fullscreen_mut()
+                .wheel(zoom_in, ev.column, ev.row, body);
+            self.dirty = true;
+            return;
+        }
         let covered = self.dashboard.analysis().view().is_some();
         if ev.kind != MouseEventKind::Down(MouseButton::Left)
             || self.mode != Mode::Dashboard
@@ -43,8 +58,23 @@ impl App {
         if let Some((x, pane)) = self.dashboard.state_at(traces, area, ev.column, ev.row) {
             let x = x.map(|c| (c * 1e3).round() / 1e3);
             self.dirty = true;
-            self.start_from(x, &format!("a click on {pane}"));
+            if self.dashboard.multi() {
+                self.add_trajectory(x, &format!("a click on {pane}"));
+            } else {
+                self.start_from(x, &format!("a click on {pane}"));
+            }
         }
+    }
+
+    /// Add a trajectory from `x` to the many-trajectories mode (switching it on).
+    fn add_trajectory(&mut self, x: [f64; 2], from: &str) {
+        self.dashboard.set_multi(true);
+        self.outbox.push(Command::MultiAdd(x));
+        self.message.info(format!(
+            "added a trajectory from {from} (β0 = {}, v0 = {}); X forgets them, m leaves",
+            fmt_value(x[0]),
+            fmt_value(x[1])
+        ));
     }
 
     /// Handle one key event (releases are ignored).
@@ -105,6 +135,19 @@ impl App {
                     self.bifurcation_action(a);
                 }
             }
+            Mode::Fullscreen => {
+                if let Some(a) = fullscreen::KEYS.action_for(&ev) {
+                    match self.dashboard.fullscreen_mut().action(a) {
+                        FullscreenOutcome::Stay => {}
+                        FullscreenOutcome::Leave => self.mode = Mode::Dashboard,
+                        FullscreenOutcome::Quit => self.quit = true,
+                        FullscreenOutcome::Help => {
+                            self.help.open();
+                            self.mode = Mode::Help;
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -159,6 +202,7 @@ impl App {
                 self.outbox.push(Command::SetPaused(paused));
             }
             A::Reset => {
+                self.dashboard.set_multi(false);
                 self.outbox.push(Command::Reset);
                 self.editor.set_start(self.preset.x0);
                 let [b, v] = self.preset.x0;
@@ -217,6 +261,42 @@ impl App {
             A::ZeroSpinModulation => self.set_param("d", 0.0),
             A::Undo => self.undo_redo(false),
             A::Redo => self.undo_redo(true),
+            A::ToggleMulti => {
+                let on = !self.dashboard.multi();
+                self.dashboard.set_multi(on);
+                self.outbox.push(Command::SetMulti(on));
+                self.message.info(if on {
+                    "many trajectories: the current state is the first; a click on the portrait \
+                     or the section adds one, M a random one, X forgets them, m leaves"
+                } else {
+                    "back to the single trajectory"
+                });
+            }
+            A::AddTrajectory => {
+                let area = Rect::new(
+                    0,
+                    0,
+                    self.screen.0.max(MIN_WIDTH),
+                    self.screen.1.max(MIN_HEIGHT),
+                );
+                let x = self.dashboard.random_start(self.live.traces(), area);
+                if !self.dashboard.multi() {
+                    self.dashboard.set_multi(true);
+                    self.outbox.push(Command::SetMulti(true));
+                }
+                self.add_trajectory(x, "a random start");
+            }
+            A::Fullscreen(n) => {
+                if let Some(pane) = FullPane::of_key(n) {
+                    self.dashboard.fullscreen_mut().open(pane);
+                    self.mode = Mode::Fullscreen;
+                }
+            }
+            A::ClearTrajectories => {
+                self.outbox.push(Command::MultiClear);
+                self.message
+                    .info("forgot every trajectory; a click or M adds new ones");
+            }
             A::Bifurcation => {
                 let name = self.editor.selected_name();
                 let current = self.editor.params().get(name).unwrap_or(f64::NAN);
@@ -324,6 +404,7 @@ impl App {
                 self.message
                     .info(format!("loaded preset {}: {}", p.name, p.description));
                 self.live.forget_control_status();
+                self.dashboard.set_multi(false);
                 self.preset = p.clone();
                 self.outbox.push(Command::LoadPreset(Box::new(p)));
             }

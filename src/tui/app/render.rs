@@ -39,6 +39,7 @@ impl App {
             Mode::Picker => picker::KEYS.hints(),
             Mode::Basins => basins_view::KEYS.hints(),
             Mode::Bifurcation => bifurcation::KEYS.hints(),
+            Mode::Fullscreen => crate::tui::fullscreen::KEYS.hints(),
         }
     }
 }
@@ -71,6 +72,11 @@ impl Widget for &App {
                         status,
                         buf,
                     );
+                }
+                Mode::Fullscreen => {
+                    let hints = self.hints();
+                    self.dashboard
+                        .render_fullscreen(&self.dashboard_frame(&hints), area, buf);
                 }
                 Mode::Dashboard | Mode::Input | Mode::Help | Mode::Picker => {
                     let hints = self.hints();

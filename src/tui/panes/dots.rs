@@ -129,6 +129,25 @@ impl DotGrid {
     }
 }
 
+impl DotGrid {
+    /// Write the painted cells into `buf` at `area` as marks: colour index k as `marks[k]` in
+    /// `palette[k]` (one mark per cell, whatever the dots: build the grid `plain`).
+    pub fn render_marks(&self, area: Rect, buf: &mut Buffer, marks: &[char], palette: &[Color]) {
+        for cy in 0..self.height.min(area.height as usize) {
+            for cx in 0..self.width.min(area.width as usize) {
+                let i = cy * self.width + cx;
+                if self.bits[i] == 0 {
+                    continue;
+                }
+                let k = self.colors[i] as usize;
+                buf[(area.x + cx as u16, area.y + cy as u16)]
+                    .set_char(marks.get(k).copied().unwrap_or('*'))
+                    .set_fg(palette.get(k).copied().unwrap_or(Color::Reset));
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

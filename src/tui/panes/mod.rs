@@ -7,11 +7,13 @@ pub mod axes;
 pub mod dots;
 pub mod history;
 pub mod lyapunov;
+pub mod multi;
 pub mod orbit;
 pub mod phase;
 pub mod poincare;
 pub mod spectrum;
 pub mod status;
+pub mod zoom;
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -34,6 +36,8 @@ pub struct Look<'a> {
     /// Non-braille markers and ASCII-only glyphs.
     pub ascii: bool,
     pub run_state: &'a RunState,
+    /// The axes zoom of a pane shown full screen (the identity on the dashboard).
+    pub zoom: zoom::Zoom,
 }
 
 /// "terminal too small (need W×H)", centred, at any size down to 1×1.
@@ -112,6 +116,15 @@ pub fn plot<F: Fn(&mut Context)>(
     let inner = block.inner(area);
     block.render(area, buf);
     if !inner.is_empty() {
+        let (x_bounds, y_bounds) = look.zoom.apply(x_bounds, y_bounds);
+        let (xl, yl);
+        let (x_labels, y_labels) = if look.zoom.is_identity() {
+            (x_labels, y_labels)
+        } else {
+            xl = zoom::Zoom::labels(x_bounds);
+            yl = zoom::Zoom::labels(y_bounds);
+            (&xl[..], &yl[..])
+        };
         let graph = axes::axes(inner, buf, x_labels, y_labels);
         Canvas::default()
             .marker(marker(look.ascii))

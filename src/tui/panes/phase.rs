@@ -11,11 +11,12 @@ use ratatui::widgets::Widget;
 
 use super::axes::axes;
 use super::dots::DotGrid;
-use super::orbit;
+use super::zoom::Zoom;
 use super::{
     fit_title, max_abs_y, nice_ceil, pane_block, run_state_overlay, symmetric_labels, Look,
     PlotFrame,
 };
+use super::{multi, orbit};
 use crate::tui::orbit::OrbitState;
 use crate::tui::traces::Traces;
 
@@ -59,6 +60,9 @@ fn draw_trajectory(traces: &Traces, grid: &mut DotGrid, max_dt: f64) {
 
 /// The v range of the portrait: ± the largest |v| of the samples and the orbit, rounded up.
 fn v_max(traces: &Traces, orbit: &OrbitState) -> f64 {
+    if traces.multi.on {
+        return nice_ceil(traces.multi.max_abs_v().max(0.5));
+    }
     let (a, b) = traces.phase.as_slices();
     nice_ceil(max_abs_y([a, b]).max(orbit::max_abs_v(orbit)).max(0.5))
 }
@@ -74,11 +78,21 @@ pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: 
     let n = traces.phase.len();
     let vmax = v_max(traces, orbit);
     let legend = orbit::legend(orbit);
-    let mut titles = vec![
-        format!("Phase portrait (β, v) · {n} samples"),
-        format!("Phase (β, v) · {n}"),
-        "Phase".to_string(),
-    ];
+    let k = traces.multi.lanes.len();
+    let mut titles = if traces.multi.on {
+        vec![
+            format!("Phase portrait (β, v) · {k} trajectories (click adds one)"),
+            format!("Phase portrait (β, v) · {k} trajectories"),
+            format!("Phase · {k} trajectories"),
+            "Phase".to_string(),
+        ]
+    } else {
+        vec![
+            format!("Phase portrait (β, v) · {n} samples"),
+            format!("Phase (β, v) · {n}"),
+            "Phase".to_string(),
+        ]
+    };
     if let Some(l) = &legend {
         titles = titles
             .iter()
@@ -90,15 +104,25 @@ pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: 
     let inner = block.inner(area);
     block.render(area, buf);
     if !inner.is_empty() {
-        let graph = axes(
-            inner,
-            buf,
-            &beta_labels(look.ascii),
-            &symmetric_labels(vmax),
-        );
-        let mut grid = DotGrid::new(graph, [-PI, PI], [-vmax, vmax], look.ascii);
-        draw_trajectory(traces, &mut grid, 1.5 * traces.sample_dt);
-        grid.render(graph, buf, &BANDS);
+        let (xb, yb) = look.zoom.apply([-PI, PI], [-vmax, vmax]);
+        let graph = if look.zoom.is_identity() {
+            axes(
+                inner,
+                buf,
+                &beta_labels(look.ascii),
+                &symmetric_labels(vmax),
+            )
+        } else {
+            axes(inner, buf, &Zoom::labels(xb), &Zoom::labels(yb))
+        };
+        let max_dt = 1.5 * traces.sample_dt;
+        let mut grid = DotGrid::new(graph, xb, yb, look.ascii);
+        if traces.multi.on {
+            multi::draw_portrait(&traces.multi, graph, [xb, yb], max_dt, buf);
+        } else {
+            draw_trajectory(traces, &mut grid, max_dt);
+            grid.render(graph, buf, &BANDS);
+        }
         orbit::draw_circles(orbit, look.ascii, &grid, graph, buf);
     }
     orbit::draw_failure(orbit, area, buf);
