@@ -174,8 +174,12 @@ fn json_and_csv_state_accuracy_and_confidence() {
         "{v}"
     );
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("i,j,beta,v,label,attractor,steps,boundary,confidence\n"));
-    assert_eq!(text.lines().count(), 901);
+    assert!(
+        text.starts_with("# pendulab "),
+        "the provenance comment first"
+    );
+    assert!(text.contains("\ni,j,beta,v,label,attractor,steps,boundary,confidence\n"));
+    assert_eq!(text.lines().count(), 902);
     std::fs::remove_dir_all(&dir).ok();
     let out = pendulab(&["basins", "--refine", "--exact", "--grid", "10x10"]);
     assert_eq!(out.status.code(), Some(2));

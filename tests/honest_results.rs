@@ -419,7 +419,7 @@ fn diverged_sweep_columns_are_left_out_and_counted() {
     );
     let csv = String::from_utf8_lossy(&out.stdout);
     assert!(!csv.contains("NaN"), "{csv}");
-    assert_eq!(csv.lines().count(), 1 + 5, "{csv}");
+    assert_eq!(csv.lines().count(), 2 + 5, "{csv}");
     let v = json_of(&[&sweep[..], &SPIN_UP[..], &["--json"]].concat());
     let cols = v["columns"].as_array().unwrap();
     let diverged: Vec<_> = cols.iter().filter(|c| c["diverged"] == true).collect();

@@ -31,7 +31,7 @@ fn branch_csv_and_figures() {
         png.to_str().unwrap(),
     ]);
     let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     assert_eq!(
         lines.next(),
         Some("param,amplitude,mean,stable,mult1,mult2,event")

@@ -15,12 +15,19 @@ use crate::basins::{
 };
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{grid_spec, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, Fields, FigureArgs, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::provenance::{self, Provenance};
 use crate::cli::shard::{bits, from_bits, run_shard, Job, ShardArgs, Shards};
 use crate::error::{Error, Result};
-use crate::plot::{draw_error, label_colour};
+use crate::plot::figures::{BETA_LABEL, V_LABEL};
+use crate::plot::label_colour;
+use crate::plot::style::{
+    marker_element, plot_err, series_marker, tick, AngleAxis, Marker, AXIS_SIZE, FONT, LEGEND_SIZE,
+    TICK_SIZE, TITLE_SIZE,
+};
 use crate::preset::Preset;
+use plotters::coord::Shift;
 
 #[derive(Debug, Args)]
 pub struct BasinsArgs {
@@ -75,15 +82,20 @@ pub struct BasinsArgs {
     /// Seed of the random cells of --check.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Write the basin map as a PNG (one colour per attractor, attractor points marked).
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<String>,
+    /// The basin map as a figure (--png F.png, --svg F.svg, --caption TEXT): one colour per
+    /// attractor, each attractor's section points marked, the legend beside the map.
+    #[command(flatten)]
+    pub figure: FigureArgs,
     /// Write the cells as CSV i,j,beta,v,label,attractor,steps,boundary,confidence.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<String>,
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Leave out the CSV's first line, the `# pendulab VERSION command=… preset=…` comment
+    /// naming how the cells were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
     /// Time MICM and brute-force labelling of every cell in one run and report the ratio.
     #[arg(long)]
     pub bench: bool,
@@ -197,10 +209,9 @@ fn plan(a: &BasinsArgs) -> Result<(Preset, crate::integrate::Rk4, BasinSettings)
             "--integrator: basins map the section with fixed-step RK4 only (use rk4)".into(),
         ));
     }
-    check_outputs(&[
-        ("--png", a.png.as_deref(), Format::Png),
-        ("--csv", a.csv.as_deref(), Format::Csv),
-    ])?;
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[png, svg, ("--csv", a.csv.as_deref(), Format::Csv)])?;
     let p = a.common.uncontrolled_preset("basins")?;
     let rk = p.rk4()?;
     let s = settings(a, &p)?;
@@ -313,15 +324,18 @@ fn finish(
         None
     };
     work.finish();
-    if let Some(path) = &a.png {
-        write_png(&map, &measures, path)?;
-    }
+    let prov = provenance::of_run("basins", &a.common, p)?;
+    let figure = BasinsFigure {
+        map: &map,
+        measures: &measures,
+    };
+    a.figure.save(&figure, &prov.json())?;
     if let Some(path) = &a.csv {
-        write_cells_csv(&map, path)?;
+        write_cells_csv(&map, path, (!a.no_header).then_some(&prov))?;
     }
     let mut out = Out::to(stdout)?;
     if a.json {
-        out.json(&to_json(
+        let mut v = to_json(
             s.settle,
             &map,
             &boxes,
@@ -329,9 +343,20 @@ fn finish(
             &measures,
             check.as_ref(),
             bench.as_ref(),
-        ))?;
+        );
+        v["provenance"] = prov.json();
+        v["units"] = serde_json::json!({
+            "beta": "rad (the section's β, over at most one turn)",
+            "v": "rad per unit τ",
+            "basin_fraction": "fraction of the window's cells",
+            "lambda1": "natural log per unit τ",
+            "s_b": "nats per box", "s_bb": "nats per boundary box",
+            "timing": "seconds",
+        });
+        out.json(&v)?;
         return out.finish();
     }
+    out.line(format_args!("set  {}", prov.changed_text()))?;
     print_summary(
         &mut out,
         &map,
@@ -764,90 +789,175 @@ fn print_summary(
     stdout.text(&out)
 }
 
-/// Width in pixels of the legend beside the map.
-const LEGEND_WIDTH: u32 = 360;
+/// Width in pixels of the legend beside the map (outside the data).
+const LEGEND_WIDTH: u32 = 330;
 
-/// The map as a PNG: each cell a block of pixels (v up), attractor points as white squares,
-/// and a legend of the labels with their basin fractions on the right, then the window, the
-/// basin entropy and the Wada test.
-fn write_png(map: &BasinMap, measures: &Measures, path: &str) -> Result<()> {
-    crate::plot::register_font()?;
-    let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
-    let scale = (800 / nb.max(nv)).max(1);
-    let (w, h) = ((nb * scale) as u32, (nv * scale) as u32);
-    let err = |e: &dyn std::fmt::Display| draw_error(format!("cannot write {path}"), e);
+/// The basin map as a figure: the cells coloured by their attractor's label over β (rad, π
+/// ticks) and v, each attractor's section points marked by a shape of their own, and beside
+/// the map a legend of the labels (the same colours as the dashboard's basin view) with their
+/// basin fractions, then the grid, the basin entropy and the Wada test.
+struct BasinsFigure<'a> {
+    map: &'a BasinMap,
+    measures: &'a Measures,
+}
+
+/// The marker of attractor `k`'s points (white-filled on the map, outlined in black).
+fn attractor_marker(k: usize) -> Marker {
+    series_marker(k)
+}
+
+impl crate::plot::style::Figure for BasinsFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
     {
-        let root = BitMapBackend::new(path, (w + LEGEND_WIDTH, h.max(200))).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        for j in 0..nv {
-            for i in 0..nb {
-                let colour = label_colour(map.label_at(i, j));
-                let (x0, y0) = ((i * scale) as i32, ((nv - 1 - j) * scale) as i32);
-                root.draw(&Rectangle::new(
-                    [(x0, y0), (x0 + scale as i32, y0 + scale as i32)],
-                    colour.filled(),
-                ))
-                .map_err(|e| err(&e))?;
-            }
-        }
+        let map = self.map;
         let win = &map.window;
-        for a in &map.attractors {
-            for x in &a.points {
-                let b = win.beta_min + (x[0] - win.beta_min).rem_euclid(std::f64::consts::TAU);
-                let px = (b - win.beta_min) / (win.beta_max - win.beta_min) * w as f64;
-                let py = (win.v_max - x[1]) / (win.v_max - win.v_min) * h as f64;
-                if px < 0.0 || px >= w as f64 || py < 0.0 || py >= h as f64 {
-                    continue;
+        let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
+        let w = area.dim_in_pixel().0;
+        let (plot, legend) = area.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(
+                format!("Basins of attraction on the section ({nb} × {nv} cells)"),
+                (FONT, TITLE_SIZE),
+            )
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d(
+                AngleAxis {
+                    lo: win.beta_min,
+                    hi: win.beta_max,
+                },
+                win.v_min..win.v_max,
+            )
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(BETA_LABEL)
+            .y_desc(V_LABEL)
+            .y_label_formatter(&|y| tick(*y, 2))
+            .label_style((FONT, TICK_SIZE))
+            .axis_desc_style((FONT, AXIS_SIZE))
+            .draw()
+            .map_err(plot_err)?;
+        // the cells, one rectangle per run of equal labels along β
+        let [db, dv] = [
+            (win.beta_max - win.beta_min) / nb as f64,
+            (win.v_max - win.v_min) / nv as f64,
+        ];
+        let mut runs = Vec::new();
+        for j in 0..nv {
+            let mut i = 0;
+            while i < nb {
+                let l = map.label_at(i, j);
+                let mut k = i + 1;
+                while k < nb && map.label_at(k, j) == l {
+                    k += 1;
                 }
-                let r = if a.points.len() > 16 { 1 } else { 4 };
-                let (px, py) = (px as i32, py as i32);
-                root.draw(&Rectangle::new(
-                    [(px - r - 1, py - r - 1), (px + r + 1, py + r + 1)],
-                    BLACK.filled(),
-                ))
-                .map_err(|e| err(&e))?;
-                root.draw(&Rectangle::new(
-                    [(px - r, py - r), (px + r, py + r)],
-                    WHITE.filled(),
-                ))
-                .map_err(|e| err(&e))?;
+                let (b0, b1) = (win.beta_min + i as f64 * db, win.beta_min + k as f64 * db);
+                let (v0, v1) = (win.v_min + j as f64 * dv, win.v_min + (j + 1) as f64 * dv);
+                runs.push(Rectangle::new(
+                    [(b0, v0), (b1, v1)],
+                    label_colour(l).filled(),
+                ));
+                i = k;
             }
         }
-        // legend: one swatch and line per label, then the window
-        let font = ("sans-serif", 15).into_font().color(&BLACK);
-        let x0 = w as i32 + 12;
-        let mut entries: Vec<(u32, String)> = (0..map.attractors.len() as u32)
-            .map(|k| {
-                let a = &map.attractors[k as usize];
+        chart.draw_series(runs).map_err(plot_err)?;
+        for (k, a) in map.attractors.iter().enumerate() {
+            let size = if a.points.len() > 16 { 2 } else { 5 };
+            let points: Vec<(f64, f64)> = a
+                .points
+                .iter()
+                .map(|x| {
+                    let b = win.beta_min + (x[0] - win.beta_min).rem_euclid(std::f64::consts::TAU);
+                    (b, x[1])
+                })
+                .filter(|&(b, v)| b < win.beta_max && (win.v_min..=win.v_max).contains(&v))
+                .collect();
+            let marker = attractor_marker(k);
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| marker_element(marker, p, size + 2, RGBColor(0, 0, 0))),
+                )
+                .map_err(plot_err)?;
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| marker_element(marker, p, size, RGBColor(255, 255, 255))),
+                )
+                .map_err(plot_err)?;
+        }
+        self.draw_legend(&legend)
+    }
+}
+
+impl BasinsFigure<'_> {
+    /// The legend beside the map: a swatch and the attractor's marker per label, its name,
+    /// its first section point and basin fraction; then the grid and the measures.
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let map = self.map;
+        let font = (FONT, LEGEND_SIZE).into_font().color(&BLACK);
+        let head = (FONT, AXIS_SIZE).into_font().color(&BLACK);
+        let x0 = 8;
+        area.draw_text("attractor (β, v): basin", &head, (x0, 44))
+            .map_err(plot_err)?;
+        let mut entries: Vec<(u32, Option<Marker>, String)> = map
+            .attractors
+            .iter()
+            .enumerate()
+            .map(|(k, a)| {
                 let at = match (a.period(), a.points.first()) {
-                    (Some(_), Some(x)) => format!(" ({:+.2}, {:+.2})", x[0], x[1]),
+                    (Some(_), Some(x)) => format!(" ({}, {})", tick(x[0], 2), tick(x[1], 2)),
                     _ => String::new(),
                 };
                 (
-                    k,
-                    format!("{}{at}  {:.1}%", a.name(), 100.0 * a.basin_fraction),
+                    k as u32,
+                    Some(attractor_marker(k)),
+                    format!("{k}: {}{at}: {:.1} %", a.name(), 100.0 * a.basin_fraction),
                 )
             })
             .collect();
         if map.sink_fraction > 0.0 {
-            entries.push((SINK, format!("sink  {:.1}%", 100.0 * map.sink_fraction)));
+            entries.push((
+                SINK,
+                None,
+                format!("sink (no attractor): {:.1} %", 100.0 * map.sink_fraction),
+            ));
         }
-        for (row, (label, text)) in entries.iter().enumerate() {
-            let y = 14 + 24 * row as i32;
-            root.draw(&Rectangle::new(
-                [(x0, y), (x0 + 16, y + 16)],
+        let mut y = 72;
+        for (label, marker, text) in &entries {
+            area.draw(&Rectangle::new(
+                [(x0, y), (x0 + 22, y + 18)],
                 label_colour(*label).filled(),
             ))
-            .map_err(|e| err(&e))?;
-            root.draw_text(text, &font, (x0 + 24, y))
-                .map_err(|e| err(&e))?;
+            .map_err(plot_err)?;
+            if let Some(m) = marker {
+                area.draw(&marker_element(*m, (x0 + 11, y + 9), 6, RGBColor(0, 0, 0)))
+                    .map_err(plot_err)?;
+                area.draw(&marker_element(
+                    *m,
+                    (x0 + 11, y + 9),
+                    4,
+                    RGBColor(255, 255, 255),
+                ))
+                .map_err(plot_err)?;
+            }
+            area.draw_text(text, &font, (x0 + 30, y + 2))
+                .map_err(plot_err)?;
+            y += 26;
         }
-        let y = 14 + 24 * entries.len() as i32 + 12;
-        let e = &measures.entropy;
+        let e = &self.measures.entropy;
         let mut lines = vec![
-            format!("β (rad) [{:.3}, {:.3})", win.beta_min, win.beta_max),
-            format!("v [{:.3}, {:.3}]", win.v_min, win.v_max),
-            format!("{} × {} cells", nb, nv),
+            format!("{} × {} cells", map.grid.n_beta, map.grid.n_v),
             format!("S_b = {:.4} ± {:.4}", e.s_b, e.s_b_error),
             format!(
                 "S_bb = {:.4} ± {:.4} ({} ln 2: {})",
@@ -861,28 +971,31 @@ fn write_png(map: &BasinMap, measures: &Measures, path: &str) -> Result<()> {
                 }
             ),
         ];
-        if let Some(w) = &measures.wada {
+        if let Some(w) = &self.measures.wada {
             lines.push(format!(
                 "Wada ({} basins): {}",
                 w.basins,
                 if w.wada { "yes" } else { "no" }
             ));
         }
-        for (k, line) in lines.iter().enumerate() {
-            root.draw_text(line, &font, (x0, y + 20 * k as i32))
-                .map_err(|e| err(&e))?;
+        y += 12;
+        for line in &lines {
+            area.draw_text(line, &font, (x0, y)).map_err(plot_err)?;
+            y += 20;
         }
-        root.present().map_err(|e| err(&e))?;
+        Ok(())
     }
-    eprintln!("wrote {path}");
-    Ok(())
 }
 
-fn write_cells_csv(map: &BasinMap, path: &str) -> Result<()> {
+/// The cells as CSV, after the provenance comment when one is given (none with --no-header).
+fn write_cells_csv(map: &BasinMap, path: &str, prov: Option<&Provenance>) -> Result<()> {
     let boundary = map.boundary();
     let nb = map.grid.n_beta;
-    write_csv(
-        Some(path),
+    let mut w = Out::create(path)?;
+    if let Some(prov) = prov {
+        w.line(prov.csv_line())?;
+    }
+    w.csv(
         "i,j,beta,v,label,attractor,steps,boundary,confidence",
         (0..map.labels.len()).map(|c| {
             let (i, j) = (c % nb, c / nb);
@@ -899,5 +1012,6 @@ fn write_cells_csv(map: &BasinMap, path: &str) -> Result<()> {
                 map.confidence[c]
             )
         }),
-    )
+    )?;
+    w.finish()
 }

@@ -12,14 +12,16 @@ use crate::analysis::bifurcation::{
 use crate::analysis::Attractor;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{check_width, finite, positive_count, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, num, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::provenance;
 use crate::cli::shard::{
     bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
 };
 use crate::error::{fmt_num, Error, Result};
 use crate::model::wrap_angle;
-use crate::plot::{bifurcation_image, Observable};
+use crate::plot::style::{save, Meta};
+use crate::plot::{BifurcationFigure, Observable};
 
 #[derive(Debug, Args)]
 pub struct BifurcationArgs {
@@ -71,6 +73,13 @@ pub struct BifurcationArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Leave out the CSV's first line, the `# pendulab VERSION command=… preset=…` comment
+    /// naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
+    /// A one-line caption under the figure (and in its metadata).
+    #[arg(long, value_name = "TEXT")]
+    pub caption: Option<String>,
     #[command(flatten)]
     pub shard: ShardArgs,
 }
@@ -377,6 +386,11 @@ fn plan(a: &BifurcationArgs) -> Result<(SweepSpec, (u32, u32))> {
         ("--png", a.png.as_deref(), Format::Png),
         ("--svg", a.svg.as_deref(), Format::Svg),
     ])?;
+    if a.caption.is_some() && a.png.is_none() && a.svg.is_none() {
+        return Err(Error::Usage(
+            "--caption needs a figure to go under: add --png F.png or --svg F.svg".into(),
+        ));
+    }
     let spec = sweep_spec(a)?;
     Ok((spec, parse_size(&a.size)?))
 }
@@ -516,8 +530,17 @@ fn write(
     stdout: Option<&str>,
 ) -> Result<()> {
     let obs = Observable::from(a.observable);
+    let prov = provenance::of_run("bifurcation", &a.common, &spec.base)?;
+    let meta = Meta {
+        provenance: prov.json().to_string(),
+        caption: a.caption.clone(),
+    };
     for path in [&a.png, &a.svg].into_iter().flatten() {
-        bifurcation_image(d, obs, Path::new(path), size)?;
+        let figure = BifurcationFigure {
+            diagram: d,
+            observable: obs,
+        };
+        save(&figure, Path::new(path), size, &meta)?;
         eprintln!("wrote {path}");
     }
     if let Some(w) = diverged_warning("bifurcation", d) {
@@ -525,15 +548,24 @@ fn write(
     }
     if a.json {
         let mut out = Out::to(stdout)?;
-        out.json(&diagram_json(d))?;
+        let mut v = diagram_json(d);
+        v["provenance"] = prov.json();
+        v["units"] = serde_json::json!({
+            "value": format!("{} in the model's units (docs/model.md)", d.param),
+            "points": "[β, v] on the section: β rad wrapped to (−π, π], v rad per unit τ",
+            "lambda1": "natural log per unit τ",
+            "period": "section periods",
+        });
+        out.json(&v)?;
         return out.finish();
     }
     if a.out.is_some() || (a.png.is_none() && a.svg.is_none()) {
-        write_csv(
-            a.out.as_deref().or(stdout),
-            &csv_header(d),
-            csv_rows(d).into_iter(),
-        )?;
+        let mut w = Out::to(a.out.as_deref().or(stdout))?;
+        if !a.no_header {
+            w.line(prov.csv_line())?;
+        }
+        w.csv(&csv_header(d), csv_rows(d).into_iter())?;
+        w.finish()?;
     }
     if !a.quiet {
         eprintln!(

@@ -16,9 +16,11 @@ use crate::analytic::plot::melnikov_png;
 use crate::analytic::Unperturbed;
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, range_spec, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, Columns, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::provenance;
 use crate::error::{Error, Result};
+use crate::plot::style::{stamp, Meta};
 use crate::registry::{linspace, Spacing};
 
 #[derive(Debug, Args)]
@@ -34,6 +36,10 @@ pub struct MelnikovArgs {
     /// Write the curve as CSV (one row per η and orbit).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<String>,
+    /// Leave out the first line of each CSV, the `# pendulab VERSION command=… preset=…`
+    /// comment naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
     /// Write a PNG of the curves (and of the simulated onset with --compare).
     #[arg(long, value_name = "FILE")]
     pub png: Option<String>,
@@ -250,6 +256,19 @@ fn compare(
     Ok((curves, scans, transient))
 }
 
+/// The columns of the threshold curve's CSV (and of the JSON `"rows"`), with their units.
+const CURVE_COLUMNS: Columns = Columns(&[
+    ("eta", "drive frequency η (dimensionless, per unit τ)"),
+    ("orbit", "index of the unperturbed orbit"),
+    ("label", "the orbit"),
+    ("a", "A = ∫ v0² dτ along the orbit (rad² per unit τ)"),
+    ("bs", "Bs = ∫ v0 sin β0 sin ητ dτ (rad)"),
+    ("bc", "Bc = ∫ v0 sin β0 cos ητ dτ (rad)"),
+    ("b", "|B| = √(Bs² + Bc²) (rad)"),
+    ("gamma_over_c_crit", "(γ/c)_crit = A/|B| (dimensionless)"),
+    ("gamma_crit", "γ_crit at the preset's c (model units of γ)"),
+]);
+
 pub fn run(a: &MelnikovArgs) -> Result<()> {
     check_outputs(&[
         ("--csv", a.csv.as_deref(), Format::Csv),
@@ -257,6 +276,15 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
         ("--compare-csv", a.compare_csv.as_deref(), Format::Csv),
     ])?;
     let preset = a.common.uncontrolled_preset("melnikov")?;
+    let prov = provenance::of_run("melnikov", &a.common, &preset)?;
+    let csv = |path: &str, header: &str, lines: Vec<String>| -> Result<()> {
+        let mut w = Out::create(path)?;
+        if !a.no_header {
+            w.line(prov.csv_line())?;
+        }
+        w.csv(header, lines.into_iter())?;
+        w.finish()
+    };
     let params = preset.params;
     let etas = grid(&a.eta, "--eta")?;
     check_eta_cost(a, &params, &etas)?;
@@ -295,12 +323,7 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                 )
             })
         });
-        let lines: Vec<String> = lines.collect();
-        write_csv(
-            Some(path),
-            "eta,orbit,label,a,bs,bc,b,gamma_over_c_crit,gamma_crit",
-            lines.into_iter(),
-        )?;
+        csv(path, CURVE_COLUMNS.header().as_str(), lines.collect())?;
     }
     if let (Some(path), true) = (&a.compare_csv, cmp.is_some()) {
         let lines: Vec<String> = rows
@@ -322,11 +345,11 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
                 })
             })
             .collect();
-        write_csv(
-            Some(path),
+        csv(
+            path,
             "eta,gamma,lambda1,lambda1_error,at_or_above_onset,transient_lambda1,\
              transient_chaotic,at_or_above_transient_onset,melnikov_gamma_crit",
-            lines.into_iter(),
+            lines,
         )?;
     }
     if let Some(path) = &a.png {
@@ -335,10 +358,34 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             cmp.as_ref().map(|(_, s, t)| (s.as_slice(), t.as_slice())),
             path,
         )?;
+        stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
         eprintln!("wrote {path}");
     }
     if a.json {
+        let records: Vec<serde_json::Value> = etas
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &eta)| {
+                curves.orbits.iter().enumerate().map(move |(j, o)| {
+                    let p = &o.points[i];
+                    CURVE_COLUMNS.record([
+                        num(eta),
+                        j.into(),
+                        o.label.clone().into(),
+                        num(p.a),
+                        num(p.bs),
+                        num(p.bc),
+                        num(p.b),
+                        num(p.ratio),
+                        num(c * p.ratio),
+                    ])
+                })
+            })
+            .collect();
         let v = serde_json::json!({
+            "provenance": prov.json(),
+            "units": CURVE_COLUMNS.units(),
+            "rows": records,
             "c": num(c),
             "etas": etas,
             "orbits": curves.orbits.iter().map(|o| serde_json::json!({
@@ -372,6 +419,7 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
         return print_json(&v);
     }
     let mut out = Out::stdout();
+    out.line(format_args!("set  {}", prov.changed_text()))?;
     out.line("orbits of the unperturbed system (d = 0, γ = 0, c = 0):")?;
     for (j, o) in curves.orbits.iter().enumerate() {
         out.line(format_args!(

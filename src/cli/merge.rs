@@ -63,7 +63,16 @@ pub fn run(a: &MergeArgs) -> Result<()> {
         ))),
     }?;
     if a.json {
-        print_json(&shards.provenance())?;
+        // the shards' own description of the run, and this merge's provenance beside it
+        let mut v = shards.provenance();
+        v["provenance"] = serde_json::json!({
+            "pendulab": env!("CARGO_PKG_VERSION"),
+            "command": "merge",
+            "merged_command": command,
+            "preset": v["preset"].clone(),
+            "fields": v["fields"].clone(),
+        });
+        print_json(&v)?;
     }
     Ok(())
 }

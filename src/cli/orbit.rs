@@ -11,8 +11,9 @@ use rustfft::num_complex::Complex64;
 
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, positive_count, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::provenance::{self, Provenance};
 use crate::error::{fmt_num, Error, Result};
 use crate::integrate::{Rk4, Section};
 use crate::model::Model;
@@ -29,6 +30,7 @@ use crate::periodic::{
     continue_branch, floquet_hb, guess_from_simulation, switch_period_doubling, Branch,
     ContinuationConfig, EventKind, Floquet, HarmonicBalance, HbConfig, HbOrbit,
 };
+use crate::plot::style::{stamp, Meta};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -102,6 +104,27 @@ pub struct OrbitArgs {
     /// phase portrait with the IHB orbit as circles over the RK4 solution started on it.
     #[arg(long)]
     pub png: Option<String>,
+    /// Leave out the first line of each CSV, the `# pendulab VERSION command=… preset=…`
+    /// comment naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
+}
+
+/// Write a CSV table to the file `path` (standard output without one): the provenance comment
+/// (unless `--no-header`), the header and the rows.
+fn csv_to(
+    path: Option<&str>,
+    a: &OrbitArgs,
+    prov: &Provenance,
+    header: &str,
+    rows: impl Iterator<Item = String>,
+) -> Result<()> {
+    let mut w = Out::to(path)?;
+    if !a.no_header {
+        w.line(prov.csv_line())?;
+    }
+    w.csv(header, rows)?;
+    w.finish()
 }
 
 /// `--guess` values.
@@ -362,10 +385,17 @@ fn branch_json(b: &Branch) -> serde_json::Value {
     })
 }
 
-fn print_orbit_text(p: &Preset, o: &HbOrbit, f: &Floquet, rk4_error: Option<f64>) -> Result<()> {
+fn print_orbit_text(
+    p: &Preset,
+    prov: &Provenance,
+    o: &HbOrbit,
+    f: &Floquet,
+    rk4_error: Option<f64>,
+) -> Result<()> {
     let c = &o.config;
     let mut out = Out::stdout();
     out.line(format_args!("preset         {}", p.name))?;
+    out.line(format_args!("set            {}", prov.changed_text()))?;
     out.line(format_args!(
         "orbit          period {} drive periods (T = {:.6}), N = {} harmonics, {} samples, rotation {} turns per period",
         o.period / Model::new_unchecked(o.params).drive_period(),
@@ -446,6 +476,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         p.params.validate()?;
     }
     common_period_multiple(&p.params)?;
+    let prov = provenance::of_run("orbit", &a.common, &p)?;
     let model = Model::new(p.params)?;
     let work = Progress::spinner(
         if cont.is_some() {
@@ -465,12 +496,16 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         work.finish();
         if let Some(path) = &a.png {
             plot::phase_portrait(path, &model, &orbit, &floquet, p.run.steps_per_period)?;
+            stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
             eprintln!("wrote {path}");
         }
         if a.json {
-            return print_json(&orbit_json(&orbit, &floquet, rk4_error));
+            let mut v = orbit_json(&orbit, &floquet, rk4_error);
+            v["provenance"] = prov.json();
+            v["units"] = orbit_units();
+            return print_json(&v);
         }
-        return print_orbit_text(&p, &orbit, &floquet, rk4_error);
+        return print_orbit_text(&p, &prov, &orbit, &floquet, rk4_error);
     };
     let mut cfg = ContinuationConfig::new(&name, from, to);
     cfg.max_points = a.max_points;
@@ -516,10 +551,13 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     if let Some(path) = &a.png {
         plot::branch_diagram(path, &name, &branches)?;
+        stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
         eprintln!("wrote {path}");
     }
     if a.json {
         return print_json(&serde_json::json!({
+            "provenance": prov.json(),
+            "units": orbit_units(),
             "made_by": made_by(&p),
             "orbit": orbit_json(&orbit, &floquet, None),
             "branches": branches.iter().map(branch_json).collect::<Vec<_>>(),
@@ -531,8 +569,10 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
             print_curve_summary(c);
         }
         let (first, second) = (&curves[0].first, &curves[0].second);
-        write_csv(
+        csv_to(
             a.curve_out.as_deref(),
+            a,
+            &prov,
             &format!("curve,{first},{second},mult1,mult2,multiplier_error,codim2"),
             curves.iter().flat_map(curve_rows),
         )?;
@@ -543,7 +583,7 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
     let header = "param,amplitude,mean,stable,mult1,mult2,event";
     let rows: Vec<String> = branches.iter().flat_map(branch_rows).collect();
     if a.out.is_some() {
-        write_csv(a.out.as_deref(), header, rows.into_iter())?;
+        csv_to(a.out.as_deref(), a, &prov, header, rows.into_iter())?;
         for b in &branches {
             eprintln!(
                 "branch q = {}: {} points, {} turning points; {}",
@@ -566,8 +606,22 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         }
         Ok(())
     } else {
-        write_csv(None, header, rows.into_iter())
+        csv_to(None, a, &prov, header, rows.into_iter())
     }
+}
+
+/// The units of an orbit's JSON fields (docs/periodic.md).
+fn orbit_units() -> serde_json::Value {
+    serde_json::json!({
+        "omega": "angular frequency of the harmonics (per unit τ)",
+        "period": "τ (dimensionless time)",
+        "x0": "[β rad, v rad per unit τ] at τ0",
+        "coefficients": "rad: the harmonic coefficients a_j, b_j of β(τ)",
+        "amplitude": "rad", "mean": "rad",
+        "multipliers": "Floquet multipliers, dimensionless",
+        "rk4_max_error": "rad",
+        "param": "the continued parameter in the model's units (docs/model.md)",
+    })
 }
 
 /// The provenance of a result: the program version, the preset and its model parameters.
@@ -810,6 +864,7 @@ fn confirm_doublings(
 /// `orbit --cascade NAME:A:B`.
 fn run_cascade(a: &OrbitArgs, p: &Preset, spec: &str) -> Result<()> {
     let (name, from, to) = parse_range("--cascade", spec)?;
+    let prov = provenance::of_run("orbit", &a.common, p)?;
     with_param(&p.params, &name, from)?.validate()?;
     with_param(&p.params, &name, to)?.validate()?;
     let levels = (a.max_subharmonic as f64 / a.subharmonic as f64)
@@ -876,8 +931,10 @@ fn run_cascade(a: &OrbitArgs, p: &Preset, spec: &str) -> Result<()> {
             .and_then(|v| if k == 0 { v[i].0 } else { v[i].1 })
     };
     if let Some(path) = &a.out {
-        write_csv(
+        csv_to(
             Some(path),
+            a,
+            &prov,
             &format!("n,q,{name},{name}_floquet,delta,simulated_below,simulated_above"),
             c.doublings.iter().enumerate().map(|(i, d)| {
                 format!(
@@ -896,6 +953,13 @@ fn run_cascade(a: &OrbitArgs, p: &Preset, spec: &str) -> Result<()> {
     }
     if a.json {
         return print_json(&serde_json::json!({
+            "provenance": prov.json(),
+            "units": {
+                "param": format!("{name} in the model's units (docs/model.md)"),
+                "floquet_param": format!("{name} where the RK4 multiplier crosses −1"),
+                "q": "drive periods of the orbit before the doubling",
+                "delta": "dimensionless ratio of successive doubling intervals",
+            },
             "made_by": made_by(p),
             "param": name,
             "from": num(from),
@@ -923,6 +987,7 @@ fn run_cascade(a: &OrbitArgs, p: &Preset, spec: &str) -> Result<()> {
     }
     let mut out = Out::stdout();
     out.line(format_args!("made by        {}", made_by_text(p)))?;
+    out.line(format_args!("set            {}", prov.changed_text()))?;
     out.line(format_args!(
         "cascade        {name} from {from} towards {to}, N = {}·q harmonics",
         cfg.harmonics_per_q

@@ -14,14 +14,16 @@ use crate::analysis::regime::{
 use crate::cli::bifurcation::parse_size;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, write_csv, Fields, Format, Out};
+use crate::cli::output::{check_outputs, csv_num, num, Columns, Fields, Format, Out};
 use crate::cli::progress::Progress;
+use crate::cli::provenance;
 use crate::cli::shard::{
     bits, from_bits, from_opt_bits, opt_bits, run_shard, Job, ShardArgs, Shards,
 };
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::LANES;
-use crate::plot::{regime_image, regime_image_with_curves, CurveOverlay};
+use crate::plot::style::{save, Meta};
+use crate::plot::{CurveOverlay, RegimeFigure};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -51,10 +53,17 @@ pub struct RegimeArgs {
     /// Image size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "900x700")]
     pub size: String,
-    /// Print one JSON object: x {param, values}, y {param, values}, cells [{x, y,
-    /// classification, period, lambda1}], counts.
+    /// Print one JSON object: provenance, units, x {param, values}, y {param, values}, rows
+    /// [{X, Y, classification, period, lambda1}] (the CSV's columns), counts.
     #[arg(long)]
     pub json: bool,
+    /// Leave out the CSV's first line, the `# pendulab VERSION command=… preset=…` comment
+    /// naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
+    /// A one-line caption under the --png figure (and in its metadata).
+    #[arg(long, value_name = "TEXT", requires = "png")]
+    pub caption: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -204,7 +213,7 @@ pub fn run(a: &RegimeArgs) -> Result<()> {
         None,
     )?;
     progress.finish();
-    write(a, &map, plan.size, None)
+    write(a, (&plan.base, map, plan.size), None)
 }
 
 /// Join the shards of a regime run into its outputs (standard output into `stdout`).
@@ -224,7 +233,7 @@ pub fn merge(a: &RegimeArgs, shards: &Shards, stdout: Option<&str>) -> Result<()
         cells,
         colouring: plan.colouring,
     };
-    write(a, &map, plan.size, stdout)
+    write(a, (&plan.base, map, plan.size), stdout)
 }
 
 /// A cell in a shard body: [x, y, class, λ1] (class: the period, or 0 chaotic, -1
@@ -261,26 +270,44 @@ fn cell_from_body(v: &serde_json::Value) -> Option<Cell> {
 
 /// Write the outputs of a map: the image and CSV its flags name, and its JSON or text summary
 /// on standard output (or into the file `stdout`).
-fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>) -> Result<()> {
+fn write(
+    a: &RegimeArgs,
+    plan: (&Preset, RegimeMap, (u32, u32)),
+    stdout: Option<&str>,
+) -> Result<()> {
+    let (base, map, size) = plan;
+    let map = &map;
+    let prov = provenance::of_run("regime", &a.common, base)?;
     let colouring = map.colouring;
     if let Some(path) = &a.png {
-        if a.curves.is_empty() {
-            regime_image(map, Path::new(path), size)?;
-        } else {
-            let (xn, yn) = (map.x.param.name(), map.y.param.name());
-            let curves = a
-                .curves
-                .iter()
-                .map(|c| read_curve(c, xn, yn))
-                .collect::<Result<Vec<_>>>()?;
-            regime_image_with_curves(map, &curves, Path::new(path), size)?;
-        }
+        let (xn, yn) = (map.x.param.name(), map.y.param.name());
+        let curves = a
+            .curves
+            .iter()
+            .map(|c| read_curve(c, xn, yn))
+            .collect::<Result<Vec<_>>>()?;
+        let meta = Meta {
+            provenance: prov.json().to_string(),
+            caption: a.caption.clone(),
+        };
+        save(
+            &RegimeFigure {
+                map,
+                curves: &curves,
+            },
+            Path::new(path),
+            size,
+            &meta,
+        )?;
         eprintln!("wrote {path}");
     }
     let (xn, yn) = (map.x.param.name(), map.y.param.name());
     if let Some(path) = &a.csv {
-        write_csv(
-            Some(path),
+        let mut w = Out::create(path)?;
+        if !a.no_header {
+            w.line(prov.csv_line())?;
+        }
+        w.csv(
             &format!("{xn},{yn},classification,period,lambda1"),
             map.cells.iter().map(|c| {
                 let period = match c.class {
@@ -296,6 +323,7 @@ fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>
                 )
             }),
         )?;
+        w.finish()?;
     }
     let counts = class_counts(map);
     let divergent = map
@@ -328,20 +356,33 @@ fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>
                     CellClass::Divergent => Err("the run diverged".to_string()),
                     _ => Err(format!("not periodic on the section ({})", c.class.label())),
                 };
-                Fields::from(serde_json::json!({
-                    "x": num(c.x), "y": num(c.y),
-                    "classification": c.class.label(),
-                }))
-                .value("period", period)
-                .opt("lambda1", c.lambda1.map(num), why)
-                .build()
+                let mut record = serde_json::Map::new();
+                record.insert(xn.into(), num(c.x));
+                record.insert(yn.into(), num(c.y));
+                record.insert("classification".into(), c.class.label().into());
+                Fields::from(serde_json::Value::Object(record))
+                    .value("period", period)
+                    .opt("lambda1", c.lambda1.map(num), why)
+                    .build()
             })
             .collect();
+        let columns = Columns(&[
+            (xn, "the model's units (docs/model.md)"),
+            (yn, "the model's units (docs/model.md)"),
+            (
+                "classification",
+                "period-p, chaotic, quasi-periodic or divergent",
+            ),
+            ("period", "section periods"),
+            ("lambda1", "natural log per unit τ"),
+        ]);
         let mut out = Out::to(stdout)?;
         out.json(&serde_json::json!({
+            "provenance": prov.json(),
+            "units": columns.units(),
             "x": {"param": xn, "values": map.x.values},
             "y": {"param": yn, "values": map.y.values},
-            "cells": cells,
+            "rows": cells,
             "counts": counts,
         }))?;
         return out.finish();
@@ -355,6 +396,7 @@ fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>
     for (k, n) in &counts {
         out.line(format_args!("  {k:<16} {n}"))?;
     }
+    out.line(format_args!("set  {}", prov.changed_text()))?;
     out.finish()
 }
 
@@ -364,7 +406,9 @@ fn write(a: &RegimeArgs, map: &RegimeMap, size: (u32, u32), stdout: Option<&str>
 fn read_curve(path: &str, x: &str, y: &str) -> Result<CurveOverlay> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::Input(format!("--curves: cannot read {path}: {e}")))?;
-    let mut lines = text.lines();
+    // the provenance comment of `orbit --curve-out` (a `#` line) is not data
+    let comments = text.lines().take_while(|l| l.starts_with('#')).count();
+    let mut lines = text.lines().skip(comments);
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let col = |name: &str| header.iter().position(|h| h.trim() == name);
     let (Some(ix), Some(iy), Some(ik), Some(ic)) = (col(x), col(y), col("curve"), col("codim2"))
@@ -389,7 +433,7 @@ fn read_curve(path: &str, x: &str, y: &str) -> Result<CurveOverlay> {
                 .ok_or_else(|| {
                     Error::Input(format!(
                         "--curves: {path} line {}: column {} is not a number",
-                        k + 2,
+                        k + 2 + comments,
                         header[i]
                     ))
                 })

@@ -7,8 +7,11 @@ use crate::analytic::chart::{chart_csv_rows, stability_chart, Axis, StabilityCha
 use crate::analytic::equilibria::{check_derived, relative_equilibria, upright_criterion};
 use crate::analytic::plot::stability_chart_png;
 use crate::analytic::Unperturbed;
-use crate::cli::output::{check_outputs, fixed, num, print_json, write_csv, Fields, Format, Out};
+use crate::cli::common::IntegratorArg;
+use crate::cli::output::{check_outputs, fixed, num, print_json, Fields, Format, Out};
+use crate::cli::provenance::Provenance;
 use crate::error::{fmt_num, Error, Result};
+use crate::plot::style::{stamp, Meta};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -32,6 +35,10 @@ pub struct StabilityArgs {
     /// Write the chart as CSV.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<String>,
+    /// Leave out the CSV's first line, the `# pendulab VERSION command=… preset=…` comment
+    /// naming how the rows were made (docs/output.md).
+    #[arg(long)]
+    pub no_header: bool,
 }
 
 fn parse_chart(spec: &str) -> Result<(Axis, Axis)> {
@@ -55,9 +62,11 @@ fn eig_text(e: [[f64; 2]; 2]) -> String {
 }
 
 pub fn run(a: &StabilityArgs) -> Result<()> {
-    let mut preset = Preset::load(&a.preset)?;
+    let base = Preset::load(&a.preset)?;
+    let mut preset = base.clone();
     preset.apply_overrides(&a.sets)?;
     preset.validate()?;
+    let prov = Provenance::new("stability", &preset, &base, IntegratorArg::Rk4);
     let params = preset.params;
     if a.chart.is_none() && (a.png.is_some() || a.csv.is_some()) {
         return Err(Error::Usage(
@@ -86,10 +95,16 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     if let Some(ch) = &chart {
         if let Some(path) = &a.csv {
             let (header, rows) = chart_csv_rows(ch);
-            write_csv(Some(path), &header, rows.into_iter())?;
+            let mut w = Out::create(path)?;
+            if !a.no_header {
+                w.line(prov.csv_line())?;
+            }
+            w.csv(&header, rows.into_iter())?;
+            w.finish()?;
         }
         if let Some(path) = &a.png {
             stability_chart_png(ch, path)?;
+            stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
             eprintln!("wrote {path}");
         }
     }
@@ -124,6 +139,13 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         )
         .build();
         let v = serde_json::json!({
+            "provenance": prov.json(),
+            "units": {
+                "beta": "rad", "potential": "U(β), dimensionless (docs/model.md)",
+                "curvature": "U''(β), per unit τ²", "eigenvalues": "[re, im] per unit τ",
+                "a": "(j22 − j33)/j11, dimensionless", "j23": "j23/j11, dimensionless", "rho": "ρ, dimensionless spin rate",
+                "c": "c, dimensionless damping", "k": "aρ², dimensionless",
+            },
             "a": num(u.a), "j23": num(u.j23), "rho": num(u.rho), "c": num(u.c), "k": num(u.k()),
             "equilibria": eqs.iter().map(|e| serde_json::json!({
                 "beta": num(e.beta), "name": e.name, "potential": num(e.potential),
@@ -160,6 +182,7 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
         fmt_num(u.c),
         fixed(u.k(), 6, false)
     ))?;
+    out.line(format_args!("set         {}", prov.changed_text()))?;
     if let Some(n) = &note {
         out.line(format_args!("note        {n}"))?;
     }

@@ -429,6 +429,37 @@ where
     Ok(())
 }
 
+/// A regime map with the curves drawn over it, as a [`style::Figure`] (saved with its
+/// provenance and caption by [`style::save`]).
+pub struct RegimeFigure<'a> {
+    pub map: &'a RegimeMap,
+    pub curves: &'a [CurveOverlay],
+}
+
+impl style::Figure for RegimeFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_regime(area, self.map, self.curves)
+    }
+}
+
+/// A bifurcation diagram, as a [`style::Figure`].
+pub struct BifurcationFigure<'a> {
+    pub diagram: &'a Diagram,
+    pub observable: Observable,
+}
+
+impl style::Figure for BifurcationFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_bifurcation(area, self.diagram, self.observable)
+    }
+}
+
 /// A curve drawn over a figure, in the figure's axes: a polyline with a legend label and
 /// marked points (each with its label), e.g. a period-doubling curve and its codimension-two
 /// points over a regime map.

@@ -329,6 +329,85 @@ pub fn tick(x: f64, max_decimals: usize) -> String {
     }
 }
 
+/// The ticks of an angle axis over [lo, hi] (radians): the multiples of π/2 in it (of π/4 when
+/// fewer than three fit, of π when more than nine would).
+pub fn pi_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let count = |step: f64| ((hi / step).floor() - (lo / step).ceil() + 1.0).max(0.0);
+    let step = [
+        std::f64::consts::FRAC_PI_2,
+        std::f64::consts::FRAC_PI_4,
+        std::f64::consts::PI,
+    ]
+    .into_iter()
+    .find(|&s| (3.0..=9.0).contains(&count(s)))
+    .unwrap_or(std::f64::consts::FRAC_PI_2);
+    let (k0, k1) = (
+        (lo / step - 1e-9).ceil() as i64,
+        (hi / step + 1e-9).floor() as i64,
+    );
+    (k0..=k1).map(|k| k as f64 * step).collect()
+}
+
+/// An angle axis over [lo, hi] radians: a linear axis whose ticks are the multiples of π of
+/// [`pi_ticks`], labelled by [`pi_label`] (`−π`, `−π/2`, `0`, …).
+#[derive(Debug, Clone, Copy)]
+pub struct AngleAxis {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Ranged for AngleAxis {
+    type FormatOption = plotters::coord::ranged1d::NoDefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        plotters::coord::types::RangedCoordf64::from(self.lo..self.hi).map(value, limit)
+    }
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, _: Hint) -> Vec<f64> {
+        pi_ticks(self.lo, self.hi)
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+impl plotters::coord::ranged1d::ValueFormatter<f64> for AngleAxis {
+    fn format(value: &f64) -> String {
+        pi_label(*value)
+    }
+}
+
+/// An angle tick as a multiple of π: `0`, `π/4`, `π/2`, `−π`, `3π/2`, `2π` (other values by
+/// [`tick`]).
+pub fn pi_label(x: f64) -> String {
+    let q = x / std::f64::consts::FRAC_PI_4;
+    let k = q.round();
+    if (q - k).abs() > 1e-6 {
+        return tick(x, 2);
+    }
+    let k = k as i64;
+    if k == 0 {
+        return "0".into();
+    }
+    // k quarters of π in lowest terms
+    let g = [4i64, 2, 1].into_iter().find(|d| k % d == 0).unwrap_or(1);
+    let (num, den) = (k / g, 4 / g);
+    let sign = if num < 0 { "−" } else { "" };
+    let n = num.abs();
+    let top = if n == 1 {
+        "π".to_string()
+    } else {
+        format!("{n}π")
+    };
+    if den == 1 {
+        format!("{sign}{top}")
+    } else {
+        format!("{sign}{top}/{den}")
+    }
+}
+
 /// The tick values of a log axis over [lo, hi] (both > 0): 1, 2, 5 in every decade (only the
 /// powers of ten when the range spans more than four decades), always round.
 pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
@@ -466,6 +545,16 @@ pub struct Meta {
     pub caption: Option<String>,
 }
 
+impl Meta {
+    /// The metadata of a figure without a caption: its provenance JSON.
+    pub fn of(provenance: &serde_json::Value) -> Meta {
+        Meta {
+            provenance: provenance.to_string(),
+            caption: None,
+        }
+    }
+}
+
 /// The keyword of the PNG text chunk (and the id of the SVG metadata element) holding the
 /// provenance.
 pub const PROVENANCE_KEY: &str = "pendulab-provenance";
@@ -590,6 +679,52 @@ pub fn save<F: Figure>(figure: &F, path: &Path, size: (u32, u32), meta: &Meta) -
     }
 }
 
+/// Write `meta` into the metadata of the image already drawn at `path` (by a figure that draws
+/// straight to its file): the same PNG text chunks and SVG elements as [`save`] writes, the
+/// picture itself unchanged.
+pub fn stamp(path: &Path, meta: &Meta) -> Result<()> {
+    let shown = path.display().to_string();
+    let context = || format!("cannot write the metadata of {shown}");
+    if is_svg(path) {
+        let mut text = std::fs::read_to_string(path).map_err(|e| Error::io(context(), e))?;
+        let mut extra = format!(
+            "<metadata id=\"{PROVENANCE_KEY}\">{}</metadata>\n",
+            xml_escape(&meta.provenance)
+        );
+        if let Some(c) = &meta.caption {
+            extra.push_str(&format!("<desc>{}</desc>\n", xml_escape(c)));
+        }
+        let at = text
+            .find("<svg")
+            .and_then(|i| text[i..].find('>').map(|j| i + j + 1))
+            .ok_or_else(|| draw_error(context(), "the SVG text has no <svg> element"))?;
+        text.insert_str(at, &format!("\n{extra}"));
+        return std::fs::write(path, text).map_err(|e| Error::io(context(), e));
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io(context(), e))?;
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().map_err(|e| draw_error(context(), e))?;
+    let mut buf = vec![0u8; reader.output_buffer_size()];
+    let frame = reader
+        .next_frame(&mut buf)
+        .map_err(|e| draw_error(context(), e))?;
+    buf.truncate(frame.buffer_size());
+    let file = std::fs::File::create(path).map_err(|e| Error::io(context(), e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), frame.width, frame.height);
+    enc.set_color(frame.color_type);
+    enc.set_depth(frame.bit_depth);
+    let png_err = |e: png::EncodingError| draw_error(context(), e);
+    enc.add_text_chunk(PROVENANCE_KEY.into(), ascii_json(&meta.provenance))
+        .map_err(png_err)?;
+    if let Some(c) = &meta.caption {
+        enc.add_itxt_chunk("Description".into(), c.clone())
+            .map_err(png_err)?;
+    }
+    let mut writer = enc.write_header().map_err(png_err)?;
+    writer.write_image_data(&buf).map_err(png_err)?;
+    writer.finish().map_err(png_err)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -599,6 +734,27 @@ mod tests {
         root.fill(&WHITE).expect("drawing in memory");
         let e = root.present().expect_err("the file cannot be written");
         draw_error(format!("cannot draw {path}"), e).to_string()
+    }
+
+    #[test]
+    fn angle_ticks_are_multiples_of_pi() {
+        let pi = std::f64::consts::PI;
+        assert_eq!(
+            pi_ticks(-pi, pi)
+                .into_iter()
+                .map(pi_label)
+                .collect::<Vec<_>>(),
+            ["−π", "−π/2", "0", "π/2", "π"]
+        );
+        assert_eq!(
+            pi_ticks(0.0, 2.0 * pi)
+                .into_iter()
+                .map(pi_label)
+                .collect::<Vec<_>>(),
+            ["0", "π/2", "π", "3π/2", "2π"]
+        );
+        assert_eq!(pi_label(-0.75 * pi), "−3π/4");
+        assert_eq!(pi_label(1.0), "1");
     }
 
     #[test]
