@@ -393,6 +393,32 @@ pub fn duration_text(seconds: f64) -> String {
     }
 }
 
+/// The cores the atlas's per-entry estimates were measured on ([`check_atlas`]).
+pub const ATLAS_REFERENCE_CORES: f64 = 2.0;
+
+/// Refuse an atlas run (`cause`: "the whole atlas" or its `--only`) whose entries, estimated
+/// at `seconds` each on [`ATLAS_REFERENCE_CORES`] cores, would take longer than `--max-time`;
+/// the estimate on this machine's cores (fewer cores take longer; more are not counted on,
+/// since not every entry's work spreads over them). Each entry's command still checks its own
+/// memory and steps when it starts.
+pub fn check_atlas(cause: &str, seconds: &[f64]) -> Result<f64> {
+    let budget = Budget::current();
+    let cores = (budget.cores as f64).min(ATLAS_REFERENCE_CORES);
+    let total = seconds.iter().sum::<f64>() * ATLAS_REFERENCE_CORES / cores;
+    let budget = Budget {
+        cores: cores as usize,
+        ..budget
+    };
+    budget.work(
+        "atlas",
+        cause,
+        &format!("{} commands", seconds.len()),
+        total,
+        "run fewer entries with --only",
+    )?;
+    Ok(total)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,5 +1,6 @@
 //! The command-line front end: clap definitions and one module per subcommand.
 
+pub mod atlas;
 pub mod basins;
 pub mod bench;
 pub mod bifurcation;
@@ -164,6 +165,14 @@ pub enum Command {
                       pendulab merge summary.txt shards"
     )]
     Merge(merge::MergeArgs),
+    /// The paper's whole figure set in one run: every figure of the methods on the bundled
+    /// presets written into DIR, with DIR/index.md listing each figure, the command that makes
+    /// it alone and the numbers it shows (DIR/atlas.json the same as JSON).
+    #[command(after_help = "Examples:\n  pendulab atlas /tmp/atlas\n  \
+                      pendulab atlas --list\n  \
+                      pendulab atlas /tmp/two --only lyapunov-chaos,section-chaos --json\n  \
+                      pendulab atlas docs/gallery --gallery docs/gallery.md --force")]
+    Atlas(atlas::AtlasArgs),
     /// Print the shell completion script for SHELL (bash, zsh, fish, elvish, powershell).
     #[command(
         after_help = "Example:\n  pendulab completions bash > ~/.local/share/bash-completion/completions/pendulab"
@@ -172,6 +181,16 @@ pub enum Command {
     /// Print the manual page (roff) of pendulab and its subcommands.
     #[command(after_help = "Example:\n  pendulab man > pendulab.1 && man ./pendulab.1")]
     Man(completions::ManArgs),
+}
+
+/// Parse and run one command line (`pendulab` first), as the atlas runs its entries.
+fn run_line(argv: &[String]) -> Result<()> {
+    let cli = Cli::try_parse_from(argv)
+        .map_err(|e| Error::Usage(e.to_string().lines().next().unwrap_or_default().to_string()))?;
+    match cli.command {
+        Some(command) => run(command),
+        None => Err(Error::Usage("no subcommand".into())),
+    }
 }
 
 /// Run a parsed subcommand that prints results. The dashboard (`tui`, and bare `pendulab`) is
@@ -201,6 +220,7 @@ pub fn run(command: Command) -> Result<()> {
         Command::Regime(a) => regime::run(&a),
         Command::Basins(a) => basins::run(&a),
         Command::Merge(a) => merge::run(&a),
+        Command::Atlas(a) => atlas::run(&a, &run_line),
         Command::Completions(a) => completions::completions(a.shell, &mut Cli::command()),
         Command::Man(_) => completions::man(Cli::command()),
     }
