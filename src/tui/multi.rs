@@ -331,10 +331,11 @@ fn replay(rk: &Rk4, k0: u64, x_start: [f64; 2], stride: usize, slot: &mut Slot) 
     }
 }
 
-/// Samples of each trajectory's portrait.
-pub const LANE_PHASE_CAPACITY: usize = 4000;
+/// Samples of each trajectory's portrait (eight of them hold about what the single
+/// trajectory's portrait does).
+pub const LANE_PHASE_CAPACITY: usize = 2500;
 /// Section points of each trajectory kept for drawing.
-pub const LANE_SECTION_CAPACITY: usize = 5000;
+pub const LANE_SECTION_CAPACITY: usize = 2000;
 /// Section points handed to the classifier (the newest), and how many before it is asked.
 const CLASSIFY_WINDOW: usize = 512;
 const CLASSIFY_AFTER: usize = 64;
@@ -453,6 +454,9 @@ pub struct MultiTraces {
     pub tau: f64,
     /// In slot order of arrival.
     pub lanes: Vec<LaneTrace>,
+    /// Largest |v| of the samples and section points taken in since the trajectories
+    /// restarted (the axes' range, kept so a frame need not scan the buffers).
+    v_max: f64,
 }
 
 impl MultiTraces {
@@ -469,6 +473,17 @@ impl MultiTraces {
         if self.epoch != Some(s.epoch) {
             self.epoch = Some(s.epoch);
             self.lanes.clear();
+            self.v_max = 0.0;
+        }
+        for ls in &s.lanes {
+            let v = ls
+                .samples
+                .iter()
+                .map(|p| p[2])
+                .chain(ls.section.iter().map(|p| p[1]));
+            for v in v.filter(|v| v.is_finite()) {
+                self.v_max = self.v_max.max(v.abs());
+            }
         }
         self.lanes.retain(|l| s.lanes.iter().any(|n| n.id == l.id));
         for ls in &s.lanes {
@@ -483,13 +498,9 @@ impl MultiTraces {
         }
     }
 
-    /// Largest |v| of every trajectory's samples and section points.
+    /// Largest |v| of the trajectories' samples and section points since they restarted.
     pub fn max_abs_v(&self) -> f64 {
-        let abs = |r: &Ring<(f64, f64)>| r.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
-        self.lanes
-            .iter()
-            .map(|l| abs(&l.phase).max(abs(&l.section)))
-            .fold(0.0, f64::max)
+        self.v_max
     }
 }
 
