@@ -185,14 +185,17 @@ pub fn pick_numbers(doc: &Value, picks: &[Pick]) -> std::result::Result<Vec<Numb
                 values,
             } => {
                 for item in list(doc, array)? {
-                    let n = at(item, name)?;
-                    let n = n.as_str().map_or_else(|| n.to_string(), str::to_string);
+                    let n = value_text(at(item, name)?);
                     let found = values
                         .iter()
                         .map(|v| at(item, v).cloned())
                         .collect::<std::result::Result<Vec<_>, _>>()?;
                     out.push(Number {
-                        label: format!("{label} ({n})"),
+                        label: if label.contains("{}") {
+                            label.replace("{}", &n)
+                        } else {
+                            format!("{label} ({n})")
+                        },
                         value: match <[Value; 1]>::try_from(found) {
                             Ok([one]) => one,
                             Err(many) => Value::Array(many),

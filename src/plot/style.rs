@@ -577,6 +577,7 @@ pub fn save<F: Figure>(figure: &F, path: &Path, size: (u32, u32), meta: &Meta) -
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
         let png_err = |e: png::EncodingError| draw_error(context(), e);
         enc.add_text_chunk(PROVENANCE_KEY.into(), ascii_json(&meta.provenance))
             .map_err(png_err)?;

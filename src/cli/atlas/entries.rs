@@ -9,7 +9,8 @@ pub enum Pick {
     /// `(label, pointer)`: the value at `pointer`.
     One(&'static str, &'static str),
     /// For each element of the list at `array`: the values at `values` inside it (a list when
-    /// there are several), labelled `label (NAME)` with NAME the element's value at `name`.
+    /// there are several), labelled `label (NAME)` with NAME the element's value at `name`
+    /// (or with NAME in place of a `{}` in `label`).
     Each {
         label: &'static str,
         array: &'static str,
@@ -59,6 +60,16 @@ const LYAPUNOV: &[Pick] = &[
     Pick::One("λ2 (per unit τ)", "/exponents/1"),
     Pick::One("Kaplan–Yorke dimension D_KY (flow)", "/kaplan_yorke_flow"),
     Pick::One("attractor", "/classification"),
+];
+
+/// λ1, λ2, the class and the effort from `lyapunov --json` of a controlled run (its exponents
+/// are those of the controlled flow; no Kaplan–Yorke dimension is given for it).
+const LYAPUNOV_CONTROLLED: &[Pick] = &[
+    Pick::One("λ1 under control (per unit τ)", "/exponents/0"),
+    Pick::One("λ1 error bar", "/error"),
+    Pick::One("λ2 (per unit τ)", "/exponents/1"),
+    Pick::One("attractor", "/classification"),
+    Pick::One("rms control effort |u|", "/control/rms_u"),
 ];
 
 /// What the attractors of a `control-scan --json` are, value by value.
@@ -130,7 +141,7 @@ macro_rules! control_entries {
                     "--json",
                 ],
                 figures: &[],
-                numbers: LYAPUNOV,
+                numbers: LYAPUNOV_CONTROLLED,
                 seconds: 1.5,
             },
             Entry {
@@ -280,7 +291,7 @@ pub const ENTRIES: &[Entry] = &[
         ],
         figures: &["melnikov.png"],
         numbers: &[Pick::Each {
-            label: "γ_crit, transient onset, attractor onset",
+            label: "γ_crit, transient onset, attractor onset at η = {}",
             array: "/compare",
             name: "/eta",
             values: &["/melnikov_gamma_crit", "/transient_onset", "/simulated_onset"],
