@@ -78,3 +78,36 @@ fn wheel_zooms_about_the_pointer() {
         "{z:?}"
     );
 }
+
+#[test]
+fn full_screen_and_many_trajectories_render_at_any_size() {
+    let mut app = app_after("chaos", &["gamma=1.9"], 200, AppOptions::default());
+    let mut t = ratatui::Terminal::new(ratatui::backend::TestBackend::new(1, 1)).unwrap();
+    let sizes = [
+        (1u16, 1u16),
+        (3, 2),
+        (20, 5),
+        (47, 15),
+        (48, 16),
+        (60, 20),
+        (120, 40),
+        (250, 80),
+    ];
+    let mut draw_all = |app: &pendulab::tui::app::App| {
+        for (w, h) in sizes {
+            t.backend_mut().resize(w, h);
+            t.draw(|f| f.render_widget(app, f.area())).unwrap();
+        }
+    };
+    for n in 1..=4 {
+        app.handle_key(key(KeyCode::F(n)));
+        for _ in 0..12 {
+            app.handle_key(key(KeyCode::Char('+')));
+        }
+        draw_all(&app);
+        app.handle_key(key(KeyCode::Esc));
+    }
+    app.handle_key(key(KeyCode::Char('m')));
+    app.handle_key(key(KeyCode::Char('M')));
+    draw_all(&app);
+}

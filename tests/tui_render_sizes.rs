@@ -44,7 +44,7 @@ fn any_size_renders() {
     render_all(&app, &mut t);
     press(&mut app, KeyCode::Char('b'));
     press(&mut app, KeyCode::Char('?'));
-    for _ in 0..99 {
+    for _ in 0..pendulab::tui::help::lines().len() {
         press(&mut app, KeyCode::Down);
     }
     // scrolling stops at the last line (before any resize the help knows no screen height)

@@ -44,10 +44,21 @@ pub fn render(traces: &Traces, settling: usize, look: Look, area: Rect, buf: &mu
     let (a, b) = traces.section.as_slices();
     let vmax = v_max(traces);
     let n = traces.section.len();
+    let period = traces
+        .attractor
+        .as_ref()
+        .and_then(|a| a.period())
+        .filter(|q| settling == 0 && n >= *q);
     let titles = if settling > 0 && matches!(look.run_state, RunState::Running) {
         vec![
             format!("Poincaré map · settling, {settling} periods"),
             format!("Poincaré · settling {settling}"),
+        ]
+    } else if let Some(q) = period {
+        vec![
+            format!("Poincaré map · period-{q}: {q} points marked · {n} points"),
+            format!("Poincaré · period-{q}: {q} marked · {n}"),
+            format!("Poincaré · {q} marked"),
         ]
     } else {
         vec![
@@ -69,6 +80,51 @@ pub fn render(traces: &Traces, settling: usize, look: Look, area: Rect, buf: &mu
             ctx.draw(&Points::new(b, Color::Yellow));
         },
     );
+    if let Some(q) = period {
+        mark_periodic_points(traces, q, vmax, look, area, buf);
+    }
+}
+
+/// A small cross of cells round each of the `q` newest points of a period-q section, so the
+/// orbit's points stand out from the transient's and are counted at a glance.
+fn mark_periodic_points(
+    traces: &Traces,
+    q: usize,
+    vmax: f64,
+    look: Look,
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let (xb, yb) = look.zoom.apply([-PI, PI], [-vmax, vmax]);
+    let labels = if look.zoom.is_identity() {
+        symmetric_labels(vmax).to_vec()
+    } else {
+        Zoom::labels(yb)
+    };
+    let g = PlotFrame::of(area, xb, yb, &labels).graph;
+    if g.width < 3 || g.height < 3 {
+        return;
+    }
+    let style = ratatui::style::Style::default().fg(Color::LightRed);
+    for &(b, v) in traces.section.iter().rev().take(q) {
+        let fx = (b - xb[0]) / (xb[1] - xb[0]);
+        let fy = (yb[1] - v) / (yb[1] - yb[0]);
+        if !((0.0..1.0).contains(&fx) && (0.0..1.0).contains(&fy)) {
+            continue;
+        }
+        let cx = g.x + (fx * f64::from(g.width)) as u16;
+        let cy = g.y + (fy * f64::from(g.height)) as u16;
+        for (dx, dy, c) in [(-1, 0, '─'), (1, 0, '─'), (0, -1, '│'), (0, 1, '│')] {
+            let (x, y) = (i32::from(cx) + dx, i32::from(cy) + dy);
+            if x >= i32::from(g.x)
+                && x < i32::from(g.right())
+                && y >= i32::from(g.y)
+                && y < i32::from(g.bottom())
+            {
+                buf[(x as u16, y as u16)].set_char(c).set_style(style);
+            }
+        }
+    }
 }
 
 /// The pane in the many-trajectories mode: each trajectory's points in its mark, the legend.
