@@ -10,6 +10,7 @@
 
 mod dispatch;
 mod render;
+mod tune;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -29,6 +30,7 @@ use crate::tui::orbit::OrbitState;
 use crate::tui::picker::Picker;
 use crate::tui::protocol::{Command, Snapshot};
 use crate::tui::speed::Speed;
+use crate::tui::tuning::Tuning;
 use crate::tui::undo::{Change, UndoHistory};
 
 /// How the App was started.
@@ -94,6 +96,8 @@ pub struct App {
     recorded: Params,
     /// The terminal's size (columns, rows), to read a mouse click against the layout.
     screen: (u16, u16),
+    /// The scan tuning a control scheme's gain, while one runs.
+    tuning: Tuning,
 }
 
 impl App {
@@ -118,6 +122,7 @@ impl App {
             undo: UndoHistory::default(),
             recorded: preset.params,
             preset,
+            tuning: Tuning::default(),
         }
     }
 
@@ -301,6 +306,7 @@ impl App {
         match edit {
             Edit::None => {}
             Edit::Params => {
+                self.cancel_tuning("the parameters changed");
                 self.record_change();
                 self.params_changed();
                 self.stop_sweep();
@@ -425,6 +431,7 @@ impl App {
             (JobKind::Basins, JobEvent::Done(result)) => {
                 self.basins.finished(id, result, self.inbox.sender())
             }
+            (JobKind::Tune, e) => self.tune_event(id, e),
             _ => false,
         };
         if changed {
@@ -452,6 +459,7 @@ impl App {
         matches!(self.dashboard.orbit(), OrbitState::Computing { .. })
             || self.basins.is_computing()
             || self.bifurcation.as_ref().is_some_and(|b| b.job().is_some())
+            || self.tuning.is_running()
     }
 
     /// Take in events until no background computation is left, for at most `timeout` (tests

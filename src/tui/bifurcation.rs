@@ -471,7 +471,7 @@ impl BifurcationView {
         }
         match event {
             JobEvent::Progress(Report::Column(c)) => self.accept(&c),
-            JobEvent::Progress(Report::Snapshot(..)) => return false,
+            JobEvent::Progress(Report::Snapshot(..) | Report::Tuning { .. }) => return false,
             JobEvent::Done(result) => {
                 self.job = None;
                 match result {

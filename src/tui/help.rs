@@ -15,6 +15,7 @@ use crate::tui::editor::INPUT_KEYS;
 use crate::tui::keys::{bind, ch, hint, hint_keys, key, HelpGroup, KeyTable, GLOBAL_KEYS};
 use crate::tui::panes::centered;
 use crate::tui::picker;
+use crate::tui::tuning;
 
 /// Keys of the help.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -118,7 +119,7 @@ pub const SEARCH_KEYS: KeyTable<SearchAction> = KeyTable {
 };
 
 /// Every key table, in the order the help lists them.
-pub fn groups() -> [HelpGroup; 8] {
+pub fn groups() -> [HelpGroup; 9] {
     [
         dashboard::KEYS.help(),
         basins_view::KEYS.help(),
@@ -128,6 +129,7 @@ pub fn groups() -> [HelpGroup; 8] {
         picker::KEYS.help(),
         KEYS.help(),
         SEARCH_KEYS.help(),
+        tuning::KEYS.help(),
     ]
 }
 

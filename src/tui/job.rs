@@ -1,7 +1,7 @@
 //! Background jobs and the dashboard's one event channel.
 //!
 //! Everything that runs beside the UI — the live integrator, the terminal reader, the IHB orbit
-//! of the phase portrait, the bifurcation sweep, the basin maps — is a [`Job`]: a named thread
+//! of the phase portrait, the bifurcation sweep, the basin maps, the control tuning — is a [`Job`]: a named thread
 //! with a cancel flag that sends its progress ([`Report`]) and, once, its result
 //! ([`JobEvent::Done`]) as [`Event`]s tagged with its [`JobId`] into one mpsc channel
 //! ([`Inbox`]), the one the event loop receives from. A panic inside a job comes back as
@@ -23,6 +23,7 @@ use std::time::Duration;
 use ratatui::crossterm::event::{KeyEvent, MouseEvent};
 
 use crate::analysis::bifurcation::Column;
+use crate::analysis::control_scan::ScanRow;
 use crate::basins::BasinMap;
 use crate::periodic::OrbitOverlay;
 use crate::tui::protocol::Snapshot;
@@ -43,6 +44,8 @@ pub enum JobKind {
     Sweep,
     /// A basin map or a zoom of one.
     Basins,
+    /// The short scan of a control scheme's main gain (`tui::tuning`).
+    Tune,
 }
 
 impl JobKind {
@@ -54,6 +57,7 @@ impl JobKind {
             JobKind::Orbit => "pendulab-ihb-orbit",
             JobKind::Sweep => "pendulab-tui-sweep",
             JobKind::Basins => "pendulab-basins",
+            JobKind::Tune => "pendulab-tune",
         }
     }
 }
@@ -93,6 +97,8 @@ pub enum Report {
     Snapshot(Box<Snapshot>, Slot),
     /// One finished column of the sweep.
     Column(Box<Column>),
+    /// Runs of the tuning scan done out of the total.
+    Tuning { done: usize, total: usize },
 }
 
 /// The result of a job.
@@ -106,6 +112,8 @@ pub enum Output {
     Sweep {
         complete: bool,
     },
+    /// The tuning scan's rows: for each value of the gain, one row per start state.
+    ControlScan(Vec<Vec<ScanRow>>),
 }
 
 /// Why a job has no result.

@@ -36,6 +36,7 @@ pub mod protocol;
 pub mod ring;
 pub mod speed;
 pub mod traces;
+pub mod tuning;
 pub mod undo;
 pub mod worker;
 

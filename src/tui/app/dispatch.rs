@@ -21,6 +21,7 @@ use crate::tui::panes::{MIN_HEIGHT, MIN_WIDTH};
 use crate::tui::picker::{self, PickerOutcome};
 use crate::tui::protocol::Command;
 use crate::tui::speed::Speed;
+use crate::tui::tuning;
 
 impl App {
     /// Handle one mouse event: a left click on the dashboard's phase portrait or Poincaré pane
@@ -61,6 +62,8 @@ impl App {
             Mode::Dashboard => {
                 if let Some(a) = dashboard::action_for(&ev) {
                     self.dashboard_action(a);
+                } else if let Some(a) = tuning::KEYS.action_for(&ev) {
+                    self.tune_action(a);
                 }
             }
             Mode::Input => self.input_key(&ev),
@@ -117,6 +120,9 @@ impl App {
                 if self.editor.typing().is_none() {
                     self.mode = Mode::Dashboard;
                 }
+                if edit == crate::tui::editor::Edit::Control {
+                    self.cancel_tuning("the control was changed by hand");
+                }
                 self.after_edit(edit);
             }
             Some(InputAction::DeleteChar) => self.editor.delete_char(),
@@ -146,8 +152,12 @@ impl App {
                     self.message.clear();
                 }
             }
+            A::Edit(crate::tui::editor::EditorAction::Scheme(d)) => self.scheme_key(d),
             A::Edit(e) => {
                 let edit = self.editor.action(e, self.live.tau(), &mut self.message);
+                if edit == crate::tui::editor::Edit::Control {
+                    self.cancel_tuning("the control was changed by hand");
+                }
                 self.after_edit(edit);
             }
             A::EditValue => {
@@ -316,6 +326,7 @@ impl App {
         match Preset::load(self.picker.name(i)) {
             Ok(p) => {
                 self.stop_sweep();
+                self.cancel_tuning("another preset was loaded");
                 self.picker.set_current(i);
                 self.editor.load(&p);
                 self.undo.clear();

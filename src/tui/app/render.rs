@@ -13,6 +13,7 @@ use crate::tui::dashboard::{self, DashboardFrame};
 use crate::tui::editor::INPUT_KEYS;
 use crate::tui::glyphs;
 use crate::tui::panes::{too_small, MIN_HEIGHT, MIN_WIDTH};
+use crate::tui::tuning;
 use crate::tui::{basins_view, bifurcation, picker};
 
 impl App {
@@ -33,7 +34,7 @@ impl App {
     /// The status-bar hints of the component that has the keyboard, from its key table.
     pub fn hints(&self) -> Vec<String> {
         match self.mode {
-            Mode::Dashboard => dashboard::KEYS.hints(),
+            Mode::Dashboard => [dashboard::KEYS.hints(), tuning::KEYS.hints()].concat(),
             Mode::Input => INPUT_KEYS.hints(),
             Mode::Help => self.help.hints(),
             Mode::Picker => picker::KEYS.hints(),

@@ -161,14 +161,17 @@ impl ParamEditor {
         })
     }
 
-    /// Key `d` (1–6): select scheme `SchemeKind::ALL[d − 1]` and switch it on (1 = none: off).
-    fn select_scheme(&mut self, d: u8, tau: f64, msg: &mut MessageLine) -> Edit {
-        let Some(&scheme) = SchemeKind::ALL.get((d as usize).wrapping_sub(1)) else {
-            return Edit::None;
-        };
+    /// The scheme key `d` (1–6) selects: `SchemeKind::ALL[d − 1]`.
+    pub fn scheme_of_key(d: u8) -> Option<SchemeKind> {
+        SchemeKind::ALL.get((d as usize).wrapping_sub(1)).copied()
+    }
+
+    /// What selecting `scheme` would run: the current values with `scheme` chosen and, for
+    /// adaptive and sliding control, a target that needs no orbit when theirs would not do;
+    /// with the note that says so.
+    pub fn scheme_candidate(&self, scheme: SchemeKind) -> (ControlSpec, &'static str) {
         let mut candidate = self.control.clone();
         candidate.scheme = scheme;
-        // adaptive and sliding control need a target; offer the one that needs no orbit
         let defaulted = match (scheme, candidate.target) {
             (SchemeKind::Adaptive, None | Some(TargetKind::Sinusoid)) => {
                 candidate.target = Some(TargetKind::Level);
@@ -180,13 +183,31 @@ impl ParamEditor {
             }
             _ => "",
         };
-        if let Err(e) = self.check_control(&candidate, &self.params) {
-            msg.error(format!("{}: {e}; nothing changed", scheme.name()));
-            return Edit::None;
+        (candidate, defaulted)
+    }
+
+    /// Take `spec` (checked first) as the control and switch it on; None, with the reason in
+    /// the message, when the worker could not run it. The message is left to the caller.
+    pub fn apply_control(&mut self, spec: ControlSpec, msg: &mut MessageLine) -> Option<Edit> {
+        if let Err(e) = self.check_control(&spec, &self.params) {
+            msg.error(format!("{}: {e}; nothing changed", spec.scheme.name()));
+            return None;
         }
-        self.control = candidate;
-        self.control_on = scheme != SchemeKind::None;
+        self.control_on = spec.scheme != SchemeKind::None;
+        self.control = spec;
         self.control_selected = None;
+        Some(Edit::Control)
+    }
+
+    /// Key `d` (1–6): select scheme `SchemeKind::ALL[d − 1]` and switch it on (1 = none: off).
+    fn select_scheme(&mut self, d: u8, tau: f64, msg: &mut MessageLine) -> Edit {
+        let Some(scheme) = Self::scheme_of_key(d) else {
+            return Edit::None;
+        };
+        let (candidate, defaulted) = self.scheme_candidate(scheme);
+        let Some(edit) = self.apply_control(candidate, msg) else {
+            return Edit::None;
+        };
         if self.control_on {
             let when = if self.control.start > tau {
                 format!(" from τ ≥ {}", fmt_value(self.control.start))
@@ -200,7 +221,7 @@ impl ParamEditor {
         } else {
             msg.info("control off (none)");
         }
-        Edit::Control
+        edit
     }
 
     /// `t`: switch the selected scheme on or off.
