@@ -4,8 +4,8 @@
 //!
 //! The scan is the engine's [`control_scan`] (the same runs as `pendulab control-scan`: λ1 by
 //! two trajectories over the whole controlled state, the classification of the section points,
-//! the RMS effort), run as a background [`Job`] in batches of [`BATCH`] values so that it
-//! reports its progress and stops when cancelled. Each value runs from two states of the live
+//! the RMS effort), run as a background [`Job`] one value at a time (its start states in
+//! parallel) so that it reports its progress and stops soon when cancelled. Each value runs from two states of the live
 //! attractor: the live state itself and the state [`SECOND_START_PERIODS`] uncontrolled periods
 //! later, each for [`TRANSIENT`] periods of transient and [`MEASURED`] measured periods. A value
 //! passes when both runs end on a periodic orbit of the same period with λ1 + its error bar
@@ -16,6 +16,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
+
+use rayon::prelude::*;
 
 use crate::analysis::control_scan::{control_scan, ScanRow};
 use crate::control::{AdaptedParam, ControlSpec, Delay, SchemeKind};
@@ -33,8 +35,6 @@ pub const TRANSIENT: usize = 400;
 pub const MEASURED: usize = 300;
 /// The second start state: this many uncontrolled periods after the live state.
 pub const SECOND_START_PERIODS: usize = 64;
-/// Values scanned in parallel between two progress reports.
-pub const BATCH: usize = 4;
 
 /// The gain a scheme is tuned by and the values tried, smallest effort first.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,8 +176,8 @@ pub fn setup(
     }))
 }
 
-/// Run the scan of `setup` in batches, calling `progress(done, total)` (runs) after each;
-/// None when `cancel` was raised.
+/// Run the scan of `setup` value by value (the start states in parallel), calling
+/// `progress(done, total)` (runs) after each; None when `cancel` was raised.
 pub fn run_scan(
     setup: &TuneSetup,
     cancel: &AtomicBool,
@@ -185,20 +185,21 @@ pub fn run_scan(
 ) -> Result<Option<Vec<Vec<ScanRow>>>> {
     let values = &setup.gain.values;
     let total = values.len() * setup.starts.len();
-    let mut rows: Vec<Vec<ScanRow>> = vec![Vec::new(); values.len()];
+    let mut rows: Vec<Vec<ScanRow>> = Vec::with_capacity(values.len());
     let mut done = 0;
-    for (b, batch) in values.chunks(BATCH).enumerate() {
-        for start in &setup.starts {
-            if cancel.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            let scanned = control_scan(start, setup.scheme, setup.gain.key, batch)?;
-            for (i, row) in scanned.into_iter().enumerate() {
-                rows[b * BATCH + i].push(row);
-            }
-            done += batch.len();
-            progress(done, total);
+    // one value at a time, its start states in parallel: a cancelled scan ends within one run
+    for &value in values {
+        if cancel.load(Ordering::Relaxed) {
+            return Ok(None);
         }
+        let runs = setup
+            .starts
+            .par_iter()
+            .map(|start| control_scan(start, setup.scheme, setup.gain.key, &[value]))
+            .collect::<Result<Vec<_>>>()?;
+        rows.push(runs.into_iter().flatten().collect());
+        done += setup.starts.len();
+        progress(done, total);
     }
     Ok(Some(rows))
 }
