@@ -10,6 +10,7 @@
 
 mod dispatch;
 mod render;
+mod tune;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -30,6 +31,7 @@ use crate::tui::orbit::OrbitState;
 use crate::tui::picker::Picker;
 use crate::tui::protocol::{Command, Snapshot};
 use crate::tui::speed::Speed;
+use crate::tui::tuning::Tuning;
 use crate::tui::undo::{Change, UndoHistory};
 
 /// How the App was started.
@@ -97,6 +99,8 @@ pub struct App {
     recorded: Params,
     /// The terminal's size (columns, rows), to read a mouse click against the layout.
     screen: (u16, u16),
+    /// The scan tuning a control scheme's gain, while one runs.
+    tuning: Tuning,
 }
 
 impl App {
@@ -121,6 +125,7 @@ impl App {
             undo: UndoHistory::default(),
             recorded: preset.params,
             preset,
+            tuning: Tuning::default(),
         }
     }
 
@@ -304,6 +309,7 @@ impl App {
         match edit {
             Edit::None => {}
             Edit::Params => {
+                self.cancel_tuning("the parameters changed");
                 self.record_change();
                 self.params_changed();
                 self.stop_sweep();
@@ -440,6 +446,7 @@ impl App {
             (JobKind::Basins, JobEvent::Done(result)) => {
                 self.basins.finished(id, result, self.inbox.sender())
             }
+            (JobKind::Tune, e) => self.tune_event(id, e),
             _ => false,
         };
         if changed {
@@ -469,6 +476,7 @@ impl App {
             || self.bifurcation.as_ref().is_some_and(|b| {
                 b.job().is_some() || matches!(b.branches(), BranchState::Computing { .. })
             })
+            || self.tuning.is_running()
     }
 
     /// Take in events until no background computation is left, for at most `timeout` (tests

@@ -15,6 +15,7 @@ use crate::tui::editor::INPUT_KEYS;
 use crate::tui::keys::{bind, ch, hint, hint_keys, key, HelpGroup, KeyTable, GLOBAL_KEYS};
 use crate::tui::panes::centered;
 use crate::tui::picker;
+use crate::tui::tuning;
 
 /// Keys of the help.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,6 +130,7 @@ pub fn groups() -> [HelpGroup; 9] {
         picker::KEYS.help(),
         KEYS.help(),
         SEARCH_KEYS.help(),
+        tuning::KEYS.help(),
     ]
 }
 

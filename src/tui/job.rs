@@ -1,7 +1,8 @@
 //! Background jobs and the dashboard's one event channel.
 //!
 //! Everything that runs beside the UI — the live integrator, the terminal reader, the IHB orbit
-//! of the phase portrait, the bifurcation sweep and its continuation, the basin maps — is a [`Job`]: a named thread
+//! of the phase portrait, the bifurcation sweep and its continuation, the basin maps, the
+//! control tuning — is a [`Job`]: a named thread
 //! with a cancel flag that sends its progress ([`Report`]) and, once, its result
 //! ([`JobEvent::Done`]) as [`Event`]s tagged with its [`JobId`] into one mpsc channel
 //! ([`Inbox`]), the one the event loop receives from. A panic inside a job comes back as
@@ -23,6 +24,7 @@ use std::time::Duration;
 use ratatui::crossterm::event::{KeyEvent, MouseEvent};
 
 use crate::analysis::bifurcation::Column;
+use crate::analysis::control_scan::ScanRow;
 use crate::basins::BasinMap;
 use crate::periodic::skeleton::Skeleton;
 use crate::periodic::OrbitOverlay;
@@ -46,6 +48,8 @@ pub enum JobKind {
     Basins,
     /// The bifurcation view's continuation of the periodic branches.
     Branches,
+    /// The short scan of a control scheme's main gain (`tui::tuning`).
+    Tune,
 }
 
 impl JobKind {
@@ -58,6 +62,7 @@ impl JobKind {
             JobKind::Sweep => "pendulab-tui-sweep",
             JobKind::Basins => "pendulab-basins",
             JobKind::Branches => "pendulab-branches",
+            JobKind::Tune => "pendulab-tune",
         }
     }
 }
@@ -97,6 +102,8 @@ pub enum Report {
     Snapshot(Box<Snapshot>, Slot),
     /// One finished column of the sweep.
     Column(Box<Column>),
+    /// Runs of the tuning scan done out of the total.
+    Tuning { done: usize, total: usize },
 }
 
 /// The result of a job.
@@ -112,6 +119,8 @@ pub enum Output {
     Sweep {
         complete: bool,
     },
+    /// The tuning scan's rows: for each value of the gain, one row per start state.
+    ControlScan(Vec<Vec<ScanRow>>),
 }
 
 /// Why a job has no result.

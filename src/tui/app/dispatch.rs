@@ -22,6 +22,7 @@ use crate::tui::panes::{MIN_HEIGHT, MIN_WIDTH};
 use crate::tui::picker::{self, PickerOutcome};
 use crate::tui::protocol::Command;
 use crate::tui::speed::Speed;
+use crate::tui::tuning;
 
 impl App {
     /// Handle one mouse event: a left click on the dashboard's phase portrait or Poincaré pane
@@ -91,6 +92,8 @@ impl App {
             Mode::Dashboard => {
                 if let Some(a) = dashboard::action_for(&ev) {
                     self.dashboard_action(a);
+                } else if let Some(a) = tuning::KEYS.action_for(&ev) {
+                    self.tune_action(a);
                 }
             }
             Mode::Input => self.input_key(&ev),
@@ -160,6 +163,9 @@ impl App {
                 if self.editor.typing().is_none() {
                     self.mode = Mode::Dashboard;
                 }
+                if edit == crate::tui::editor::Edit::Control {
+                    self.cancel_tuning("the control was changed by hand");
+                }
                 self.after_edit(edit);
             }
             Some(InputAction::DeleteChar) => self.editor.delete_char(),
@@ -189,8 +195,12 @@ impl App {
                     self.message.clear();
                 }
             }
+            A::Edit(crate::tui::editor::EditorAction::Scheme(d)) => self.scheme_key(d),
             A::Edit(e) => {
                 let edit = self.editor.action(e, self.live.tau(), &mut self.message);
+                if edit == crate::tui::editor::Edit::Control {
+                    self.cancel_tuning("the control was changed by hand");
+                }
                 self.after_edit(edit);
             }
             A::EditValue => {
@@ -400,6 +410,7 @@ impl App {
         match Preset::load(self.picker.name(i)) {
             Ok(p) => {
                 self.stop_sweep();
+                self.cancel_tuning("another preset was loaded");
                 self.picker.set_current(i);
                 self.editor.load(&p);
                 self.undo.clear();
