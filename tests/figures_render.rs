@@ -1,5 +1,5 @@
-//! The figures of simulate, poincare, spectrum, lyapunov and control-scan (docs/output.md,
-//! "Figures"): each PNG decodes at the fixed size with a plot area that is not blank and the
+//! The figures of simulate, poincare, spectrum, lyapunov, control-scan, basins and
+//! bifurcation (docs/output.md, "Figures"): each PNG decodes at the fixed size with a plot area that is not blank and the
 //! provenance in a tEXt chunk; each SVG holds the provenance in `<metadata>`, its axis labels
 //! with their symbols and units, its legend entries and the caption, and no "-0" tick.
 
@@ -204,4 +204,33 @@ fn a_caption_needs_a_figure() {
         .expect("run");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--caption needs a figure"));
+}
+
+#[test]
+fn basins_draw_the_map_over_beta_and_v_with_the_legend_beside_it() {
+    check(
+        "basins",
+        "basins --preset basins-coexisting --grid 40x40 --sample 20",
+        &[
+            "β (rad)",
+            "v = dβ/dτ (rad per unit τ)",
+            "Basins of attraction on the section (40 × 40 cells)",
+            "attractor (β, v): basin",
+            "0: period-",
+            "S_bb = ",
+        ],
+        &["−π", "−π/2", "0", "π/2", "π"],
+        "basins-coexisting",
+    );
+}
+
+#[test]
+fn bifurcation_draws_the_section_points_over_the_parameter() {
+    check(
+        "bifurcation",
+        "bifurcation --param gamma --from 1.8 --to 2.2 --count 20 --periods 20 --transient 20 --quiet",
+        &["Bifurcation diagram over γ", "β (section, wrapped to (−π, π])"],
+        &[],
+        "chaos",
+    );
 }

@@ -1,9 +1,10 @@
 //! The console examples of the documentation are true: every fenced block of README.md and
 //! docs/*.md with lines `$ pendulab …` is run, each command followed by the output the page
 //! shows, and the two are compared after filters for what differs between machines (the
-//! version, durations, memory sizes, core counts). Blocks marked `console` in README.md,
-//! docs/control.md, docs/tui.md and docs/output.md must match (a failing test); the examples of
-//! the other chapters are run by the ignored test, which lists every block that differs.
+//! version, durations, timings, speed ratios, memory sizes, core and thread counts, shard
+//! hashes). Blocks marked `console` in README.md and every chapter of docs/ must match (a
+//! failing test); the ignored test runs the blocks of any other fence (none are examples today)
+//! and lists every one that differs.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -21,9 +22,17 @@ struct Example {
 /// The pages whose `console` blocks are checked.
 const CHECKED_PAGES: &[&str] = &[
     "README.md",
+    "docs/analytic.md",
+    "docs/architecture.md",
+    "docs/basins.md",
+    "docs/cluster.md",
     "docs/control.md",
-    "docs/tui.md",
+    "docs/model.md",
     "docs/output.md",
+    "docs/periodic.md",
+    "docs/sweep.md",
+    "docs/testing.md",
+    "docs/tui.md",
 ];
 
 fn pages() -> Vec<PathBuf> {
@@ -80,7 +89,20 @@ fn split(page: &str, checked: bool, lines: &[(usize, String)]) -> Vec<Example> {
         return out;
     }
     let mut in_example = false;
+    // a command continued over lines ending in `\` is one command
+    let mut joined: Vec<(usize, String)> = Vec::new();
+    let mut open = false;
     for (n, l) in lines {
+        match joined.last_mut() {
+            Some((_, last)) if open => {
+                last.pop();
+                last.push_str(l.trim_start());
+            }
+            _ => joined.push((*n, l.clone())),
+        }
+        open = l.starts_with("$ ") && l.ends_with('\\') || open && l.ends_with('\\');
+    }
+    for (n, l) in &joined {
         if let Some(cmd) = l.strip_prefix("$ ") {
             in_example = true;
             {
@@ -112,8 +134,18 @@ fn strip_comment(cmd: &str) -> String {
 
 /// Words that follow a number which differs between machines or runs.
 const UNITS: &[&str] = &[
-    "s", "ms", "µs", "min", "h", "GB", "MB", "KB", "TB", "GiB", "MiB", "cores", "core",
+    "s", "ms", "µs", "min", "h", "GB", "MB", "KB", "TB", "GiB", "MiB", "cores", "core", "threads",
 ];
+
+/// The units of a duration, all shown as `s` after the filter.
+const TIME_UNITS: &[&str] = &["s", "ms", "µs", "min", "h"];
+
+/// Whether a word is a speed ratio (`2.4x`, `1.9x;`), which differs between runs.
+fn is_ratio(w: &str) -> bool {
+    w.trim_end_matches([',', ';', ')'])
+        .strip_suffix('x')
+        .is_some_and(|n| n.parse::<f64>().is_ok())
+}
 
 /// Whether a word is a hash of 8 or 16 hex digits with a letter among them (a shard file's,
 /// which changes with the version).
@@ -136,15 +168,31 @@ fn filter(text: &str) -> String {
                 .map(|w| if is_hash(w) { "[HASH]" } else { w })
                 .collect::<Vec<_>>()
                 .join("-");
+            // a line of timings (`time: 12.2 s (node images 10.6, sorting 0.04, …)`) differs
+            // in every number
+            let timings = l.starts_with("time: ");
             let words: Vec<&str> = l.split(' ').collect();
             let mut out: Vec<String> = Vec::with_capacity(words.len());
             for (i, w) in words.iter().enumerate() {
                 let next = words
                     .get(i + 1)
-                    .map(|n| n.trim_end_matches([',', ')', ';', '.']));
+                    .map(|n| n.trim_end_matches([',', ')', ';', '.', ':']));
                 let number = w.trim_start_matches(['(', '~']).parse::<f64>().is_ok();
-                if number && next.is_some_and(|n| UNITS.contains(&n)) {
+                let core = w.trim_start_matches('(').trim_end_matches([',', ')']);
+                if timings && core.parse::<f64>().is_ok() {
+                    out.push(w.replacen(core, "[N]", 1));
+                } else if is_ratio(w) {
+                    out.push(w.replacen(core.trim_end_matches([';', 'x']), "[N]", 1));
+                } else if number && next.is_some_and(|n| UNITS.contains(&n)) {
                     out.push("[N]".into());
+                } else if i > 0
+                    && out.last().is_some_and(|l| l == "[N]")
+                    && TIME_UNITS.contains(&w.trim_end_matches([',', ')', ';', '.', ':']))
+                {
+                    // a duration's unit follows its size (1.5 min on one machine, 50 s on
+                    // another): every one reads `s`
+                    let unit = w.trim_end_matches([',', ')', ';', '.', ':']);
+                    out.push(w.replacen(unit, "s", 1));
                 } else {
                     out.push((*w).to_string());
                 }
@@ -232,9 +280,17 @@ fn every_console_example_elsewhere() {
 fn the_filter_hides_only_what_differs_between_machines() {
     assert_eq!(
         filter("took 0.21 s on 2 cores, limit 12 GB (about 8 min)\n\n"),
-        "took [N] s on [N] cores, limit [N] GB (about [N] min)"
+        "took [N] s on [N] cores, limit [N] GB (about [N] s)"
     );
     assert_eq!(filter("λ1 = +0.216538 ± 1.2e-2"), "λ1 = +0.216538 ± 1.2e-2");
+    assert_eq!(
+        filter("bench (2 threads): ratio 1.9x; CPU ratio 2.3x"),
+        "bench [N] threads): ratio [N]x; CPU ratio [N]x"
+    );
+    assert_eq!(
+        filter("time: 3.167 s (node images 2.806, sorting 0.002)"),
+        "time: [N] s (node images [N], sorting [N])"
+    );
     assert_eq!(
         filter("wrote shards/regime-0123456789abcdef-0-of-4.shard"),
         "wrote shards/regime-[HASH]-0-of-4.shard"
