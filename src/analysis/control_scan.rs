@@ -2,14 +2,30 @@
 //! classification, λ1 (two trajectories) and the control effort — e.g. the paper's Figure 8(b),
 //! λ1 against γ2. Values run in parallel (rayon); each value's run is independent and
 //! deterministic, and the rows come back in the order of the values.
+//!
+//! Under the stateless non-feedback laws (none, constant and periodic torque) the values run
+//! [`SCAN_BATCH`] at a time on the SIMD ensemble ([`ControlledEnsemble`]): each value takes two
+//! lanes, its fiducial trajectory and the second one of the two-trajectory method, which is
+//! displaced, measured and renormalised once per period exactly as [`controlled_lyapunov`]
+//! does on the scalar [`ControlledTrajectory`](crate::control::ControlledTrajectory); the effort
+//! is tallied per period in the lanes and kept by the same [`EffortMeter`]. The other laws (and
+//! scans of the run settings themselves) take the scalar path.
 
 use rayon::prelude::*;
 
-use crate::analysis::controlled::controlled_lyapunov;
+use crate::analysis::classify::{classify, PERIOD_TOL};
+use crate::analysis::controlled::{controlled_lyapunov, TWO_TRAJECTORY_D0};
+use crate::analysis::lyapunov::{require_periods, RunningMean};
 use crate::control::spec::{is_control_key, SchemeKind};
+use crate::control::{EffortMeter, EFFORT_WINDOW};
 use crate::error::{Error, Result};
+use crate::integrate::controlled_ensemble::{ControlledEnsemble, LaneLaw};
+use crate::integrate::ensemble::LANES;
 use crate::preset::Preset;
 use crate::registry::{linspace, Spacing};
+
+/// Values one SIMD ensemble scans: two lanes each.
+pub const SCAN_BATCH: usize = LANES / 2;
 
 /// One value of a scan.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -82,12 +98,27 @@ pub fn control_scan(
             ))
         })?;
     }
-    values
-        .par_iter()
+    let presets = values
+        .iter()
         .map(|&value| {
             let mut p = template.clone();
             p.apply_overrides(&[format!("{key}={value}")])?;
-            Ok(match controlled_lyapunov(&p) {
+            Ok(p)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if lane_law(&presets).is_some() {
+        let batches = presets
+            .par_chunks(SCAN_BATCH)
+            .zip(values.par_chunks(SCAN_BATCH))
+            .map(|(ps, vs)| scan_batch(ps, vs))
+            .collect::<Result<Vec<_>>>()?;
+        return Ok(batches.into_iter().flatten().collect());
+    }
+    presets
+        .par_iter()
+        .zip(values.par_iter())
+        .map(|(p, &value)| {
+            Ok(match controlled_lyapunov(p) {
                 Ok(r) => ScanRow {
                     value,
                     classification: r.attractor.label(),
@@ -98,18 +129,172 @@ pub fn control_scan(
                     max_u: r.effort.max,
                     mu: r.mu,
                 },
-                Err(Error::Divergence { .. }) => ScanRow {
-                    value,
-                    classification: "diverged".into(),
-                    period: None,
-                    lambda1: f64::NAN,
-                    lambda1_error: f64::NAN,
-                    rms_u: f64::NAN,
-                    max_u: f64::NAN,
-                    mu: None,
-                },
+                Err(Error::Divergence { .. }) => diverged_row(value),
                 Err(e) => return Err(e),
             })
         })
         .collect()
+}
+
+/// The row of a value whose run diverged.
+fn diverged_row(value: f64) -> ScanRow {
+    ScanRow {
+        value,
+        classification: "diverged".into(),
+        period: None,
+        lambda1: f64::NAN,
+        lambda1_error: f64::NAN,
+        rms_u: f64::NAN,
+        max_u: f64::NAN,
+        mu: None,
+    }
+}
+
+/// How many values to hand [`control_scan`] at a time so that every core has whole work: a
+/// SIMD batch per core for the laws that run in lanes, two values per core otherwise.
+pub fn scan_chunk(scheme: SchemeKind) -> usize {
+    let per_core = match scheme {
+        SchemeKind::None | SchemeKind::Torque | SchemeKind::Periodic => SCAN_BATCH,
+        _ => 2,
+    };
+    per_core * rayon::current_num_threads().max(1)
+}
+
+/// The law of `presets` in SIMD lanes, when every one runs a stateless non-feedback law on the
+/// same run settings (grid, section, transient, periods); `None` otherwise.
+pub fn lane_law(presets: &[Preset]) -> Option<LaneLaw> {
+    let first = presets.first()?;
+    if presets
+        .iter()
+        .any(|p| p.run != first.run || p.control.scheme != first.control.scheme)
+    {
+        return None;
+    }
+    let each = |f: fn(&Preset) -> f64| presets.iter().map(f).collect::<Vec<_>>();
+    Some(match first.control.scheme {
+        SchemeKind::None => LaneLaw::None,
+        SchemeKind::Torque => LaneLaw::Constant {
+            t0: each(|p| p.control.t0),
+            start: each(|p| p.control.start),
+        },
+        SchemeKind::Periodic => LaneLaw::Periodic {
+            gamma2: each(|p| p.control.gamma2),
+            omega: each(|p| p.control.omega),
+            start: each(|p| p.control.start),
+        },
+        _ => return None,
+    })
+}
+
+/// Lane `i` of `law` repeated: the fiducial lanes then the second trajectories'.
+fn doubled(law: LaneLaw) -> LaneLaw {
+    let twice = |x: Vec<f64>| x.iter().chain(&x).copied().collect::<Vec<_>>();
+    match law {
+        LaneLaw::None => LaneLaw::None,
+        LaneLaw::Constant { t0, start } => LaneLaw::Constant {
+            t0: twice(t0),
+            start: twice(start),
+        },
+        LaneLaw::Periodic {
+            gamma2,
+            omega,
+            start,
+        } => LaneLaw::Periodic {
+            gamma2: twice(gamma2),
+            omega: twice(omega),
+            start: twice(start),
+        },
+    }
+}
+
+/// |a − b|² in (β, v), as the scalar separation of two stateless runs.
+fn separation_sq(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+/// The rows of at most [`SCAN_BATCH`] values on one SIMD ensemble (lanes i and n + i: the
+/// fiducial and the second trajectory of value i), the steps of [`controlled_lyapunov`].
+pub fn scan_batch(presets: &[Preset], values: &[f64]) -> Result<Vec<ScanRow>> {
+    let law = lane_law(presets)
+        .ok_or_else(|| Error::Input("control-scan: these runs have no SIMD law".into()))?;
+    let (n, run) = (presets.len(), presets[0].run);
+    require_periods(run.periods)?;
+    let mut models = Vec::with_capacity(2 * n);
+    for p in presets {
+        let rk = p.rk4()?;
+        p.control.validate_on(&rk)?;
+        models.push(rk.model);
+    }
+    models.extend_from_within(..);
+    let x0: Vec<[f64; 2]> = presets.iter().chain(presets).map(|p| p.x0).collect();
+    let mut e = ControlledEnsemble::new(
+        &models,
+        &x0,
+        &doubled(law),
+        run.section,
+        run.steps_per_period,
+        run.tau0,
+    )?;
+    let mut meters = vec![EffortMeter::new(EFFORT_WINDOW); n];
+    for _ in 0..run.transient {
+        e.advance_period();
+        for (i, m) in meters.iter_mut().enumerate() {
+            m.record_period(e.period_effort(i));
+        }
+    }
+    // the second trajectory displaced by d0 along (1, 1)/√2
+    let s = TWO_TRAJECTORY_D0 / std::f64::consts::SQRT_2;
+    let d0: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = e.state(i);
+            let other = [x[0] + s, x[1] + s];
+            e.set_state(n + i, other);
+            separation_sq(other, x).sqrt()
+        })
+        .collect();
+    let mut log_sum = vec![0.0; n];
+    let mut history = vec![RunningMean::default(); n];
+    let mut points = vec![Vec::with_capacity(run.periods); n];
+    for _ in 0..run.periods {
+        if e.all_diverged() {
+            break;
+        }
+        e.advance_period();
+        for i in 0..n {
+            meters[i].record_period(e.period_effort(i));
+            let (a, b) = (e.state(i), e.state(n + i));
+            let d = separation_sq(b, a).sqrt().max(1e-300);
+            log_sum[i] += (d / d0[i]).ln();
+            let scale = d0[i] / d;
+            e.set_state(
+                n + i,
+                [a[0] + scale * (b[0] - a[0]), a[1] + scale * (b[1] - a[1])],
+            );
+            let t = (history[i].running.len() + 1) as f64 * e.rk4(i).period;
+            history[i].running.push([log_sum[i] / t, f64::NAN]);
+            points[i].push(a);
+        }
+    }
+    Ok((0..n)
+        .map(|i| {
+            if e.status(i).is_err() || e.status(n + i).is_err() {
+                return diverged_row(values[i]);
+            }
+            let running = &history[i].running;
+            let lambda1 = running.last().map_or(f64::NAN, |r| r[0]);
+            let error = history[i].error()[0];
+            let attractor = classify(&points[i], lambda1, error, PERIOD_TOL);
+            let effort = meters[i].effort();
+            ScanRow {
+                value: values[i],
+                classification: attractor.label(),
+                period: attractor.period(),
+                lambda1,
+                lambda1_error: error,
+                rms_u: effort.rms,
+                max_u: effort.max,
+                mu: None,
+            }
+        })
+        .collect())
 }

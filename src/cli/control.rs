@@ -3,7 +3,7 @@
 
 use clap::Args;
 
-use crate::analysis::control_scan::{control_scan, scan_values, ScanRow};
+use crate::analysis::control_scan::{control_scan, scan_chunk, scan_values, ScanRow};
 use crate::analysis::controlled::{
     classify_controlled, controlled_lyapunov, controlled_lyapunov_spectrum, default_exponent_count,
     stateful_dimension, stateful_lyapunov_spectrum, stateful_spectrum_cost, ControlledLyapunov,
@@ -508,8 +508,8 @@ fn control_scan_plan(a: &ControlScanArgs) -> Result<(Preset, SchemeKind, Vec<f64
     Ok((p, scheme, values))
 }
 
-/// The rows of `values`, a few values per core at a time so the bar moves while the scan
-/// stays parallel.
+/// The rows of `values`, a few values per core at a time (a SIMD batch each for the laws that
+/// run in lanes) so the bar moves while the scan stays parallel.
 fn control_scan_rows(
     a: &ControlScanArgs,
     p: &Preset,
@@ -518,7 +518,7 @@ fn control_scan_rows(
 ) -> Result<Vec<ScanRow>> {
     let progress = Progress::new(values.len() as u64, "scanning", a.output.quiet);
     let mut rows = Vec::with_capacity(values.len());
-    for chunk in values.chunks(2 * rayon::current_num_threads().max(1)) {
+    for chunk in values.chunks(scan_chunk(scheme)) {
         rows.extend(control_scan(p, scheme, &a.param, chunk)?);
         progress.inc(chunk.len() as u64);
     }

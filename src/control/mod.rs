@@ -115,6 +115,13 @@ impl EffortMeter {
         }
     }
 
+    /// Record a whole period at once: [Σu², max |u|, count] of its grid points with the control
+    /// on, summed in step order (the SIMD lanes' tally), then close it.
+    pub fn record_period(&mut self, period: [f64; 3]) {
+        self.current = period;
+        self.close_period();
+    }
+
     fn close_period(&mut self) {
         if self.current[2] > 0.0 {
             if self.first_max.is_none() {

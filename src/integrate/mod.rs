@@ -1,6 +1,7 @@
 //! Integrators: fixed-step RK4 on the section grid ([`rk4`]) and the adaptive Dormand–Prince
 //! 5(4) reference with dense output ([`dopri`]).
 
+pub mod controlled_ensemble;
 pub mod dopri;
 pub mod ensemble;
 pub mod rhs;

@@ -17,7 +17,7 @@
 use std::ops::{Add, Mul, Neg, Sub};
 
 use bytemuck::cast;
-use wide::{f64x4, u64x4, CmpGt};
+use wide::{f64x4, u64x4, CmpGe, CmpGt};
 
 /// Lane-wise f64 operations of one SIMD vector of [`SimdF64::WIDTH`] lanes.
 pub trait SimdF64:
@@ -43,6 +43,8 @@ pub trait SimdF64:
     fn max(self, o: Self) -> Self;
     /// Whether any lane of self is greater than the same lane of `o` (false for NaN).
     fn any_gt(self, o: Self) -> bool;
+    /// Lane-wise choice: `x` where self ≥ `o`, `y` elsewhere (and where either is NaN).
+    fn select_ge(self, o: Self, x: Self, y: Self) -> Self;
     /// The quadrant step of sin/cos: `shifted` holds q in its low mantissa bits, (s, c) are
     /// sin and cos of the reduced argument; returns (sin x, cos x) = (s, c), (c, −s), (−s, −c),
     /// (−c, s) for q mod 4 = 0, 1, 2, 3.
@@ -85,6 +87,11 @@ impl SimdF64 for f64x4 {
     #[inline(always)]
     fn any_gt(self, o: Self) -> bool {
         self.cmp_gt(o).any()
+    }
+
+    #[inline(always)]
+    fn select_ge(self, o: Self, x: Self, y: Self) -> Self {
+        self.cmp_ge(o).blend(x, y)
     }
 
     #[inline(always)]
@@ -203,6 +210,14 @@ mod x86 {
         }
 
         #[inline(always)]
+        fn select_ge(self, o: Self, x: Self, y: Self) -> Self {
+            unsafe {
+                let ge = _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0);
+                Avx2(_mm256_blendv_pd(y.0, x.0, ge))
+            }
+        }
+
+        #[inline(always)]
         fn quadrant(shifted: Self, s: Self, c: Self) -> (Self, Self) {
             unsafe {
                 let q = _mm256_castpd_si256(shifted.0);
@@ -262,6 +277,14 @@ mod x86 {
         #[inline(always)]
         fn any_gt(self, o: Self) -> bool {
             unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) != 0 }
+        }
+
+        #[inline(always)]
+        fn select_ge(self, o: Self, x: Self, y: Self) -> Self {
+            unsafe {
+                let ge = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, o.0);
+                Avx512(_mm512_mask_blend_pd(ge, y.0, x.0))
+            }
         }
 
         #[inline(always)]
