@@ -144,3 +144,191 @@ fn process_cpu_ns() -> Option<u64> {
     }
     Some(total)
 }
+
+/// One side of a workload measured: the SIMD path or the scalar one on the same work.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct PathTiming {
+    pub wall_seconds: f64,
+    /// Wall time × threads per RK4 step of the work.
+    pub ns_per_step_per_core: f64,
+    /// CPU time of the process per RK4 step (None without /proc/self/task/*/schedstat).
+    pub cpu_ns_per_step: Option<f64>,
+}
+
+/// A workload of one analysis timed on the SIMD ensemble and on the scalar path in the same
+/// process: the RK4 steps of the work (those the scalar path takes) and the two timings.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct WorkloadReport {
+    pub workload: String,
+    /// What the work is, in words.
+    pub work: String,
+    pub rk4_steps: u64,
+    pub threads: usize,
+    pub simd: PathTiming,
+    pub scalar: PathTiming,
+    /// Scalar time over SIMD time (CPU time when both are known, else wall time).
+    pub speedup: f64,
+    pub lanes: usize,
+    pub kernel: Kernel,
+}
+
+/// Time `f` on the current rayon pool for `steps` RK4 steps of work.
+pub fn time_path<T>(steps: u64, f: impl FnOnce() -> Result<T>) -> Result<(PathTiming, T)> {
+    let threads = rayon::current_num_threads();
+    let cpu0 = process_cpu_ns();
+    let t0 = Instant::now();
+    let out = f()?;
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_ns().zip(cpu0).map(|(b, a)| b.saturating_sub(a));
+    Ok((
+        PathTiming {
+            wall_seconds: wall,
+            ns_per_step_per_core: wall * 1e9 * threads as f64 / steps as f64,
+            cpu_ns_per_step: cpu.map(|ns| ns as f64 / steps as f64),
+        },
+        out,
+    ))
+}
+
+/// The report of a workload from its two timings.
+pub fn workload_report(
+    workload: &str,
+    work: String,
+    steps: u64,
+    simd: PathTiming,
+    scalar: PathTiming,
+) -> WorkloadReport {
+    let speedup = match (simd.cpu_ns_per_step, scalar.cpu_ns_per_step) {
+        (Some(a), Some(b)) if a > 0.0 => b / a,
+        _ => scalar.wall_seconds / simd.wall_seconds,
+    };
+    WorkloadReport {
+        workload: workload.into(),
+        work,
+        rk4_steps: steps,
+        threads: rayon::current_num_threads(),
+        simd,
+        scalar,
+        speedup,
+        lanes: LANES,
+        kernel: Kernel::detect(),
+    }
+}
+
+/// Transient and averaged periods of the regime, λ1-map and control-scan workloads.
+pub const WORKLOAD_PERIODS: (usize, usize) = (100, 200);
+
+/// The models of a workload: the benchmark model over γ ∈ [1.8, 2.4] (a regime map's row).
+fn workload_models(count: usize) -> Result<Vec<Model>> {
+    linspace(1.8, 2.4, count, Spacing::Fraction)
+        .into_iter()
+        .map(|g| Model::new(bench_params(g)))
+        .collect()
+}
+
+/// The regime-map workload: `count` cells' section points (100 + 200 periods of 100 steps) on
+/// the ensemble against scalar [`Trajectory`](crate::integrate::Trajectory) runs.
+pub fn bench_regime(count: usize) -> Result<WorkloadReport> {
+    use crate::integrate::{Rk4, Trajectory};
+    let models = workload_models(count)?;
+    let (tr, pe) = WORKLOAD_PERIODS;
+    let steps = (count * (tr + pe) * BENCH_STEPS_PER_PERIOD) as u64;
+    let x0 = vec![BENCH_X0; count];
+    let (simd, _) = time_path(steps, || {
+        crate::integrate::ensemble::ensemble_section_points(
+            &models,
+            &x0,
+            Section::Eta,
+            BENCH_STEPS_PER_PERIOD,
+            0.0,
+            tr,
+            pe,
+        )
+    })?;
+    let (scalar, _) = time_path(steps, || {
+        Ok(models
+            .par_iter()
+            .map(|m| {
+                let rk = Rk4::new(*m, Section::Eta, BENCH_STEPS_PER_PERIOD, 0.0);
+                let mut t = Trajectory::new(rk, BENCH_X0);
+                t.skip_periods(tr)?;
+                (0..pe)
+                    .map(|_| t.advance_period())
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Vec<_>>())
+    })?;
+    let work = format!("{count} cells, {tr} + {pe} periods of {BENCH_STEPS_PER_PERIOD} steps");
+    Ok(workload_report("regime", work, steps, simd, scalar))
+}
+
+/// The λ1-map workload: Benettin's spectrum of `count` cells (100 transient + 200 averaged
+/// periods) on the tangent ensemble against the scalar [`lyapunov_spectrum`]; a tangent step
+/// counts as one RK4 step.
+///
+/// [`lyapunov_spectrum`]: crate::analysis::lyapunov::lyapunov_spectrum
+pub fn bench_lyapunov_map(count: usize) -> Result<WorkloadReport> {
+    use crate::analysis::lyapunov::lyapunov_spectrum;
+    use crate::integrate::Rk4;
+    let models = workload_models(count)?;
+    let (tr, pe) = WORKLOAD_PERIODS;
+    let steps = (count * (tr + pe) * BENCH_STEPS_PER_PERIOD) as u64;
+    let x0 = vec![BENCH_X0; count];
+    let (simd, _) = time_path(steps, || {
+        crate::integrate::tangent_ensemble::ensemble_lyapunov_spectra(
+            &models,
+            &x0,
+            Section::Eta,
+            BENCH_STEPS_PER_PERIOD,
+            0.0,
+            tr,
+            pe,
+        )
+    })?;
+    let (scalar, _) = time_path(steps, || {
+        Ok(models
+            .par_iter()
+            .map(|m| {
+                let rk = Rk4::new(*m, Section::Eta, BENCH_STEPS_PER_PERIOD, 0.0);
+                lyapunov_spectrum(rk, BENCH_X0, tr, pe)
+            })
+            .collect::<Vec<_>>())
+    })?;
+    let work =
+        format!("{count} cells, {tr} + {pe} periods of {BENCH_STEPS_PER_PERIOD} steps, λ1 and λ2");
+    Ok(workload_report("lyapunov-map", work, steps, simd, scalar))
+}
+
+/// The control-scan workload: `count` values of T0 ∈ [0, 1.5] on the `control-torque` preset
+/// (100 + 200 periods), two trajectories per value, on the ensemble
+/// ([`control_scan`](crate::analysis::control_scan::control_scan)) against the scalar
+/// [`controlled_lyapunov`](crate::analysis::controlled::controlled_lyapunov).
+pub fn bench_control_scan(count: usize) -> Result<WorkloadReport> {
+    use crate::analysis::control_scan::control_scan;
+    use crate::analysis::controlled::controlled_lyapunov;
+    use crate::control::SchemeKind;
+    let mut base = crate::preset::Preset::bundled("control-torque")?;
+    (base.run.transient, base.run.periods) = WORKLOAD_PERIODS;
+    let values = linspace(0.0, 1.5, count, Spacing::Fraction);
+    let (tr, pe, n) = (
+        base.run.transient,
+        base.run.periods,
+        base.run.steps_per_period,
+    );
+    let steps = (count * (tr + 2 * pe) * n) as u64;
+    let (simd, _) = time_path(steps, || {
+        control_scan(&base, SchemeKind::Torque, "T0", &values)
+    })?;
+    let (scalar, _) = time_path(steps, || {
+        Ok(values
+            .par_iter()
+            .map(|&t0| {
+                let mut p = base.clone();
+                p.apply_overrides(&[format!("control.T0={t0}")])?;
+                controlled_lyapunov(&p)
+            })
+            .collect::<Vec<_>>())
+    })?;
+    let work = format!("{count} values of T0, {tr} + {pe} periods of {n} steps, two trajectories");
+    Ok(workload_report("control-scan", work, steps, simd, scalar))
+}

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use crate::basins::{cell_size, Grid, Window};
 use crate::error::Result;
+use crate::integrate::ensemble::{Ensemble, LANES};
 use crate::integrate::{NoTorque, Rk4};
 
 /// The exact section map P: one section period of RK4 from τ0 (the drive is Ts-periodic, so
@@ -35,14 +36,56 @@ pub fn section_map(rk: &Rk4, x: [f64; 2]) -> Result<[f64; 2]> {
 /// Map every node through one section period (in parallel; each node independent, so the
 /// images do not depend on the thread count). A diverged node's image is NaN.
 ///
-/// This is the one place where the node images are integrated: an ensemble (SIMD) integrator
-/// can replace the body without touching the rest of the method.
+/// This is the one place where the node images are integrated: [`LANES`] nodes at a time on the
+/// SIMD ensemble (each lane the scalar [`section_map`] of its node to rounding, the ensemble's
+/// lane-by-lane agreement with [`Rk4::step_with`](crate::integrate::Rk4::step_with)). A lane is
+/// diverged, as on every ensemble, when |v| passed the step's speed limit at some step of the
+/// period, not only at its end.
 pub fn map_nodes(rk: &Rk4, nodes: &[[f64; 2]]) -> Vec<[f64; 2]> {
     nodes
-        .par_iter()
-        .with_min_len(64)
-        .map(|&x| section_map(rk, x).unwrap_or([f64::NAN; 2]))
+        .par_chunks(NODES_PER_TASK)
+        .flat_map_iter(|chunk| map_node_chunk(rk, chunk))
         .collect()
+}
+
+/// Nodes one parallel task maps: a few ensembles' worth, so that a task amortises its ensemble.
+const NODES_PER_TASK: usize = 16 * LANES;
+
+/// The images of `nodes` by one ensemble reused batch after batch when the drive is tabulated
+/// (every period is then the same map, so restarting a lane at the period boundary is a new
+/// trajectory from τ0), a fresh ensemble per batch otherwise.
+fn map_node_chunk(rk: &Rk4, nodes: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut out = Vec::with_capacity(nodes.len());
+    let mut reused: Option<Ensemble> = None;
+    for batch in nodes.chunks(LANES) {
+        let fresh = || Ensemble::from_steppers(&vec![rk.clone(); batch.len()], batch);
+        let e = match reused.as_mut() {
+            Some(e) if rk.is_tabulated() && e.len() == batch.len() => {
+                for (i, &x) in batch.iter().enumerate() {
+                    e.set_state(i, x);
+                }
+                e
+            }
+            _ => match fresh() {
+                Ok(e) => reused.insert(e),
+                // not reached: a batch is 1 to LANES nodes on one stepper
+                Err(_) => {
+                    out.extend(
+                        batch
+                            .iter()
+                            .map(|&x| section_map(rk, x).unwrap_or([f64::NAN; 2])),
+                    );
+                    continue;
+                }
+            },
+        };
+        e.advance_period();
+        out.extend((0..batch.len()).map(|i| match e.status(i) {
+            Ok(()) => e.state(i),
+            Err(_) => [f64::NAN; 2],
+        }));
+    }
+    out
 }
 
 /// Where one step of the interpolated map lands.

@@ -1,15 +1,25 @@
 //! `pendulab bench sweep`: the bifurcation-sweep benchmark workload (see [`crate::analysis::bench_sweep`]),
-//! timed on all cores, with the peer's checksum; optionally the section points as CSV.
+//! timed on all cores, with the peer's checksum; optionally the section points as CSV. `bench
+//! regime`, `lyapunov-map`, `basins` and `control-scan`: one workload per analysis, timed on the
+//! SIMD ensemble and on the scalar path on the same work in the same process, with the ratio.
 
 use clap::{Args, Subcommand};
 
+use rayon::prelude::*;
+
 use crate::analysis::bench_sweep::{
-    run_bench_sweep, BenchRun, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD, BENCH_TRANSIENT,
+    bench_control_scan, bench_lyapunov_map, bench_regime, run_bench_sweep, time_path,
+    workload_report, BenchRun, PathTiming, WorkloadReport, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD,
+    BENCH_TRANSIENT, WORKLOAD_PERIODS,
 };
+use crate::basins::interpolated::section_map;
+use crate::basins::{map_nodes, Grid, InterpolatedMap, Window};
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, POINT_BYTES};
 use crate::cli::common::positive_count;
 use crate::cli::output::{check_outputs, print_json, write_csv, Format, Out};
+use crate::cli::progress::Progress;
 use crate::error::{Error, Result};
+use crate::preset::Preset;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -24,6 +34,41 @@ pub enum BenchWhich {
     /// periods of 100 RK4 steps, all model terms on (1.6e7 RK4 steps).
     #[command(after_help = "Example:\n  pendulab bench sweep --json")]
     Sweep(BenchSweepArgs),
+    /// A regime map's work: the section points of --count cells of the benchmark model
+    /// (γ 1.8..2.4, 100 + 200 periods of 100 steps) on the SIMD ensemble and by scalar RK4.
+    #[command(after_help = "Example:\n  pendulab bench regime --count 256 --json")]
+    Regime(BenchWorkloadArgs),
+    /// A λ1 map's work: Benettin's spectrum of --count cells (as `bench regime`) on the tangent
+    /// ensemble and by the scalar Benettin.
+    #[command(after_help = "Example:\n  pendulab bench lyapunov-map --count 128")]
+    LyapunovMap(BenchWorkloadArgs),
+    /// The node images of a basin map: one section period of the `basins-coexisting` preset
+    /// from each node of a --count × --count grid, on the SIMD ensemble and by scalar RK4.
+    #[command(after_help = "Example:\n  pendulab bench basins --count 200 --json")]
+    Basins(BenchWorkloadArgs),
+    /// A control scan's work: --count values of T0 on the `control-torque` preset (100 + 200
+    /// periods, two trajectories each), the torque in SIMD lanes and by the scalar controlled
+    /// trajectory.
+    #[command(after_help = "Example:\n  pendulab bench control-scan --count 64")]
+    ControlScan(BenchWorkloadArgs),
+}
+
+/// The options of the per-analysis workloads.
+#[derive(Debug, Args)]
+pub struct BenchWorkloadArgs {
+    /// Size of the work: cells, values, or grid nodes per side (basins).
+    #[arg(long, default_value_t = 64, value_parser = positive_count)]
+    pub count: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = positive_count)]
+    pub threads: Option<usize>,
+    /// Print one JSON object: workload, work, rk4_steps, threads, simd and scalar
+    /// {wall_seconds, ns_per_step_per_core, cpu_ns_per_step}, speedup, lanes, kernel.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -49,7 +94,113 @@ pub struct BenchSweepArgs {
 pub fn run(a: &BenchArgs) -> Result<()> {
     match &a.which {
         BenchWhich::Sweep(s) => run_sweep(s),
+        BenchWhich::Regime(w) => run_workload(w, "regime"),
+        BenchWhich::LyapunovMap(w) => run_workload(w, "lyapunov-map"),
+        BenchWhich::Basins(w) => run_workload(w, "basins"),
+        BenchWhich::ControlScan(w) => run_workload(w, "control-scan"),
     }
+}
+
+/// RK4 steps of a workload of size `count` (the scalar path's), for the time estimate.
+fn workload_steps(name: &str, count: usize) -> Result<f64> {
+    let (tr, pe) = WORKLOAD_PERIODS;
+    let n = count as f64;
+    Ok(match name {
+        "basins" => n * n * Preset::bundled("basins-coexisting")?.run.steps_per_period as f64,
+        "control-scan" => {
+            n * (tr + 2 * pe) as f64
+                * Preset::bundled("control-torque")?.run.steps_per_period as f64
+        }
+        _ => n * ((tr + pe) * BENCH_STEPS_PER_PERIOD) as f64,
+    })
+}
+
+/// The basins workload: the node images of a `count` × `count` grid of the `basins-coexisting`
+/// preset by [`map_nodes`] (the ensemble) and by the scalar [`section_map`] of each node.
+fn bench_basins(count: usize) -> Result<WorkloadReport> {
+    let p = Preset::bundled("basins-coexisting")?;
+    let rk = p.rk4()?;
+    let grid = Grid {
+        n_beta: count,
+        n_v: count,
+    };
+    let nodes = InterpolatedMap::nodes(&Window::full_turn(-4.0, 4.0), &grid);
+    let steps = (nodes.len() * rk.steps_per_period) as u64;
+    let (simd, _) = time_path(steps, || Ok(map_nodes(&rk, &nodes)))?;
+    let (scalar, _) = time_path(steps, || {
+        Ok(nodes
+            .par_iter()
+            .map(|&x| section_map(&rk, x).unwrap_or([f64::NAN; 2]))
+            .collect::<Vec<_>>())
+    })?;
+    let work = format!(
+        "{} nodes of a {count} × {count} grid (β full turn, v in [−4, 4]), one period of {} steps",
+        nodes.len(),
+        rk.steps_per_period
+    );
+    Ok(workload_report("basins", work, steps, simd, scalar))
+}
+
+fn run_workload(a: &BenchWorkloadArgs, name: &str) -> Result<()> {
+    if let Some(n) = a.threads.filter(|&n| n > MAX_THREADS) {
+        return Err(Error::Input(format!(
+            "bench {name}: --threads {} is more than {MAX_THREADS} threads",
+            short(n as f64)
+        )));
+    }
+    // both paths: the scalar one at the cost of a scalar step, the lanes cheaper
+    Budget::current().steps(
+        &format!("bench {name}"),
+        &format!("--count {}", short(a.count as f64)),
+        2.0 * workload_steps(name, a.count)?,
+        "lower --count",
+    )?;
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::thread_pool(format!("cannot start {threads} threads"), e))?;
+    let progress = Progress::new(1, &format!("bench {name}"), a.quiet || a.json);
+    let report = pool.install(|| match name {
+        "regime" => bench_regime(a.count),
+        "lyapunov-map" => bench_lyapunov_map(a.count),
+        "basins" => bench_basins(a.count),
+        _ => bench_control_scan(a.count),
+    })?;
+    progress.inc(1);
+    progress.finish();
+    if a.json {
+        return print_json(
+            &serde_json::to_value(&report)
+                .map_err(|e| Error::json("cannot encode the report as JSON", e))?,
+        );
+    }
+    let cpu = |t: &PathTiming| {
+        t.cpu_ns_per_step
+            .map_or(String::new(), |c| format!(", {c:.1} ns CPU per step"))
+    };
+    let mut out = Out::stdout();
+    out.line(format_args!(
+        "pendulab bench {name}: {}, {} RK4 steps, {} threads, {} lanes ({})",
+        report.work,
+        report.rk4_steps,
+        report.threads,
+        report.lanes,
+        report.kernel.name()
+    ))?;
+    for (what, t) in [("simd", &report.simd), ("scalar", &report.scalar)] {
+        out.line(format_args!(
+            "  {what:<6} {:.3} s wall, {:.1} ns/step per core{}",
+            t.wall_seconds,
+            t.ns_per_step_per_core,
+            cpu(t)
+        ))?;
+    }
+    out.line(format_args!(
+        "  the SIMD path is {:.1}× faster than the scalar path",
+        report.speedup
+    ))?;
+    out.finish()
 }
 
 /// The most worker threads a benchmark starts.

@@ -160,16 +160,33 @@ impl Lanes {
                 models.len(),
             )));
         }
-        let active = models.len();
+        let rks: Vec<Rk4> = models
+            .iter()
+            .map(|m| Rk4::new(*m, section, steps_per_period, tau0))
+            .collect();
+        Lanes::from_steppers(&rks)
+    }
+
+    /// Lanes for the scalar steppers `rks` (1 to [`LANES`], one initial state each), which must
+    /// share the step grid: the same steps per period and τ0.
+    pub(crate) fn from_steppers(steppers: &[Rk4]) -> Result<Self> {
+        let first = steppers.first().ok_or_else(|| {
+            Error::Input(format!("an ensemble takes 1 to {LANES} steppers, got 0"))
+        })?;
+        if steppers.len() > LANES
+            || steppers
+                .iter()
+                .any(|r| r.steps_per_period != first.steps_per_period || r.tau0 != first.tau0)
+        {
+            return Err(Error::Input(format!(
+                "an ensemble takes 1 to {LANES} steppers on one step grid (steps per period, \
+                 tau0), got {}",
+                steppers.len()
+            )));
+        }
+        let active = steppers.len();
         let rks: Vec<Rk4> = (0..LANES)
-            .map(|i| {
-                Rk4::new(
-                    models[Lanes::source(active, i)],
-                    section,
-                    steps_per_period,
-                    tau0,
-                )
-            })
+            .map(|i| steppers[Lanes::source(active, i)].clone())
             .collect();
         let periodic = rks[..active].iter().all(Rk4::is_tabulated);
         let f = |g: &dyn Fn(&Rk4) -> f64| LaneArray::from_fn(|i| g(&rks[i]));
@@ -294,6 +311,21 @@ impl Ensemble {
         tau0: f64,
     ) -> Result<Self> {
         let lanes = Lanes::new(models, x0.len(), section, steps_per_period, tau0)?;
+        let [beta, v] = lanes.start(x0);
+        Ok(Ensemble { beta, v, lanes })
+    }
+
+    /// Trajectories on the scalar steppers `rks` (1 to [`LANES`], sharing steps per period and
+    /// τ0) from states `x0`, one per stepper: each lane is that stepper's trajectory.
+    pub fn from_steppers(rks: &[Rk4], x0: &[[f64; 2]]) -> Result<Self> {
+        if rks.len() != x0.len() {
+            return Err(Error::Input(format!(
+                "an ensemble takes one initial state per stepper, got {} states for {} steppers",
+                x0.len(),
+                rks.len()
+            )));
+        }
+        let lanes = Lanes::from_steppers(rks)?;
         let [beta, v] = lanes.start(x0);
         Ok(Ensemble { beta, v, lanes })
     }
