@@ -205,3 +205,32 @@ fn list_names_every_entry_with_its_command() {
     let help = pendulab_in(&std::env::temp_dir(), &["atlas", "--help"]);
     assert!(String::from_utf8_lossy(&help.stdout).contains("Example"));
 }
+
+/// The whole atlas (about 16 s on 2 quiet cores): every entry succeeds and every number it
+/// names is found in its command's JSON, so a change of a command's JSON that moves a field
+/// the index reads fails here rather than in the gallery.
+#[test]
+fn the_whole_atlas_runs_and_every_entry_finds_its_numbers() {
+    let dir = scratch("whole");
+    let out = pendulab_in(
+        &std::env::temp_dir(),
+        &["atlas", dir.to_str().unwrap(), "--json", "--quiet"],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let index: Value = serde_json::from_slice(&out.stdout).expect("atlas --json");
+    let entries = index["entries"].as_array().expect("entries");
+    assert_eq!(entries.len(), ENTRIES.len());
+    for (got, e) in entries.iter().zip(ENTRIES) {
+        assert_eq!(got["name"], e.name);
+        assert_eq!(got["status"], "ok", "{}: {}", e.name, got);
+        for f in e.figures {
+            assert!(dir.join(f).is_file(), "{}: no {f}", e.name);
+        }
+        if !e.numbers.is_empty() {
+            let numbers = got["numbers"].as_array().expect("numbers");
+            assert!(!numbers.is_empty(), "{}: no numbers", e.name);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -162,15 +162,29 @@ fn control_scan_rows_match_single_runs_in_order() {
     assert!((values[0] - 0.1).abs() < 1e-15 && (values[2] - 0.3).abs() < 1e-15);
     let rows = control_scan(&base, SchemeKind::Torque, "T0", &values).unwrap();
     for (row, &v) in rows.iter().zip(&values) {
+        // the scan runs its values in SIMD lanes: a value's row is the same alone or beside
+        // others (in order, whatever the batch), and agrees with the scalar controlled run
+        let alone = control_scan(&base, SchemeKind::Torque, "T0", &[v]).unwrap();
+        assert_eq!(
+            row.lambda1, alone[0].lambda1,
+            "batched run differs at T0 = {v}"
+        );
+        assert_eq!(row.classification, alone[0].classification);
         let mut p = base.clone();
         p.control.scheme = SchemeKind::Torque;
         p.control.t0 = v;
         let r = controlled_lyapunov(&p).unwrap();
         assert_eq!(row.value, v);
         assert_eq!(row.classification, r.attractor.label());
-        assert_eq!(
-            row.lambda1, r.lambda1.exponents[0],
-            "rayon run differs at T0 = {v}"
+        // two estimates of a chaotic λ1 from differently rounded runs spread by more than one
+        // run's error bar: three times the two bars (tight on the regular orbits)
+        let tol = 3.0 * (row.lambda1_error + r.lambda1.error[0]) + 1e-6;
+        assert!(
+            (row.lambda1 - r.lambda1.exponents[0]).abs() <= tol,
+            "lanes vs scalar at T0 = {v}: {} vs {} ± {}",
+            row.lambda1,
+            r.lambda1.exponents[0],
+            r.lambda1.error[0]
         );
         assert_eq!(row.max_u, v);
     }

@@ -239,6 +239,11 @@ const NO_JSON: &[(&str, &str)] = &[
     ("completions", "prints a shell script"),
     ("man", "prints the manual page"),
     (
+        "atlas",
+        "an index of other commands' results: each entry carries its own command's provenance \
+         (tests/cli_atlas.rs checks it against the command run alone)",
+    ),
+    (
         "merge",
         "checked by every_merge_json_carries_provenance (it needs shard files)",
     ),

@@ -235,6 +235,10 @@ fn unexplained_null(v: &Value, path: &str) -> Option<String> {
 
 /// Output whose first line is a CSV header (`a,b,c`): no field is NaN or infinite.
 fn check_csv(what: &str, text: &str) -> Result<(), String> {
+    // the provenance comment (`# pendulab …`) comes first: the header is the next line
+    let text = text.strip_prefix('#').map_or(text, |rest| {
+        rest.split_once('\n').map_or("", |(_, body)| body)
+    });
     let header = first_line(text);
     let is_header = header.contains(',')
         && header

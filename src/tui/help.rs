@@ -119,7 +119,7 @@ pub const SEARCH_KEYS: KeyTable<SearchAction> = KeyTable {
 };
 
 /// Every key table, in the order the help lists them.
-pub fn groups() -> [HelpGroup; 9] {
+pub fn groups() -> [HelpGroup; 10] {
     [
         dashboard::KEYS.help(),
         basins_view::KEYS.help(),

@@ -493,7 +493,7 @@ pub const ENTRIES: &[Entry] = &[
         figures: &["regime.png"],
         numbers: &[Pick::Tally {
             label: "cells",
-            array: "/cells",
+            array: "/rows",
             key: "/classification",
         }],
         seconds: 8.0,
