@@ -342,6 +342,7 @@ impl DashboardFrame<'_> {
             section_period: self.section_period,
             speed: self.live.speed(),
             control_status: self.live.control_status(),
+            summary: crate::tui::panes::status::attractor_summary(self.live),
         }
     }
 }

@@ -146,7 +146,7 @@ pub enum Edit {
 }
 
 /// What the panel shows besides the editor's own state.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct PanelInfo<'a> {
     /// The preset loaded (its parameters mark the changed ones; its name, x0, steps).
     pub preset: &'a Preset,
@@ -155,6 +155,8 @@ pub struct PanelInfo<'a> {
     pub speed: Speed,
     /// The control as the worker last reported it.
     pub control_status: Option<&'a ControlStatus>,
+    /// The attractor summary for the rows the parameters leave free (may be empty).
+    pub summary: Vec<String>,
 }
 
 /// The editor's state.

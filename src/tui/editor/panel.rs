@@ -1,8 +1,8 @@
 //! The editor drawn: every model parameter with its step, the selected one highlighted and the
 //! ones changed from the preset marked; derived quantities a, −aρ² and the verdict of
 //! Lyapunov's direct method on the upright position (docs/model.md §4: with j23 = 0, γ = d = 0
-//! the upright β = 0 is stable iff −aρ² > 1); the control scheme with its parameters. On narrow
-//! terminals one line with the selection instead.
+//! the upright β = 0 is stable iff −aρ² > 1); the control scheme with its parameters; in the
+//! rows left, the attractor summary. On narrow terminals one line with the selection instead.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -129,6 +129,19 @@ impl ParamEditor {
         }
         lines.extend(control);
         lines.push(Line::styled(format!("speed {}", info.speed.label()), dim));
+        // the rows left: the attractor summary, as much of it as fits
+        if !info.summary.is_empty() && lines.len() + 2 < rows {
+            lines.push(Line::raw(""));
+            let room = rows - lines.len();
+            lines.extend(info.summary.iter().take(room).enumerate().map(|(i, s)| {
+                let style = if i == 0 {
+                    Style::default().add_modifier(Modifier::BOLD)
+                } else {
+                    dim
+                };
+                Line::styled(s.clone(), style)
+            }));
+        }
         lines
     }
 

@@ -76,6 +76,38 @@ pub fn classification(live: &Live) -> String {
     }
 }
 
+/// The attractor summary of the parameter column's free rows: the class, the exponents with
+/// their error bars and D_KY, the rotation number, the section points gathered, the control
+/// effort and the current state.
+pub fn attractor_summary(live: &Live) -> Vec<String> {
+    if !matches!(live.run_state(), RunState::Running | RunState::Paused) {
+        return Vec::new();
+    }
+    let t = live.traces();
+    let mut out = vec!["attractor".to_string(), classification(live)];
+    if let Some(e) = &t.estimate {
+        out.push(format!("λ1 {}", pm(e.exponents[0], e.error[0], 4)));
+        if e.exponents[1].is_finite() {
+            out.push(format!("λ2 {}", pm(e.exponents[1], e.error[1], 4)));
+            out.push(format!("D_KY {:.3}", e.kaplan_yorke_flow()));
+        }
+    }
+    if let Some(Attractor::Periodic { rotation, .. }) = &t.attractor {
+        out.push(format!("rotation number {rotation:+} per Ts"));
+    }
+    out.push(format!("section points {}", t.section.len()));
+    if let Some(c) = live.control_status().filter(|c| c.on) {
+        out.push(format!(
+            "|u| rms {:.3e}, max {:.3e}",
+            c.effort.rms, c.effort.max
+        ));
+    }
+    let [b, v] = live.state();
+    out.push(format!("β {:+.4}  v {v:+.4}", crate::model::wrap_angle(b)));
+    out.push(format!("τ {:.1}", live.tau()));
+    out
+}
+
 /// Items in display order with a priority (0 kept longest); dropped by priority to fit.
 fn fit(items: Vec<(u8, Span<'static>)>, width: usize) -> Line<'static> {
     let sep = " │ ";
