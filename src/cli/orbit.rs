@@ -26,9 +26,10 @@ use crate::periodic::cascade::{
 use crate::periodic::continuation::with_param;
 use crate::periodic::floquet::FLOQUET_STEPS_PER_PERIOD;
 use crate::periodic::ihb::common_period_multiple;
+use crate::periodic::skeleton::switch_towards_end;
 use crate::periodic::{
-    continue_branch, floquet_hb, guess_from_simulation, switch_period_doubling, Branch,
-    ContinuationConfig, EventKind, Floquet, HarmonicBalance, HbConfig, HbOrbit,
+    continue_branch, floquet_hb, guess_from_simulation, Branch, ContinuationConfig, EventKind,
+    Floquet, HarmonicBalance, HbConfig, HbOrbit,
 };
 use crate::plot::style::{stamp, Meta};
 use crate::preset::Preset;
@@ -529,13 +530,9 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
             .cloned();
         match pd {
             Some(ev) => {
-                let span = (to - from).abs();
-                let offsets = [1e-3 * span, -1e-3 * span, 1e-2 * span, -1e-2 * span];
-                let o2 = switch_period_doubling(&ev, &name, &offsets)?;
-                let v2 = o2.params.get(&name).unwrap_or(ev.param);
                 // continue the new branch towards whichever end it opens to, within [from, to]
-                let (lo, hi) = (from.min(to), from.max(to));
-                let target = if v2 > ev.param { hi } else { lo };
+                let (o2, v2, target) =
+                    switch_towards_end(&ev, &name, (from.min(to), from.max(to)))?;
                 let mut c2 = cfg.clone();
                 c2.from = v2;
                 c2.to = target;

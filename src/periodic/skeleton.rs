@@ -59,6 +59,22 @@ pub fn section_points(orbit: &HbOrbit, tau0: f64, ts: f64) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The period-2q orbit that branches off at the doubling `ev` of a branch over [lo, hi]
+/// ([`switch_period_doubling`], tried at 0.1 % and 1 % of the range on either side), its
+/// parameter value, and the end of the range it opens towards (where it is continued).
+pub fn switch_towards_end(
+    ev: &BifurcationEvent,
+    param: &str,
+    (lo, hi): (f64, f64),
+) -> Result<(HbOrbit, f64, f64)> {
+    let span = hi - lo;
+    let offsets = [1e-3 * span, -1e-3 * span, 1e-2 * span, -1e-2 * span];
+    let doubled = switch_period_doubling(ev, param, &offsets)?;
+    let v2 = doubled.params.get(param).unwrap_or(ev.param);
+    let end = if v2 > ev.param { hi } else { lo };
+    Ok((doubled, v2, end))
+}
+
 /// Continue `start` (a converged orbit) in `param` over [lo, hi] and switch onto the doubled
 /// branch at every period doubling, while the doubled period stays at most `max_subharmonic`
 /// (in common drive periods). `cancel` stops the work between branches (the result is then an
@@ -107,13 +123,8 @@ pub fn skeleton(
             if ev.kind != EventKind::PeriodDoubling || 2 * q > max_subharmonic {
                 continue;
             }
-            let span = hi - lo;
-            let offsets = [1e-3 * span, -1e-3 * span, 1e-2 * span, -1e-2 * span];
-            match switch_period_doubling(ev, param, &offsets) {
-                Ok(doubled) => {
-                    let v2 = doubled.params.get(param).unwrap_or(ev.param);
-                    // the doubled branch runs on towards the end it opens to
-                    let end = if v2 > ev.param { hi } else { lo };
+            match switch_towards_end(ev, param, (lo, hi)) {
+                Ok((doubled, v2, end)) => {
                     if v2 != end {
                         todo.push_back((doubled, v2, end));
                     }
