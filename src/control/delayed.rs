@@ -502,6 +502,25 @@ pub trait DelayRhs<const N: usize> {
         dx: [f64; N],
         dyd: f64,
     ) -> ([f64; N], [f64; N]);
+    /// F and the variational right-hand sides of K tangents at once (δx_i, δy_d,i) — what one
+    /// stage of [`step_delay`] needs. The default takes them one by one from
+    /// [`Self::deriv_tangent`]; a system overrides it to share the work the tangents have in
+    /// common (the pendulum's sin β, cos β and ∂f/∂β).
+    #[inline(always)]
+    fn deriv_tangents<const K: usize>(
+        &self,
+        s: &Stage,
+        x: [f64; N],
+        yd: f64,
+        dx: &[[f64; N]; K],
+        dyd: &[f64; K],
+    ) -> ([f64; N], [[f64; N]; K]) {
+        let mut out = [[0.0; N]; K];
+        for (o, (d, dd)) in out.iter_mut().zip(dx.iter().zip(dyd)) {
+            *o = self.deriv_tangent(s, x, yd, *d, *dd).1;
+        }
+        (self.deriv(s, x, yd), out)
+    }
     /// The history sample (y, y') of state x at time τ (y_d the delayed value at τ).
     fn sample(&self, tau: f64, x: [f64; N], yd: f64) -> [f64; 2];
     /// The tangent history sample (δy, δy') of the tangent δx (δy_d its delayed value at τ).
@@ -548,6 +567,30 @@ impl DelayRhs<2> for PyragasRhs<'_> {
         )
     }
 
+    /// One sin β, cos β and one ∂f/∂β for the state and all K tangents.
+    #[inline(always)]
+    fn deriv_tangents<const K: usize>(
+        &self,
+        s: &Stage,
+        x: [f64; 2],
+        yd: f64,
+        dx: &[[f64; 2]; K],
+        dyd: &[f64; K],
+    ) -> ([f64; 2], [[f64; 2]; K]) {
+        let m = self.model;
+        let (sb, cb) = x[0].sin_cos();
+        let on = s.tau >= self.start;
+        let u = pyragas_torque(self.gain, self.difference, self.start, s.tau, yd, x[0]);
+        let k = if on { self.gain } else { 0.0 };
+        let jb = m.df_dbeta_sc(s.drive, sb, cb) - k;
+        let c = m.params.c;
+        let mut out = [[0.0; 2]; K];
+        for (o, (d, dd)) in out.iter_mut().zip(dx.iter().zip(dyd)) {
+            *o = [d[1], jb * d[0] - c * d[1] + k * dd];
+        }
+        ([x[1], m.accel_sc(s.drive, sb, cb, x[1]) + u], out)
+    }
+
     #[inline(always)]
     fn sample(&self, _tau: f64, x: [f64; 2], _yd: f64) -> [f64; 2] {
         x
@@ -582,55 +625,103 @@ impl<const N: usize, S: DelayRhs<N>> Rhs for DelayStep<'_, S, N> {
     }
 }
 
-/// A state with one tangent vector, stepped together by the one RK4 stepper so that the
+/// A state with K tangent vectors, stepped together by the one RK4 stepper so that every
 /// tangent follows the derivative of the very step the state takes.
 #[derive(Debug, Clone, Copy)]
-struct WithTangent<const N: usize> {
+struct WithTangents<const N: usize, const K: usize> {
     x: [f64; N],
-    dx: [f64; N],
+    dx: [[f64; N]; K],
 }
 
-impl<const N: usize> StateVector for WithTangent<N> {
+impl<const N: usize, const K: usize> StateVector for WithTangents<N, K> {
     #[inline(always)]
     fn axpy(&self, a: f64, k: &Self) -> Self {
-        WithTangent {
+        WithTangents {
             x: self.x.axpy(a, &k.x),
-            dx: self.dx.axpy(a, &k.dx),
+            dx: std::array::from_fn(|i| self.dx[i].axpy(a, &k.dx[i])),
         }
     }
 
     #[inline(always)]
     fn rk4_combine(&self, s: f64, [k1, k2, k3, k4]: [&Self; 4]) -> Self {
-        WithTangent {
+        WithTangents {
             x: self.x.rk4_combine(s, [&k1.x, &k2.x, &k3.x, &k4.x]),
-            dx: self.dx.rk4_combine(s, [&k1.dx, &k2.dx, &k3.dx, &k4.dx]),
+            dx: std::array::from_fn(|i| {
+                self.dx[i].rk4_combine(s, [&k1.dx[i], &k2.dx[i], &k3.dx[i], &k4.dx[i]])
+            }),
         }
     }
 }
 
-/// The variational equation of a delay step: the delayed values of the state and of the
-/// tangent at the three stage times.
-struct DelayTangentStep<'a, S, const N: usize> {
+/// The variational equation of a delay step for K tangents: the delayed values of the state
+/// and of each tangent at the three stage times.
+struct DelayTangentStep<'a, S, const N: usize, const K: usize> {
     sys: &'a S,
     delayed: [f64; 3],
-    delayed_tangent: [f64; 3],
+    /// Stage by stage, the K tangents' delayed values.
+    delayed_tangent: [[f64; K]; 3],
     dim: PhantomData<[f64; N]>,
 }
 
-impl<const N: usize, S: DelayRhs<N>> Rhs for DelayTangentStep<'_, S, N> {
-    type State = WithTangent<N>;
+impl<const N: usize, const K: usize, S: DelayRhs<N>> Rhs for DelayTangentStep<'_, S, N, K> {
+    type State = WithTangents<N, K>;
 
     #[inline(always)]
-    fn deriv(&self, s: &Stage, y: &WithTangent<N>) -> WithTangent<N> {
-        let (x, dx) = self.sys.deriv_tangent(
+    fn deriv(&self, s: &Stage, y: &WithTangents<N, K>) -> WithTangents<N, K> {
+        let (x, dx) = self.sys.deriv_tangents(
             s,
             y.x,
             self.delayed[s.index],
-            y.dx,
-            self.delayed_tangent[s.index],
+            &y.dx,
+            &self.delayed_tangent[s.index],
         );
-        WithTangent { x, dx }
+        WithTangents { x, dx }
     }
+}
+
+/// Tangents stepped with the state in one RK4 pass: at most this many share a pass (more are
+/// taken in passes of this many, each repeating the same state step).
+pub const TANGENTS_PER_PASS: usize = 4;
+
+/// One RK4 step of the state with the K tangents of `tangents` (K = its length), recording
+/// the tangents' new samples; returns the new state.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_tangent_pass<const N: usize, const K: usize, S: DelayRhs<N>>(
+    rk: &Rk4,
+    k: u64,
+    j: u64,
+    sys: &S,
+    x: [f64; N],
+    delayed: [f64; 3],
+    stencil: &DelayStencil,
+    tangents: &mut [DelayTangent<N>],
+) -> [f64; N] {
+    let mut delayed_tangent = [[0.0; K]; 3];
+    for (i, t) in tangents.iter().enumerate() {
+        let d = t.history.delayed_at_stages(j, stencil);
+        for stage in 0..3 {
+            delayed_tangent[stage][i] = d[stage];
+        }
+    }
+    let rhs = DelayTangentStep {
+        sys,
+        delayed,
+        delayed_tangent,
+        dim: PhantomData,
+    };
+    let y0 = WithTangents {
+        x,
+        dx: std::array::from_fn(|i| tangents[i].dx),
+    };
+    let y = rk.step_with(k, y0, &rhs);
+    let t1 = rk.tau(k) + rk.h;
+    for (i, t) in tangents.iter_mut().enumerate() {
+        t.dx = y.dx[i];
+        let [a, b] = sys.sample_tangent(t1, y.x, delayed[2], y.dx[i], delayed_tangent[2][i]);
+        t.history.push(j + 1, a, b);
+    }
+    y.x
 }
 
 /// A tangent vector of a delay system discretised on the RK4 grid: a function on the history
@@ -700,8 +791,9 @@ pub fn start_tangent<const N: usize, S: DelayRhs<N>>(
 /// with its tangent functions: the state by the one stepper with the delayed values at the
 /// stage times from the precomputed Hermite stencil, each tangent by the variational equation
 /// of the same step with its delayed values from the same stencil on its own samples (the
-/// discretised linearised delay equation). Records the new samples; returns the new state and
-/// the delayed value at the step start.
+/// discretised linearised delay equation), the state and up to [`TANGENTS_PER_PASS`] tangents
+/// in one pass of the stepper ([`DelayRhs::deriv_tangents`]). Records the new samples; returns
+/// the new state and the delayed value at the step start.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn step_delay<const N: usize, S: DelayRhs<N>>(
@@ -715,26 +807,27 @@ pub fn step_delay<const N: usize, S: DelayRhs<N>>(
     tangents: &mut [DelayTangent<N>],
 ) -> ([f64; N], f64) {
     let delayed = history.delayed_at_stages(j, stencil);
-    let step = DelayStep {
-        sys,
-        delayed,
-        dim: PhantomData,
-    };
-    let xn = rk.step_with(k, x, &step);
-    let t1 = rk.tau(k) + rk.h;
-    for t in tangents.iter_mut() {
-        let delayed_tangent = t.history.delayed_at_stages(j, stencil);
-        let rhs = DelayTangentStep {
+    let mut xn = None;
+    for pass in tangents.chunks_mut(TANGENTS_PER_PASS) {
+        let y = match pass.len() {
+            1 => step_tangent_pass::<N, 1, S>(rk, k, j, sys, x, delayed, stencil, pass),
+            2 => step_tangent_pass::<N, 2, S>(rk, k, j, sys, x, delayed, stencil, pass),
+            3 => step_tangent_pass::<N, 3, S>(rk, k, j, sys, x, delayed, stencil, pass),
+            _ => step_tangent_pass::<N, TANGENTS_PER_PASS, S>(
+                rk, k, j, sys, x, delayed, stencil, pass,
+            ),
+        };
+        xn.get_or_insert(y);
+    }
+    let xn = xn.unwrap_or_else(|| {
+        let step = DelayStep {
             sys,
             delayed,
-            delayed_tangent,
             dim: PhantomData,
         };
-        let y = rk.step_with(k, WithTangent { x, dx: t.dx }, &rhs);
-        t.dx = y.dx;
-        let [a, b] = sys.sample_tangent(t1, xn, delayed[2], y.dx, delayed_tangent[2]);
-        t.history.push(j + 1, a, b);
-    }
+        rk.step_with(k, x, &step)
+    });
+    let t1 = rk.tau(k) + rk.h;
     let [a, b] = sys.sample(t1, xn, delayed[2]);
     history.push(j + 1, a, b);
     (xn, delayed[0])

@@ -17,6 +17,7 @@ pub mod delayed;
 pub mod periodic;
 pub mod sliding;
 pub mod spec;
+pub mod stage;
 pub mod target;
 pub mod torque;
 
@@ -31,9 +32,9 @@ pub use target::{RecordedOrbit, Target};
 pub use torque::ConstantTorque;
 
 use crate::error::{Error, Result};
-use crate::integrate::rhs::{pack_tangent, unpack_tangent};
-use crate::integrate::{Rk4, Section, Tangent, Torque, TorqueGradient};
+use crate::integrate::{Rk4, Section, Torque, TorqueGradient};
 use crate::model::Model;
+use stage::{step_law, step_law_tangent, StageLaw};
 
 /// Periods over which the control effort is reported by default.
 pub const EFFORT_WINDOW: usize = 50;
@@ -338,12 +339,17 @@ impl RunState {
 
     /// Advance a stateless law `n` steps, recording u at the grid points.
     #[inline(always)]
-    fn run_stateless<T: Torque>(&mut self, rk: &Rk4, law: &Gated<T>, n: usize) -> Result<()> {
+    fn run_stateless<L: StageLaw>(
+        &mut self,
+        rk: &Rk4,
+        law: &L,
+        start: f64,
+        n: usize,
+    ) -> Result<()> {
         for _ in 0..n {
             let t = rk.tau(self.k);
-            let u0 = law.torque(t, self.x[0], self.x[1]);
-            let xn = rk.step(self.k, self.x, law);
-            self.accept(rk, xn, u0, t >= law.start)?;
+            let (xn, u0) = step_law(rk, self.k, self.x, law);
+            self.accept(rk, xn, u0, t >= start)?;
         }
         Ok(())
     }
@@ -446,23 +452,10 @@ impl ControlledTrajectory {
     pub fn advance(&mut self, n: usize) -> Result<()> {
         let (rk, run) = (&self.rk, &mut self.run);
         match &mut self.law {
-            Law::None => {
-                for _ in 0..n {
-                    let xn = rk.step(run.k, run.x, &crate::integrate::NoTorque);
-                    run.accept(rk, xn, 0.0, false)?;
-                }
-                Ok(())
-            }
-            Law::Torque(l) => run.run_stateless(rk, l, n),
-            Law::Periodic(l) => run.run_stateless(rk, l, n),
-            Law::Sliding(l) => {
-                for _ in 0..n {
-                    let t = rk.tau(run.k);
-                    let (xn, u0) = l.law.step(rk, run.k, run.x, l.start);
-                    run.accept(rk, xn, u0, t >= l.start)?;
-                }
-                Ok(())
-            }
+            Law::None => run.run_stateless(rk, &crate::integrate::NoTorque, f64::INFINITY, n),
+            Law::Torque(l) => run.run_stateless(rk, l, l.start, n),
+            Law::Periodic(l) => run.run_stateless(rk, l, l.start, n),
+            Law::Sliding(l) => run.run_stateless(rk, l, l.start, n),
             Law::Delayed(d) => {
                 for _ in 0..n {
                     let t = rk.tau(run.k);
@@ -519,30 +512,38 @@ impl ControlledTrajectory {
         )
     }
 
+    /// Steps between the QRs of Benettin's frame of (δβ, δv) on this run: a section period
+    /// unless the law's Jacobian contracts a direction fast ([`stage::qr_interval`] of the
+    /// law's [`StageLaw::stiffness`]).
+    pub fn qr_interval(&self) -> usize {
+        let stiffness = match &self.law {
+            Law::Torque(l) => l.stiffness(),
+            Law::Periodic(l) => l.stiffness(),
+            Law::Sliding(l) => l.stiffness(),
+            Law::None | Law::Delayed(_) | Law::Adaptive(_) => 0.0,
+        };
+        stage::qr_interval(stiffness, &self.rk)
+    }
+
     /// Advance one grid step together with the tangent frame `w` (columns) of the controlled
     /// flow, W' = [[0, 1], [∂f/∂β + ∂u/∂β, −c + ∂u/∂v]] W ([`Tangent`]). Returns the new frame
     /// and the divergence −c + ∂u/∂v at the start of the step; `None` (nothing advanced) for
     /// laws with a state of their own (delayed feedback, adaptive control).
     pub fn step_tangent(&mut self, w: [[f64; 2]; 2]) -> Result<Option<([[f64; 2]; 2], f64)>> {
         let (rk, run) = (&self.rk, &mut self.run);
-        fn one<T: TorqueGradient>(
+        #[inline(always)]
+        fn one<L: StageLaw>(
             rk: &Rk4,
             run: &mut RunState,
-            law: &T,
+            law: &L,
             start: f64,
             w: [[f64; 2]; 2],
         ) -> Result<([[f64; 2]; 2], f64)> {
             let (k, x) = (run.k, run.x);
             let t = rk.tau(k);
-            let [_, grad_v] = law.gradient(t, x[0], x[1]);
-            let u0 = law.torque(t, x[0], x[1]);
-            let rhs = Tangent {
-                model: &rk.model,
-                law,
-            };
-            let (xn, wn) = unpack_tangent(rk.step_with(k, pack_tangent(x, w), &rhs));
+            let (xn, wn, u0, div) = step_law_tangent(rk, k, x, w, law);
             run.accept(rk, xn, u0, t >= start)?;
-            Ok((wn, -rk.model.params.c + grad_v))
+            Ok((wn, div))
         }
         Ok(Some(match &self.law {
             Law::None => one(rk, run, &crate::integrate::NoTorque, f64::INFINITY, w)?,

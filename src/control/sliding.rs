@@ -11,12 +11,11 @@
 //! |e| ≤ Φ/λ up to a transient decaying like e^{−λτ}. f̂ is the model's own right-hand side
 //! with c, γ and ρ all off by the relative `model_error`, so the robustness is real.
 
-use std::cell::Cell;
-
 use crate::control::spec::{ControlSpec, Difference};
+use crate::control::stage::{step_law, SlidingFrom};
 use crate::control::target::Target;
 use crate::error::Result;
-use crate::integrate::{Rhs, Rk4, Section, Stage, Torque, TorqueGradient};
+use crate::integrate::{Rk4, Section, Torque, TorqueGradient};
 use crate::model::{Drive, Model, Params};
 
 /// The sliding-mode law.
@@ -70,40 +69,41 @@ impl SlidingMode {
         })
     }
 
-    /// f and u at one stage from the true and the controller's drive coefficients (one
-    /// sin/cos of β for both models).
+    /// f̂'s drive at the start, middle and end of grid step `k` (tabulated on the run's grid).
     #[inline(always)]
-    fn accel_and_torque(
-        &self,
-        model: &Model,
-        dr: &Drive,
-        dr_hat: &Drive,
-        tau: f64,
-        beta: f64,
-        v: f64,
-    ) -> (f64, f64) {
-        let (sb, cb) = beta.sin_cos();
-        let f = model.accel_sc(dr, sb, cb, v);
-        let fhat = self.fhat.accel_sc(dr_hat, sb, cb, v);
-        let (_e, ed, s, ad) = self.surface(tau, beta, v);
-        let u = ad - fhat + self.lambda * ed + (self.f_bound + self.eta) * self.switching(s);
-        (f, u)
+    pub fn drive_hat(&self, k: u64) -> [Drive; 3] {
+        self.fhat_grid.drives(k)
     }
 
     /// One RK4 step of the controlled pendulum from grid step `k` of `rk`, the control on for
-    /// τ ≥ `start` (the pendulum with this law as the torque, but with f̂'s drive tabulated
-    /// too). Returns the new state and u at the step start.
+    /// τ ≥ `start` (f̂'s drive tabulated, one sin/cos of β a stage). Returns the new state and
+    /// u at the step start.
     #[inline(always)]
     pub fn step(&self, rk: &Rk4, k: u64, x: [f64; 2], start: f64) -> ([f64; 2], f64) {
-        let system = SlidingStep {
-            law: self,
-            model: &rk.model,
-            drive_hat: self.fhat_grid.drives(k),
-            start,
-            u0: Cell::new(0.0),
-        };
-        let xn = rk.step_with(k, x, &system);
-        (xn, system.u0.get())
+        step_law(rk, k, x, &SlidingFrom { law: self, start })
+    }
+
+    /// u and the surface s from the target (βd, βd', βd'') at the stage, f̂ there and the state:
+    /// u = βd'' − f̂ + λe' + (F + η) sat(s/Φ) (equation (12.6) with the sign of docs/model.md
+    /// §2 item 6).
+    #[inline(always)]
+    pub fn torque_from(&self, [bd, vd, ad]: [f64; 3], fhat: f64, x: [f64; 2]) -> (f64, f64) {
+        let e = self.difference.apply(bd - x[0]);
+        let ed = vd - x[1];
+        let s = ed + self.lambda * e;
+        let u = ad - fhat + self.lambda * ed + (self.f_bound + self.eta) * self.switching(s);
+        (u, s)
+    }
+
+    /// K/Φ inside the boundary layer |s| < Φ (the slope of the switching term there), 0
+    /// outside it and for sgn.
+    #[inline(always)]
+    pub fn layer_gain(&self, s: f64) -> f64 {
+        if self.phi > 0.0 && s.abs() < self.phi {
+            (self.f_bound + self.eta) / self.phi
+        } else {
+            0.0
+        }
     }
 
     /// (e, e', s) at (τ, β, v): e = βd − β, s = e' + λe (equation (12.6)).
@@ -130,34 +130,6 @@ impl SlidingMode {
     }
 }
 
-/// One step of the pendulum under sliding-mode control: x' = (v, f + u) with u from f̂'s own
-/// tabulated drive; u at the start of the step is kept for the effort meter.
-struct SlidingStep<'a> {
-    law: &'a SlidingMode,
-    model: &'a Model,
-    drive_hat: [Drive; 3],
-    start: f64,
-    u0: Cell<f64>,
-}
-
-impl Rhs for SlidingStep<'_> {
-    type State = [f64; 2];
-
-    #[inline(always)]
-    fn deriv(&self, s: &Stage, x: &[f64; 2]) -> [f64; 2] {
-        let (b, v) = (x[0], x[1]);
-        let dh = &self.drive_hat[s.index];
-        let (f, u) = self
-            .law
-            .accel_and_torque(self.model, s.drive, dh, s.tau, b, v);
-        let u = if s.tau >= self.start { u } else { 0.0 };
-        if s.index == 0 {
-            self.u0.set(u);
-        }
-        [v, f + u]
-    }
-}
-
 impl Torque for SlidingMode {
     /// u = βd'' − f̂ + λe' + (F + η) sat(s/Φ) (docs/model.md §2 item 6).
     #[inline]
@@ -175,11 +147,7 @@ impl TorqueGradient for SlidingMode {
     /// the switching term is locally constant.
     fn gradient(&self, tau: f64, beta: f64, v: f64) -> [f64; 2] {
         let (_e, _ed, s, _ad) = self.surface(tau, beta, v);
-        let layer = if self.phi > 0.0 && s.abs() < self.phi {
-            (self.f_bound + self.eta) / self.phi
-        } else {
-            0.0
-        };
+        let layer = self.layer_gain(s);
         [
             -self.fhat.df_dbeta(tau, beta) - self.lambda * layer,
             self.fhat.params.c - self.lambda - layer,

@@ -4,10 +4,14 @@
 //!
 //! The exponents come from the engine's method that fits the scheme:
 //! - stateless laws (constant torque, second periodic torque, sliding mode): [`Benettin`] on the
-//!   controlled flow with the law's own Jacobian, a QR after every step, giving λ1 and λ2; their
-//!   sum follows the mean divergence −c + ⟨∂u/∂v⟩, accumulated alongside;
+//!   controlled flow with the law's own Jacobian, the state and the frame in one step, a QR
+//!   once per section period as without control, or every
+//!   [`ControlledTrajectory::qr_interval`] steps when the law contracts a direction fast (a
+//!   sliding boundary layer), giving λ1 and λ2; their sum follows the mean divergence
+//!   −c + ⟨∂u/∂v⟩, accumulated alongside;
 //! - delayed feedback: [`DelaySpectrum`], Benettin on the discretised history segment with
-//!   [`DELAY_EXPONENTS`] tangent functions, giving λ1 and λ2 of the delay system (once its
+//!   [`DELAY_EXPONENTS`] tangent functions stepped with the state in one pass, giving λ1 and λ2
+//!   of the delay system (once its
 //!   history holds one delay; two trajectories when the tangent functions would not fit
 //!   [`MAX_TANGENT_BYTES`]);
 //! - adaptive control, whose state is (β, v, μ): the largest exponent from two trajectories
@@ -67,6 +71,11 @@ fn delay_spectrum(traj: &ControlledTrajectory) -> Option<DelaySpectrum<Controlle
         .flatten()
 }
 
+/// The newest running (λ1, λ2) of an estimator (NaN before its first period).
+fn last_running(running: &[[f64; 2]]) -> [f64; 2] {
+    running.last().copied().unwrap_or([f64::NAN; 2])
+}
+
 /// A controlled run and its running exponents.
 #[derive(Debug, Clone)]
 pub struct ControlledRun {
@@ -123,7 +132,8 @@ impl ControlledRun {
         self.acc = if !on {
             Accumulator::Off(Box::new(traj))
         } else if uses_tangent(self.scheme()) {
-            Accumulator::Tangent(Box::new(Benettin::with_reorth(traj, 1)))
+            let every = traj.qr_interval();
+            Accumulator::Tangent(Box::new(Benettin::with_reorth(traj, every)))
         } else if fits {
             match delay_spectrum(&traj) {
                 Some(d) => Accumulator::Delay(Box::new(d)),
@@ -160,7 +170,8 @@ impl ControlledRun {
             Accumulator::Off(t) => t.advance_period_sampled(stride, sample),
             Accumulator::Tangent(b) => {
                 let x = b.advance_period_sampled(stride, sample)?;
-                self.running.push(b.estimate().exponents);
+                // the running value only: the error bars are taken when a snapshot asks
+                self.running.push(last_running(&b.history.running));
                 self.divergence = b.mean_divergence();
                 Ok(x)
             }
@@ -172,8 +183,7 @@ impl ControlledRun {
             }
             Accumulator::Delay(d) => {
                 let x = d.advance_period_sampled(stride, sample)?;
-                let e = d.estimate().exponents;
-                self.running.push([e[0], e[1]]);
+                self.running.push(last_running(&d.history.running));
                 Ok(x)
             }
         }
