@@ -135,3 +135,37 @@ fn the_dashboard_delay_exponent_matches_two_trajectories() {
     );
     assert!(fast.exponents[1] <= fast.exponents[0]);
 }
+
+#[test]
+fn adaptive_pairs_step_as_single_runs_and_agree_with_benettin() {
+    // the dashboard's two adaptive runs take their steps in one pass: each run's states are
+    // those it takes alone
+    let p = preset("control-adaptive", &["control.start=0"]);
+    let traj = settled(&p, 20);
+    let mut a = traj.clone();
+    let mut b = traj.clone();
+    b.displace([1e-6, 1e-6]);
+    let (mut a1, mut b1) = (a.clone(), b.clone());
+    for _ in 0..30 {
+        let x = a
+            .advance_pair_period_sampled(&mut b, Some(10), |_, _| {})
+            .unwrap();
+        assert_eq!(x, a1.advance_period().unwrap());
+        assert_eq!(b.state(), b1.advance_period().unwrap());
+        assert_eq!((a.mu(), b.mu()), (a1.mu(), b1.mu()));
+    }
+    assert_eq!(a.effort(), a1.effort());
+    // λ1 from two trajectories (the dashboard) against Benettin on the frame of (β, v, μ)
+    let periods = 400;
+    let fast = worker_estimate(&p, 20, periods);
+    let mut s = pendulab::analysis::delay_lyapunov::AdaptiveSpectrum::start(traj, 3).unwrap();
+    for _ in 0..periods {
+        s.advance_period().unwrap();
+    }
+    let r = s.estimate();
+    let bar = fast.error[0] + r.error[0] + 2e-3;
+    assert!(
+        (fast.exponents[0] - r.exponents[0]).abs() < bar,
+        "λ1 {fast:?} vs Benettin {r:?}"
+    );
+}

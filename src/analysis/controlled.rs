@@ -65,8 +65,9 @@ impl ControlledTwoTrajectory {
         stride: Option<usize>,
         sample: impl FnMut(f64, [f64; 2]),
     ) -> Result<[f64; 2]> {
-        let a = self.fiducial.advance_period_sampled(stride, sample)?;
-        self.other.advance_period()?;
+        let a = self
+            .fiducial
+            .advance_pair_period_sampled(&mut self.other, stride, sample)?;
         let d = self.other.separation_sq(&self.fiducial).sqrt().max(1e-300);
         self.log_sum += (d / self.d0).ln();
         self.other.rescale_towards(&self.fiducial, self.d0 / d);

@@ -13,6 +13,7 @@
 //! u = f(τ, β, v; μ) − f(τ, β, v; μ0).
 
 use crate::control::spec::{AdaptedParam, Difference};
+use crate::control::stage::stage_times;
 use crate::control::target::Target;
 use crate::error::{Error, Result};
 use crate::integrate::{Rhs, Rk4, Stage};
@@ -97,15 +98,74 @@ impl AdaptiveControl {
         if tau < self.start {
             0.0
         } else {
-            -self.zeta * self.difference.apply(beta - self.target.eval(tau)[0])
+            self.mu_rate_to(tau, beta, self.target.eval(tau)[0])
         }
+    }
+
+    /// [`Self::mu_rate`] with the target βs(τ) given.
+    #[inline(always)]
+    fn mu_rate_to(&self, tau: f64, beta: f64, beta_s: f64) -> f64 {
+        if tau < self.start {
+            0.0
+        } else {
+            -self.zeta * self.difference.apply(beta - beta_s)
+        }
+    }
+
+    /// βs at the three stage times of step `k` (one evaluation of the target each; the two
+    /// middle stages share theirs).
+    #[inline(always)]
+    fn stage_targets(&self, rk: &Rk4, k: u64) -> [f64; 3] {
+        stage_times(rk, k).map(|t| self.target.eval(t)[0])
+    }
+
+    /// The system of one step from grid step `k` on `model`.
+    #[inline(always)]
+    fn system<'a>(&'a self, rk: &'a Rk4, k: u64) -> AdaptiveSystem<'a> {
+        AdaptiveSystem {
+            law: self,
+            model: &rk.model,
+            targets: self.stage_targets(rk, k),
+        }
+    }
+
+    /// One RK4 step of two runs under this law, this one at `x` and `other` (a copy of this
+    /// law with its own μ, the same target) at `y`, in one pass of the stepper that evaluates
+    /// the target once per stage time for both; each run's step is the one [`Self::step`]
+    /// takes. Returns both new states with their equivalent torques at the step start.
+    pub fn step_pair(
+        &mut self,
+        other: &mut AdaptiveControl,
+        rk: &Rk4,
+        k: u64,
+        x: [f64; 2],
+        y: [f64; 2],
+    ) -> (([f64; 2], f64), ([f64; 2], f64)) {
+        let a = self.system(rk, k);
+        let b = AdaptiveSystem {
+            law: other,
+            model: &rk.model,
+            targets: a.targets,
+        };
+        let z = rk.step_with(
+            k,
+            [x[0], x[1], self.mu, y[0], y[1], other.mu],
+            &AdaptivePair(a, b),
+        );
+        let (d0, t) = (rk.drives(k)[0], rk.tau(k));
+        let model = &rk.model;
+        let ux = self.torque_equivalent(model, &d0, t, x[0].sin(), x[1], self.mu);
+        let uy = other.torque_equivalent(model, &d0, t, y[0].sin(), y[1], other.mu);
+        self.mu = z[2].clamp(self.mu_min, self.mu_max);
+        other.mu = z[5].clamp(other.mu_min, other.mu_max);
+        (([z[0], z[1]], ux), ([z[3], z[4]], uy))
     }
 
     /// One RK4 step of (β, v, μ) from grid step `k`; μ is then kept within its bounds.
     /// Returns the new state and the equivalent torque at the step start.
     pub fn step(&mut self, rk: &Rk4, k: u64, x: [f64; 2]) -> ([f64; 2], f64) {
         let model = &rk.model;
-        let system = AdaptiveSystem { law: self, model };
+        let system = self.system(rk, k);
         let yn = rk.step_with(k, [x[0], x[1], self.mu], &system);
         let (d0, t) = (rk.drives(k)[0], rk.tau(k));
         let u0 = self.torque_equivalent(model, &d0, t, x[0].sin(), x[1], self.mu);
@@ -131,7 +191,7 @@ impl AdaptiveControl {
         w: [[f64; 3]; 3],
     ) -> ([f64; 2], [[f64; 3]; 3], f64, f64) {
         let model = &rk.model;
-        let system = AdaptiveTangent(AdaptiveSystem { law: self, model });
+        let system = AdaptiveTangent(self.system(rk, k));
         let mut y = [0.0; 12];
         y[..3].copy_from_slice(&[x[0], x[1], self.mu]);
         for (r, row) in w.iter().enumerate() {
@@ -179,6 +239,8 @@ impl super::ControlledTrajectory {
 struct AdaptiveSystem<'a> {
     law: &'a AdaptiveControl,
     model: &'a Model,
+    /// βs at the step's three stage times.
+    targets: [f64; 3],
 }
 
 impl AdaptiveSystem<'_> {
@@ -189,7 +251,7 @@ impl AdaptiveSystem<'_> {
             + self
                 .law
                 .torque_equivalent(self.model, s.drive, s.tau, sb, v, mu);
-        [v, f, self.law.mu_rate(s.tau, b)]
+        [v, f, self.law.mu_rate_to(s.tau, b, self.targets[s.index])]
     }
 }
 
@@ -213,7 +275,7 @@ impl Rhs for AdaptiveTangent<'_> {
     #[inline(always)]
     fn deriv(&self, s: &Stage, y: &[f64; 12]) -> [f64; 12] {
         let (b, v, mu) = (y[0], y[1], y[2]);
-        let AdaptiveSystem { law, model: m } = self.0;
+        let AdaptiveSystem { law, model: m, .. } = self.0;
         let (sb, cb) = b.sin_cos();
         let g = law.torque_equivalent_gradient(m, s.drive, s.tau, (sb, cb), v, mu);
         let jb = m.df_dbeta_sc(s.drive, sb, cb) + g[0];
@@ -228,5 +290,20 @@ impl Rhs for AdaptiveTangent<'_> {
             out[9 + c] = -zeta * wb;
         }
         out
+    }
+}
+
+/// Two runs of (β, v, μ) under copies of one law, y = (β, v, μ, β', v', μ'): each part the
+/// right-hand side of [`AdaptiveSystem`].
+struct AdaptivePair<'a>(AdaptiveSystem<'a>, AdaptiveSystem<'a>);
+
+impl Rhs for AdaptivePair<'_> {
+    type State = [f64; 6];
+
+    #[inline(always)]
+    fn deriv(&self, s: &Stage, y: &[f64; 6]) -> [f64; 6] {
+        let a = self.0.deriv(s, &[y[0], y[1], y[2]]);
+        let b = self.1.deriv(s, &[y[3], y[4], y[5]]);
+        [a[0], a[1], a[2], b[0], b[1], b[2]]
     }
 }

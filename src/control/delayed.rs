@@ -283,10 +283,18 @@ impl DelayHistory {
             .min(self.samples.len() as u64 - 1)
     }
 
-    /// Ring slot of the sample `back` samples before the newest.
+    /// The ring slots of the samples `from` to `to` (≥ `from`, < the ring's length) samples
+    /// before the newest, as at most two contiguous ranges (the second empty when the samples
+    /// do not wrap around the ring's end).
     #[inline(always)]
-    fn slot_back(&self, back: u64) -> usize {
-        ((self.newest - back) & self.mask) as usize
+    fn slots_back(&self, from: u64, to: u64) -> [std::ops::Range<usize>; 2] {
+        let lo = ((self.newest - to) & self.mask) as usize;
+        let hi = ((self.newest - from) & self.mask) as usize;
+        if lo <= hi {
+            [lo..hi + 1, 0..0]
+        } else {
+            [lo..self.samples.len(), 0..hi + 1]
+        }
     }
 
     /// Mean of the products of the (y, y') samples with `other`'s over the `window` samples
@@ -297,32 +305,31 @@ impl DelayHistory {
         if m == 0 {
             return 0.0;
         }
-        let mut sum = 0.0;
-        for back in 1..=m {
-            let i = self.slot_back(back);
-            let (a, b) = (self.samples[i], other.samples[i]);
-            sum += a[0] * b[0] + a[1] * b[1];
-        }
+        let sum: f64 = self
+            .slots_back(1, m)
+            .into_iter()
+            .map(|r| dot_samples(&self.samples[r.clone()], &other.samples[r]))
+            .sum();
         sum / m as f64
     }
 
     /// self ← self + a · other on the newest sample and the `window` before it.
     pub fn window_add_scaled(&mut self, a: f64, other: &DelayHistory, window: usize) {
-        for back in 0..=self.reach(window) {
-            let i = self.slot_back(back);
-            let o = other.samples[i];
-            let s = &mut self.samples[i];
-            s[0] += a * o[0];
-            s[1] += a * o[1];
+        for r in self.slots_back(0, self.reach(window)) {
+            for (s, o) in self.samples[r.clone()].iter_mut().zip(&other.samples[r]) {
+                s[0] += a * o[0];
+                s[1] += a * o[1];
+            }
         }
     }
 
     /// self ← s · self on the newest sample and the `window` before it.
     pub fn window_scale(&mut self, s: f64, window: usize) {
-        for back in 0..=self.reach(window) {
-            let i = self.slot_back(back);
-            self.samples[i][0] *= s;
-            self.samples[i][1] *= s;
+        for r in self.slots_back(0, self.reach(window)) {
+            for y in &mut self.samples[r] {
+                y[0] *= s;
+                y[1] *= s;
+            }
         }
     }
 
@@ -335,6 +342,26 @@ impl DelayHistory {
         }
         self.y_before = fiducial.y_before + scale * (self.y_before - fiducial.y_before);
     }
+}
+
+/// Σ (a_i · b_i) over two runs of samples (y, y'), in four running sums (so that the products
+/// pipeline; the order of the additions is the only difference to a plain sum).
+#[inline]
+fn dot_samples(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(2), b.chunks_exact(2));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0][0] * y[0][0];
+        acc[1] += x[0][1] * y[0][1];
+        acc[2] += x[1][0] * y[1][0];
+        acc[3] += x[1][1] * y[1][1];
+    }
+    for (x, y) in ra.iter().zip(rb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// One RK4 step of a two-component delay system x' = F(stage, x, y(τ − τd)), with the delayed

@@ -503,6 +503,56 @@ impl ControlledTrajectory {
         Ok(self.run.x)
     }
 
+    /// Advance this run and `other` (a second run of the same law on the same grid step, as
+    /// the two-trajectory method follows) one section period each, handing this run's (τ,
+    /// state) to `sample` every `stride` steps when a stride is given. Under adaptive control
+    /// both take their steps in one pass of the stepper ([`AdaptiveControl::step_pair`]); each
+    /// run's states are the ones [`Self::advance_period_sampled`] gives it. Returns this run's
+    /// state at the period's end.
+    pub fn advance_pair_period_sampled(
+        &mut self,
+        other: &mut ControlledTrajectory,
+        stride: Option<usize>,
+        mut sample: impl FnMut(f64, [f64; 2]),
+    ) -> Result<[f64; 2]> {
+        let paired = matches!(
+            (&self.law, &other.law),
+            (Law::Adaptive(_), Law::Adaptive(_))
+        ) && self.run.k == other.run.k
+            && self.run.phase == other.run.phase;
+        if !paired {
+            let x = self.advance_period_sampled(stride, sample)?;
+            other.advance_period()?;
+            return Ok(x);
+        }
+        let n = self.rk.steps_per_period;
+        let stride = stride.map_or(usize::MAX, |s| s.max(1));
+        for j in 0..n {
+            self.step_pair(other)?;
+            if (j + 1) % stride == 0 {
+                sample(self.tau(), self.run.x);
+            }
+        }
+        Ok(self.run.x)
+    }
+
+    /// One grid step of two adaptive runs together ([`Self::advance_pair_period_sampled`]).
+    #[inline(always)]
+    fn step_pair(&mut self, other: &mut ControlledTrajectory) -> Result<()> {
+        let (Law::Adaptive(a), Law::Adaptive(b)) = (&mut self.law, &mut other.law) else {
+            return Err(Error::Input(format!(
+                "control.scheme: two runs step as a pair under adaptive control only, not {}",
+                self.spec.scheme.name()
+            )));
+        };
+        let rk = &self.rk;
+        let (k, t) = (self.run.k, rk.tau(self.run.k));
+        let ((xa, ua), (xb, ub)) = a.step_pair(b, rk, k, self.run.x, other.run.x);
+        let on = t >= a.start;
+        self.run.accept(rk, xa, ua, on)?;
+        other.run.accept(&other.rk, xb, ub, t >= b.start)
+    }
+
     /// Whether the law is stateless, so that the controlled flow lives in (β, v) and a tangent
     /// frame can be stepped with it ([`Self::step_tangent`]).
     pub fn is_stateless(&self) -> bool {
