@@ -19,6 +19,7 @@ use crate::analysis::lyapunov_spectrum;
 use crate::basins::interpolated::section_map;
 use crate::basins::{wrap_point, SINK};
 use crate::error::{Error, Result};
+use crate::integrate::ensemble::{Ensemble, LANES};
 use crate::integrate::Rk4;
 
 /// How candidates are refined and compared.
@@ -164,6 +165,61 @@ pub fn settle_orbit(rk: &Rk4, x: [f64; 2], s: &RefineSettings) -> Result<Orbit> 
     Ok(Orbit { points, periodic })
 }
 
+/// [`settle_orbit`] from each of `starts` (None where the integration diverges), the starts
+/// [`LANES`] at a time in the lanes of the SIMD ensemble (each lane the scalar section map of
+/// its start to rounding), the batches in parallel. Each lane's arithmetic does not depend on
+/// its neighbours, so neither do the orbits on the batching or the thread count.
+pub fn settle_orbits(rk: &Rk4, starts: &[[f64; 2]], s: &RefineSettings) -> Vec<Option<Orbit>> {
+    if starts.is_empty() {
+        return Vec::new();
+    }
+    // enough batches to keep every thread busy, no batch wider than the ensemble
+    let batch = starts
+        .len()
+        .div_ceil(rayon::current_num_threads())
+        .clamp(1, LANES);
+    starts
+        .par_chunks(batch)
+        .flat_map_iter(|chunk| settle_batch(rk, chunk, s))
+        .collect()
+}
+
+/// [`settle_orbit`] of up to [`LANES`] starts on one ensemble.
+fn settle_batch(rk: &Rk4, starts: &[[f64; 2]], s: &RefineSettings) -> Vec<Option<Orbit>> {
+    let Ok(mut e) = Ensemble::from_steppers(&vec![rk.clone(); starts.len()], starts) else {
+        // not reached: a batch is 1 to LANES starts on one stepper
+        return starts
+            .iter()
+            .map(|&x| settle_orbit(rk, x, s).ok())
+            .collect();
+    };
+    for _ in 0..s.transient {
+        if e.all_diverged() {
+            break;
+        }
+        e.advance_period();
+    }
+    let mut points = vec![Vec::with_capacity(s.sample); starts.len()];
+    for _ in 0..s.sample {
+        if e.all_diverged() {
+            break;
+        }
+        e.advance_period();
+        for (i, p) in points.iter_mut().enumerate() {
+            p.push(e.state(i));
+        }
+    }
+    points
+        .into_iter()
+        .enumerate()
+        .map(|(i, points)| {
+            e.status(i).ok()?;
+            let periodic = detect_period(&points, MAX_PERIOD, s.period_tol);
+            Some(Orbit { points, periodic })
+        })
+        .collect()
+}
+
 /// Smallest section distance (β mod 2π) from `x` to any point of `set`.
 pub fn distance_to_set(x: [f64; 2], set: &[[f64; 2]]) -> f64 {
     set.iter()
@@ -243,8 +299,9 @@ pub fn new_attractor(rk: &Rk4, orbit: &Orbit, s: &RefineSettings) -> Result<Basi
     }
 }
 
-/// Refine the candidates (representative points of the periodic groups, in parallel — each
-/// integration is independent, so the result does not depend on the thread count), then merge
+/// Refine the candidates (representative points of the periodic groups, in the lanes of the
+/// SIMD ensemble by [`settle_orbits`] — each integration is independent, so the result does
+/// not depend on the thread count), then merge
 /// them in order into `attractors`. Returns the attractor label of every candidate ([`SINK`]
 /// when its integration diverges).
 pub fn resolve_candidates(
@@ -253,10 +310,7 @@ pub fn resolve_candidates(
     attractors: &mut Vec<BasinAttractor>,
     s: &RefineSettings,
 ) -> Result<Vec<u32>> {
-    let orbits: Vec<Option<Orbit>> = representatives
-        .par_iter()
-        .map(|&x| settle_orbit(rk, x, s).ok())
-        .collect();
+    let orbits = settle_orbits(rk, representatives, s);
     let mut labels = Vec::with_capacity(orbits.len());
     for orbit in &orbits {
         let Some(orbit) = orbit else {

@@ -43,13 +43,26 @@ pub fn section_map(rk: &Rk4, x: [f64; 2]) -> Result<[f64; 2]> {
 /// period, not only at its end.
 pub fn map_nodes(rk: &Rk4, nodes: &[[f64; 2]]) -> Vec<[f64; 2]> {
     nodes
-        .par_chunks(NODES_PER_TASK)
+        .par_chunks(nodes_per_task(nodes.len(), rayon::current_num_threads()))
         .flat_map_iter(|chunk| map_node_chunk(rk, chunk))
         .collect()
 }
 
-/// Nodes one parallel task maps: a few ensembles' worth, so that a task amortises its ensemble.
-const NODES_PER_TASK: usize = 16 * LANES;
+/// Nodes one parallel task maps: whole ensembles, at least [`MIN_ENSEMBLES_PER_TASK`] of them so
+/// that a task amortises building its ensemble (the steppers, the drive table), at most
+/// [`MAX_ENSEMBLES_PER_TASK`], and otherwise [`TASKS_PER_THREAD`] tasks per thread for the
+/// balance. Every lane is independent of its neighbours, so the images do not depend on it.
+fn nodes_per_task(nodes: usize, threads: usize) -> usize {
+    let ensembles = nodes.div_ceil(LANES);
+    let per_task = ensembles
+        .div_ceil(TASKS_PER_THREAD * threads.max(1))
+        .clamp(MIN_ENSEMBLES_PER_TASK, MAX_ENSEMBLES_PER_TASK);
+    per_task * LANES
+}
+
+const MIN_ENSEMBLES_PER_TASK: usize = 16;
+const MAX_ENSEMBLES_PER_TASK: usize = 256;
+const TASKS_PER_THREAD: usize = 8;
 
 /// The images of `nodes` by one ensemble reused batch after batch when the drive is tabulated
 /// (every period is then the same map, so restarting a lane at the period boundary is a new
@@ -196,6 +209,12 @@ impl InterpolatedMap {
     /// P̄(x) by (8.1), or None when x is outside the window or a corner image diverged.
     pub fn apply(&self, x: [f64; 2]) -> Option<[f64; 2]> {
         let (c, xi, zeta) = self.locate(x)?;
+        self.apply_located(c, xi, zeta)
+    }
+
+    /// P̄ by (8.1) at the point of cell `c` with local coordinates (ξ, ζ) (as [`Self::locate`]
+    /// gives them), or None when a corner image diverged.
+    pub fn apply_located(&self, c: usize, xi: f64, zeta: f64) -> Option<[f64; 2]> {
         let (i, j) = (c % self.grid.n_beta, c / self.grid.n_beta);
         let p00 = self.node_image(i, j);
         let p10 = self.node_image(i + 1, j);

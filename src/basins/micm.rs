@@ -60,14 +60,31 @@ fn sort_cells(map: &InterpolatedMap, context: Option<&Settler>) -> Sorted {
         path.clear();
         let path_id = start as u32;
         let (i0, j0) = (start % grid.n_beta, start / grid.n_beta);
-        let mut x = cell_centre(&map.window, &grid, i0, j0);
+        let x0 = cell_centre(&map.window, &grid, i0, j0);
+        // the current point's cell and local coordinates: each point is located once
+        let Some(mut at) = map.locate(x0) else {
+            // not reached: a cell centre lies in its window
+            tags[start] = Tag::Final(SINK);
+            steps[start] = 1;
+            continue;
+        };
         let mut cell = start;
         // (tag of the whole path, steps left after the path's last cell, group start)
         let (tag, tail, group) = loop {
             on_path[cell] = path_id;
             position[cell] = path.len() as u32;
             path.push(cell);
-            match map.step(x) {
+            let image = match map.apply_located(at.0, at.1, at.2) {
+                None => Image::Diverged,
+                Some(y) => match map.locate(y) {
+                    Some(l) => {
+                        at = l;
+                        Image::Cell(l.0, y)
+                    }
+                    None => Image::Outside(y),
+                },
+            };
+            match image {
                 Image::Diverged => break (Tag::Final(SINK), 1, None),
                 Image::Outside(y) => match context {
                     Some(ctx) => {
@@ -85,7 +102,6 @@ fn sort_cells(map: &InterpolatedMap, context: Option<&Settler>) -> Sorted {
                         representatives.push(y);
                         break (Tag::Candidate(id), 0, Some(position[c] as usize));
                     }
-                    x = y;
                     cell = c;
                 }
             }

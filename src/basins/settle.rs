@@ -128,7 +128,7 @@ impl<'a> Settler<'a> {
         let mut x = x;
         let (mut current, mut hits, mut misses) = (NO_CORE, 0u32, 0u32);
         for step in 0..MAX_SETTLE_STEPS {
-            let Some(c) = self.map.cell_of(x) else {
+            let Some((c, xi, zeta)) = self.map.locate(x) else {
                 return match self.parent {
                     Some(p) => p.settle(x).map(|(l, n)| (l, n + step)),
                     None => Some((SINK, step)),
@@ -161,7 +161,7 @@ impl<'a> Settler<'a> {
                     (current, hits, misses) = (NO_CORE, 0, 0);
                 }
             }
-            x = match self.map.apply(x) {
+            x = match self.map.apply_located(c, xi, zeta) {
                 Some(y) => y,
                 None => return Some((SINK, step)),
             };
