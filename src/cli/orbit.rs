@@ -4,14 +4,17 @@
 
 mod plot;
 
+use plot::{BranchFigure, OrbitFigure};
+
 use std::f64::consts::TAU;
 
 use clap::{Args, ValueEnum};
 use rustfft::num_complex::Complex64;
 
+use crate::analysis::bifurcation::SweptParameter;
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, positive_count, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, Fields, Format, Out};
+use crate::cli::output::{check_outputs, num, print_json, Fields, FigureArgs, Format, Out};
 use crate::cli::progress::Progress;
 use crate::cli::provenance::{self, Provenance};
 use crate::error::{fmt_num, Error, Result};
@@ -31,7 +34,7 @@ use crate::periodic::{
     continue_branch, floquet_hb, guess_from_simulation, Branch, ContinuationConfig, EventKind,
     Floquet, HarmonicBalance, HbConfig, HbOrbit,
 };
-use crate::plot::style::{stamp, Meta};
+use crate::plot::param_axis_label;
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -100,11 +103,12 @@ pub struct OrbitArgs {
     /// (standard output without --out or --json). Complex multipliers are written a+bi.
     #[arg(long)]
     pub out: Option<String>,
-    /// Draw a PNG (or SVG when the name ends in .svg): the branch (amplitude against the
-    /// parameter, stable solid, unstable dotted, events marked) with --continue, otherwise the
-    /// phase portrait with the IHB orbit as circles over the RK4 solution started on it.
-    #[arg(long)]
-    pub png: Option<String>,
+    /// The figure (--png F.png, --svg F.svg, --caption TEXT): with --continue the branches
+    /// (amplitude against the parameter, stable stretches solid, unstable dashed, folds and
+    /// period doublings marked), otherwise the phase portrait with the IHB orbit as markers over
+    /// the RK4 solution started on it.
+    #[command(flatten)]
+    pub figure: FigureArgs,
     /// Leave out the first line of each CSV, the `# pendulab VERSION command=… preset=…`
     /// comment naming how the rows were made (docs/output.md).
     #[arg(long)]
@@ -460,15 +464,25 @@ fn print_orbit_text(
 }
 
 pub fn run(a: &OrbitArgs) -> Result<()> {
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
     check_outputs(&[
         ("--out", a.out.as_deref(), Format::Csv),
-        ("--png", a.png.as_deref(), Format::PngOrSvg),
+        png,
+        svg,
         ("--curve-out", a.curve_out.as_deref(), Format::Csv),
     ])?;
     let curve_specs = curve_requests(a)?;
     let mut p = a.common.uncontrolled_preset("orbit")?;
     check_orbit_cost(a, &p)?;
     if let Some(spec) = &a.cascade {
+        if a.figure.any() {
+            return Err(Error::Usage(
+                "--png/--svg draw an orbit or its branch: --cascade prints its doublings and \
+                 writes them with --out"
+                    .into(),
+            ));
+        }
         return run_cascade(a, &p, spec);
     }
     let cont = a.continue_.as_deref().map(parse_continue).transpose()?;
@@ -495,10 +509,9 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
             .is_stable()
             .then(|| rk4_check(&model, &orbit, p.run.steps_per_period, 10));
         work.finish();
-        if let Some(path) = &a.png {
-            plot::phase_portrait(path, &model, &orbit, &floquet, p.run.steps_per_period)?;
-            stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
-            eprintln!("wrote {path}");
+        if a.figure.any() {
+            let figure = OrbitFigure::new(&model, &orbit, &floquet, p.run.steps_per_period);
+            a.figure.save(&figure, &prov.json())?;
         }
         if a.json {
             let mut v = orbit_json(&orbit, &floquet, rk4_error);
@@ -546,10 +559,10 @@ pub fn run(a: &OrbitArgs) -> Result<()> {
         .iter()
         .map(|spec| run_curve(a, &branches[0], &name, spec))
         .collect::<Result<Vec<_>>>()?;
-    if let Some(path) = &a.png {
-        plot::branch_diagram(path, &name, &branches)?;
-        stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
-        eprintln!("wrote {path}");
+    if a.figure.any() {
+        let label = SweptParameter::parse(&name).map_or(name.clone(), param_axis_label);
+        a.figure
+            .save(&BranchFigure::new(label, &branches), &prov.json())?;
     }
     if a.json {
         return print_json(&serde_json::json!({

@@ -255,12 +255,22 @@ impl FigureArgs {
         figure: &F,
         provenance: &serde_json::Value,
     ) -> Result<()> {
+        self.save_sized(figure, provenance, FIGURE_SIZE)
+    }
+
+    /// [`FigureArgs::save`] at `size` pixels (a command with its own `--size`).
+    pub fn save_sized<F: crate::plot::style::Figure>(
+        &self,
+        figure: &F,
+        provenance: &serde_json::Value,
+        size: (u32, u32),
+    ) -> Result<()> {
         let meta = crate::plot::style::Meta {
             provenance: provenance.to_string(),
             caption: self.caption.clone(),
         };
         for path in [&self.png, &self.svg].into_iter().flatten() {
-            crate::plot::style::save(figure, Path::new(path), FIGURE_SIZE, &meta)?;
+            crate::plot::style::save(figure, Path::new(path), size, &meta)?;
             eprintln!("wrote {path}");
         }
         Ok(())

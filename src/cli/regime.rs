@@ -2,7 +2,6 @@
 //! coloured by λ1 (see [`crate::analysis::regime`]).
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use clap::{Args, ValueEnum};
 
@@ -14,7 +13,7 @@ use crate::analysis::regime::{
 use crate::cli::bifurcation::parse_size;
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, JSON_NUMBER_BYTES, POINT_BYTES};
 use crate::cli::common::{range_count, range_spec, CommonArgs, IntegratorArg};
-use crate::cli::output::{check_outputs, csv_num, num, Columns, Fields, Format, Out};
+use crate::cli::output::{check_outputs, csv_num, num, Columns, Fields, FigureArgs, Format, Out};
 use crate::cli::progress::Progress;
 use crate::cli::provenance;
 use crate::cli::shard::{
@@ -22,7 +21,6 @@ use crate::cli::shard::{
 };
 use crate::error::{Error, Result};
 use crate::integrate::ensemble::LANES;
-use crate::plot::style::{save, Meta};
 use crate::plot::{CurveOverlay, RegimeFigure};
 use crate::preset::Preset;
 
@@ -39,13 +37,14 @@ pub struct RegimeArgs {
     /// Colour the cells by the attractor's period class or by λ1 (λ1 for every cell: slower).
     #[arg(long, value_enum, default_value_t = ColourArg::Period)]
     pub colour: ColourArg,
-    /// Write the map as a PNG (or, with a .svg name, SVG) image.
-    #[arg(long, value_name = "F.png")]
-    pub png: Option<String>,
-    /// Draw bifurcation curves over the --png map: CSV files written by `orbit --continue-pd` or
+    /// The map as a figure (--png F.png, --svg F.svg, --caption TEXT), at --size: the cells
+    /// coloured by their attractor (or λ1), the legend beside the map.
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    /// Draw bifurcation curves over the map's figure: CSV files written by `orbit --continue-pd` or
     /// `--continue-fold` (--curve-out), comma-separated, whose two parameters are the map's
     /// axes, e.g. --curves pd1.csv,pd2.csv. Their codimension-two rows are marked.
-    #[arg(long, value_name = "F.csv,…", value_delimiter = ',', requires = "png")]
+    #[arg(long, value_name = "F.csv,…", value_delimiter = ',')]
     pub curves: Vec<String>,
     /// Write the cells as CSV: X,Y,classification,period,lambda1.
     #[arg(long, value_name = "F.csv")]
@@ -61,9 +60,6 @@ pub struct RegimeArgs {
     /// naming how the rows were made (docs/output.md).
     #[arg(long)]
     pub no_header: bool,
-    /// A one-line caption under the --png figure (and in its metadata).
-    #[arg(long, value_name = "TEXT", requires = "png")]
-    pub caption: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -143,10 +139,14 @@ impl Plan {
 
 /// Check a command line before any work and make its axes.
 fn plan(a: &RegimeArgs) -> Result<Plan> {
-    check_outputs(&[
-        ("--png", a.png.as_deref(), Format::PngOrSvg),
-        ("--csv", a.csv.as_deref(), Format::Csv),
-    ])?;
+    a.figure.check()?;
+    if !a.curves.is_empty() && !a.figure.any() {
+        return Err(Error::Usage(
+            "--curves draws over the map's figure: add --png F.png or --svg F.svg".into(),
+        ));
+    }
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[png, svg, ("--csv", a.csv.as_deref(), Format::Csv)])?;
     if a.common.integrator == IntegratorArg::Dopri {
         return Err(Error::Usage(
             "--integrator dopri: regime maps use fixed-step RK4 (the ensemble integrator)".into(),
@@ -279,27 +279,18 @@ fn write(
     let map = &map;
     let prov = provenance::of_run("regime", &a.common, base)?;
     let colouring = map.colouring;
-    if let Some(path) = &a.png {
+    if a.figure.any() {
         let (xn, yn) = (map.x.param.name(), map.y.param.name());
         let curves = a
             .curves
             .iter()
             .map(|c| read_curve(c, xn, yn))
             .collect::<Result<Vec<_>>>()?;
-        let meta = Meta {
-            provenance: prov.json().to_string(),
-            caption: a.caption.clone(),
+        let figure = RegimeFigure {
+            map,
+            curves: &curves,
         };
-        save(
-            &RegimeFigure {
-                map,
-                curves: &curves,
-            },
-            Path::new(path),
-            size,
-            &meta,
-        )?;
-        eprintln!("wrote {path}");
+        a.figure.save_sized(&figure, &prov.json(), size)?;
     }
     let (xn, yn) = (map.x.param.name(), map.y.param.name());
     if let Some(path) = &a.csv {

@@ -8,7 +8,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding};
+use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding, SweptParameter};
 use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
 use crate::error::Result;
 
@@ -16,7 +16,7 @@ pub mod figures;
 pub mod style;
 
 pub use style::{draw_error, label_colour, register_font};
-use style::{is_svg, plot_err, FONT};
+use style::{is_svg, plot_err, AttractorClass, Key, LegendEntry, Marker, FONT};
 
 pub use crate::analysis::Observable;
 
@@ -201,18 +201,39 @@ where
     Ok(())
 }
 
-/// The colour of a cell class (periods 1, 2, 4, 8, 16+ of the doubling cascade get their own).
+/// The axis label of a swept parameter: its symbol and what it is, e.g. "γ (vibration
+/// amplitude, dimensionless)" (model parameters are dimensionless, docs/model.md §1).
+pub fn param_axis_label(p: SweptParameter) -> String {
+    let (entry, unit) = match p {
+        SweptParameter::Model(m) => (m.entry(), ", dimensionless"),
+        SweptParameter::Control(c) => (c.entry(), ""),
+    };
+    // the meaning's first clause ("vibration amplitude: support acceleration …")
+    let meaning = entry
+        .meaning
+        .split(':')
+        .next()
+        .unwrap_or(entry.meaning)
+        .trim();
+    format!("{} ({meaning}{unit})", p.symbol())
+}
+
+/// The colour of a cell class from the one class table ([`style::attractor_style`]): the
+/// periodic class in shades of its blue, darkest for period 1 and lighter along the doubling
+/// cascade (2, 4, 8, 16+), other periods bluish green; chaotic vermilion, quasi-periodic grey,
+/// diverged black.
 pub fn class_colour(c: &CellClass) -> RGBColor {
+    let periodic = style::attractor_style(AttractorClass::Periodic).colour;
     match c {
-        CellClass::Periodic { period: 1 } => RGBColor(49, 130, 189),
-        CellClass::Periodic { period: 2 } => RGBColor(49, 163, 84),
-        CellClass::Periodic { period: 4 } => RGBColor(253, 174, 107),
-        CellClass::Periodic { period: 8 } => RGBColor(158, 118, 200),
-        CellClass::Periodic { period } if period.is_power_of_two() => RGBColor(231, 41, 138),
-        CellClass::Periodic { .. } => RGBColor(102, 194, 165),
-        CellClass::Chaotic => RGBColor(30, 30, 30),
-        CellClass::QuasiPeriodic => RGBColor(255, 237, 111),
-        CellClass::Divergent => RGBColor(215, 25, 28),
+        CellClass::Periodic { period: 1 } => style::shade(periodic, 1),
+        CellClass::Periodic { period: 2 } => periodic,
+        CellClass::Periodic { period: 4 } => style::shade(periodic, 2),
+        CellClass::Periodic { period: 8 } => style::shade(periodic, 3),
+        CellClass::Periodic { period } if period.is_power_of_two() => style::shade(periodic, 5),
+        CellClass::Periodic { .. } => style::SERIES[2],
+        CellClass::Chaotic => style::attractor_style(AttractorClass::Chaotic).colour,
+        CellClass::QuasiPeriodic => style::attractor_style(AttractorClass::QuasiPeriodic).colour,
+        CellClass::Divergent => style::attractor_style(AttractorClass::Diverged).colour,
     }
 }
 
@@ -224,24 +245,31 @@ fn class_legend(c: &CellClass) -> String {
         }
         CellClass::Periodic { period } if period.is_power_of_two() => "period 16, 32, …".into(),
         CellClass::Periodic { .. } => "other period (3, 5, 6, …)".into(),
-        CellClass::Chaotic => "chaotic (λ1 > 0)".into(),
-        CellClass::QuasiPeriodic => "quasi-periodic".into(),
-        CellClass::Divergent => "divergent".into(),
+        CellClass::Chaotic => style::attractor_style(AttractorClass::Chaotic).words.into(),
+        CellClass::QuasiPeriodic => style::attractor_style(AttractorClass::QuasiPeriodic)
+            .words
+            .into(),
+        CellClass::Divergent => style::attractor_style(AttractorClass::Diverged)
+            .words
+            .into(),
     }
 }
 
-/// Blue (λ1 < 0) – white (0) – red (λ1 > 0), saturating at ±`scale`.
+/// Blue (λ1 < 0) – white (0) – vermilion (λ1 > 0), saturating at ±`scale`: the stable and
+/// unstable colours of the class table; grey for a cell without λ1 (diverged).
 fn lambda_colour(l: Option<f64>, scale: f64) -> RGBColor {
     let Some(l) = l else {
-        return RGBColor(160, 160, 160);
+        return style::DEGENERATE;
     };
     let t = (l / scale).clamp(-1.0, 1.0);
     let mix = |a: u8, b: u8, t: f64| (a as f64 + (b as f64 - a as f64) * t).round() as u8;
-    if t < 0.0 {
-        RGBColor(mix(255, 33, -t), mix(255, 102, -t), mix(255, 172, -t))
+    let end = if t < 0.0 {
+        style::STABLE
     } else {
-        RGBColor(mix(255, 178, t), mix(255, 24, t), mix(255, 43, t))
-    }
+        style::UNSTABLE
+    };
+    let t = t.abs();
+    RGBColor(mix(255, end.0, t), mix(255, end.1, t), mix(255, end.2, t))
 }
 
 /// Write a regime map to a PNG or SVG file of `size` pixels, with its legend (or colour scale).
@@ -264,143 +292,12 @@ fn edges(v: &[f64]) -> Vec<f64> {
     e
 }
 
-fn draw_regime<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    map: &RegimeMap,
-    curves: &[CurveOverlay],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(plot_err)?;
-    let w = root.dim_in_pixel().0;
-    let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(210));
-    let (ex, ey) = (edges(&map.x.values), edges(&map.y.values));
-    let span = |e: &[f64]| {
-        let (a, b) = (e[0], e[e.len() - 1]);
-        (a.min(b), a.max(b))
-    };
-    let ((x0, x1), (y0, y1)) = (span(&ex), span(&ey));
-    let (sx, sy) = (map.x.param.symbol(), map.y.param.symbol());
-    let what = match map.colouring {
-        Colouring::Period => "period",
-        Colouring::Lyapunov => "λ1",
-    };
-    let mut chart = ChartBuilder::on(&plot_area)
-        .caption(
-            format!("Parametric diagram: {what} over ({sx}, {sy})"),
-            (FONT, 22),
-        )
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(56)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(sx)
-        .y_desc(sy)
-        .x_label_formatter(&|x| style::tick(*x, 3))
-        .y_label_formatter(&|y| style::tick(*y, 3))
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 17))
-        .draw()
-        .map_err(plot_err)?;
-    let lambda_scale = map
-        .cells
-        .iter()
-        .filter_map(|c| c.lambda1)
-        .map(f64::abs)
-        .fold(0.0f64, f64::max)
-        .max(1e-3);
-    let nx = map.x.values.len();
-    let rects = map.cells.iter().enumerate().map(|(k, c)| {
-        let (i, j) = (k % nx, k / nx);
-        let colour = match map.colouring {
-            Colouring::Period => class_colour(&c.class),
-            Colouring::Lyapunov => lambda_colour(c.lambda1, lambda_scale),
-        };
-        Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], colour.filled())
-    });
-    chart.draw_series(rects).map_err(plot_err)?;
-    // the curves over the cells, in the same chart
-    const STYLES: [RGBColor; 3] = [
-        RGBColor(255, 255, 255),
-        RGBColor(0, 0, 0),
-        RGBColor(0, 200, 255),
-    ];
-    for (i, c) in curves.iter().enumerate() {
-        let colour = STYLES[i % STYLES.len()];
-        // a dark casing under a light line (and the reverse) keeps it visible on any cell
-        let casing = if i % STYLES.len() == 1 { WHITE } else { BLACK };
-        chart
-            .draw_series(LineSeries::new(c.points.clone(), casing.stroke_width(5)))
-            .map_err(plot_err)?;
-        chart
-            .draw_series(LineSeries::new(c.points.clone(), colour.stroke_width(3)))
-            .map_err(plot_err)?
-            .label(c.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-            });
-        for (x, y, text) in &c.marks {
-            chart
-                .draw_series(std::iter::once(Cross::new(
-                    (*x, *y),
-                    7,
-                    BLACK.stroke_width(3),
-                )))
-                .map_err(plot_err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    text.clone(),
-                    (*x, *y),
-                    (FONT, 14).into_font().color(&BLACK),
-                )))
-                .map_err(plot_err)?;
-        }
-    }
-    if !curves.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(plot_err)?;
-    }
-    // legend
-    let style = (FONT, 15).into_font().color(&BLACK);
-    let mut y = 40i32;
-    legend_area
-        .draw(&Text::new(
-            match map.colouring {
-                Colouring::Period => "attractor",
-                Colouring::Lyapunov => "λ1 (per unit τ)",
-            },
-            (10, y),
-            (FONT, 17).into_font(),
-        ))
-        .map_err(plot_err)?;
-    y += 28;
-    let entry = |colour: RGBColor, text: String, y: &mut i32| -> Result<()> {
-        legend_area
-            .draw(&Rectangle::new([(10, *y), (30, *y + 16)], colour.filled()))
-            .map_err(plot_err)?;
-        legend_area
-            .draw(&Rectangle::new([(10, *y), (30, *y + 16)], BLACK))
-            .map_err(plot_err)?;
-        legend_area
-            .draw(&Text::new(text, (38, *y), style.clone()))
-            .map_err(plot_err)?;
-        *y += 24;
-        Ok(())
-    };
+/// The legend of a regime map: one swatch per class present (or the λ1 scale), then the
+/// curves drawn over it and their marked points.
+fn regime_legend(map: &RegimeMap, curves: &[CurveOverlay], lambda_scale: f64) -> Vec<LegendEntry> {
+    let mut entries = Vec::new();
     match map.colouring {
         Colouring::Period => {
-            let mut shown: Vec<String> = Vec::new();
             let mut classes: Vec<CellClass> = map.cells.iter().map(|c| c.class).collect();
             classes.sort_by_key(|c| match c {
                 CellClass::Periodic { period } if period.is_power_of_two() => (0, *period),
@@ -411,27 +308,131 @@ where
             });
             for c in classes {
                 let label = class_legend(&c);
-                if !shown.contains(&label) {
-                    entry(class_colour(&c), label.clone(), &mut y)?;
-                    shown.push(label);
+                if !entries.iter().any(|e: &LegendEntry| e.label == label) {
+                    entries.push(LegendEntry::new(Key::Swatch(class_colour(&c)), label));
                 }
             }
         }
         Colouring::Lyapunov => {
             for t in [1.0, 0.5, 0.0, -0.5, -1.0] {
                 let l = t * lambda_scale;
-                entry(
-                    lambda_colour(Some(l), lambda_scale),
-                    format!("{l:+.3}"),
-                    &mut y,
-                )?;
+                entries.push(LegendEntry::new(
+                    Key::Swatch(lambda_colour(Some(l), lambda_scale)),
+                    style::tick(l, 3),
+                ));
             }
             if map.cells.iter().any(|c| c.lambda1.is_none()) {
-                entry(lambda_colour(None, 1.0), "divergent".into(), &mut y)?;
+                entries.push(LegendEntry::new(
+                    Key::Swatch(lambda_colour(None, 1.0)),
+                    "diverged (no λ1)",
+                ));
             }
         }
     }
-    Ok(())
+    for (i, c) in curves.iter().enumerate() {
+        entries.push(LegendEntry::new(
+            Key::Line(style::REFERENCE, style::series_dash(i), 3),
+            c.label.clone(),
+        ));
+    }
+    if curves.iter().any(|c| !c.marks.is_empty()) {
+        entries.push(LegendEntry::new(
+            Key::Marker(Marker::Cross, style::REFERENCE),
+            "codimension-two point",
+        ));
+    }
+    entries
+}
+
+fn draw_regime<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    map: &RegimeMap,
+    curves: &[CurveOverlay],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let lambda_scale = map
+        .cells
+        .iter()
+        .filter_map(|c| c.lambda1)
+        .map(f64::abs)
+        .fold(0.0f64, f64::max)
+        .max(1e-3);
+    let legend_title = match map.colouring {
+        Colouring::Period => "attractor",
+        Colouring::Lyapunov => "λ1 (per unit τ)",
+    };
+    let entries = regime_legend(map, curves, lambda_scale);
+    let (plot_area, legend_area) = style::split_for_legend(root, legend_title, &entries);
+    let (ex, ey) = (edges(&map.x.values), edges(&map.y.values));
+    let span = |e: &[f64]| {
+        let (a, b) = (e[0], e[e.len() - 1]);
+        (a.min(b), a.max(b))
+    };
+    let ((x0, x1), (y0, y1)) = (span(&ex), span(&ey));
+    let (sx, sy) = (map.x.param.symbol(), map.y.param.symbol());
+    let what = match map.colouring {
+        Colouring::Period => "attractor",
+        Colouring::Lyapunov => "λ1",
+    };
+    let mut chart = ChartBuilder::on(&plot_area)
+        .caption(
+            format!("Regime map: {what} over ({sx}, {sy})"),
+            (FONT, style::TITLE_SIZE),
+        )
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(param_axis_label(map.x.param))
+        .y_desc(param_axis_label(map.y.param))
+        .x_label_formatter(&|x| style::tick(*x, 3))
+        .y_label_formatter(&|y| style::tick(*y, 3))
+        .label_style((FONT, style::TICK_SIZE))
+        .axis_desc_style((FONT, style::AXIS_SIZE))
+        .draw()
+        .map_err(plot_err)?;
+    let nx = map.x.values.len();
+    let rects = map.cells.iter().enumerate().map(|(k, c)| {
+        let (i, j) = (k % nx, k / nx);
+        let colour = match map.colouring {
+            Colouring::Period => class_colour(&c.class),
+            Colouring::Lyapunov => lambda_colour(c.lambda1, lambda_scale),
+        };
+        Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], colour.filled())
+    });
+    chart.draw_series(rects).map_err(plot_err)?;
+    // the curves over the cells: black in its dash on a white casing, visible on any cell
+    for (i, c) in curves.iter().enumerate() {
+        chart
+            .draw_series(LineSeries::new(c.points.clone(), WHITE.stroke_width(6)))
+            .map_err(plot_err)?;
+        style::draw_line(
+            &mut chart,
+            c.points.clone(),
+            style::REFERENCE,
+            3,
+            style::series_dash(i),
+            None,
+        )?;
+    }
+    for c in curves {
+        for (x, y, text) in &c.marks {
+            chart
+                .draw_series([
+                    style::marker_element(Marker::Cross, (*x, *y), 8, WHITE),
+                    style::marker_element(Marker::Cross, (*x, *y), 6, style::REFERENCE),
+                ])
+                .map_err(plot_err)?;
+            style::draw_label(&mut chart, (*x, *y), text, 9)?;
+        }
+    }
+    style::draw_side_legend(&legend_area, legend_title, &entries, 40)
 }
 
 /// A regime map with the curves drawn over it, as a [`style::Figure`] (saved with its

@@ -124,6 +124,123 @@ pub const DEGENERATE: RGBColor = RGBColor(110, 110, 110);
 /// Reference lines (zero, −c, drive harmonics): black, drawn thin or dashed.
 pub const REFERENCE: RGBColor = RGBColor(0, 0, 0);
 
+/// Black: a run that diverged (β or v left every bound).
+pub const DIVERGED: RGBColor = RGBColor(0, 0, 0);
+/// Light grey: a run left unclassified (too short for an error bar on λ1).
+pub const UNCLASSIFIED: RGBColor = RGBColor(190, 190, 190);
+/// Very light grey: parameters outside the model's rules (a cell with no motion to show).
+pub const INVALID: RGBColor = RGBColor(228, 228, 228);
+
+/// How a class is drawn wherever it appears: its colour, marker, dash and legend words.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ClassStyle {
+    pub colour: RGBColor,
+    pub marker: Marker,
+    pub dash: Dash,
+    pub words: &'static str,
+}
+
+/// The stability of an orbit or an equilibrium (Floquet multipliers, the direct method).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stability {
+    Stable,
+    Unstable,
+    /// A multiplier on the unit circle, a zero eigenvalue: the linear test says nothing.
+    Degenerate,
+}
+
+/// What an attractor is, as the figures tell the classes apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttractorClass {
+    Periodic,
+    Chaotic,
+    QuasiPeriodic,
+    Diverged,
+    Unclassified,
+}
+
+impl AttractorClass {
+    /// The class of a classification label (`period-4`, `chaotic`, `quasi-periodic`,
+    /// `diverged` or `divergent`; anything else is unclassified).
+    pub fn of_label(label: &str) -> AttractorClass {
+        match label {
+            l if l.starts_with("period-") => AttractorClass::Periodic,
+            "chaotic" => AttractorClass::Chaotic,
+            "quasi-periodic" => AttractorClass::QuasiPeriodic,
+            "diverged" | "divergent" => AttractorClass::Diverged,
+            _ => AttractorClass::Unclassified,
+        }
+    }
+}
+
+/// The one table of class styles: a stable orbit or equilibrium and a periodic attractor are
+/// blue circles on solid lines, an unstable one and a chaotic attractor vermilion triangles on
+/// dashed lines, a degenerate one and a quasi-periodic attractor grey squares on dotted lines;
+/// a diverged run is a black cross, an unclassified one a light grey diamond.
+pub fn stability_style(s: Stability) -> ClassStyle {
+    match s {
+        Stability::Stable => ClassStyle {
+            colour: STABLE,
+            marker: Marker::Circle,
+            dash: Dash::Solid,
+            words: "stable",
+        },
+        Stability::Unstable => ClassStyle {
+            colour: UNSTABLE,
+            marker: Marker::Triangle,
+            dash: Dash::Dashed,
+            words: "unstable",
+        },
+        Stability::Degenerate => ClassStyle {
+            colour: DEGENERATE,
+            marker: Marker::Square,
+            dash: Dash::Dotted,
+            words: "degenerate",
+        },
+    }
+}
+
+/// The style of an attractor class (see [`stability_style`], whose colours it shares).
+pub fn attractor_style(c: AttractorClass) -> ClassStyle {
+    let like = |s: Stability, words: &'static str| ClassStyle {
+        words,
+        ..stability_style(s)
+    };
+    match c {
+        AttractorClass::Periodic => like(Stability::Stable, "periodic (λ1 < 0)"),
+        AttractorClass::Chaotic => like(Stability::Unstable, "chaotic (λ1 > 0)"),
+        AttractorClass::QuasiPeriodic => like(Stability::Degenerate, "quasi-periodic (λ1 ≈ 0)"),
+        AttractorClass::Diverged => ClassStyle {
+            colour: DIVERGED,
+            marker: Marker::Cross,
+            dash: Dash::DashDot,
+            words: "diverged",
+        },
+        AttractorClass::Unclassified => ClassStyle {
+            colour: UNCLASSIFIED,
+            marker: Marker::Diamond,
+            dash: Dash::Dotted,
+            words: "unclassified",
+        },
+    }
+}
+
+/// Shade `k` of a class colour, for classes of one meaning that a map must still tell apart
+/// (periods 1, 2, 4, … of the periodic class; stability categories with one, two … stable
+/// equilibria): 0 is the colour itself, then darker and lighter in turn, so neighbouring
+/// shades differ in lightness (and in greyscale).
+pub fn shade(colour: RGBColor, k: usize) -> RGBColor {
+    // fractions towards black (negative) or white (positive)
+    const STEPS: [f64; 6] = [0.0, -0.45, 0.45, 0.7, -0.7, 0.85];
+    let t = STEPS[k % STEPS.len()];
+    let mix = |c: u8| {
+        let c = f64::from(c);
+        let target = if t < 0.0 { 0.0 } else { 255.0 };
+        (c + (target - c) * t.abs()).round() as u8
+    };
+    RGBColor(mix(colour.0), mix(colour.1), mix(colour.2))
+}
+
 /// The colours of series that have no meaning of their own (λ1, λ2, Σλ; β, v; the orbit's
 /// points in order), in the order they are used.
 pub const SERIES: [RGBColor; 8] = [
@@ -534,6 +651,186 @@ where
         .margin(8)
         .draw()
         .map_err(plot_err)
+}
+
+/// The key of a legend entry drawn by [`draw_side_legend`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Key {
+    /// A filled square (a map's cell colour).
+    Swatch(RGBColor),
+    /// A short line in a dash pattern, `width` pixels wide.
+    Line(RGBColor, Dash, u32),
+    /// A marker.
+    Marker(Marker, RGBColor),
+    /// A line with a marker on it.
+    LineMarker(RGBColor, Dash, Marker),
+}
+
+/// One entry of a legend beside the plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendEntry {
+    pub key: Key,
+    pub label: String,
+}
+
+impl LegendEntry {
+    pub fn new(key: Key, label: impl Into<String>) -> LegendEntry {
+        LegendEntry {
+            key,
+            label: label.into(),
+        }
+    }
+}
+
+/// The width (pixels) of the column [`draw_side_legend`] needs for `title` and `entries`, at
+/// most 40 % of `total`.
+pub fn side_legend_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    entries: &[LegendEntry],
+    total: u32,
+) -> u32 {
+    let font = TextStyle::from((FONT, LEGEND_SIZE).into_font());
+    let title_font = TextStyle::from((FONT, AXIS_SIZE).into_font());
+    let widest = entries
+        .iter()
+        .map(|e| {
+            area.estimate_text_size(&e.label, &font)
+                .map_or(200, |s| s.0)
+                + 44
+        })
+        .chain([area
+            .estimate_text_size(title, &title_font)
+            .map_or(200, |s| s.0)])
+        .max()
+        .unwrap_or(0);
+    (widest + 24).min(total * 2 / 5)
+}
+
+/// Split `area` into the plot (left) and a legend column (right) wide enough for the entries.
+pub fn split_for_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    entries: &[LegendEntry],
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let w = area.dim_in_pixel().0;
+    let width = side_legend_width(area, title, entries, w);
+    area.split_horizontally(w.saturating_sub(width))
+}
+
+/// Draw a legend in its own column beside the plot (outside the data): a title, then one line
+/// per entry, its key and its label, from `top` pixels down.
+pub fn draw_side_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    entries: &[LegendEntry],
+    top: i32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let text = (FONT, LEGEND_SIZE).into_font().color(&BLACK);
+    area.draw(&Text::new(
+        title.to_string(),
+        (6, top),
+        (FONT, AXIS_SIZE).into_font().color(&BLACK),
+    ))
+    .map_err(plot_err)?;
+    let mut y = top + 28;
+    for e in entries {
+        let mid = y + 8;
+        match e.key {
+            Key::Swatch(c) => {
+                area.draw(&Rectangle::new([(8, y), (30, y + 16)], c.filled()))
+                    .map_err(plot_err)?;
+                area.draw(&Rectangle::new([(8, y), (30, y + 16)], BLACK.mix(0.6)))
+                    .map_err(plot_err)?;
+            }
+            Key::Line(c, d, width) => legend_line(area, c, d, width, mid)?,
+            Key::Marker(m, c) => area
+                .draw(&marker_element(m, (19, mid), 4, c))
+                .map_err(plot_err)?,
+            Key::LineMarker(c, d, m) => {
+                legend_line(area, c, d, 2, mid)?;
+                area.draw(&marker_element(m, (19, mid), 4, c))
+                    .map_err(plot_err)?;
+            }
+        }
+        area.draw(&Text::new(e.label.clone(), (38, y + 1), text.clone()))
+            .map_err(plot_err)?;
+        y += 22;
+    }
+    Ok(())
+}
+
+/// A legend's short line (30 pixels) in dash `d` at height `y`.
+fn legend_line<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    colour: RGBColor,
+    d: Dash,
+    width: u32,
+    y: i32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let style = colour.stroke_width(width);
+    let (on, off) = dash_lengths(d).map_or((22, 0), |(on, off)| (on as i32, off as i32));
+    let mut x = 6;
+    while x < 32 {
+        let end = (x + on).min(32);
+        area.draw(&PathElement::new(vec![(x, y), (end, y)], style))
+            .map_err(plot_err)?;
+        x = end + off.max(1);
+        if off == 0 {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// Draw `text` next to the data point `at` of `chart` on a white box, up and to the right of
+/// it by `gap` pixels so that it never covers the marker there (to the left when it would
+/// leave the plot, below when it would leave the top).
+pub fn draw_label<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    at: (X::ValueType, Y::ValueType),
+    text: &str,
+    gap: i32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+    X: Ranged,
+    Y: Ranged,
+    X::ValueType: Clone + 'static,
+    Y::ValueType: Clone + 'static,
+{
+    let font = TextStyle::from((FONT, LEGEND_SIZE).into_font());
+    let (w, h) = chart
+        .plotting_area()
+        .estimate_text_size(text, &font)
+        .unwrap_or((100, 14));
+    let (w, h) = (w as i32, h as i32);
+    let (px, py) = chart.backend_coord(&at);
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let dx = if px + gap + w + 4 < xs.end {
+        gap
+    } else {
+        -gap - w
+    };
+    let dy = if py - gap - h > ys.start {
+        -gap - h
+    } else {
+        gap
+    };
+    let element = EmptyElement::at(at)
+        + Rectangle::new(
+            [(dx - 2, dy - 1), (dx + w + 2, dy + h + 1)],
+            WHITE.mix(0.85).filled(),
+        )
+        + Text::new(text.to_string(), (dx, dy), font.color(&BLACK));
+    chart.draw_series([element]).map_err(plot_err)?;
+    Ok(())
 }
 
 /// What a figure carries besides its drawing: the provenance (a JSON text, written into the
