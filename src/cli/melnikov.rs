@@ -12,15 +12,16 @@ use crate::analytic::onset::{
     chaos_onset_with_progress, separatrix_box, separatrix_initial_states, transient_onset,
     OnsetOptions, OnsetScan, TransientOnsetOptions, TransientOnsetScan,
 };
-use crate::analytic::plot::melnikov_png;
+use crate::analytic::plot::MelnikovFigure;
 use crate::analytic::Unperturbed;
 use crate::cli::budget::{short, Budget};
 use crate::cli::common::{finite, range_spec, CommonArgs};
-use crate::cli::output::{check_outputs, num, print_json, Columns, Fields, Format, Out};
+use crate::cli::output::{
+    check_outputs, num, print_json, Columns, Fields, FigureArgs, Format, Out,
+};
 use crate::cli::progress::Progress;
 use crate::cli::provenance;
 use crate::error::{Error, Result};
-use crate::plot::style::{stamp, Meta};
 use crate::registry::{linspace, Spacing};
 
 #[derive(Debug, Args)]
@@ -40,9 +41,10 @@ pub struct MelnikovArgs {
     /// comment naming how the rows were made (docs/output.md).
     #[arg(long)]
     pub no_header: bool,
-    /// Write a PNG of the curves (and of the simulated onset with --compare).
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<String>,
+    /// The figure of the curves (and of the simulated onsets with --compare): --png F.png,
+    /// --svg F.svg, --caption TEXT.
+    #[command(flatten)]
+    pub figure: FigureArgs,
     /// Also find the simulated onset of chaos (λ1 > 0 on a γ scan) at the preset's c.
     #[arg(long)]
     pub compare: bool,
@@ -270,9 +272,12 @@ const CURVE_COLUMNS: Columns = Columns(&[
 ]);
 
 pub fn run(a: &MelnikovArgs) -> Result<()> {
+    a.figure.check()?;
+    let [png, svg] = a.figure.outputs();
     check_outputs(&[
         ("--csv", a.csv.as_deref(), Format::Csv),
-        ("--png", a.png.as_deref(), Format::Png),
+        png,
+        svg,
         ("--compare-csv", a.compare_csv.as_deref(), Format::Csv),
     ])?;
     let preset = a.common.uncontrolled_preset("melnikov")?;
@@ -352,14 +357,13 @@ pub fn run(a: &MelnikovArgs) -> Result<()> {
             lines,
         )?;
     }
-    if let Some(path) = &a.png {
-        melnikov_png(
-            &curves,
-            cmp.as_ref().map(|(_, s, t)| (s.as_slice(), t.as_slice())),
-            path,
-        )?;
-        stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
-        eprintln!("wrote {path}");
+    if a.figure.any() {
+        let figure = MelnikovFigure {
+            curves: &curves,
+            compare: cmp.as_ref().map(|(_, s, t)| (s.as_slice(), t.as_slice())),
+        };
+        figure.check()?;
+        a.figure.save(&figure, &prov.json())?;
     }
     if a.json {
         let records: Vec<serde_json::Value> = etas

@@ -222,7 +222,7 @@ pub struct FigureArgs {
 }
 
 /// The size of every analysis figure, pixels.
-pub const FIGURE_SIZE: (u32, u32) = (1000, 700);
+pub const FIGURE_SIZE: (u32, u32) = crate::plot::style::FIGURE_SIZE;
 
 impl FigureArgs {
     /// The figure outputs, for [`check_outputs`].

@@ -5,13 +5,12 @@ use clap::Args;
 
 use crate::analytic::chart::{chart_csv_rows, stability_chart, Axis, StabilityChart};
 use crate::analytic::equilibria::{check_derived, relative_equilibria, upright_criterion};
-use crate::analytic::plot::stability_chart_png;
+use crate::analytic::plot::StabilityChartFigure;
 use crate::analytic::Unperturbed;
 use crate::cli::common::IntegratorArg;
-use crate::cli::output::{check_outputs, fixed, num, print_json, Fields, Format, Out};
+use crate::cli::output::{check_outputs, fixed, num, print_json, Fields, FigureArgs, Format, Out};
 use crate::cli::provenance::Provenance;
 use crate::error::{fmt_num, Error, Result};
-use crate::plot::style::{stamp, Meta};
 use crate::preset::Preset;
 
 #[derive(Debug, Args)]
@@ -29,9 +28,10 @@ pub struct StabilityArgs {
     /// j33 = j22 − a j11), rho, j23 or any parameter name.
     #[arg(long, value_name = "X:A:B:N,Y:A:B:N", value_parser = crate::cli::common::two_range_spec)]
     pub chart: Option<String>,
-    /// Write the chart as PNG.
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<String>,
+    /// The chart as a figure (--png F.png, --svg F.svg, --caption TEXT): the cells coloured by
+    /// their equilibria, the legend beside the chart.
+    #[command(flatten)]
+    pub figure: FigureArgs,
     /// Write the chart as CSV.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<String>,
@@ -68,16 +68,16 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
     preset.validate()?;
     let prov = Provenance::new("stability", &preset, &base, IntegratorArg::Rk4);
     let params = preset.params;
-    if a.chart.is_none() && (a.png.is_some() || a.csv.is_some()) {
+    a.figure.check()?;
+    if a.chart.is_none() && (a.figure.any() || a.csv.is_some()) {
         return Err(Error::Usage(
-            "--png and --csv write the stability chart: give its axes with --chart X:A:B:N,Y:A:B:N"
+            "--png, --svg and --csv write the stability chart: give its axes with --chart \
+             X:A:B:N,Y:A:B:N"
                 .into(),
         ));
     }
-    check_outputs(&[
-        ("--png", a.png.as_deref(), Format::Png),
-        ("--csv", a.csv.as_deref(), Format::Csv),
-    ])?;
+    let [png, svg] = a.figure.outputs();
+    check_outputs(&[png, svg, ("--csv", a.csv.as_deref(), Format::Csv)])?;
     let u = Unperturbed::from_params(&params)?;
     check_derived(&u)?;
     let eqs = relative_equilibria(&u);
@@ -102,11 +102,8 @@ pub fn run(a: &StabilityArgs) -> Result<()> {
             w.csv(&header, rows.into_iter())?;
             w.finish()?;
         }
-        if let Some(path) = &a.png {
-            stability_chart_png(ch, path)?;
-            stamp(std::path::Path::new(path), &Meta::of(&prov.json()))?;
-            eprintln!("wrote {path}");
-        }
+        a.figure
+            .save(&StabilityChartFigure { chart: ch }, &prov.json())?;
     }
     let note = (params.d != 0.0 || params.gamma != 0.0).then(|| {
         format!(

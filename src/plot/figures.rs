@@ -8,9 +8,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::style::{
-    draw_legend, draw_line, empty_corner, legend_room, log_ticks, marker_element, padded_range,
-    plot_err, series_colour, series_marker, tick, Dash, Figure, Marker, AXIS_SIZE, DEGENERATE,
-    FONT, REFERENCE, STABLE, TICK_SIZE, TITLE_SIZE, UNSTABLE,
+    attractor_style, draw_legend, draw_line, empty_corner, legend_room, log_ticks, marker_element,
+    padded_range, plot_err, series_colour, series_marker, tick, AttractorClass, Dash, Figure,
+    Marker, AXIS_SIZE, FONT, REFERENCE, TICK_SIZE, TITLE_SIZE, UNSTABLE,
 };
 use crate::error::Result;
 
@@ -489,20 +489,12 @@ impl Figure for LyapunovFigure {
     }
 }
 
-/// What a scan value's attractor means for its colour: stable (periodic, λ1 < 0), unstable
-/// (chaotic) or degenerate (anything else).
+/// What a scan value's attractor means for its colour, marker and legend words: the class
+/// table of [`super::style::attractor_style`] (periodic, chaotic, quasi-periodic, diverged,
+/// unclassified).
 pub fn class_meaning(classification: &str) -> (RGBColor, Marker, &'static str) {
-    if classification.starts_with("period-") {
-        (STABLE, Marker::Circle, "periodic (λ1 < 0)")
-    } else if classification == "chaotic" {
-        (UNSTABLE, Marker::Triangle, "chaotic (λ1 > 0)")
-    } else {
-        (
-            DEGENERATE,
-            Marker::Square,
-            "quasi-periodic, diverged or unclassified",
-        )
-    }
+    let s = attractor_style(AttractorClass::of_label(classification));
+    (s.colour, s.marker, s.words)
 }
 
 /// The λ1 and effort curves of `control-scan --png` against the scanned parameter.

@@ -567,6 +567,9 @@ pub fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The size of every analysis figure the command line writes, pixels.
+pub const FIGURE_SIZE: (u32, u32) = (1000, 700);
+
 /// Text sizes: title, axis description, tick labels, legend.
 pub const TITLE_SIZE: u32 = 20;
 pub const AXIS_SIZE: u32 = 16;
