@@ -231,6 +231,7 @@ const JSON_EXAMPLES: &[(&str, &str)] = &[
         "basins",
         "basins --preset basins-coexisting --grid 20x20 --sample 20",
     ),
+    ("bench", "bench regime --count 8"),
 ];
 
 /// Subcommands without a JSON result of their own, and why.
@@ -246,11 +247,6 @@ const NO_JSON: &[(&str, &str)] = &[
     (
         "merge",
         "checked by every_merge_json_carries_provenance (it needs shard files)",
-    ),
-    (
-        "bench",
-        "a timing report of a fixed workload (src/cli/bench.rs, under rework): not yet given \
-         the provenance object",
     ),
 ];
 
@@ -516,4 +512,22 @@ fn every_figure_carries_its_provenance() {
         assert!(v["parameters"]["gamma"].is_number(), "{name}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every `bench` workload's JSON follows the convention, its provenance naming the preset the
+/// work runs (the benchmark model, or the bundled preset of the basins and control-scan work).
+#[test]
+fn every_bench_workload_json_carries_provenance() {
+    for (args, preset) in [
+        ("bench sweep --count 8", "benchmark"),
+        ("bench regime --count 8", "benchmark"),
+        ("bench lyapunov-map --count 8", "benchmark"),
+        ("bench basins --count 8", "basins-coexisting"),
+        ("bench control-scan --count 2", "control-torque"),
+    ] {
+        let v = json(&args.split(' ').collect::<Vec<_>>());
+        check_convention("bench", &v);
+        assert_eq!(v["provenance"]["preset"], preset, "{args}");
+        assert!(v["rk4_steps"].is_u64(), "{args}: {v}");
+    }
 }

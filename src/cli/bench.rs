@@ -170,10 +170,7 @@ fn run_workload(a: &BenchWorkloadArgs, name: &str) -> Result<()> {
     progress.inc(1);
     progress.finish();
     if a.json {
-        return print_json(
-            &serde_json::to_value(&report)
-                .map_err(|e| Error::json("cannot encode the report as JSON", e))?,
-        );
+        return print_json(&with_provenance(&report, name, WORKLOAD_UNITS)?);
     }
     let cpu = |t: &PathTiming| {
         t.cpu_ns_per_step
@@ -274,10 +271,7 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
         )?;
     }
     if a.json {
-        return print_json(
-            &serde_json::to_value(&report)
-                .map_err(|e| Error::json("cannot encode the report as JSON", e))?,
-        );
+        return print_json(&with_provenance(&report, "sweep", SWEEP_UNITS)?);
     }
     let cpu = report
         .cpu_ns_per_step
@@ -299,4 +293,66 @@ fn run_sweep(a: &BenchSweepArgs) -> Result<()> {
         out.line(format_args!("{} values diverged", report.diverged))?;
     }
     out.finish()
+}
+
+/// The units of `bench sweep --json`'s fields.
+const SWEEP_UNITS: &[(&str, &str)] = &[
+    ("values", "γ values swept (count)"),
+    ("rk4_steps", "RK4 steps of the work (count)"),
+    ("threads", "worker threads (count)"),
+    ("wall_seconds", "s of wall time"),
+    (
+        "ns_per_step_all_cores",
+        "ns of wall time per RK4 step, all threads together",
+    ),
+    (
+        "ns_per_step_per_core",
+        "ns of wall time × threads per RK4 step",
+    ),
+    (
+        "cpu_ns_per_step",
+        "ns of the process's CPU time per RK4 step",
+    ),
+    (
+        "checksum",
+        "rad: the sum of every recorded β wrapped to [−π, π)",
+    ),
+    ("diverged", "values whose trajectory diverged (count)"),
+    ("lanes", "trajectories per SIMD ensemble (count)"),
+    ("kernel", "the vector kernel the ensemble ran on"),
+];
+
+/// The units of the per-analysis workloads' `--json` fields.
+const WORKLOAD_UNITS: &[(&str, &str)] = &[
+    ("workload", "the analysis whose work is timed"),
+    ("work", "the work, in words"),
+    ("rk4_steps", "RK4 steps of the work (count)"),
+    ("threads", "worker threads (count)"),
+    (
+        "simd",
+        "the SIMD path: wall_seconds in s, ns_per_step_per_core (wall time × threads) and \
+         cpu_ns_per_step (process CPU time) in ns per RK4 step",
+    ),
+    ("scalar", "the scalar path, in the units of simd"),
+    ("speedup", "scalar time over SIMD time (dimensionless)"),
+    ("lanes", "trajectories per SIMD ensemble (count)"),
+    ("kernel", "the vector kernel the ensemble ran on"),
+];
+
+/// A report as the JSON every command prints: its fields, `"provenance"` (the preset and run
+/// settings of `workload`'s work) and `"units"`.
+fn with_provenance(
+    report: &impl serde::Serialize,
+    workload: &str,
+    units: &[(&str, &str)],
+) -> Result<serde_json::Value> {
+    let mut v = serde_json::to_value(report)
+        .map_err(|e| Error::json("cannot encode the report as JSON", e))?;
+    v["provenance"] = crate::cli::provenance::of_bench(workload)?.json();
+    v["units"] = units
+        .iter()
+        .map(|(k, u)| (k.to_string(), serde_json::Value::from(*u)))
+        .collect::<serde_json::Map<_, _>>()
+        .into();
+    Ok(v)
 }

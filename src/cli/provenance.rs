@@ -267,6 +267,45 @@ pub fn of_run(command: &str, common: &CommonArgs, p: &Preset) -> Result<Provenan
     Ok(Provenance::new(command, p, &base, common.integrator))
 }
 
+/// The provenance of `bench WORKLOAD`: the preset its work runs with the run settings the
+/// workload uses. `basins` runs the `basins-coexisting` preset as it is, `control-scan` the
+/// `control-torque` preset over 100 + 200 periods; `sweep`, `regime` and `lyapunov-map` run the
+/// benchmark model (preset name `benchmark`: every term of the model on, β0 = π + 0.5, 100 RK4
+/// steps per period), whose γ is swept over the range the report's `work` states (γ here is
+/// the range's start).
+pub fn of_bench(workload: &str) -> Result<Provenance> {
+    use crate::analysis::bench_sweep::{
+        bench_params, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD, BENCH_TRANSIENT, BENCH_X0,
+        WORKLOAD_PERIODS,
+    };
+    let rk4 = IntegratorArg::Rk4;
+    Ok(match workload {
+        "basins" => {
+            let p = Preset::bundled("basins-coexisting")?;
+            Provenance::new("bench", &p, &p, rk4)
+        }
+        "control-scan" => {
+            let base = Preset::bundled("control-torque")?;
+            let mut p = base.clone();
+            (p.run.transient, p.run.periods) = WORKLOAD_PERIODS;
+            Provenance::new("bench", &p, &base, rk4)
+        }
+        _ => {
+            let mut p = Preset::bundled("chaos")?;
+            p.name = "benchmark".into();
+            p.params = bench_params(1.8);
+            p.x0 = BENCH_X0;
+            p.run.steps_per_period = BENCH_STEPS_PER_PERIOD;
+            (p.run.transient, p.run.periods) = if workload == "sweep" {
+                (BENCH_TRANSIENT, BENCH_RECORDED)
+            } else {
+                WORKLOAD_PERIODS
+            };
+            Provenance::new("bench", &p, &p, rk4)
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
