@@ -9,6 +9,7 @@
 //! nothing.
 
 mod dispatch;
+mod export;
 mod render;
 mod tune;
 
@@ -23,8 +24,9 @@ use crate::tui::bifurcation::branches::BranchState;
 use crate::tui::bifurcation::BifurcationView;
 use crate::tui::dashboard::Dashboard;
 use crate::tui::editor::{fmt_value, Edit, ParamEditor};
+use crate::tui::export::ImageFormat;
 use crate::tui::help::Help;
-use crate::tui::job::{Event, Inbox, JobError, JobEvent, JobId, JobKind, Report};
+use crate::tui::job::{Event, Inbox, Job, JobError, JobEvent, JobId, JobKind, Report};
 use crate::tui::live::{Live, Rates};
 use crate::tui::message::{Message, MessageLine};
 use crate::tui::orbit::OrbitState;
@@ -41,6 +43,10 @@ pub struct AppOptions {
     pub ascii: bool,
     /// Where `s` writes presets.
     pub save_dir: PathBuf,
+    /// Where `E` creates its export folders (None: in `save_dir`).
+    pub export_dir: Option<PathBuf>,
+    /// The image format of the exported figures.
+    pub export_format: ImageFormat,
     /// The bifurcation view runs its sweep as a job (false: columns are fed by hand through
     /// [`BifurcationView::accept`], as the tests do).
     pub background_sweeps: bool,
@@ -51,6 +57,8 @@ impl Default for AppOptions {
         AppOptions {
             ascii: false,
             save_dir: PathBuf::from("."),
+            export_dir: None,
+            export_format: ImageFormat::Png,
             background_sweeps: true,
         }
     }
@@ -101,6 +109,8 @@ pub struct App {
     screen: (u16, u16),
     /// The scan tuning a control scheme's gain, while one runs.
     tuning: Tuning,
+    /// The export being written, while one is.
+    export: Option<Job>,
 }
 
 impl App {
@@ -126,6 +136,7 @@ impl App {
             recorded: preset.params,
             preset,
             tuning: Tuning::default(),
+            export: None,
         }
     }
 
@@ -447,6 +458,7 @@ impl App {
                 self.basins.finished(id, result, self.inbox.sender())
             }
             (JobKind::Tune, e) => self.tune_event(id, e),
+            (JobKind::Export, JobEvent::Done(result)) => self.export_finished(id, result),
             _ => false,
         };
         if changed {
@@ -477,6 +489,7 @@ impl App {
                 b.job().is_some() || matches!(b.branches(), BranchState::Computing { .. })
             })
             || self.tuning.is_running()
+            || self.export.is_some()
     }
 
     /// Take in events until no background computation is left, for at most `timeout` (tests

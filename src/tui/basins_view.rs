@@ -52,6 +52,8 @@ pub enum BasinsAction {
     ZoomIn,
     ZoomOut,
     ZoomFull,
+    /// Export the map (figure, cells as CSV, preset) into a new folder.
+    Export,
 }
 
 use BasinsAction as A;
@@ -133,6 +135,12 @@ pub const KEYS: KeyTable<BasinsAction> = KeyTable {
             A::ZoomFull,
             hint(5, "full"),
         ),
+        bind(
+            &[ch('E')],
+            "export the map: figure, CSV of the cells and the preset, to a folder",
+            A::Export,
+            hint(6, "export"),
+        ),
     ],
 };
 
@@ -171,6 +179,8 @@ pub enum BasinsOutcome {
     Leave,
     /// Start the live panes from this state (β, v), back on the dashboard.
     Start([f64; 2]),
+    /// Export the map on screen.
+    Export,
     Quit,
 }
 
@@ -260,6 +270,11 @@ impl BasinsView {
             return Status::Computing(self.elapsed);
         }
         Status::Idle
+    }
+
+    /// The map on screen, once computed.
+    pub fn shown_map(&self) -> Option<&Arc<BasinMap>> {
+        self.shown.as_ref()
     }
 
     /// The full-window map of the current parameters, once computed.
@@ -456,6 +471,7 @@ impl BasinsView {
             A::Back => return BasinsOutcome::Leave,
             A::Quit => return BasinsOutcome::Quit,
             A::Start => return BasinsOutcome::Start(self.cursor_state()),
+            A::Export => return BasinsOutcome::Export,
             A::Move(dx, dy) => self.move_cursor(dx as i64, dy as i64),
             A::ZoomIn => self.zoom_by(0.5, events),
             A::ZoomOut => self.zoom_by(2.0, events),

@@ -52,6 +52,8 @@ pub enum BifurcationAction {
     Restart,
     /// Continue the periodic orbit nearest the cursor across the range (the branches overlay).
     Branches,
+    /// Export the diagram (figure, points as CSV, preset) into a new folder.
+    Export,
     Quit,
 }
 
@@ -122,6 +124,12 @@ pub const KEYS: KeyTable<BifurcationAction> = KeyTable {
             A::Branches,
             hint(7, "branches"),
         ),
+        bind(
+            &[ch('E')],
+            "export the diagram: figure, CSV and the preset, into a new folder",
+            A::Export,
+            hint(8, "export"),
+        ),
         bind(&[ch('q')], "quit", A::Quit, hint(0, "quit")),
     ],
 };
@@ -145,6 +153,8 @@ pub enum BifurcationOutcome {
     },
     /// Start the continuation overlay ([`BifurcationView::start_branches`]).
     Branches,
+    /// Export the diagram on screen.
+    Export,
     Quit,
 }
 
@@ -640,6 +650,7 @@ impl BifurcationView {
                 }
             }
             A::Branches => return BifurcationOutcome::Branches,
+            A::Export => return BifurcationOutcome::Export,
         }
         BifurcationOutcome::Stay
     }

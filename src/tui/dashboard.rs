@@ -39,6 +39,8 @@ pub enum DashboardAction {
     PrevPreset,
     PresetPicker,
     Save,
+    /// Export the panes (figures, CSV, the preset) into a new folder.
+    Export,
     Faster,
     Slower,
     ToggleHistory,
@@ -184,6 +186,12 @@ pub const KEYS: KeyTable<DashboardAction> = KeyTable {
             "save the parameters to ./<preset>-saved.toml (never overwrites)",
             A::Save,
             hint(11, "save"),
+        ),
+        bind(
+            &[ch('E')],
+            "export the panes: figures, CSV and the preset, into a new folder",
+            A::Export,
+            hint(17, "export"),
         ),
         bind(
             &[ch('+'), ch('=')],

@@ -2,7 +2,7 @@
 //!
 //! Everything that runs beside the UI — the live integrator, the terminal reader, the IHB orbit
 //! of the phase portrait, the bifurcation sweep and its continuation, the basin maps, the
-//! control tuning — is a [`Job`]: a named thread
+//! control tuning, an export — is a [`Job`]: a named thread
 //! with a cancel flag that sends its progress ([`Report`]) and, once, its result
 //! ([`JobEvent::Done`]) as [`Event`]s tagged with its [`JobId`] into one mpsc channel
 //! ([`Inbox`]), the one the event loop receives from. A panic inside a job comes back as
@@ -50,6 +50,8 @@ pub enum JobKind {
     Branches,
     /// The short scan of a control scheme's main gain (`tui::tuning`).
     Tune,
+    /// Writing the figures, tables and preset of an export (`tui::export`).
+    Export,
 }
 
 impl JobKind {
@@ -63,6 +65,7 @@ impl JobKind {
             JobKind::Basins => "pendulab-basins",
             JobKind::Branches => "pendulab-branches",
             JobKind::Tune => "pendulab-tune",
+            JobKind::Export => "pendulab-export",
         }
     }
 }
@@ -121,6 +124,11 @@ pub enum Output {
     },
     /// The tuning scan's rows: for each value of the gain, one row per start state.
     ControlScan(Vec<Vec<ScanRow>>),
+    /// The folder an export made and the files it wrote there.
+    Export {
+        folder: std::path::PathBuf,
+        files: Vec<std::path::PathBuf>,
+    },
 }
 
 /// Why a job has no result.

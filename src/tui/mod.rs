@@ -22,6 +22,7 @@ pub mod bifurcation;
 pub mod control_run;
 pub mod dashboard;
 pub mod editor;
+pub mod export;
 pub mod fullscreen;
 pub mod glyphs;
 pub mod help;

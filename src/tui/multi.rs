@@ -353,6 +353,8 @@ pub struct LaneTrace {
     pub phase_tau: Ring<f64>,
     /// (β wrapped, v) section points.
     pub section: Ring<(f64, f64)>,
+    /// Section points taken in since it started (the ring keeps the newest).
+    pub section_count: u64,
     section_recent: Vec<[f64; 2]>,
     pub lambda1: Option<LyapunovEstimate>,
     pub attractor: Option<Attractor>,
@@ -369,6 +371,7 @@ impl LaneTrace {
             phase: Ring::new(LANE_PHASE_CAPACITY),
             phase_tau: Ring::new(LANE_PHASE_CAPACITY),
             section: Ring::new(LANE_SECTION_CAPACITY),
+            section_count: 0,
             section_recent: Vec::new(),
             lambda1: None,
             attractor: None,
@@ -399,6 +402,7 @@ impl LaneTrace {
             if beta.is_finite() && v.is_finite() {
                 self.section.push((wrap_angle(beta), v));
                 self.section_recent.push([beta, v]);
+                self.section_count += 1;
             }
         }
         if self.section_recent.len() > 2 * CLASSIFY_WINDOW {

@@ -153,6 +153,10 @@ pub struct Traces {
     /// The current estimate with its error bars.
     pub estimate: Option<LyapunovEstimate>,
     pub spectrum: Option<SpectrumPlot>,
+    /// The spectrum the pane was made from, as the worker computed it (for the export).
+    pub spectrum_data: Option<SpectrumSnapshot>,
+    /// Section points taken in since the accumulations restarted (the ring keeps the newest).
+    pub section_count: u64,
     /// The classification of the newest section points (once enough periods are averaged).
     pub attractor: Option<Attractor>,
     /// The trajectories of the many-trajectories mode.
@@ -173,6 +177,8 @@ impl Default for Traces {
             lyapunov: LyapunovSeries::default(),
             estimate: None,
             spectrum: None,
+            spectrum_data: None,
+            section_count: 0,
             attractor: None,
             multi: MultiTraces::default(),
         }
@@ -189,6 +195,7 @@ impl Traces {
             self.phase_tau.clear();
             self.history.clear();
             self.spectrum = None;
+            self.spectrum_data = None;
         }
         if s.epoch != self.epoch {
             self.epoch = s.epoch;
@@ -198,6 +205,8 @@ impl Traces {
             self.estimate = None;
             self.attractor = None;
             self.spectrum = None;
+            self.spectrum_data = None;
+            self.section_count = 0;
         }
         for &[tau, beta, v] in &s.samples {
             if tau.is_finite() && beta.is_finite() && v.is_finite() {
@@ -211,6 +220,7 @@ impl Traces {
             if beta.is_finite() && v.is_finite() {
                 self.section.push((wrap_angle(beta), v));
                 self.section_recent.push([beta, v]);
+                self.section_count += 1;
             }
         }
         if self.section_recent.len() > 2 * CLASSIFY_WINDOW {
@@ -225,6 +235,7 @@ impl Traces {
         }
         if let Some(sp) = &s.spectrum {
             self.spectrum = Some(SpectrumPlot::from_snapshot(sp));
+            self.spectrum_data = Some(sp.clone());
         }
         self.sample_dt = s.sample_dt;
         self.attractor = match &self.estimate {

@@ -235,6 +235,7 @@ impl App {
                 self.mode = Mode::Picker;
             }
             A::Save => self.save(),
+            A::Export => self.export(),
             A::Faster => self.set_speed(self.live.speed().faster()),
             A::Slower => self.set_speed(self.live.speed().slower()),
             A::ToggleHistory => self.dashboard.toggle_history(),
@@ -326,6 +327,7 @@ impl App {
             BasinsOutcome::Stay => {}
             BasinsOutcome::Leave => self.mode = Mode::Dashboard,
             BasinsOutcome::Quit => self.quit = true,
+            BasinsOutcome::Export => self.export(),
             BasinsOutcome::Start(x) => {
                 self.mode = Mode::Dashboard;
                 self.start_from(x, "the basin map's cell");
@@ -341,6 +343,7 @@ impl App {
         match view.action(action) {
             BifurcationOutcome::Stay => {}
             BifurcationOutcome::Quit => self.quit = true,
+            BifurcationOutcome::Export => self.export(),
             BifurcationOutcome::Leave => {
                 self.stop_sweep();
                 self.mode = Mode::Dashboard;
