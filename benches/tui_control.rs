@@ -1,8 +1,10 @@
 //! The dashboard worker with each control scheme on against the uncontrolled worker, on the
 //! same preset (control-*, control from τ = 0), at the unlimited-speed policy (10 of every 320
 //! periods replayed or sampled for display, a snapshot every 64 periods). The controlled worker
-//! integrates the controlled system and its exponents: Benettin with the law's Jacobian
-//! (torque, periodic, sliding) or two trajectories over the whole state (delayed, adaptive).
+//! integrates the controlled system and its exponents, the state and its tangents in one pass
+//! of the stepper: Benettin with the law's Jacobian (torque, periodic, sliding), Benettin on the
+//! discretised history with four tangent functions (delayed), two trajectories over (β, v, μ)
+//! stepped as a pair (adaptive).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pendulab::control::ControlSpec;

@@ -305,11 +305,13 @@ impl DelayHistory {
         if m == 0 {
             return 0.0;
         }
-        let sum: f64 = self
-            .slots_back(1, m)
-            .into_iter()
-            .map(|r| dot_samples(&self.samples[r.clone()], &other.samples[r]))
-            .sum();
+        // newest first, as the samples lie back from the newest
+        let mut sum = 0.0;
+        for r in self.slots_back(1, m).into_iter().rev() {
+            for (a, b) in self.samples[r.clone()].iter().zip(&other.samples[r]).rev() {
+                sum += a[0] * b[0] + a[1] * b[1];
+            }
+        }
         sum / m as f64
     }
 
@@ -342,26 +344,6 @@ impl DelayHistory {
         }
         self.y_before = fiducial.y_before + scale * (self.y_before - fiducial.y_before);
     }
-}
-
-/// Σ (a_i · b_i) over two runs of samples (y, y'), in four running sums (so that the products
-/// pipeline; the order of the additions is the only difference to a plain sum).
-#[inline]
-fn dot_samples(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(2), b.chunks_exact(2));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        acc[0] += x[0][0] * y[0][0];
-        acc[1] += x[0][1] * y[0][1];
-        acc[2] += x[1][0] * y[1][0];
-        acc[3] += x[1][1] * y[1][1];
-    }
-    for (x, y) in ra.iter().zip(rb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// One RK4 step of a two-component delay system x' = F(stage, x, y(τ − τd)), with the delayed

@@ -12,7 +12,6 @@
 //! with c, γ and ρ all off by the relative `model_error`, so the robustness is real.
 
 use crate::control::spec::{ControlSpec, Difference};
-use crate::control::stage::{step_law, SlidingFrom};
 use crate::control::target::Target;
 use crate::error::Result;
 use crate::integrate::{Rk4, Section, Torque, TorqueGradient};
@@ -73,14 +72,6 @@ impl SlidingMode {
     #[inline(always)]
     pub fn drive_hat(&self, k: u64) -> [Drive; 3] {
         self.fhat_grid.drives(k)
-    }
-
-    /// One RK4 step of the controlled pendulum from grid step `k` of `rk`, the control on for
-    /// τ ≥ `start` (f̂'s drive tabulated, one sin/cos of β a stage). Returns the new state and
-    /// u at the step start.
-    #[inline(always)]
-    pub fn step(&self, rk: &Rk4, k: u64, x: [f64; 2], start: f64) -> ([f64; 2], f64) {
-        step_law(rk, k, x, &SlidingFrom { law: self, start })
     }
 
     /// u and the surface s from the target (βd, βd', βd'') at the stage, f̂ there and the state:

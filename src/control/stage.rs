@@ -237,6 +237,16 @@ impl StageLaw for SlidingFrom<'_> {
     }
 }
 
+impl SlidingMode {
+    /// One RK4 step of the controlled pendulum from grid step `k` of `rk`, the control on for
+    /// τ ≥ `start` (f̂'s drive tabulated, one sin/cos of β a stage). Returns the new state and
+    /// u at the step start.
+    #[inline(always)]
+    pub fn step(&self, rk: &Rk4, k: u64, x: [f64; 2], start: f64) -> ([f64; 2], f64) {
+        step_law(rk, k, x, &SlidingFrom { law: self, start })
+    }
+}
+
 impl StageLaw for Gated<SlidingMode> {
     type Step = SlidingStage;
 
