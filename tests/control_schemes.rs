@@ -190,3 +190,40 @@ fn control_scan_rows_match_single_runs_in_order() {
     }
     assert!(control_scan(&base, SchemeKind::Torque, "K", &values).is_err());
 }
+
+#[test]
+fn sliding_scan_rows_match_single_runs_in_order() {
+    use pendulab::analysis::control_scan::control_scan;
+    // sliding mode runs in SIMD lanes too: the same checks as for the torque, tracking the
+    // preset's recorded period-2 orbit with the law on from τ = 30 T
+    let mut base = preset("control-sliding", 300);
+    base.run.transient = 40;
+    base.control.start = 30.0 * std::f64::consts::PI;
+    let values = [1.5, 2.0, 3.0];
+    let rows = control_scan(&base, SchemeKind::Sliding, "lambda", &values).unwrap();
+    assert_eq!(rows.len(), values.len());
+    for (row, &v) in rows.iter().zip(&values) {
+        let alone = control_scan(&base, SchemeKind::Sliding, "lambda", &[v]).unwrap();
+        assert_eq!(
+            row.lambda1, alone[0].lambda1,
+            "batched run differs at λ = {v}"
+        );
+        assert_eq!(row.classification, alone[0].classification);
+        let mut p = base.clone();
+        p.control.lambda = v;
+        let r = controlled_lyapunov(&p).unwrap();
+        assert_eq!(row.value, v);
+        assert_eq!(row.classification, r.attractor.label());
+        assert_eq!(r.attractor.period(), Some(2), "λ = {v}: {:?}", r.attractor);
+        let tol = 3.0 * (row.lambda1_error + r.lambda1.error[0]) + 1e-6;
+        assert!(
+            (row.lambda1 - r.lambda1.exponents[0]).abs() <= tol,
+            "lanes vs scalar at λ = {v}: {} vs {} ± {}",
+            row.lambda1,
+            r.lambda1.exponents[0],
+            r.lambda1.error[0]
+        );
+        assert!((row.max_u - r.effort.max).abs() <= 1e-9 * r.effort.max);
+        assert!((row.rms_u - r.effort.rms).abs() <= 1e-9 * r.effort.rms);
+    }
+}

@@ -3,24 +3,34 @@
 //! λ1 against γ2. Values run in parallel (rayon); each value's run is independent and
 //! deterministic, and the rows come back in the order of the values.
 //!
-//! Under the stateless non-feedback laws (none, constant and periodic torque) the values run
+//! Under the stateless laws (none, constant and periodic torque, sliding mode) the values run
 //! [`SCAN_BATCH`] at a time on the SIMD ensemble ([`ControlledEnsemble`]): each value takes two
 //! lanes, its fiducial trajectory and the second one of the two-trajectory method, which is
 //! displaced, measured and renormalised once per period exactly as [`controlled_lyapunov`]
 //! does on the scalar [`ControlledTrajectory`](crate::control::ControlledTrajectory); the effort
-//! is tallied per period in the lanes and kept by the same [`EffortMeter`]. The other laws (and
-//! scans of the run settings themselves) take the scalar path.
+//! is tallied per period in the lanes and kept by the same [`EffortMeter`]. Sliding mode reads
+//! the scalar law of each value (its controller model f̂ and its target, evaluated by
+//! [`Target::eval`] at the stage times). The other laws (and scans of the run settings
+//! themselves) take the scalar path.
+
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
 use crate::analysis::classify::{classify, PERIOD_TOL};
 use crate::analysis::controlled::{controlled_lyapunov, TWO_TRAJECTORY_D0};
 use crate::analysis::lyapunov::{require_periods, RunningMean};
+use crate::control::sliding::perturbed_params;
+use crate::control::spec::Difference;
 use crate::control::spec::{is_control_key, SchemeKind};
-use crate::control::{EffortMeter, EFFORT_WINDOW};
+use crate::control::target::Target;
+use crate::control::{EffortMeter, Law, EFFORT_WINDOW};
 use crate::error::{Error, Result};
-use crate::integrate::controlled_ensemble::{ControlledEnsemble, LaneLaw};
+use crate::integrate::controlled_ensemble::{
+    ControlledEnsemble, LaneLaw, SlidingLanes, TargetMotion,
+};
 use crate::integrate::ensemble::LANES;
+use crate::model::Model;
 use crate::preset::Preset;
 use crate::registry::{linspace, Spacing};
 
@@ -106,7 +116,7 @@ pub fn control_scan(
             Ok(p)
         })
         .collect::<Result<Vec<_>>>()?;
-    if lane_law(&presets).is_some() {
+    if runs_in_lanes(&presets) {
         let batches = presets
             .par_chunks(SCAN_BATCH)
             .zip(values.par_chunks(SCAN_BATCH))
@@ -154,22 +164,109 @@ fn diverged_row(value: f64) -> ScanRow {
 /// SIMD batch per core for the laws that run in lanes, two values per core otherwise.
 pub fn scan_chunk(scheme: SchemeKind) -> usize {
     let per_core = match scheme {
-        SchemeKind::None | SchemeKind::Torque | SchemeKind::Periodic => SCAN_BATCH,
+        SchemeKind::None | SchemeKind::Torque | SchemeKind::Periodic | SchemeKind::Sliding => {
+            SCAN_BATCH
+        }
         _ => 2,
     };
     per_core * rayon::current_num_threads().max(1)
 }
 
-/// The law of `presets` in SIMD lanes, when every one runs a stateless non-feedback law on the
-/// same run settings (grid, section, transient, periods); `None` otherwise.
-pub fn lane_law(presets: &[Preset]) -> Option<LaneLaw> {
-    let first = presets.first()?;
-    if presets
+/// Whether `presets` run in SIMD lanes: one stateless law (none, torque, periodic, sliding)
+/// on the same run settings (grid, section, transient, periods).
+pub fn runs_in_lanes(presets: &[Preset]) -> bool {
+    let Some(first) = presets.first() else {
+        return false;
+    };
+    matches!(
+        first.control.scheme,
+        SchemeKind::None | SchemeKind::Torque | SchemeKind::Periodic | SchemeKind::Sliding
+    ) && presets
         .iter()
-        .any(|p| p.run != first.run || p.control.scheme != first.control.scheme)
-    {
+        .all(|p| p.run == first.run && p.control.scheme == first.control.scheme)
+}
+
+/// The target of a tracking law as the lanes read it: the scalar law's own evaluation.
+impl TargetMotion for Target {
+    fn eval(&self, tau: f64) -> [f64; 3] {
+        Target::eval(self, tau)
+    }
+}
+
+/// The sliding-mode law of every preset in lanes: λ, η, F, Φ, start and f̂ (c, γ, ρ off by the
+/// model error, [`perturbed_params`]) as `SlidingMode::new` takes them from the preset, and the
+/// target of its scalar law as its controlled trajectory builds it. Presets that differ only in
+/// those law settings share one target (a recorded orbit is recorded once). Err when a law
+/// cannot be built, or when the presets differ in the difference.
+fn sliding_lanes(presets: &[Preset]) -> Result<SlidingLanes> {
+    let n = presets.len();
+    let mut sl = SlidingLanes {
+        lambda: Vec::with_capacity(n),
+        eta: Vec::with_capacity(n),
+        f_bound: Vec::with_capacity(n),
+        phi: Vec::with_capacity(n),
+        start: Vec::with_capacity(n),
+        fhat: Vec::with_capacity(n),
+        target: Vec::with_capacity(n),
+        wrapped: true,
+    };
+    let mut built: Vec<(&Preset, Arc<dyn TargetMotion>)> = Vec::new();
+    for p in presets {
+        let shared = built.iter().find(|(q, _)| same_target(q, p));
+        let target = match shared {
+            Some((_, t)) => t.clone(),
+            None => {
+                let traj = p.controlled_trajectory()?;
+                let Law::Sliding(g) = traj.law() else {
+                    return Err(Error::Input(format!(
+                        "control-scan: scheme {} is not sliding mode",
+                        p.control.scheme.name()
+                    )));
+                };
+                let t: Arc<dyn TargetMotion> = Arc::new(g.law.target.clone());
+                built.push((p, t.clone()));
+                t
+            }
+        };
+        let c = &p.control;
+        if c.difference != presets[0].control.difference {
+            return Err(Error::Input(
+                "control-scan: the values differ in control.difference".into(),
+            ));
+        }
+        let rk = p.rk4()?;
+        sl.lambda.push(c.lambda);
+        sl.eta.push(c.eta);
+        sl.f_bound.push(c.f_bound);
+        sl.phi.push(c.phi);
+        sl.start.push(c.start);
+        sl.fhat.push(Model::new(perturbed_params(
+            &rk.model.params,
+            c.model_error,
+        ))?);
+        sl.target.push(target);
+    }
+    sl.wrapped = presets[0].control.difference == Difference::Wrapped;
+    Ok(sl)
+}
+
+/// Whether the sliding-mode target of `b` is that of `a`: the presets differ at most in the
+/// law's own settings (λ, η, F, Φ, the model error, start), none of which the target reads.
+fn same_target(a: &Preset, b: &Preset) -> bool {
+    let mut c = b.clone();
+    let (x, y) = (&mut c.control, &a.control);
+    (x.lambda, x.eta, x.f_bound, x.phi, x.model_error, x.start) =
+        (y.lambda, y.eta, y.f_bound, y.phi, y.model_error, y.start);
+    c == *a
+}
+
+/// The law of `presets` in SIMD lanes, when [`runs_in_lanes`] says they do (and, for sliding
+/// mode, every law could be built); `None` otherwise.
+pub fn lane_law(presets: &[Preset]) -> Option<LaneLaw> {
+    if !runs_in_lanes(presets) {
         return None;
     }
+    let first = &presets[0];
     let each = |f: fn(&Preset) -> f64| presets.iter().map(f).collect::<Vec<_>>();
     Some(match first.control.scheme {
         SchemeKind::None => LaneLaw::None,
@@ -182,6 +279,7 @@ pub fn lane_law(presets: &[Preset]) -> Option<LaneLaw> {
             omega: each(|p| p.control.omega),
             start: each(|p| p.control.start),
         },
+        SchemeKind::Sliding => LaneLaw::Sliding(sliding_lanes(presets).ok()?),
         _ => return None,
     })
 }
@@ -204,6 +302,17 @@ fn doubled(law: LaneLaw) -> LaneLaw {
             omega: twice(omega),
             start: twice(start),
         },
+        LaneLaw::Sliding(sl) => LaneLaw::Sliding(SlidingLanes {
+            lambda: twice(sl.lambda),
+            eta: twice(sl.eta),
+            f_bound: twice(sl.f_bound),
+            phi: twice(sl.phi),
+            start: twice(sl.start),
+            fhat: sl.fhat.iter().chain(&sl.fhat).copied().collect(),
+            // the two trajectories of a value share its target: evaluated once per stage time
+            target: sl.target.iter().chain(&sl.target).cloned().collect(),
+            wrapped: sl.wrapped,
+        }),
     }
 }
 
@@ -215,8 +324,6 @@ fn separation_sq(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// The rows of at most [`SCAN_BATCH`] values on one SIMD ensemble (lanes i and n + i: the
 /// fiducial and the second trajectory of value i), the steps of [`controlled_lyapunov`].
 pub fn scan_batch(presets: &[Preset], values: &[f64]) -> Result<Vec<ScanRow>> {
-    let law = lane_law(presets)
-        .ok_or_else(|| Error::Input("control-scan: these runs have no SIMD law".into()))?;
     let (n, run) = (presets.len(), presets[0].run);
     require_periods(run.periods)?;
     let mut models = Vec::with_capacity(2 * n);
@@ -225,6 +332,12 @@ pub fn scan_batch(presets: &[Preset], values: &[f64]) -> Result<Vec<ScanRow>> {
         p.control.validate_on(&rk)?;
         models.push(rk.model);
     }
+    let no_law = || Error::Input("control-scan: these runs have no SIMD law".into());
+    let law = match presets[0].control.scheme {
+        // the law's own error when one cannot be built
+        SchemeKind::Sliding if runs_in_lanes(presets) => LaneLaw::Sliding(sliding_lanes(presets)?),
+        _ => lane_law(presets).ok_or_else(no_law)?,
+    };
     models.extend_from_within(..);
     let x0: Vec<[f64; 2]> = presets.iter().chain(presets).map(|p| p.x0).collect();
     let mut e = ControlledEnsemble::new(

@@ -3,23 +3,27 @@
 //! regime`, `lyapunov-map`, `basins` and `control-scan`: one workload per analysis, timed on the
 //! SIMD ensemble and on the scalar path on the same work in the same process, with the ratio.
 
-use clap::{Args, Subcommand};
+use clap::{Args, Subcommand, ValueEnum};
 
 use rayon::prelude::*;
 
 use crate::analysis::bench_sweep::{
-    bench_control_scan, bench_lyapunov_map, bench_regime, run_bench_sweep, time_path,
-    workload_report, BenchRun, PathTiming, WorkloadReport, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD,
-    BENCH_TRANSIENT, WORKLOAD_PERIODS,
+    bench_lyapunov_map, bench_regime, run_bench_sweep, time_path, workload_report, BenchRun,
+    PathTiming, WorkloadReport, BENCH_RECORDED, BENCH_STEPS_PER_PERIOD, BENCH_TRANSIENT,
+    WORKLOAD_PERIODS,
 };
+use crate::analysis::control_scan::{control_scan, scan_key};
+use crate::analysis::controlled::controlled_lyapunov;
 use crate::basins::interpolated::section_map;
 use crate::basins::{map_nodes, Grid, InterpolatedMap, Window};
 use crate::cli::budget::{short, Budget, CSV_ROW_BYTES, POINT_BYTES};
 use crate::cli::common::positive_count;
 use crate::cli::output::{check_outputs, print_json, write_csv, Format, Out};
 use crate::cli::progress::Progress;
+use crate::control::SchemeKind;
 use crate::error::{Error, Result};
 use crate::preset::Preset;
+use crate::registry::{linspace, Spacing};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -46,11 +50,46 @@ pub enum BenchWhich {
     /// from each node of a --count × --count grid, on the SIMD ensemble and by scalar RK4.
     #[command(after_help = "Example:\n  pendulab bench basins --count 200 --json")]
     Basins(BenchWorkloadArgs),
-    /// A control scan's work: --count values of T0 on the `control-torque` preset (100 + 200
-    /// periods, two trajectories each), the torque in SIMD lanes and by the scalar controlled
-    /// trajectory.
-    #[command(after_help = "Example:\n  pendulab bench control-scan --count 64")]
-    ControlScan(BenchWorkloadArgs),
+    /// A control scan's work: --count values of the --scheme's parameter on its control preset
+    /// (100 + 200 periods, two trajectories each), the law in SIMD lanes and by the scalar
+    /// controlled trajectory.
+    #[command(
+        after_help = "Examples:\n  pendulab bench control-scan --count 64\n  pendulab bench control-scan --scheme sliding --count 32 --json"
+    )]
+    ControlScan(BenchControlScanArgs),
+}
+
+/// The options of `bench control-scan`.
+#[derive(Debug, Args)]
+pub struct BenchControlScanArgs {
+    #[command(flatten)]
+    pub workload: BenchWorkloadArgs,
+    /// The law scanned (the ones that run in SIMD lanes): none (γ 1.9..2.3 on control-torque),
+    /// torque (T0 0..1.5 on control-torque), periodic (γ2 0..4 on control-periodic), sliding
+    /// (λ 1..4 on control-sliding)
+    #[arg(long, value_enum, default_value_t = BenchScheme::Torque)]
+    pub scheme: BenchScheme,
+}
+
+/// The control laws `bench control-scan` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchScheme {
+    None,
+    Torque,
+    Periodic,
+    Sliding,
+}
+
+impl BenchScheme {
+    /// The scheme, and the preset, parameter and range its workload scans.
+    fn workload(self) -> (SchemeKind, &'static str, &'static str, f64, f64) {
+        match self {
+            BenchScheme::None => (SchemeKind::None, "control-torque", "gamma", 1.9, 2.3),
+            BenchScheme::Torque => (SchemeKind::Torque, "control-torque", "T0", 0.0, 1.5),
+            BenchScheme::Periodic => (SchemeKind::Periodic, "control-periodic", "gamma2", 0.0, 4.0),
+            BenchScheme::Sliding => (SchemeKind::Sliding, "control-sliding", "lambda", 1.0, 4.0),
+        }
+    }
 }
 
 /// The options of the per-analysis workloads.
@@ -94,10 +133,10 @@ pub struct BenchSweepArgs {
 pub fn run(a: &BenchArgs) -> Result<()> {
     match &a.which {
         BenchWhich::Sweep(s) => run_sweep(s),
-        BenchWhich::Regime(w) => run_workload(w, "regime"),
-        BenchWhich::LyapunovMap(w) => run_workload(w, "lyapunov-map"),
-        BenchWhich::Basins(w) => run_workload(w, "basins"),
-        BenchWhich::ControlScan(w) => run_workload(w, "control-scan"),
+        BenchWhich::Regime(w) => run_workload(w, "regime", None),
+        BenchWhich::LyapunovMap(w) => run_workload(w, "lyapunov-map", None),
+        BenchWhich::Basins(w) => run_workload(w, "basins", None),
+        BenchWhich::ControlScan(c) => run_workload(&c.workload, "control-scan", Some(c.scheme)),
     }
 }
 
@@ -141,7 +180,42 @@ fn bench_basins(count: usize) -> Result<WorkloadReport> {
     Ok(workload_report("basins", work, steps, simd, scalar))
 }
 
-fn run_workload(a: &BenchWorkloadArgs, name: &str) -> Result<()> {
+/// The control-scan workload of `scheme`: --count values of its parameter ([`BenchScheme`]) by
+/// [`control_scan`] (the law in SIMD lanes) and by [`controlled_lyapunov`] per value (the
+/// scalar controlled trajectories), 100 + 200 periods.
+fn bench_control_scan(scheme: BenchScheme, count: usize) -> Result<WorkloadReport> {
+    let (kind, preset, param, from, to) = scheme.workload();
+    let mut base = Preset::bundled(preset)?;
+    base.control.scheme = kind;
+    (base.run.transient, base.run.periods) = WORKLOAD_PERIODS;
+    let values = linspace(from, to, count, Spacing::Fraction);
+    let (tr, pe, n) = (
+        base.run.transient,
+        base.run.periods,
+        base.run.steps_per_period,
+    );
+    let steps = (count * (tr + 2 * pe) * n) as u64;
+    let (simd, _) = time_path(steps, || control_scan(&base, kind, param, &values))?;
+    let key = scan_key(param);
+    let (scalar, _) = time_path(steps, || {
+        Ok(values
+            .par_iter()
+            .map(|&x| {
+                let mut p = base.clone();
+                p.apply_overrides(&[format!("{key}={x}")])?;
+                controlled_lyapunov(&p)
+            })
+            .collect::<Vec<_>>())
+    })?;
+    let work = format!(
+        "{count} values of {param} on {preset} ({} control), {tr} + {pe} periods of {n} steps, \
+         two trajectories",
+        kind.name()
+    );
+    Ok(workload_report("control-scan", work, steps, simd, scalar))
+}
+
+fn run_workload(a: &BenchWorkloadArgs, name: &str, scheme: Option<BenchScheme>) -> Result<()> {
     if let Some(n) = a.threads.filter(|&n| n > MAX_THREADS) {
         return Err(Error::Input(format!(
             "bench {name}: --threads {} is more than {MAX_THREADS} threads",
@@ -165,7 +239,7 @@ fn run_workload(a: &BenchWorkloadArgs, name: &str) -> Result<()> {
         "regime" => bench_regime(a.count),
         "lyapunov-map" => bench_lyapunov_map(a.count),
         "basins" => bench_basins(a.count),
-        _ => bench_control_scan(a.count),
+        _ => bench_control_scan(scheme.unwrap_or(BenchScheme::Torque), a.count),
     })?;
     progress.inc(1);
     progress.finish();
