@@ -298,37 +298,3 @@ pub fn bench_lyapunov_map(count: usize) -> Result<WorkloadReport> {
         format!("{count} cells, {tr} + {pe} periods of {BENCH_STEPS_PER_PERIOD} steps, λ1 and λ2");
     Ok(workload_report("lyapunov-map", work, steps, simd, scalar))
 }
-
-/// The control-scan workload: `count` values of T0 ∈ [0, 1.5] on the `control-torque` preset
-/// (100 + 200 periods), two trajectories per value, on the ensemble
-/// ([`control_scan`](crate::analysis::control_scan::control_scan)) against the scalar
-/// [`controlled_lyapunov`](crate::analysis::controlled::controlled_lyapunov).
-pub fn bench_control_scan(count: usize) -> Result<WorkloadReport> {
-    use crate::analysis::control_scan::control_scan;
-    use crate::analysis::controlled::controlled_lyapunov;
-    use crate::control::SchemeKind;
-    let mut base = crate::preset::Preset::bundled("control-torque")?;
-    (base.run.transient, base.run.periods) = WORKLOAD_PERIODS;
-    let values = linspace(0.0, 1.5, count, Spacing::Fraction);
-    let (tr, pe, n) = (
-        base.run.transient,
-        base.run.periods,
-        base.run.steps_per_period,
-    );
-    let steps = (count * (tr + 2 * pe) * n) as u64;
-    let (simd, _) = time_path(steps, || {
-        control_scan(&base, SchemeKind::Torque, "T0", &values)
-    })?;
-    let (scalar, _) = time_path(steps, || {
-        Ok(values
-            .par_iter()
-            .map(|&t0| {
-                let mut p = base.clone();
-                p.apply_overrides(&[format!("control.T0={t0}")])?;
-                controlled_lyapunov(&p)
-            })
-            .collect::<Vec<_>>())
-    })?;
-    let work = format!("{count} values of T0, {tr} + {pe} periods of {n} steps, two trajectories");
-    Ok(workload_report("control-scan", work, steps, simd, scalar))
-}
