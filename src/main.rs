@@ -51,6 +51,7 @@ fn launch_args(a: TuiArgs) -> LaunchArgs {
         fps: a.fps,
         ascii: a.ascii,
         mouse: !a.no_mouse,
+        config: a.config,
         bench: a.bench.then_some(a.bench_seconds),
         json: a.json,
     }

@@ -240,6 +240,20 @@ impl Preset {
         }
     }
 
+    /// [`Preset::load`], except that a name that is no bundled preset (nor a path) is looked
+    /// for as `NAME.toml` in `user_dir` first (the dashboard's user presets).
+    pub fn load_or_user(name_or_path: &str, user_dir: Option<&std::path::Path>) -> Result<Self> {
+        let path_like = name_or_path.contains('/') || name_or_path.ends_with(".toml");
+        let bundled = BUNDLED.iter().any(|(n, _)| *n == name_or_path);
+        if let (false, false, Some(dir)) = (path_like, bundled, user_dir) {
+            let file = dir.join(format!("{name_or_path}.toml"));
+            if file.is_file() {
+                return Self::load(&file.display().to_string());
+            }
+        }
+        Self::load(name_or_path)
+    }
+
     /// Check the model parameters, then the run settings (every number finite first, then each
     /// entry's rule of [`registry::RUN`]), then the control.
     pub fn validate(&self) -> Result<()> {

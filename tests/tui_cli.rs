@@ -6,6 +6,8 @@ use std::process::{Command, Stdio};
 
 fn pendulab(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_pendulab"))
+        // an empty configuration, never the user's own
+        .env("PENDULAB_CONFIG", "/dev/null")
         .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())

@@ -11,9 +11,10 @@ pub struct TuiArgs {
     /// Override a parameter by its name in docs/model.md, e.g. --set gamma=2.02 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Most frames drawn per second (1–240); frames are drawn only when something changed.
-    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
-    pub fps: u32,
+    /// Most frames drawn per second (1–240, default 30 or the configuration's `fps`); frames
+    /// are drawn only when something changed.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=240))]
+    pub fps: Option<u32>,
     /// ASCII only: dot markers instead of braille, no box-drawing or Greek glyphs (also chosen
     /// automatically when LC_ALL / LC_CTYPE / LANG name a non-UTF-8 locale).
     #[arg(long)]
@@ -22,6 +23,11 @@ pub struct TuiArgs {
     /// multiplexers that misbehave with mouse capture.
     #[arg(long)]
     pub no_mouse: bool,
+    /// The configuration file (defaults for fps, ascii, colours, mouse, speed, the export, and
+    /// the user presets folder), e.g. --config ./pendulab.toml; without it PENDULAB_CONFIG or
+    /// the platform's configuration directory (docs/tui.md "Configuration").
+    #[arg(long, value_name = "PATH")]
+    pub config: Option<std::path::PathBuf>,
     /// Measure: headless Benettin for half of --bench-seconds, the dashboard at unlimited speed
     /// for --bench-seconds, headless again for half; then print the first-frame times (counted
     /// from the start of the dashboard), both throughputs and the draw times.

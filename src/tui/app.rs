@@ -22,6 +22,7 @@ use crate::tui::analysis_popup::AnalysisView;
 use crate::tui::basins_view::BasinsView;
 use crate::tui::bifurcation::branches::BranchState;
 use crate::tui::bifurcation::BifurcationView;
+use crate::tui::config::UserPreset;
 use crate::tui::dashboard::Dashboard;
 use crate::tui::editor::{fmt_value, Edit, ParamEditor};
 use crate::tui::export::ImageFormat;
@@ -47,6 +48,10 @@ pub struct AppOptions {
     pub export_dir: Option<PathBuf>,
     /// The image format of the exported figures.
     pub export_format: ImageFormat,
+    /// Draw in colour (false: every cell in the terminal's own colours, as with `NO_COLOR`).
+    pub colours: bool,
+    /// The user's presets, listed in the picker after the bundled ones.
+    pub user_presets: Vec<UserPreset>,
     /// The bifurcation view runs its sweep as a job (false: columns are fed by hand through
     /// [`BifurcationView::accept`], as the tests do).
     pub background_sweeps: bool,
@@ -59,6 +64,8 @@ impl Default for AppOptions {
             save_dir: PathBuf::from("."),
             export_dir: None,
             export_format: ImageFormat::Png,
+            colours: true,
+            user_presets: Vec::new(),
             background_sweeps: true,
         }
     }
@@ -116,6 +123,7 @@ pub struct App {
 impl App {
     /// A dashboard on `preset` (already loaded and overridden).
     pub fn new(preset: Preset, options: AppOptions) -> Self {
+        let picker = Picker::new(&preset.name, &options.user_presets);
         App {
             options,
             mode: Mode::Dashboard,
@@ -131,7 +139,7 @@ impl App {
             basins: BasinsView::default(),
             bifurcation: None,
             help: Help::default(),
-            picker: Picker::new(&preset.name),
+            picker,
             undo: UndoHistory::default(),
             recorded: preset.params,
             preset,

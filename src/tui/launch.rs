@@ -1,12 +1,18 @@
 //! Starting the dashboard from its command-line settings (`pendulab tui`, bare `pendulab`):
-//! the preset with its overrides, the terminal checks (a terminal, not `TERM=dumb`), the ASCII fallback for non-UTF-8 locales,
-//! and the `--bench` report.
+//! the configuration file ([`Config`]) under the flags, the preset with its overrides (a name
+//! that is no bundled preset may be one of the user's presets), the terminal checks (a
+//! terminal, not `TERM=dumb`), the ASCII fallback for non-UTF-8 locales, and the `--bench`
+//! report.
 
 use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 use crate::preset::Preset;
+use crate::tui::app::AppOptions;
+use crate::tui::config::Config;
+use crate::tui::speed::{Speed, DEFAULT_SPEED};
 use crate::tui::{self, TuiOptions};
 
 /// What `pendulab tui` was asked for (the command line's flags, parsed).
@@ -16,12 +22,14 @@ pub struct LaunchArgs {
     pub preset: String,
     /// `KEY=VALUE` overrides.
     pub sets: Vec<String>,
-    /// Most frames drawn per second.
-    pub fps: u32,
-    /// ASCII only.
+    /// Most frames drawn per second (None: the configuration's, else 30).
+    pub fps: Option<u32>,
+    /// ASCII only (false: as the configuration says).
     pub ascii: bool,
-    /// Capture the mouse (a click on the phase portrait or the section starts a trajectory).
+    /// Capture the mouse unless the configuration says not to (false: `--no-mouse`).
     pub mouse: bool,
+    /// The configuration file (`--config`; None: `PENDULAB_CONFIG` or the platform's).
+    pub config: Option<PathBuf>,
     /// Measure for this many seconds instead of running interactively.
     pub bench: Option<f64>,
     /// With a measurement: print it as one JSON object.
@@ -41,6 +49,50 @@ fn locale_lacks_utf8() -> bool {
         }
         None => false,
     }
+}
+
+/// The dashboard's settings: each from its flag, else the configuration file, else built in.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    pub fps: u32,
+    pub ascii: bool,
+    pub mouse: bool,
+    pub speed: Speed,
+    /// The App's options (colours, export directory and format, user presets).
+    pub app: AppOptions,
+}
+
+/// The frame rate without a flag or a configuration.
+pub const DEFAULT_FPS: u32 = 30;
+
+/// Resolve the settings of `a` over the configuration `c`; `no_color` is the `NO_COLOR`
+/// convention (set and not empty: no colours, whatever the file says).
+pub fn settings(a: &LaunchArgs, c: &Config, no_color: bool) -> Settings {
+    Settings {
+        fps: a.fps.or(c.fps).unwrap_or(DEFAULT_FPS),
+        ascii: a.ascii || c.ascii.unwrap_or(false),
+        mouse: a.mouse && c.mouse.unwrap_or(true),
+        speed: c.speed.unwrap_or(DEFAULT_SPEED),
+        app: AppOptions {
+            colours: !no_color && c.colours.unwrap_or(true),
+            export_dir: c.export_dir.clone(),
+            export_format: c.export_format.unwrap_or_default(),
+            user_presets: c.user_presets(),
+            ..AppOptions::default()
+        },
+    }
+}
+
+/// `NO_COLOR` is set and not empty.
+fn no_color() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
+
+/// Load `name_or_path` as [`Preset::load`] does, finding a name that is no bundled preset
+/// among the user's presets of `c`.
+pub fn load_preset(name_or_path: &str, c: &Config) -> Result<Preset> {
+    let dir = c.presets_folder();
+    Preset::load_or_user(name_or_path, dir.as_deref())
 }
 
 /// The message when standard output is not a terminal.
@@ -70,25 +122,43 @@ pub fn run_default(help: impl FnOnce() -> String) -> Result<()> {
             "no terminal for the dashboard (see the help above)".into(),
         ));
     }
-    check_capable_terminal()?;
     let started = Instant::now();
-    launch(Preset::load("chaos")?, 30, (false, true), None, started).map(|_| ())
+    let config = Config::load(None)?;
+    check_capable_terminal()?;
+    let args = LaunchArgs {
+        preset: "chaos".into(),
+        sets: Vec::new(),
+        fps: None,
+        ascii: false,
+        mouse: true,
+        config: None,
+        bench: None,
+        json: false,
+    };
+    launch(
+        Preset::load("chaos")?,
+        settings(&args, &config, no_color()),
+        None,
+        started,
+    )
+    .map(|_| ())
 }
 
-/// The dashboard on `preset`; `(ascii, mouse)` as the flags ask.
+/// The dashboard on `preset` with the settings `s`.
 fn launch(
     preset: Preset,
-    fps: u32,
-    (ascii, mouse): (bool, bool),
+    s: Settings,
     bench: Option<Duration>,
     started: Instant,
 ) -> Result<Option<tui::BenchReport>> {
     tui::run(TuiOptions {
         preset,
-        fps,
-        ascii: ascii || locale_lacks_utf8(),
-        mouse,
+        fps: s.fps,
+        ascii: s.ascii || locale_lacks_utf8(),
+        mouse: s.mouse,
         bench,
+        speed: s.speed,
+        app: s.app,
         started,
     })
 }
@@ -96,7 +166,8 @@ fn launch(
 /// `pendulab tui`: the dashboard on the preset, or the `--bench` measurement.
 pub fn run(a: &LaunchArgs) -> Result<()> {
     let started = Instant::now();
-    let mut preset = Preset::load(&a.preset)?;
+    let config = Config::load(a.config.as_deref())?;
+    let mut preset = load_preset(&a.preset, &config)?;
     preset.apply_overrides(&a.sets)?;
     preset.check_step()?;
     if !std::io::stdout().is_terminal() {
@@ -112,7 +183,8 @@ pub fn run(a: &LaunchArgs) -> Result<()> {
         Some(s) => Some(Duration::from_secs_f64(s)),
         None => None,
     };
-    let Some(r) = launch(preset.clone(), a.fps, (a.ascii, a.mouse), bench, started)? else {
+    let s = settings(a, &config, no_color());
+    let Some(r) = launch(preset.clone(), s, bench, started)? else {
         return Ok(());
     };
     let ratio = r.tui_periods_per_second / r.headless_periods_per_second();

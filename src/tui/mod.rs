@@ -19,6 +19,7 @@ pub mod app;
 pub mod basins_map;
 pub mod basins_view;
 pub mod bifurcation;
+pub mod config;
 pub mod control_run;
 pub mod dashboard;
 pub mod editor;
@@ -79,6 +80,10 @@ pub struct TuiOptions {
     pub mouse: bool,
     /// Measure instead of waiting for `q`: run this long at unlimited speed, then report.
     pub bench: Option<Duration>,
+    /// The speed the integrator starts at.
+    pub speed: Speed,
+    /// What the App is started with besides ASCII mode (colours, export, user presets).
+    pub app: AppOptions,
     /// When the command started (for the first-frame time).
     pub started: Instant,
 }
@@ -288,12 +293,17 @@ pub fn run(opts: TuiOptions) -> Result<Option<BenchReport>> {
         opts.preset.clone(),
         AppOptions {
             ascii: opts.ascii,
-            ..AppOptions::default()
+            ..opts.app.clone()
         },
     );
-    if opts.bench.is_some() {
-        worker.apply(Command::SetSpeed(Speed::Unlimited));
-        app.started_at_speed(Speed::Unlimited);
+    let speed = if opts.bench.is_some() {
+        Speed::Unlimited
+    } else {
+        opts.speed
+    };
+    if speed != speed::DEFAULT_SPEED {
+        worker.apply(Command::SetSpeed(speed));
+        app.started_at_speed(speed);
     }
     let signals =
         StopSignals::register().map_err(|e| Error::io("cannot install the signal handlers", e))?;

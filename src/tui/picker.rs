@@ -1,6 +1,7 @@
 //! The preset list: the bundled presets (and the file the dashboard was started on, first),
-//! which one is loaded, and the picker (`p`) that shows them with their descriptions. `n`/`N`
-//! on the dashboard step through the same list.
+//! then the user's presets of the configuration's folder (marked `user`), which one is loaded,
+//! and the picker (`p`) that shows them with their descriptions. `n`/`N` on the dashboard step
+//! through the same list.
 
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::KeyCode;
@@ -10,6 +11,7 @@ use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Widget};
 
 use crate::preset::{bundled_names, BUNDLED};
+use crate::tui::config::{description_line, UserPreset};
 use crate::tui::keys::{bind, ch, hint, hint_keys, key, KeyTable};
 use crate::tui::panes::centered;
 
@@ -69,6 +71,8 @@ pub enum PickerOutcome {
 pub struct Picker {
     /// Names (or paths) `n`/`N`/`p` cycle through.
     presets: Vec<String>,
+    /// What the picker shows of each: its name, its description, whether it is a user preset.
+    shown: Vec<(String, String, bool)>,
     /// The entry loaded.
     current: usize,
     /// The entry highlighted while the picker is open.
@@ -76,18 +80,29 @@ pub struct Picker {
 }
 
 impl Picker {
-    /// The bundled presets, with `loaded` first when it is not one of them.
-    pub fn new(loaded: &str) -> Self {
+    /// The bundled presets, with `loaded` first when it is none of the list, then the `user`
+    /// presets (loaded by path, so one named like a bundled preset is still reachable).
+    pub fn new(loaded: &str, user: &[UserPreset]) -> Self {
         let mut presets: Vec<String> = bundled_names().iter().map(|s| s.to_string()).collect();
-        let current = match presets.iter().position(|n| n == loaded) {
+        let mut shown: Vec<(String, String, bool)> = presets
+            .iter()
+            .map(|n| (n.clone(), description(n), false))
+            .collect();
+        for u in user {
+            presets.push(u.path.display().to_string());
+            shown.push((u.name.clone(), u.description.clone(), true));
+        }
+        let current = match shown.iter().position(|(n, _, _)| n == loaded) {
             Some(i) => i,
             None => {
                 presets.insert(0, loaded.to_string());
+                shown.insert(0, (loaded.to_string(), "preset file".into(), false));
                 0
             }
         };
         Picker {
             presets,
+            shown,
             current,
             highlight: current,
         }
@@ -143,12 +158,20 @@ impl Picker {
             return;
         }
         Clear.render(rect, buf);
+        let any_user = self.shown.iter().any(|(_, _, u)| *u);
         let lines: Vec<Line> = self
-            .presets
+            .shown
             .iter()
             .enumerate()
-            .map(|(i, name)| {
-                let text = format!(" {name:<24} {}", description(name));
+            .map(|(i, (name, description, user))| {
+                // a column marking the user presets, when there are any
+                let text = match (any_user, *user) {
+                    (false, _) => format!(" {name:<24} {description}"),
+                    (true, u) => format!(
+                        " {name:<24} {:<4} {description}",
+                        if u { "user" } else { "" }
+                    ),
+                };
                 if i == self.highlight {
                     Line::styled(
                         text,
@@ -177,15 +200,6 @@ fn description(name: &str) -> String {
     BUNDLED
         .iter()
         .find(|(n, _)| *n == name)
-        .and_then(|(_, text)| {
-            text.lines()
-                .find_map(|l| l.trim().strip_prefix("description"))
-                .map(|rest| {
-                    rest.trim_start_matches([' ', '='])
-                        .trim()
-                        .trim_matches('"')
-                        .to_string()
-                })
-        })
+        .and_then(|(_, text)| description_line(text))
         .unwrap_or_else(|| "preset file".into())
 }

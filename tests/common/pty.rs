@@ -94,7 +94,9 @@ impl Pty {
     pub fn spawn_with(&self, args: &[&str], term: &str, env: &[(&str, &str)]) -> Child {
         let slave = || Stdio::from(self.slave.try_clone().unwrap());
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_pendulab"));
-        cmd.args(args)
+        // an empty configuration, never the user's own (`env` may name another)
+        cmd.env("PENDULAB_CONFIG", "/dev/null")
+            .args(args)
             .envs(env.iter().copied())
             .env("TERM", term)
             .env("LANG", "C.UTF-8")

@@ -94,5 +94,14 @@ impl Widget for &App {
         if ascii {
             glyphs::asciify(area, buf);
         }
+        if !self.options.colours {
+            for y in area.top()..area.bottom() {
+                for x in area.left()..area.right() {
+                    buf[(x, y)]
+                        .set_fg(ratatui::style::Color::Reset)
+                        .set_bg(ratatui::style::Color::Reset);
+                }
+            }
+        }
     }
 }
