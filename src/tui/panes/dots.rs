@@ -19,6 +19,8 @@ pub struct DotGrid {
     shift: (u32, u32),
     bits: Vec<u8>,
     colors: Vec<u8>,
+    /// Dots painted into each cell, repeats counted (the density of the trajectory there).
+    hits: Vec<u32>,
     x_bounds: [f64; 2],
     y_bounds: [f64; 2],
 }
@@ -34,6 +36,7 @@ impl DotGrid {
             shift: if plain { (0, 0) } else { (1, 2) },
             bits: vec![0; width * height],
             colors: vec![0; width * height],
+            hits: vec![0; width * height],
             x_bounds,
             y_bounds,
         }
@@ -79,6 +82,7 @@ impl DotGrid {
             1
         };
         self.colors[i] = color;
+        self.hits[i] += 1;
     }
 
     /// Dots from `a` (already painted) to `b` (Bresenham's algorithm, integer only).
@@ -129,7 +133,71 @@ impl DotGrid {
     }
 }
 
+/// The glyphs of the density levels 1–4 of a full cell: braille of 2, 4, 6 and 8 dots spread
+/// over the cell, and with `--ascii` `.` `:` `*` `#` (the weight of the glyph is the density,
+/// readable without colour).
+const DENSITY_BRAILLE: [char; 4] = ['⢁', '⢕', '⢷', '⣿'];
+const DENSITY_ASCII: [char; 4] = ['.', ':', '*', '#'];
+
 impl DotGrid {
+    /// The density level (1–4) of a cell painted `hits` times, against `mean`, the mean over
+    /// the painted cells: below half the mean, below the mean, below twice the mean, above.
+    fn level(hits: u32, mean: f64) -> usize {
+        let h = hits as f64;
+        if h < 0.5 * mean {
+            0
+        } else if h < mean {
+            1
+        } else if h < 2.0 * mean {
+            2
+        } else {
+            3
+        }
+    }
+
+    /// [`DotGrid::render`] with density shading: a cell whose every dot is painted (braille
+    /// `⣿`, or any painted cell with `--ascii`), where the trajectory fills the plot, shows how
+    /// often it was crossed — its dots painted counted against the mean of such cells — by the
+    /// weight of its glyph ([`DENSITY_BRAILLE`], [`DENSITY_ASCII`]); the other cells keep
+    /// their dots, so thin lines stay lines.
+    pub fn render_density(&self, area: Rect, buf: &mut Buffer, palette: &[Color]) {
+        let full = |bits: u8| {
+            if self.dots.0 == 2 {
+                bits == 0xff
+            } else {
+                bits != 0
+            }
+        };
+        let (sum, n) = self
+            .bits
+            .iter()
+            .zip(&self.hits)
+            .filter(|(b, _)| full(**b))
+            .fold((0u64, 0u64), |(s, n), (_, h)| (s + u64::from(*h), n + 1));
+        let mean = if n == 0 { 1.0 } else { sum as f64 / n as f64 };
+        for cy in 0..self.height.min(area.height as usize) {
+            for cx in 0..self.width.min(area.width as usize) {
+                let i = cy * self.width + cx;
+                let bits = self.bits[i];
+                if bits == 0 {
+                    continue;
+                }
+                let ch = match (self.dots.0 == 2, full(bits)) {
+                    (true, true) => DENSITY_BRAILLE[Self::level(self.hits[i], mean)],
+                    (true, false) => char::from_u32(0x2800 + bits as u32).unwrap_or('?'),
+                    (false, _) => DENSITY_ASCII[Self::level(self.hits[i], mean)],
+                };
+                let color = palette
+                    .get(self.colors[i] as usize)
+                    .copied()
+                    .unwrap_or(Color::Reset);
+                buf[(area.x + cx as u16, area.y + cy as u16)]
+                    .set_char(ch)
+                    .set_fg(color);
+            }
+        }
+    }
+
     /// Write the painted cells into `buf` at `area` as marks: colour index k as `marks[k]` in
     /// `palette[k]` (one mark per cell, whatever the dots: build the grid `plain`).
     pub fn render_marks(&self, area: Rect, buf: &mut Buffer, marks: &[char], palette: &[Color]) {

@@ -1,6 +1,8 @@
 //! Phase portrait: (β wrapped to (−π, π], v) of the recent trajectory as a polyline, drawn from
 //! the trace buffers' ring in four age bands, the newest brightest. The line breaks where β wraps
-//! and where samples are missing (at unlimited speed only some periods are recorded).
+//! and where samples are missing (at unlimited speed only some periods are recorded). Where the
+//! line fills whole cells (chaotic motion) the glyph's weight shows how often the trajectory
+//! passed there (`DotGrid::render_density`), so a strange attractor is not a solid block.
 
 use std::f64::consts::PI;
 
@@ -121,7 +123,7 @@ pub fn render(traces: &Traces, orbit: &OrbitState, look: Look, area: Rect, buf: 
             multi::draw_portrait(&traces.multi, graph, [xb, yb], max_dt, buf);
         } else {
             draw_trajectory(traces, &mut grid, max_dt);
-            grid.render(graph, buf, &BANDS);
+            grid.render_density(graph, buf, &BANDS);
         }
         orbit::draw_circles(orbit, look.ascii, &grid, graph, buf);
     }
