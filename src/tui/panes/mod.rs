@@ -98,6 +98,18 @@ pub fn fit_title(candidates: &[String], width: u16) -> String {
         .unwrap_or_default()
 }
 
+/// Title candidates of a pane that shows the single run while the many-trajectories mode
+/// draws the lanes elsewhere: each candidate says so ("single run from x0", then "x0"), the
+/// bare candidates last, longest first within each group.
+pub fn single_run_titles(titles: Vec<String>, multi: bool) -> Vec<String> {
+    if !multi {
+        return titles;
+    }
+    let long = titles.iter().map(|t| format!("single run from x0 · {t}"));
+    let short = titles.iter().map(|t| format!("x0 · {t}"));
+    long.chain(short).chain(titles.iter().cloned()).collect()
+}
+
 /// A plot pane: block with the longest title that fits, axes, and a canvas painted by
 /// `paint`, then the run-state message if the run stopped.
 #[allow(clippy::too_many_arguments)]

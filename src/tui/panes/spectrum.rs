@@ -7,7 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 
 use super::axes::Path;
-use super::{axis_label, plot, Look};
+use super::{axis_label, plot, single_run_titles, Look};
 use crate::tui::traces::{SpectrumPlot, SPECTRUM_LOG2_RANGE};
 
 /// Tick labels over log2(ω/η) ∈ [−4, 2], evenly spaced: all seven when there is room.
@@ -20,18 +20,28 @@ fn labels(graph_width: u16) -> Vec<String> {
     l.iter().map(|s| s.to_string()).collect()
 }
 
-/// The pane (waiting until the first spectrum arrives).
-pub fn render(spectrum: Option<&SpectrumPlot>, look: Look, area: Rect, buf: &mut Buffer) {
+/// The pane (waiting until the first spectrum arrives); `multi`: the many-trajectories mode is
+/// on, so the title says the spectrum is the single run's.
+pub fn render(
+    spectrum: Option<&SpectrumPlot>,
+    multi: bool,
+    look: Look,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let labels = labels(area.width.saturating_sub(7));
     let Some(sp) = spectrum else {
         plot(
             look,
             area,
             buf,
-            &[
-                "Power spectrum · waiting for a window".into(),
-                "Spectrum".into(),
-            ],
+            &single_run_titles(
+                vec![
+                    "Power spectrum · waiting for a window".into(),
+                    "Spectrum".into(),
+                ],
+                multi,
+            ),
             SPECTRUM_LOG2_RANGE,
             [-80.0, 0.0],
             &labels,
@@ -60,6 +70,7 @@ pub fn render(spectrum: Option<&SpectrumPlot>, look: Look, area: Rect, buf: &mut
             format!("Spectrum of {}", sp.observable),
         ]
     };
+    let titles = single_run_titles(titles.to_vec(), multi);
     let [lo, hi] = sp.db_range;
     plot(
         look,

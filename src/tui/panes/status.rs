@@ -142,6 +142,17 @@ fn fit(items: Vec<(u8, Span<'static>)>, width: usize) -> Line<'static> {
     Line::from(spans)
 }
 
+/// The classification of the single run; in the many-trajectories mode, which the lanes'
+/// legend classifies one by one, it is named as the run from x0.
+fn scoped_classification(live: &Live) -> String {
+    let m = &live.traces().multi;
+    if m.on {
+        format!("{} trajectories · x0: {}", m.lanes.len(), classification(live))
+    } else {
+        classification(live)
+    }
+}
+
 pub fn render(bar: &StatusBar, area: Rect, buf: &mut Buffer) {
     if area.height == 0 {
         return;
@@ -175,7 +186,7 @@ pub fn render(bar: &StatusBar, area: Rect, buf: &mut Buffer) {
         (3, Span::raw(format!("{pps} periods/s"))),
         (4, Span::raw(format!("{sps} steps/s"))),
         (5, Span::raw(format!("{fps} fps"))),
-        (1, Span::styled(classification(live), bold)),
+        (1, Span::styled(scoped_classification(live), bold)),
         (0, Span::styled(state_text, state_style)),
     ];
     if let Some(orbit) = bar.orbit.status_item() {
