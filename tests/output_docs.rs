@@ -3,8 +3,13 @@
 //! shows, and the two are compared after filters for what differs between machines (the
 //! version, durations, timings, speed ratios, memory sizes, core and thread counts, shard
 //! hashes). Blocks marked `console` in README.md and every chapter of docs/ must match (a
-//! failing test); the ignored test runs the blocks of any other fence (none are examples today)
-//! and lists every one that differs.
+//! failing test), in a directory holding the files they read (`bad.toml`); the `tui --bench`
+//! report of docs/tui.md, which needs a terminal, is run in a pseudo-terminal and compared
+//! with every number hidden; the ignored test runs the blocks of any other fence and lists
+//! every one that differs.
+
+#[cfg(unix)]
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -256,8 +261,100 @@ fn the_checked_console_examples_print_what_the_pages_show() {
         "only {} checked examples",
         checked.len()
     );
-    let bad = differences(&checked, &scratch("checked"));
+    let dir = scratch("checked");
+    prepare(&dir);
+    let bad = differences(&checked, &dir);
     assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+/// The files the examples read, written into the directory they run in: `bad.toml` of
+/// docs/control.md, the `control-delayed` preset without its `start` line and with K = nan
+/// (on line 18, as the page says).
+fn prepare(dir: &Path) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let preset = std::fs::read_to_string(root.join("presets/control-delayed.toml"))
+        .expect("the control-delayed preset");
+    let bad: Vec<String> = preset
+        .lines()
+        .filter(|l| !l.starts_with("start = "))
+        .map(|l| {
+            if l.starts_with("K = ") {
+                "K = nan".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_eq!(
+        bad.iter().position(|l| l == "K = nan"),
+        Some(17),
+        "K on line 18"
+    );
+    std::fs::write(dir.join("bad.toml"), bad.join("\n") + "\n").expect("write bad.toml");
+}
+
+/// Every number of a timing report replaced by `[N]` (`29022 periods/s (5.80M steps/s) over
+/// 8.2 s` reads `[N] periods/s ([N]M steps/s) over [N] s`): what is left is the report's form.
+fn timing_filter(text: &str) -> String {
+    let mut out = String::new();
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c.is_ascii_digit() {
+            while chars
+                .peek()
+                .is_some_and(|d| d.is_ascii_digit() || *d == '.')
+            {
+                chars.next();
+            }
+            out.push_str("[N]");
+        } else {
+            out.push(c);
+        }
+    }
+    out.lines()
+        .map(str::trim_end)
+        .collect::<Vec<_>>()
+        .join("\n")
+        .trim_end()
+        .to_string()
+}
+
+/// The `tui --bench` report of docs/tui.md is what the dashboard prints: each of the page's runs
+/// is the same command, run here once in a pseudo-terminal (the dashboard needs one) for one
+/// second instead of eight (the report's form does not depend on it; its figures are timings,
+/// hidden by [`timing_filter`]).
+#[cfg(unix)]
+#[test]
+fn the_tui_bench_report_of_the_page_is_what_the_dashboard_prints() {
+    use common::pty::{rfind, stderr_of, wait_exit, Pty, LEAVE_ALTERNATE};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let runs: Vec<Example> = examples(&root.join("docs/tui.md"))
+        .into_iter()
+        .filter(|e| e.command.starts_with("pendulab tui --bench"))
+        .collect();
+    assert!(!runs.is_empty(), "no tui --bench example in docs/tui.md");
+    let command = &runs[0].command;
+    assert!(runs.iter().all(|e| &e.command == command), "{runs:?}");
+    let shown = timing_filter(&runs[0].shown);
+    for e in &runs[1..] {
+        assert_eq!(timing_filter(&e.shown), shown, "docs/tui.md:{}", e.line);
+    }
+    let line = command
+        .strip_prefix("pendulab ")
+        .expect("a pendulab command")
+        .replace("--bench-seconds 8", "--bench-seconds 1");
+    let args: Vec<&str> = line.split(' ').collect();
+    let pty = Pty::open();
+    let mut child = pty.spawn(&args, "xterm-256color");
+    let mut out = Vec::new();
+    let status = wait_exit(&pty, &mut child, &mut out).expect("tui --bench did not end");
+    assert!(status.success(), "{}", stderr_of(&mut child));
+    // the report follows the dashboard's screen
+    let after = rfind(&out, LEAVE_ALTERNATE).expect("the dashboard ran") + LEAVE_ALTERNATE.len();
+    let text = String::from_utf8_lossy(&out[after..])
+        .replace("\x1b[?25h", "")
+        .replace('\r', "");
+    assert_eq!(timing_filter(&text), shown);
 }
 
 #[test]
@@ -274,6 +371,14 @@ fn every_console_example_elsewhere() {
     }
     eprintln!("{} of {} examples differ", bad.len(), others.len());
     assert!(bad.is_empty());
+}
+
+#[test]
+fn the_timing_filter_keeps_the_words_of_a_report() {
+    assert_eq!(
+        timing_filter("integrator in the TUI  29022 periods/s (5.80M steps/s) over 8.2 s\n"),
+        "integrator in the TUI  [N] periods/s ([N]M steps/s) over [N] s"
+    );
 }
 
 #[test]
