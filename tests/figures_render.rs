@@ -1,6 +1,6 @@
-//! The figures of simulate, poincare, spectrum, lyapunov, control-scan, basins and
-//! bifurcation (docs/output.md, "Figures"): each PNG decodes at the fixed size with a plot area that is not blank and the
-//! provenance in a tEXt chunk; each SVG holds the provenance in `<metadata>`, its axis labels
+//! The figures of simulate, poincare, spectrum, lyapunov, control-scan, basins, bifurcation,
+//! regime, orbit, melnikov and stability (docs/output.md, "Figures"): each PNG decodes at the
+//! fixed size with a plot area that is not blank and the provenance in a tEXt chunk; each SVG holds the provenance in `<metadata>`, its axis labels
 //! with their symbols and units, its legend entries and the caption, and no "-0" tick.
 
 use std::path::{Path, PathBuf};
@@ -233,4 +233,103 @@ fn bifurcation_draws_the_section_points_over_the_parameter() {
         &[],
         "chaos",
     );
+}
+
+#[test]
+fn regime_draws_the_cells_in_the_class_colours_with_the_legend_beside_them() {
+    check(
+        "regime",
+        "regime --x gamma:1.8:2.4:6 --y d:0:0.5:4 --periods 20 --transient 5 --quiet --size \
+         1000x700",
+        &[
+            "Regime map: attractor over (γ, d)",
+            "γ (vibration amplitude, dimensionless)",
+            "d (relative modulation of the spin rate, dimensionless)",
+            "attractor",
+            "chaotic (λ1 &gt; 0)",
+        ],
+        &[],
+        "chaos",
+    );
+}
+
+#[test]
+fn orbit_draws_the_ihb_orbit_over_rk4_and_the_branch_with_its_stability() {
+    check(
+        "orbit",
+        "orbit --set gamma=1.9 --subharmonic 2",
+        &[
+            "β (rad), unwrapped",
+            "v = dβ/dτ (rad per unit τ)",
+            "RK4 started on the orbit",
+            "IHB orbit, stable",
+        ],
+        &[],
+        "chaos",
+    );
+    check(
+        "branch",
+        "orbit --set gamma=1.9 --continue gamma:1.9:1.5 --switch-at-pd --out /dev/null",
+        &[
+            "γ (vibration amplitude, dimensionless)",
+            "amplitude of β (rad)",
+            "period-1, stable",
+            "period-1, unstable",
+            "period-2, stable",
+            "period-doubling at 1.5738",
+        ],
+        &[],
+        "chaos",
+    );
+}
+
+#[test]
+fn melnikov_draws_the_threshold_on_a_log_axis_with_round_ticks() {
+    check(
+        "melnikov",
+        "melnikov --set d=0 --eta 0.25:5:20",
+        &[
+            "η = ω/ωn (vibration frequency, dimensionless)",
+            "γ/c (log scale)",
+            "Melnikov: ",
+        ],
+        &["5", "10", "20", "50"],
+        "chaos",
+    );
+}
+
+#[test]
+fn stability_draws_the_chart_in_the_stability_colours() {
+    check(
+        "stability",
+        "stability --preset upright-spin --chart rho:0:3:16,a:-1:0.9:12",
+        &[
+            "Relative equilibria and their stability over (ρ, a)",
+            "ρ = ω0/ωn (spin rate, dimensionless)",
+            "invalid parameters",
+            "2 equilibria, 1 stable",
+            "−aρ² = 1: upright stable above ρ* (3.9)",
+        ],
+        &[],
+        "upright-spin",
+    );
+}
+
+#[test]
+fn a_figure_flag_wants_its_own_extension_on_every_figure_command() {
+    for command in [
+        "orbit --png a.svg",
+        "regime --x gamma:1.8:2.4:2 --y d:0:0.5:2 --png a.svg",
+        "melnikov --set d=0 --svg a.png",
+        "stability --chart rho:0:3:4,a:-1:0.9:4 --svg a.png",
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_pendulab"))
+            .args(command.split(' '))
+            .current_dir(std::env::temp_dir())
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{command}: {err}");
+        assert!(err.contains("image's name must end in"), "{command}: {err}");
+    }
 }

@@ -507,6 +507,37 @@ mod tests {
     }
 
     #[test]
+    fn a_class_has_one_colour_in_every_figure() {
+        use style::{attractor_style, stability_style, Stability};
+        // the regime map's cells and the control scan's markers
+        for (cell, label) in [
+            (CellClass::Chaotic, "chaotic"),
+            (CellClass::QuasiPeriodic, "quasi-periodic"),
+            (CellClass::Divergent, "diverged"),
+            (CellClass::Periodic { period: 2 }, "period-2"),
+        ] {
+            assert_eq!(
+                class_colour(&cell),
+                figures::class_meaning(label).0,
+                "{label}"
+            );
+        }
+        // attractor classes share the stability colours
+        for (a, s) in [
+            (AttractorClass::Periodic, Stability::Stable),
+            (AttractorClass::Chaotic, Stability::Unstable),
+            (AttractorClass::QuasiPeriodic, Stability::Degenerate),
+        ] {
+            assert_eq!(attractor_style(a).colour, stability_style(s).colour);
+        }
+        // shades of one class differ from each other
+        let shades: Vec<_> = (0..6).map(|k| style::shade(style::STABLE, k)).collect();
+        for (i, a) in shades.iter().enumerate() {
+            assert!(shades[i + 1..].iter().all(|b| b != a), "{shades:?}");
+        }
+    }
+
+    #[test]
     fn a_bitmap_error_reads_as_its_cause_not_as_debug_text() {
         assert_eq!(
             bitmap_error("/no/such/dir/a.png"),
