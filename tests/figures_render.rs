@@ -318,8 +318,8 @@ fn stability_draws_the_chart_in_the_stability_colours() {
 #[test]
 fn a_figure_flag_wants_its_own_extension_on_every_figure_command() {
     for command in [
-        "orbit --png a.svg",
-        "regime --x gamma:1.8:2.4:2 --y d:0:0.5:2 --png a.svg",
+        "orbit --svg a.png",
+        "regime --x gamma:1.8:2.4:2 --y d:0:0.5:2 --svg a.png",
         "melnikov --set d=0 --svg a.png",
         "stability --chart rho:0:3:4,a:-1:0.9:4 --svg a.png",
     ] {

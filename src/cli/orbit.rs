@@ -465,7 +465,7 @@ fn print_orbit_text(
 
 pub fn run(a: &OrbitArgs) -> Result<()> {
     a.figure.check()?;
-    let [png, svg] = a.figure.outputs();
+    let [png, svg] = a.figure.outputs_png_or_svg();
     check_outputs(&[
         ("--out", a.out.as_deref(), Format::Csv),
         png,

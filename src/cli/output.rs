@@ -233,6 +233,15 @@ impl FigureArgs {
         ]
     }
 
+    /// [`FigureArgs::outputs`] for the commands whose `--png` has always taken an `.svg` name
+    /// too, writing SVG then (`orbit`, `regime`).
+    pub fn outputs_png_or_svg(&self) -> [Output<'_>; 2] {
+        [
+            ("--png", self.png.as_deref(), Format::PngOrSvg),
+            ("--svg", self.svg.as_deref(), Format::Svg),
+        ]
+    }
+
     /// Refuse a caption without a figure to put it under (a usage error).
     pub fn check(&self) -> Result<()> {
         if self.caption.is_some() && !self.any() {

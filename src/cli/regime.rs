@@ -145,7 +145,7 @@ fn plan(a: &RegimeArgs) -> Result<Plan> {
             "--curves draws over the map's figure: add --png F.png or --svg F.svg".into(),
         ));
     }
-    let [png, svg] = a.figure.outputs();
+    let [png, svg] = a.figure.outputs_png_or_svg();
     check_outputs(&[png, svg, ("--csv", a.csv.as_deref(), Format::Csv)])?;
     if a.common.integrator == IntegratorArg::Dopri {
         return Err(Error::Usage(
