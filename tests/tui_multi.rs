@@ -173,9 +173,10 @@ fn multi_mode_snapshot_and_marks_without_colour() {
         assert!(s.contains(l.marker()), "mark {} missing", l.marker());
         assert!(s.contains(&format!("{} {}", l.marker(), l.id + 1)));
     }
-    // the status bar, the spectrum and the exponents are the single run's, and say so
-    assert!(s.contains("5 trajectories · x0: "), "{s}");
-    assert!(s.matches("x0 · ").count() >= 2, "{s}");
+    // the single run is held while the lanes run: the status bar, the spectrum and the
+    // exponents say so
+    assert!(s.contains("5 trajectories · single run held"), "{s}");
+    assert!(s.matches("held").count() >= 3, "{s}");
     insta_settings().bind(|| insta::assert_snapshot!("multi_120x40", s));
     let ascii = multi_app(
         &STARTS,

@@ -209,8 +209,8 @@ impl Out {
 /// The figure options of an analysis command: `--png`, `--svg` and `--caption`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct FigureArgs {
-    /// Draw the command's figure as a PNG image (1000×700 pixels; the provenance in a tEXt
-    /// chunk), e.g. --png fig.png.
+    /// Draw the command's figure as a PNG image (1000×700 pixels unless the command's --size
+    /// says otherwise; the provenance in a tEXt chunk), e.g. --png fig.png.
     #[arg(long, value_name = "F.png")]
     pub png: Option<String>,
     /// Draw the command's figure as an SVG image (the provenance in a <metadata> element).

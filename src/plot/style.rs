@@ -980,52 +980,6 @@ pub fn save<F: Figure>(figure: &F, path: &Path, size: (u32, u32), meta: &Meta) -
     }
 }
 
-/// Write `meta` into the metadata of the image already drawn at `path` (by a figure that draws
-/// straight to its file): the same PNG text chunks and SVG elements as [`save`] writes, the
-/// picture itself unchanged.
-pub fn stamp(path: &Path, meta: &Meta) -> Result<()> {
-    let shown = path.display().to_string();
-    let context = || format!("cannot write the metadata of {shown}");
-    if is_svg(path) {
-        let mut text = std::fs::read_to_string(path).map_err(|e| Error::io(context(), e))?;
-        let mut extra = format!(
-            "<metadata id=\"{PROVENANCE_KEY}\">{}</metadata>\n",
-            xml_escape(&meta.provenance)
-        );
-        if let Some(c) = &meta.caption {
-            extra.push_str(&format!("<desc>{}</desc>\n", xml_escape(c)));
-        }
-        let at = text
-            .find("<svg")
-            .and_then(|i| text[i..].find('>').map(|j| i + j + 1))
-            .ok_or_else(|| draw_error(context(), "the SVG text has no <svg> element"))?;
-        text.insert_str(at, &format!("\n{extra}"));
-        return std::fs::write(path, text).map_err(|e| Error::io(context(), e));
-    }
-    let bytes = std::fs::read(path).map_err(|e| Error::io(context(), e))?;
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().map_err(|e| draw_error(context(), e))?;
-    let mut buf = vec![0u8; reader.output_buffer_size()];
-    let frame = reader
-        .next_frame(&mut buf)
-        .map_err(|e| draw_error(context(), e))?;
-    buf.truncate(frame.buffer_size());
-    let file = std::fs::File::create(path).map_err(|e| Error::io(context(), e))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), frame.width, frame.height);
-    enc.set_color(frame.color_type);
-    enc.set_depth(frame.bit_depth);
-    let png_err = |e: png::EncodingError| draw_error(context(), e);
-    enc.add_text_chunk(PROVENANCE_KEY.into(), ascii_json(&meta.provenance))
-        .map_err(png_err)?;
-    if let Some(c) = &meta.caption {
-        enc.add_itxt_chunk("Description".into(), c.clone())
-            .map_err(png_err)?;
-    }
-    let mut writer = enc.write_header().map_err(png_err)?;
-    writer.write_image_data(&buf).map_err(png_err)?;
-    writer.finish().map_err(png_err)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

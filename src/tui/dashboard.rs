@@ -415,7 +415,9 @@ impl Dashboard {
         match self.fullscreen.pane() {
             FullPane::Phase => phase::render(traces, &self.orbit, look, body, buf),
             FullPane::Section => poincare::render(traces, frame.live.settling(), look, body, buf),
-            FullPane::Spectrum => spectrum::render(traces.spectrum.as_ref(), traces.multi.on, look, body, buf),
+            FullPane::Spectrum => {
+                spectrum::render(traces.spectrum.as_ref(), traces.multi.on, look, body, buf)
+            }
             FullPane::Lyapunov => {
                 lyapunov::render(frame.live, frame.editor.params().c, look, body, buf)
             }
@@ -521,7 +523,13 @@ impl Dashboard {
         }
         phase::render(traces, &self.orbit, look, l.phase, buf);
         poincare::render(traces, frame.live.settling(), look, l.section, buf);
-        spectrum::render(traces.spectrum.as_ref(), traces.multi.on, look, l.spectrum, buf);
+        spectrum::render(
+            traces.spectrum.as_ref(),
+            traces.multi.on,
+            look,
+            l.spectrum,
+            buf,
+        );
         lyapunov::render(frame.live, frame.editor.params().c, look, l.lyapunov, buf);
         self.render_status(frame, frame.hints, l.status, buf);
         self.analysis.render(&frame.preset.name, l.plots, buf);

@@ -12,7 +12,7 @@ use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
 
 use super::axes::{Dash, DashedPath, Path};
-use super::{axis_label, plot, pm, single_run_titles, Look};
+use super::{axis_label, held_titles, plot, pm, Look};
 use crate::analysis::lyapunov::SpectrumEstimate;
 use crate::analysis::LyapunovEstimate;
 use crate::control::SchemeKind;
@@ -74,7 +74,7 @@ pub fn render(live: &Live, c: f64, look: Look, area: Rect, buf: &mut Buffer) {
         (Some(cs), e) if e.is_none_or(|e| e.periods < LYAPUNOV_CAP) => lyapunov_titles(live, c, cs),
         (_, e) => plain_titles(live, e, c),
     };
-    let titles = single_run_titles(titles, live.traces().multi.on);
+    let titles = held_titles(titles, live.traces().multi.on);
     let (reference, reference_label) = reference_line(status, c);
     let marker = status.and_then(|cs| cs.on_at_period).map(|p| p as f64);
     let two_trajectories = status.is_some_and(lambda1_only);

@@ -98,15 +98,17 @@ pub fn fit_title(candidates: &[String], width: u16) -> String {
         .unwrap_or_default()
 }
 
-/// Title candidates of a pane that shows the single run while the many-trajectories mode
-/// draws the lanes elsewhere: each candidate says so ("single run from x0", then "x0"), the
-/// bare candidates last, longest first within each group.
-pub fn single_run_titles(titles: Vec<String>, multi: bool) -> Vec<String> {
+/// Title candidates of a pane that shows the single run, which is held while the
+/// many-trajectories mode integrates the lanes: each candidate says so ("held while many
+/// trajectories run", then "held"), the bare candidates last, longest first within each group.
+pub fn held_titles(titles: Vec<String>, multi: bool) -> Vec<String> {
     if !multi {
         return titles;
     }
-    let long = titles.iter().map(|t| format!("single run from x0 · {t}"));
-    let short = titles.iter().map(|t| format!("x0 · {t}"));
+    let long = titles
+        .iter()
+        .map(|t| format!("held while many trajectories run · {t}"));
+    let short = titles.iter().map(|t| format!("held · {t}"));
     long.chain(short).chain(titles.iter().cloned()).collect()
 }
 

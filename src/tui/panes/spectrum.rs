@@ -7,7 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 
 use super::axes::Path;
-use super::{axis_label, plot, single_run_titles, Look};
+use super::{axis_label, held_titles, plot, Look};
 use crate::tui::traces::{SpectrumPlot, SPECTRUM_LOG2_RANGE};
 
 /// Tick labels over log2(ω/η) ∈ [−4, 2], evenly spaced: all seven when there is room.
@@ -21,7 +21,7 @@ fn labels(graph_width: u16) -> Vec<String> {
 }
 
 /// The pane (waiting until the first spectrum arrives); `multi`: the many-trajectories mode is
-/// on, so the title says the spectrum is the single run's.
+/// on, so the title says the single run's spectrum is held.
 pub fn render(
     spectrum: Option<&SpectrumPlot>,
     multi: bool,
@@ -35,7 +35,7 @@ pub fn render(
             look,
             area,
             buf,
-            &single_run_titles(
+            &held_titles(
                 vec![
                     "Power spectrum · waiting for a window".into(),
                     "Spectrum".into(),
@@ -70,7 +70,7 @@ pub fn render(
             format!("Spectrum of {}", sp.observable),
         ]
     };
-    let titles = single_run_titles(titles.to_vec(), multi);
+    let titles = held_titles(titles.to_vec(), multi);
     let [lo, hi] = sp.db_range;
     plot(
         look,

@@ -142,12 +142,12 @@ fn fit(items: Vec<(u8, Span<'static>)>, width: usize) -> Line<'static> {
     Line::from(spans)
 }
 
-/// The classification of the single run; in the many-trajectories mode, which the lanes'
-/// legend classifies one by one, it is named as the run from x0.
+/// The classification of the single run; in the many-trajectories mode, whose legend
+/// classifies each lane, the count of trajectories and that the single run is held.
 fn scoped_classification(live: &Live) -> String {
     let m = &live.traces().multi;
     if m.on {
-        format!("{} trajectories · x0: {}", m.lanes.len(), classification(live))
+        format!("{} trajectories · single run held", m.lanes.len())
     } else {
         classification(live)
     }
