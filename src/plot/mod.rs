@@ -12,6 +12,7 @@ use crate::analysis::bifurcation::{paper_symbol, Diagram, Direction, Seeding, Sw
 use crate::analysis::regime::{CellClass, Colouring, RegimeMap};
 use crate::error::Result;
 
+pub mod basins;
 pub mod figures;
 pub mod style;
 

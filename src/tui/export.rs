@@ -16,20 +16,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
-
 use crate::analysis::bifurcation::{Column, Diagram, Direction, Seeding};
 use crate::analysis::Observable;
 use crate::basins::{BasinMap, SINK};
 use crate::error::{Error, Result};
-use crate::plot::figures::{
-    LyapunovFigure, PhasePortrait, SectionFigure, SpectrumFigure, BETA_LABEL, V_LABEL,
-};
-use crate::plot::style::{
-    plot_err, save, tick, AngleAxis, Figure, Meta, AXIS_SIZE, FONT, TICK_SIZE, TITLE_SIZE,
-};
-use crate::plot::{label_colour, BifurcationFigure};
+use crate::plot::basins::BasinsFigure;
+use crate::plot::figures::{LyapunovFigure, PhasePortrait, SectionFigure, SpectrumFigure};
+use crate::plot::style::{save, Meta};
+use crate::plot::BifurcationFigure;
 use crate::preset::Preset;
 use crate::registry::{self, Kind, ParamId, RunParam};
 use crate::tui::bifurcation::ViewColumn;
@@ -514,7 +508,12 @@ impl Export {
                 }
             }
             ExportView::Basins(map) => {
-                let fig = BasinsFigure { map, title: name };
+                let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
+                let fig = BasinsFigure {
+                    map,
+                    title: format!("Basins of attraction, preset {name} ({nb} × {nv} cells)"),
+                    notes: vec![format!("{nb} × {nv} cells")],
+                };
                 figure(format!("basins.{ext}"), &|p| {
                     save(&fig, p, FIGURE_SIZE, &meta)
                 })?;
@@ -610,96 +609,6 @@ fn basin_rows(map: &BasinMap) -> Vec<String> {
             )
         })
         .collect()
-}
-
-/// The basin map as the view shows it: the cells coloured by their attractor's label (the
-/// colours of `pendulab basins` and the view), a legend of the attractors with their basin
-/// fractions.
-struct BasinsFigure<'a> {
-    map: &'a BasinMap,
-    title: &'a str,
-}
-
-impl Figure for BasinsFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        let map = self.map;
-        let win = &map.window;
-        let (nb, nv) = (map.grid.n_beta, map.grid.n_v);
-        let w = area.dim_in_pixel().0;
-        let (plot, legend) = area.split_horizontally(w.saturating_sub(300));
-        let mut chart = ChartBuilder::on(&plot)
-            .caption(
-                format!(
-                    "Basins of attraction, preset {} ({nb} × {nv} cells)",
-                    self.title
-                ),
-                (FONT, TITLE_SIZE),
-            )
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(64)
-            .build_cartesian_2d(
-                AngleAxis {
-                    lo: win.beta_min,
-                    hi: win.beta_max,
-                },
-                win.v_min..win.v_max,
-            )
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(BETA_LABEL)
-            .y_desc(V_LABEL)
-            .y_label_formatter(&|y| tick(*y, 2))
-            .label_style((FONT, TICK_SIZE))
-            .axis_desc_style((FONT, AXIS_SIZE))
-            .draw()
-            .map_err(plot_err)?;
-        let [db, dv] = map.cell_size();
-        let cells = (0..nv).flat_map(|j| {
-            (0..nb).map(move |i| {
-                let (b0, v0) = (win.beta_min + i as f64 * db, win.v_min + j as f64 * dv);
-                Rectangle::new(
-                    [(b0, v0), (b0 + db, v0 + dv)],
-                    label_colour(map.label_at(i, j)).filled(),
-                )
-            })
-        });
-        chart.draw_series(cells).map_err(plot_err)?;
-        let font = (FONT, 14).into_font().color(&BLACK);
-        let mut y = 60;
-        let mut entries: Vec<(u32, String)> = map
-            .attractors
-            .iter()
-            .enumerate()
-            .map(|(k, a)| {
-                (
-                    k as u32,
-                    format!("{k}: {}: {:.1} %", a.name(), 100.0 * a.basin_fraction),
-                )
-            })
-            .collect();
-        if map.sink_fraction > 0.0 {
-            entries.push((SINK, format!("sink: {:.1} %", 100.0 * map.sink_fraction)));
-        }
-        for (label, text) in entries {
-            legend
-                .draw(&Rectangle::new(
-                    [(8, y), (30, y + 18)],
-                    label_colour(label).filled(),
-                ))
-                .map_err(plot_err)?;
-            legend
-                .draw_text(&text, &font, (38, y + 2))
-                .map_err(plot_err)?;
-            y += 26;
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]
