@@ -2,6 +2,10 @@
 //! lane: states to rounding on regular orbits and over the first periods of chaotic ones, the
 //! per-period effort, the switch-on at `start`; and a control scan on the lanes against the
 //! scalar two-trajectory λ1 of each value (classification, λ1 within its error bar, effort).
+//! Sliding mode likewise: the recorded-orbit and sinusoid targets, wrapped and raw
+//! differences, several boundary layers, a controller model off by different amounts; states
+//! and per-period effort to rounding while the law tracks (a contracting flow keeps the
+//! rounding from growing).
 
 use pendulab::analysis::control_scan::{lane_law, scan_batch, SCAN_BATCH};
 use pendulab::analysis::controlled_lyapunov;
@@ -25,6 +29,9 @@ fn presets(name: &str, key: &str, values: &[f64]) -> Vec<Preset> {
 /// Largest deviation of lane states and of the per-period effort from the scalar controlled
 /// trajectories over `periods` periods, on every kernel this CPU runs.
 fn deviation(ps: &[Preset], periods: usize) -> (f64, f64) {
+    for p in ps {
+        p.controlled_trajectory().expect("a valid controlled run");
+    }
     let law = lane_law(ps).expect("a law that runs in lanes");
     let models: Vec<_> = ps.iter().map(|p| p.model().unwrap()).collect();
     let x0: Vec<_> = ps.iter().map(|p| p.x0).collect();
@@ -169,4 +176,101 @@ fn a_lane_law_needs_one_value_per_trajectory() {
     };
     let r = ControlledEnsemble::new(&[m; 3], &[p.x0; 3], &law, p.run.section, 100, 0.0);
     assert!(r.is_err());
+}
+
+/// The sliding preset with the control on from τ = 5.5 T and each lane's own settings.
+fn sliding_presets(settings: &[&[(&str, &str)]]) -> Vec<Preset> {
+    settings
+        .iter()
+        .map(|kv| {
+            let mut p = Preset::bundled("control-sliding").unwrap();
+            p.set("control.start", &(5.5 * std::f64::consts::PI).to_string())
+                .unwrap();
+            for (k, v) in kv.iter() {
+                p.set(k, v).unwrap();
+            }
+            p
+        })
+        .collect()
+}
+
+#[test]
+fn sliding_lanes_match_the_scalar_law_lane_by_lane() {
+    // the preset's recorded period-2 orbit with several slopes, layers and model errors, a
+    // sinusoid target, the raw difference; the chaotic start is 5 periods short
+    let ps = sliding_presets(&[
+        &[],
+        &[("control.lambda", "1.0")],
+        &[("control.lambda", "3.5"), ("control.phi", "0.2")],
+        &[("control.model_error", "0.0")],
+        &[("control.model_error", "-0.2"), ("control.eta", "1.0")],
+    ]);
+    let (dx, du) = deviation(&ps, 40);
+    assert!(
+        dx < 1e-10 && du < 1e-10,
+        "orbit target: state {dx:e}, effort {du:e}"
+    );
+    let sinusoid: &[(&str, &str)] = &[
+        ("control.target", "sinusoid"),
+        ("control.amplitude", "0.8"),
+        ("control.phase", "0.3"),
+        ("control.offset", "0.1"),
+    ];
+    let mut ps = sliding_presets(&[sinusoid, sinusoid]);
+    ps[1].set("control.amplitude", "1.5").unwrap();
+    let (dx, du) = deviation(&ps, 40);
+    assert!(
+        dx < 1e-10 && du < 1e-10,
+        "sinusoid target: state {dx:e}, effort {du:e}"
+    );
+    let raw_difference: &[(&str, &str)] = &[("control.difference", "raw")];
+    let mut raw = sliding_presets(&[raw_difference, raw_difference]);
+    raw[1].set("control.lambda", "2.5").unwrap();
+    let (dx, du) = deviation(&raw, 40);
+    assert!(
+        dx < 1e-10 && du < 1e-10,
+        "raw difference: state {dx:e}, effort {du:e}"
+    );
+}
+
+#[test]
+fn a_sliding_scan_batch_agrees_with_the_scalar_two_trajectory_exponent() {
+    let mut ps = sliding_presets(&[
+        &[("control.lambda", "1.0")],
+        &[("control.lambda", "2.0")],
+        &[("control.lambda", "3.0"), ("control.phi", "0.0")],
+    ]);
+    for p in &mut ps {
+        p.run.transient = 20;
+        p.run.periods = 200;
+    }
+    assert!(ps.len() <= SCAN_BATCH);
+    let values: Vec<f64> = (0..ps.len()).map(|i| i as f64).collect();
+    let rows = scan_batch(&ps, &values).unwrap();
+    for (p, row) in ps.iter().zip(&rows) {
+        let r = controlled_lyapunov(p).unwrap();
+        let (l, e) = (r.lambda1.exponents[0], r.lambda1.error[0]);
+        let what = format!("{row:?}: scalar λ1 {l} ± {e}");
+        assert_eq!(r.attractor.label(), row.classification, "{what}");
+        // two estimates from differently rounded runs: within three times the two bars
+        assert!(
+            (l - row.lambda1).abs() <= 3.0 * (e + row.lambda1_error) + 1e-6,
+            "{what}"
+        );
+        // on a regular orbit the effort agrees to rounding; on chaos (and under sgn switching,
+        // which chatters) the lanes' run is a second sample of the same motion
+        let tol = if r.attractor.period().is_some() && p.control.phi > 0.0 {
+            1e-9
+        } else {
+            0.05
+        };
+        assert!(
+            (r.effort.rms - row.rms_u).abs() <= tol * r.effort.rms,
+            "{what}"
+        );
+        assert!(
+            (r.effort.max - row.max_u).abs() <= tol * r.effort.max,
+            "{what}"
+        );
+    }
 }
